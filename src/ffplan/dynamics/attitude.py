@@ -1,0 +1,107 @@
+"""Satellite attitude: ZYX Euler angles at the interface, quaternions inside, geodesic distance.
+
+Quaternions are stored (x, y, z, w) as in Pinocchio and scipy. Planar attitudes are a single
+yaw angle ψ (rad), kept unwrapped so that a trajectory's attitude is continuous.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ffplan._types import FloatArray
+
+
+def wrap_angle(angle: FloatArray | float) -> FloatArray:
+    """Map angles to (-π, π]."""
+    a = np.asarray(angle, dtype=float)
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def zyx_to_quat(zyx: FloatArray) -> FloatArray:
+    """ZYX Euler [yaw, pitch, roll] (rad; R = Rz(yaw)·Ry(pitch)·Rx(roll)) to quaternions."""
+    return np.asarray(Rotation.from_euler("ZYX", np.asarray(zyx, dtype=float)).as_quat())
+
+
+def quat_to_zyx(quat: FloatArray) -> FloatArray:
+    """Quaternions (x, y, z, w) to ZYX Euler [yaw, pitch, roll] (rad)."""
+    with np.errstate(all="ignore"):
+        return np.asarray(Rotation.from_quat(np.asarray(quat, dtype=float)).as_euler("ZYX"))
+
+
+def quat_to_matrix(quat: FloatArray) -> FloatArray:
+    """Quaternions (…, 4) to rotation matrices (…, 3, 3)."""
+    q = np.asarray(quat, dtype=float)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    R = np.empty(q.shape[:-1] + (3, 3))
+    R[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    R[..., 0, 1] = 2 * (x * y - z * w)
+    R[..., 0, 2] = 2 * (x * z + y * w)
+    R[..., 1, 0] = 2 * (x * y + z * w)
+    R[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    R[..., 1, 2] = 2 * (y * z - x * w)
+    R[..., 2, 0] = 2 * (x * z - y * w)
+    R[..., 2, 1] = 2 * (y * z + x * w)
+    R[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def yaw_to_matrix(yaw: FloatArray) -> FloatArray:
+    """Planar yaw angles (…) to rotation matrices about z (…, 3, 3)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    R = np.zeros(np.shape(yaw) + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1] = c, -s, s, c
+    R[..., 2, 2] = 1.0
+    return R
+
+
+def quat_geodesic(qa: FloatArray, qb: FloatArray) -> FloatArray:
+    """Geodesic angle between rotations (rad, in [0, π]): 2·acos(|⟨qa, qb⟩|)."""
+    dot = np.abs(np.sum(np.asarray(qa) * np.asarray(qb), axis=-1))
+    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+
+
+def quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Hamilton product a ⊗ b of (…, 4) quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+def quat_rate(quat: FloatArray, omega_local: FloatArray) -> FloatArray:
+    """Time derivative of q for a body angular velocity ω in the body frame: ½ q ⊗ (ω, 0)."""
+    w = np.concatenate([omega_local, np.zeros(omega_local.shape[:-1] + (1,))], axis=-1)
+    return 0.5 * quat_multiply(quat, w)
+
+
+def sample_rotations_in_ball(
+    rng: np.random.Generator, center: FloatArray, radius_rad: float, count: int
+) -> FloatArray:
+    """Rotations uniform (Haar measure) within a geodesic ball around ``center``.
+
+    Rejection sampling from the uniform distribution on SO(3); for a radius ≥ π this is the
+    uniform distribution on all rotations.
+
+    Args:
+        rng: random generator.
+        center: quaternion (4,) of the ball's centre.
+        radius_rad: geodesic radius (rad).
+        count: number of samples.
+    """
+    out = np.empty((0, 4))
+    while out.shape[0] < count:
+        need = count - out.shape[0]
+        # the fraction of SO(3) within angle r is (r - sin r)/π; oversample accordingly
+        frac = max((min(radius_rad, np.pi) - np.sin(min(radius_rad, np.pi))) / np.pi, 1e-6)
+        trial = Rotation.random(int(need / frac * 1.3) + 8, random_state=rng).as_quat()
+        keep = trial[quat_geodesic(trial, center[None, :]) <= radius_rad]
+        out = np.concatenate([out, keep])
+    return out[:count]
