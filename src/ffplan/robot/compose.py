@@ -77,18 +77,16 @@ class SatelliteBody:
             raise ModelError(f"satellite mass must be a finite value > 0 kg, got {self.mass}")
         if len(self.size) != 3 or not all(math.isfinite(s) and s > 0.0 for s in self.size):
             raise ModelError(f"satellite size must be three lengths > 0 m, got {self.size}")
-        moments = self.inertia_diagonal
-        if not all(math.isfinite(i) and i > 0.0 for i in moments):
+        moments = self.inertia
+        if moments is not None and not (
+            len(moments) == 3 and all(math.isfinite(i) and i > 0.0 for i in moments)
+        ):
             raise ModelError(f"satellite inertia must be three moments > 0 kg·m², got {moments}")
 
     @property
     def inertia_diagonal(self) -> Vec3:
         """Principal moments about the CoM (kg·m²): the given ones or the uniform box's."""
-        if self.inertia is not None:
-            if len(self.inertia) != 3:
-                raise ModelError(f"satellite inertia needs Ixx, Iyy, Izz, got {self.inertia}")
-            return (float(self.inertia[0]), float(self.inertia[1]), float(self.inertia[2]))
-        return box_inertia(self.mass, self.size)
+        return self.inertia if self.inertia is not None else box_inertia(self.mass, self.size)
 
 
 def box_inertia(mass: float, size: Vec3) -> Vec3:
@@ -176,11 +174,11 @@ def compose_chaser(
     xyz = mount_xyz if mount_xyz is not None else (0.0, 0.0, satellite.size[2] / 2.0)
     mount = pin.SE3(pin.rpy.rpyToMatrix(np.array(mount_rpy, dtype=float)), np.array(xyz, float))
     arm_root = roots[0]
-    dropped: set[str] = set()
+    dropped: set[tuple[str, str | None]] = set()
     below = [j for j in joints if _ref(j, "parent") == arm_root]
     if _is_dummy(links[arm_root]) and len(below) == 1 and below[0].get("type") == "fixed":
         mount = mount * _origin(below[0])
-        dropped = {arm_root, below[0].get("name", "")}
+        dropped = {("link", arm_root), ("joint", below[0].get("name"))}
         arm_root = _ref(below[0], "child")
 
     movable = [j.get("name", "") for j in joints if j.get("type") != "fixed"]
@@ -200,13 +198,15 @@ def compose_chaser(
             )
         frozen = list(freeze_joints)
 
-    robot_name = name or f"{Path(str(arm)).stem if str(arm) not in KNOWN_ARMS else arm}_chaser"
-    out = ET.Element("robot", {"name": robot_name})
+    out = ET.Element("robot", {"name": name or f"{Path(str(arm)).stem}_chaser"})
     out.append(ET.Comment(_header(arm, source, satellite, mount, frozen)))
     out.append(_satellite_link(satellite))
-    out.append(_joint_el("arm_mount", "satellite", arm_root, mount))
+    mount_joint = ET.SubElement(out, "joint", {"name": "arm_mount", "type": "fixed"})
+    ET.SubElement(mount_joint, "parent", {"link": "satellite"})
+    ET.SubElement(mount_joint, "child", {"link": arm_root})
+    _set_origin(mount_joint, mount)
     for element in src:
-        if element.tag not in _KEPT_TAGS or element.get("name") in dropped:
+        if element.tag not in _KEPT_TAGS or (element.tag, element.get("name")) in dropped:
             continue
         if element.tag == "joint":
             _fix_joint(element, element.get("name", "") in frozen, source)
@@ -250,7 +250,13 @@ def _is_dummy(link: ET.Element) -> bool:
 
 
 def _floats(text: str | None) -> np.ndarray:
-    return np.array([float(v) for v in (text or "0 0 0").split()], dtype=float)
+    try:
+        values = np.array([float(v) for v in (text or "0 0 0").split()], dtype=float)
+    except ValueError as err:
+        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: {err}") from err
+    if values.shape != (3,):
+        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: expected 3 numbers")
+    return values
 
 
 def _origin(joint: ET.Element) -> pin.SE3:
@@ -268,14 +274,6 @@ def _set_origin(joint: ET.Element, pose: pin.SE3) -> None:
     node.set("rpy", " ".join(f"{v:.12g}" for v in pin.rpy.matrixToRpy(pose.rotation)))
 
 
-def _joint_el(name: str, parent: str, child: str, pose: pin.SE3) -> ET.Element:
-    joint = ET.Element("joint", {"name": name, "type": "fixed"})
-    ET.SubElement(joint, "parent", {"link": parent})
-    ET.SubElement(joint, "child", {"link": child})
-    _set_origin(joint, pose)
-    return joint
-
-
 def _fix_joint(joint: ET.Element, freeze: bool, source: Path) -> None:
     kind = joint.get("type")
     limit = joint.find("limit")
@@ -287,13 +285,10 @@ def _fix_joint(joint: ET.Element, freeze: bool, source: Path) -> None:
         if q != 0.0:
             axis_node = joint.find("axis")
             axis = _floats("1 0 0" if axis_node is None else axis_node.get("xyz"))
-            axis = axis / np.linalg.norm(axis)
-            motion = (
-                pin.SE3(np.eye(3), axis * q)
-                if kind == "prismatic"
-                else pin.SE3(pin.exp3(axis * q), np.zeros(3))
-            )
-            _set_origin(joint, _origin(joint) * motion)
+            twist = np.zeros(6)  # the joint's motion at q (linear, angular), baked into origin
+            start = 0 if kind == "prismatic" else 3
+            twist[start : start + 3] = axis / np.linalg.norm(axis) * q
+            _set_origin(joint, _origin(joint) * pin.exp6(pin.Motion(twist)))
         joint.set("type", "fixed")
         for tag in ("limit", "axis", "mimic", "dynamics", "calibration", "safety_controller"):
             for node in joint.findall(tag):
@@ -351,20 +346,18 @@ def _satellite_link(body: SatelliteBody) -> ET.Element:
     return link
 
 
-def _header(arm: object, source: Path, body: SatelliteBody, mount: pin.SE3, frozen: list[str]) -> str:
+def _header(
+    arm: object, source: Path, body: SatelliteBody, mount: pin.SE3, frozen: list[str]
+) -> str:
     robots = example_robot_data_dir()
-    origin = (
-        f"example-robot-data {source.relative_to(robots)}"
-        if robots is not None and source.is_relative_to(robots)
-        else source.name
-    )
-    rpy = pin.rpy.matrixToRpy(mount.rotation)
+    erd = robots is not None and source.is_relative_to(robots)
+    origin = f"example-robot-data {source.relative_to(robots)}" if erd else source.name
+    moments = ", ".join(f"{i:.6g}" for i in body.inertia_diagonal)
+    pose = np.round(np.r_[mount.translation, pin.rpy.matrixToRpy(mount.rotation)], 9).tolist()
     return (
         f"\n  Generated by ffplan.robot.compose.compose_chaser from {origin} (arm '{arm}').\n"
-        f"  Root link 'satellite' (origin = satellite CoM): {body.mass:g} kg, inertia diag"
-        f" {', '.join(f'{i:.6g}' for i in body.inertia_diagonal)} kg m^2,"
-        f" box {' x '.join(f'{s:g}' for s in body.size)} m.\n"
-        f"  Fixed joint 'arm_mount': xyz {np.round(mount.translation, 9).tolist()} m,"
-        f" rpy {np.round(rpy, 9).tolist()} rad.\n"
+        f"  Root link 'satellite' (origin = CoM): {body.mass:g} kg, inertia diag {moments}"
+        f" kg m^2, box {' x '.join(f'{s:g}' for s in body.size)} m.\n"
+        f"  Fixed joint 'arm_mount': xyz {pose[:3]} m, rpy {pose[3:]} rad.\n"
         f"  Frozen joints: {', '.join(frozen) or 'none'}. Do not edit by hand: rebuild.\n"
     )

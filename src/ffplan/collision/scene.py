@@ -1,0 +1,181 @@
+"""Link–obstacle (and self) collision and distance with coal, batched over configurations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import BoolArray, FloatArray
+from ffplan.collision.obstacles import Obstacle
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.collision.point_test import box_frames, link_points, points_in_boxes
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
+
+
+@dataclass(frozen=True)
+class CollisionOptions:
+    """How collisions are checked.
+
+    Attributes:
+        method: ``"coal"`` (exact geometry, the default) or ``"points"`` (Algorithm 3).
+        h_rrt: sections per link for the point test.
+        self_collision: also check pairs of non-adjacent bodies of the chaser.
+        base_vs_obstacles: also check the satellite body against the obstacles.
+    """
+
+    method: str = "coal"
+    h_rrt: int = 10
+    self_collision: bool = False
+    base_vs_obstacles: bool = True
+
+
+def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
+    return ja == jb or model.parents[ja] == jb or model.parents[jb] == ja
+
+
+class CollisionScene:
+    """The chaser's collision geometry plus the obstacles, checked for many configurations.
+
+    Args:
+        chaser: the system (its collision geometry comes from the URDF).
+        obstacles: fixed obstacles in CS_ine.
+        options: method and which pairs to check.
+        n_threads: threads for ``pin.computeCollisionsInParallel``.
+    """
+
+    def __init__(
+        self,
+        chaser: ChaserModel,
+        obstacles: list[Obstacle],
+        options: CollisionOptions | None = None,
+        n_threads: int = 1,
+    ) -> None:
+        self.chaser = chaser
+        self.obstacles = list(obstacles)
+        self.options = options or CollisionOptions()
+        self.n_threads = n_threads
+        model = chaser.model
+        gm = chaser.collision_model.copy()
+        robot_ids = list(range(gm.ngeoms))
+        obstacle_ids = []
+        for k, ob in enumerate(self.obstacles):
+            go = pin.GeometryObject(f"{ob.name}_{k}", 0, 0, ob.placement(), ob.geometry())
+            obstacle_ids.append(gm.addGeometryObject(go))
+        for i in robot_ids:
+            joint = gm.geometryObjects[i].parentJoint
+            if joint == 1 and not self.options.base_vs_obstacles:
+                continue
+            for o in obstacle_ids:
+                gm.addCollisionPair(pin.CollisionPair(i, o))
+        if self.options.self_collision:
+            for a in robot_ids:
+                for b in robot_ids:
+                    ja = gm.geometryObjects[a].parentJoint
+                    jb = gm.geometryObjects[b].parentJoint
+                    if a < b and not _adjacent(model, ja, jb):
+                        gm.addCollisionPair(pin.CollisionPair(a, b))
+        self.geometry_model = gm
+        self.obstacle_ids = obstacle_ids
+        self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
+        self.data = model.createData()
+        self.geometry_data = gm.createData()
+        self.kinematics = BatchKinematics(model)
+        self._point_setup = None
+        if self.options.method == "points" and self.obstacles:
+            self._point_setup = box_frames(self.obstacles)
+        elif self.options.method not in ("coal", "points"):
+            raise ValueError(f"unknown collision method '{self.options.method}'; valid: coal, points")
+        # chain of the point test: joint origins of the arm, then the end effector
+        frame = model.frames[chaser.ee_frame_id]
+        self._chain_joints = [*range(2, model.njoints), int(frame.parentJoint)]
+        offsets = [np.zeros(3)] * (model.njoints - 2) + [np.array(frame.placement.translation)]
+        self._chain_offsets = np.array(offsets)
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of collision pairs checked by coal."""
+        return len(self.geometry_model.collisionPairs)
+
+    def collides(self, q: FloatArray) -> BoolArray:
+        """Whether each configuration collides.
+
+        Args:
+            q: Pinocchio configurations with the base placed in CS_ine, shape (B, nq).
+
+        Returns:
+            (B,) bool.
+        """
+        q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
+        if self.options.method == "points":
+            return self._point_test(q)
+        if self.n_pairs == 0:
+            return np.zeros(q.shape[0], dtype=bool)
+        res = pin.computeCollisionsInParallel(self.n_threads, self.pool, q.T, True)
+        return np.asarray(res, dtype=bool)
+
+    def _point_test(self, q: FloatArray) -> BoolArray:
+        if self._point_setup is None:
+            return np.zeros(q.shape[0], dtype=bool)
+        chaser = self.chaser
+        theta = q[:, chaser.nq_base :]
+        pts_base = self.kinematics.points(theta, self._chain_joints, self._chain_offsets)
+        R, p = base_pose(chaser, q)
+        chain = p[:, None, :] + np.einsum("bij,bpj->bpi", R, pts_base)
+        points = link_points(chain, self.options.h_rrt)
+        corners, edges, edge_sq = self._point_setup
+        return points_in_boxes(points, corners, edges, edge_sq, planar=chaser.base == "planar")
+
+    def min_distance(self, q: FloatArray) -> float:
+        """Smallest distance (m) over the checked pairs at one configuration; < 0 penetrates."""
+        if self.n_pairs == 0:
+            return float("inf")
+        pin.updateGeometryPlacements(
+            self.chaser.model, self.data, self.geometry_model, self.geometry_data, q
+        )
+        pin.computeDistances(self.geometry_model, self.geometry_data)
+        return float(min(r.min_distance for r in self.geometry_data.distanceResults))
+
+    def pair_distances(self, q: FloatArray) -> list[tuple[int, int, float, FloatArray, FloatArray]]:
+        """(geom a, geom b, distance, nearest point on a, on b) of every pair at one config."""
+        pin.updateGeometryPlacements(
+            self.chaser.model, self.data, self.geometry_model, self.geometry_data, q
+        )
+        pin.computeDistances(self.geometry_model, self.geometry_data)
+        out = []
+        for pair, res in zip(
+            self.geometry_model.collisionPairs, self.geometry_data.distanceResults, strict=True
+        ):
+            out.append((pair.first, pair.second, float(res.min_distance),
+                        np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2())))
+        return out
+
+    def colliding_pairs(self, q: FloatArray) -> list[str]:
+        """Names of the colliding pairs at one configuration (for messages)."""
+        q = np.asarray(q, dtype=float)
+        if self.options.method == "points":
+            return ["link (point test)"] if bool(self._point_test(q[None, :])[0]) else []
+        pin.updateGeometryPlacements(
+            self.chaser.model, self.data, self.geometry_model, self.geometry_data, q
+        )
+        pin.computeCollisions(self.geometry_model, self.geometry_data, False)
+        names = []
+        objs = self.geometry_model.geometryObjects
+        for pair, res in zip(
+            self.geometry_model.collisionPairs, self.geometry_data.collisionResults, strict=True
+        ):
+            if res.isCollision():
+                names.append(f"{objs[pair.first].name}–{objs[pair.second].name}")
+        return names
+
+
+def base_pose(chaser: ChaserModel, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Base rotation (B, 3, 3) and position (B, 3) from a batch of configurations."""
+    q = np.atleast_2d(q)
+    if chaser.base == "planar":
+        R = yaw_to_matrix(np.arctan2(q[:, 3], q[:, 2]))
+        p = np.concatenate([q[:, 0:2], np.zeros((q.shape[0], 1))], axis=1)
+        return R, p
+    return quat_to_matrix(q[:, 3:7]), q[:, 0:3].copy()

@@ -1,0 +1,71 @@
+"""Mass and Coriolis matrices and the zero-base-wrench inverse dynamics (eq. 13–17)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import FloatArray
+from ffplan.dynamics.state import momentum_map
+from ffplan.robot.chaser import ChaserModel
+
+
+def mass_matrix(chaser: ChaserModel, q: FloatArray) -> FloatArray:
+    """M(q_p) of eq. 15 (Pinocchio's base coordinates: twist in CS_s), via ``pin.crba``."""
+    data = chaser.model.createData()
+    M = np.array(pin.crba(chaser.model, data, q))
+    return np.triu(M) + np.triu(M, 1).T
+
+
+def coriolis_matrix(chaser: ChaserModel, q: FloatArray, v: FloatArray) -> FloatArray:
+    """C(q_v, q_p) of eq. 13/16 via ``pin.computeCoriolisMatrix``."""
+    data = chaser.model.createData()
+    return np.array(pin.computeCoriolisMatrix(chaser.model, data, q, v))
+
+
+def forward_dynamics(
+    chaser: ChaserModel, q: FloatArray, v: FloatArray, tau_joints: FloatArray
+) -> FloatArray:
+    """Eq. 17 with F_s = H_s = 0: q̇_v = M⁻¹(Q − C q_v) via ``pin.aba``."""
+    data = chaser.model.createData()
+    tau = np.zeros(chaser.model.nv)
+    tau[chaser.nv_base :] = tau_joints
+    return np.array(pin.aba(chaser.model, data, q, v, tau))
+
+
+def joint_torques(
+    chaser: ChaserModel,
+    theta: FloatArray,
+    dtheta: FloatArray,
+    ddtheta: FloatArray,
+) -> FloatArray:
+    """Joint torques u (eq. 13) that realise θ, θ̇, θ̈ with zero base wrench and momentum.
+
+    The base velocity is that of zero momentum; the base acceleration follows from the first
+    rows of eq. 13 (F_s = H_s = 0): M_bb·a_b = −(M_bθ·θ̈ + (C q_v)_b). RNEA gives
+    M·[0; θ̈] + C·q_v, CRBA gives M.
+
+    Args:
+        chaser: the system.
+        theta, dtheta, ddtheta: (N, n) joint positions, rates, accelerations.
+
+    Returns:
+        (N, n) torques (N·m).
+    """
+    model = chaser.model
+    data = model.createData()
+    nvb = chaser.nv_base
+    theta = np.atleast_2d(theta)
+    dtheta = np.atleast_2d(dtheta)
+    ddtheta = np.atleast_2d(ddtheta)
+    out = np.empty_like(theta)
+    for k in range(theta.shape[0]):
+        q = chaser.neutral_q(theta[k])
+        v = np.concatenate([momentum_map(chaser, theta[k]) @ dtheta[k], dtheta[k]])
+        a = np.concatenate([np.zeros(nvb), ddtheta[k]])
+        f = np.array(pin.rnea(model, data, q, v, a))
+        M = np.array(pin.crba(model, data, q))
+        M = np.triu(M) + np.triu(M, 1).T
+        a_b = -np.linalg.solve(M[:nvb, :nvb], f[:nvb])
+        out[k] = f[nvb:] + M[nvb:, :nvb] @ a_b
+    return out

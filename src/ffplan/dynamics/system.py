@@ -1,0 +1,262 @@
+"""The free-floating satellite–manipulator system as a planning system (the planner protocol).
+
+A vertex state is one flat vector ``[θ (n), v (nv), att (1|4)]``: joint positions, Pinocchio's
+velocity (base twist in CS_s, then θ̇) and the base attitude (planar yaw ψ, or a quaternion).
+The paper's x_RRT = [ω_s, θ̇, Θ_s, θ] (eq. 20) is a view of it; r_s follows from the fixed CoM
+(eq. 18). The base linear velocity rides along from the integration (it satisfies eq. 19 to
+integration accuracy, and ABA needs it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffplan._types import BoolArray, FloatArray
+from ffplan.collision.scene import CollisionScene
+from ffplan.dynamics.attitude import (
+    quat_geodesic,
+    quat_to_matrix,
+    sample_rotations_in_ball,
+    wrap_angle,
+    yaw_to_matrix,
+)
+from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
+
+_TWO_PI = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class SystemOptions:
+    """Tree-extension and metric parameters of the free-floating system (section 4).
+
+    Attributes:
+        k_rk: RK4 steps per extension (even).
+        t_rk_s: RK4 step (s).
+        u_rrt_nm: bang-bang torque magnitude (N·m).
+        g_rrt: damping gain G_RRT (N·m·s/rad, negative).
+        zeta: eq. 21 weights on ‖Δω_s‖, ‖Δθ̇‖, the attitude distance and ‖Δθ‖.
+        attitude_range_rad: random attitudes are uniform within this geodesic distance of the
+            mid attitude between start and goal (π: all attitudes).
+        joint_rate_range: random joint rates are uniform in ±this (rad/s).
+        omega_range: random satellite rates are uniform in ±this per axis (rad/s).
+        control_subset: when > 0 and < 2^n, try this many random bang-bang sign vectors per
+            extension instead of all 2^n.
+    """
+
+    k_rk: int = 10
+    t_rk_s: float = 0.01
+    u_rrt_nm: float = 0.5
+    g_rrt: float = -5.0
+    zeta: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)
+    attitude_range_rad: float = np.pi
+    joint_rate_range: float = 1.0
+    omega_range: float = 0.1
+    control_subset: int = 0
+
+
+class FreeFloatingSystem:
+    """Zero-momentum free-floating chaser: sampling, eq. 21 metric, propagation, validity.
+
+    Args:
+        chaser: the model.
+        scene: collision scene (obstacles in CS_ine).
+        r_cm: fixed system centre of mass in CS_ine (3,).
+        options: extension and metric parameters.
+        attitude_center: attitude coordinates (ψ or quaternion) around which to sample.
+        n_threads: threads for batched Pinocchio calls.
+    """
+
+    def __init__(
+        self,
+        chaser: ChaserModel,
+        scene: CollisionScene,
+        r_cm: FloatArray,
+        options: SystemOptions,
+        attitude_center: FloatArray,
+        n_threads: int | None = None,
+    ) -> None:
+        self.chaser = chaser
+        self.scene = scene
+        self.r_cm = np.asarray(r_cm, dtype=float)
+        self.options = options
+        self.propagator = BatchPropagator(chaser, n_threads)
+        self.kinematics = BatchKinematics(chaser.model)
+        self.n = chaser.n_joints
+        self.nv = chaser.model.nv
+        self.planar = chaser.base == "planar"
+        self.na = 1 if self.planar else 4
+        self.dim = self.n + self.nv + self.na
+        self.control_dim = self.n
+        self.lower = chaser.lower_limits
+        self.upper = chaser.upper_limits
+        self.attitude_center = np.asarray(attitude_center, dtype=float).reshape(-1)
+        self.signs = bang_bang_signs(self.n)
+        self._subset_rng = np.random.default_rng(0)
+        if options.k_rk % 2:
+            raise ValueError("k_rk must be even (half bang-bang, half damping)")
+
+    # -- layout -----------------------------------------------------------------------
+    def theta(self, s: FloatArray) -> FloatArray:
+        """Joint positions θ of states (…, dim)."""
+        return s[..., : self.n]
+
+    def velocity(self, s: FloatArray) -> FloatArray:
+        """Pinocchio velocities (…, nv) of states."""
+        return s[..., self.n : self.n + self.nv]
+
+    def attitude(self, s: FloatArray) -> FloatArray:
+        """Attitude coordinates (…, 1|4) of states."""
+        return s[..., self.n + self.nv :]
+
+    def pack(self, theta: FloatArray, v: FloatArray, att: FloatArray) -> FloatArray:
+        """Join θ, v and attitude coordinates into states."""
+        return np.concatenate([theta, v, att], axis=-1)
+
+    def omega_inertial(self, s: FloatArray) -> FloatArray:
+        """ω_s in CS_ine (…, 1|3)."""
+        v = self.velocity(s)
+        if self.planar:
+            return v[..., 2:3]
+        R = quat_to_matrix(self.attitude(s))
+        return np.einsum("...ij,...j->...i", R, v[..., 3:6])
+
+    def rotation(self, s: FloatArray) -> FloatArray:
+        """Base rotation matrices (…, 3, 3)."""
+        att = self.attitude(s)
+        return yaw_to_matrix(att[..., 0]) if self.planar else quat_to_matrix(att)
+
+    # -- protocol ---------------------------------------------------------------------
+    @property
+    def n_controls(self) -> int:
+        """Candidate controls per extension (2^n, or the configured subset)."""
+        k = self.options.control_subset
+        return k if 0 < k < len(self.signs) else len(self.signs)
+
+    def sample(self, rng: np.random.Generator, count: int) -> FloatArray:
+        """Random states (count, dim): θ uniform within the joint limits, θ̇ and ω uniform in
+        their ranges, attitude uniform within ``attitude_range_rad`` of the mid attitude
+        (uniform on SO(3) restricted to a geodesic ball in 3D).
+        """
+        o = self.options
+        theta = rng.uniform(self.lower, self.upper, size=(count, self.n))
+        v = np.zeros((count, self.nv))
+        v[:, self.nv - self.n :] = rng.uniform(-o.joint_rate_range, o.joint_rate_range,
+                                               size=(count, self.n))
+        if self.planar:
+            psi = self.attitude_center[0] + rng.uniform(-1.0, 1.0, count) * o.attitude_range_rad
+            att = psi[:, None]
+            v[:, 2] = rng.uniform(-o.omega_range, o.omega_range, count)
+        else:
+            att = sample_rotations_in_ball(rng, self.attitude_center, o.attitude_range_rad, count)
+            v[:, 3:6] = rng.uniform(-o.omega_range, o.omega_range, size=(count, 3))
+        return self.pack(theta, v, att)
+
+    def attitude_distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Geodesic attitude distance (rad) between states."""
+        if self.planar:
+            delta = self.attitude(a)[..., 0] - self.attitude(b)[..., 0]
+            return np.abs(delta - _TWO_PI * np.round(delta / _TWO_PI))
+        return quat_geodesic(self.attitude(a), self.attitude(b))
+
+    def distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """Eq. 21: ζ1‖Δω_s‖ + ζ2‖Δθ̇‖ + ζ3·angle(ΔΘ_s) + ζ4‖Δθ‖, broadcasting."""
+        z1, z2, z3, z4 = self.options.zeta
+        dth = self.theta(a) - self.theta(b)
+        d = z4 * np.sqrt(np.einsum("...i,...i->...", dth, dth))
+        if z3:
+            d = d + z3 * self.attitude_distance(a, b)
+        if z2:
+            nb = self.nv - self.n
+            dv = self.velocity(a)[..., nb:] - self.velocity(b)[..., nb:]
+            d = d + z2 * np.sqrt(np.einsum("...i,...i->...", dv, dv))
+        if z1:
+            d = d + z1 * np.linalg.norm(self.omega_inertial(a) - self.omega_inertial(b), axis=-1)
+        return d
+
+    def embed(self, s: FloatArray) -> FloatArray:
+        """Euclidean embedding whose distances never exceed eq. 21's (for exact NN search).
+
+        Each term's group is scaled by its ζ; the attitude is embedded as (cos ψ, sin ψ) or
+        R/√2, whose chord 2·sin(Δ/2) ≤ Δ; and √(Σ a_k²) ≤ Σ a_k.
+        """
+        z1, z2, z3, z4 = self.options.zeta
+        parts = [z4 * self.theta(s)]
+        if z3:
+            if self.planar:
+                psi = self.attitude(s)[..., 0]
+                parts.append(z3 * np.stack([np.cos(psi), np.sin(psi)], axis=-1))
+            else:
+                R = quat_to_matrix(self.attitude(s))
+                parts.append(z3 * R.reshape(R.shape[:-2] + (9,)) / np.sqrt(2.0))
+        if z2:
+            parts.append(z2 * self.velocity(s)[..., self.nv - self.n :])
+        if z1:
+            parts.append(z1 * self.omega_inertial(s))
+        return np.concatenate(parts, axis=-1)
+
+    def control_signs(self, count: int) -> FloatArray:
+        """Sign vectors for ``count`` extensions: (count, n_controls, n)."""
+        k = self.n_controls
+        if k == len(self.signs):
+            return np.broadcast_to(self.signs, (count, k, self.n))
+        pick = np.argsort(self._subset_rng.random((count, len(self.signs))), axis=1)[:, :k]
+        return self.signs[pick]
+
+    def propagate(
+        self, states: FloatArray, direction: FloatArray, signs: FloatArray | None = None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Candidates of every start state under each control (Alg. 2 l. 2–3).
+
+        Args:
+            states: (B, dim) start states.
+            direction: (B,) +1 forward in time (tree A), −1 backward (tree B).
+            signs: optional (B, k, n) sign vectors; default all 2^n (or a random subset).
+
+        Returns:
+            candidates (B, k, dim) and the sign vectors used (B, k, n).
+        """
+        B = states.shape[0]
+        if signs is None:
+            signs = self.control_signs(B)
+        k = signs.shape[1]
+        rep = np.repeat(states, k, axis=0)
+        start = BatchState(self.theta(rep).copy(), self.velocity(rep).copy(),
+                           self.attitude(rep).copy())
+        dt = np.repeat(np.asarray(direction, dtype=float), k) * self.options.t_rk_s
+        o = self.options
+        end, _ = self.propagator.propagate(start, signs.reshape(B * k, self.n), dt, o.k_rk,
+                                           o.u_rrt_nm, o.g_rrt)
+        cand = self.pack(end.theta, end.v, end.att).reshape(B, k, self.dim)
+        return cand, np.asarray(signs)
+
+    def configurations(self, s: FloatArray) -> FloatArray:
+        """Pinocchio q (M, nq) of states with the base placed by the fixed CoM (eq. 18)."""
+        s = np.atleast_2d(s)
+        theta = self.theta(s)
+        com = self.kinematics.center_of_mass(theta)
+        R = self.rotation(s)
+        p = self.r_cm[None, :] - np.einsum("bij,bj->bi", R, com)
+        att = self.attitude(s)
+        if self.planar:
+            base = np.concatenate([p[:, :2], np.cos(att), np.sin(att)], axis=1)
+        else:
+            base = np.concatenate([p, att], axis=1)
+        return np.concatenate([base, theta], axis=1)
+
+    def within_limits(self, s: FloatArray) -> BoolArray:
+        """Eq. 23: θ_min < θ < θ_max for every joint."""
+        th = self.theta(s)
+        return np.all((th > self.lower) & (th < self.upper), axis=-1)
+
+    def is_valid(self, s: FloatArray) -> BoolArray:
+        """Joint limits (eq. 23) and no collision, for states (M, dim)."""
+        s = np.atleast_2d(s)
+        ok = self.within_limits(s)
+        if np.any(ok):
+            idx = np.flatnonzero(ok)
+            ok[idx] = ~self.scene.collides(self.configurations(s[idx]))
+        return ok

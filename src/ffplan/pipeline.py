@@ -1,0 +1,281 @@
+"""From a scenario to a verified plan: the whole chain of DESIGN.md's data flow."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.collision import CollisionOptions, CollisionScene
+from ffplan.dynamics.attitude import quat_geodesic, quat_to_zyx, yaw_to_matrix, zyx_to_quat
+from ffplan.dynamics.attitude import quat_to_matrix
+from ffplan.dynamics.propagation import default_threads
+from ffplan.dynamics.state import attitude_to_quat, com_in_base
+from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
+from ffplan.errors import InfeasibleStartError, ScenarioError
+from ffplan.planning.birrt import BiRRTOptions, PlannerResult, ProgressFn, build_birrt
+from ffplan.robot.chaser import ChaserModel, load_chaser, set_base_inertia
+from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.scenario import Scenario
+from ffplan.simulation.replay import ReplayResult, replay_joint_path
+from ffplan.trajectory import (
+    TimedTrajectory,
+    joint_path_from_trees,
+    moving_average,
+    time_parametrize,
+)
+
+
+@dataclass
+class Problem:
+    """A scenario turned into a model, a collision scene, start and goal states."""
+
+    scenario: Scenario
+    chaser: ChaserModel
+    scene: CollisionScene
+    system: FreeFloatingSystem
+    r_cm: FloatArray
+    start_att: FloatArray  # yaw (1,) or quaternion (4,)
+    goal_att: FloatArray
+    start_joints: FloatArray
+    goal_joints: FloatArray
+    goal_ee: FloatArray  # (3,)
+    x_start: FloatArray
+    x_goal: FloatArray
+
+
+@dataclass
+class PlanOutcome:
+    """A finished plan: trees, trajectory, replay and the summary (DESIGN.md keys)."""
+
+    problem: Problem
+    result: PlannerResult
+    trajectory: TimedTrajectory
+    replay: ReplayResult
+    summary: dict[str, Any] = field(default_factory=dict)
+
+
+def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
+    """Load the robot, place the system CoM, solve the goal joints, check start and goal.
+
+    Raises:
+        ModelError, ScenarioError, InfeasibleStartError, UnreachableGoalError.
+    """
+    where = str(scenario.path) if scenario.path else "<scenario>"
+    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
+                         end_effector=scenario.end_effector, load_visuals=False)
+    if scenario.base_mass is not None or scenario.base_inertia is not None:
+        set_base_inertia(chaser, scenario.base_mass, scenario.base_inertia)
+    if scenario.base_mass_scale != 1.0:
+        s = scenario.base_mass_scale
+        set_base_inertia(chaser, chaser.base_mass * s, chaser.base_inertia * s)
+    n = chaser.n_joints
+    if scenario.start_joints.size != n:
+        raise ScenarioError(f"{where}: [start] joints: expected {n} values (joints "
+                            f"{', '.join(chaser.joint_names)}), got {scenario.start_joints.size}")
+    p = scenario.planner
+    nt = n_threads or default_threads()
+    self_coll = p.self_collision if p.self_collision is not None else chaser.base != "planar"
+    scene = CollisionScene(chaser, scenario.obstacles,
+                           CollisionOptions(method=p.collision, h_rrt=p.h_rrt,
+                                            self_collision=self_coll), n_threads=nt)
+    start_att = attitude_to_quat(chaser, scenario.start_attitude)
+    goal_att = attitude_to_quat(chaser, scenario.goal_attitude)
+    planar = chaser.base == "planar"
+    if planar:
+        start_att = np.array([scenario.start_attitude[0]])
+        goal_att = np.array([scenario.goal_attitude[0]])
+    R0 = yaw_to_matrix(start_att[0]) if planar else quat_to_matrix(start_att)
+    Rf = yaw_to_matrix(goal_att[0]) if planar else quat_to_matrix(goal_att)
+    # CS_ine is at the start position of the satellite frame (section 5)
+    r_cm = R0 @ com_in_base(chaser, scenario.start_joints)
+    _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
+    if scenario.goal_joints is not None:
+        if scenario.goal_joints.size != n:
+            raise ScenarioError(f"{where}: [goal] joints: expected {n} values")
+        goal_joints = scenario.goal_joints
+    else:
+        assert scenario.goal_end_effector is not None
+        target = np.zeros(3)
+        target[: scenario.goal_end_effector.size] = scenario.goal_end_effector
+        target_rot = None
+        if scenario.goal_end_effector_attitude is not None and not planar:
+            target_rot = quat_to_matrix(zyx_to_quat(scenario.goal_end_effector_attitude))
+        elif scenario.goal_end_effector_attitude is not None:
+            target_rot = yaw_to_matrix(scenario.goal_end_effector_attitude[0])
+
+        def is_free(theta: FloatArray) -> bool:
+            q = _configuration(chaser, theta, goal_att, r_cm)
+            return not bool(scene.collides(q[None, :])[0])
+
+        goal_joints = solve_goal_joints(chaser, target, Rf, r_cm, scenario.start_joints,
+                                        target_rotation=target_rot, is_free=is_free)
+    _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
+    goal_ee = end_effector_pose(chaser, goal_joints, Rf, r_cm)[0]
+    center = (
+        np.array([0.5 * (start_att[0] + goal_att[0])]) if planar
+        else _slerp_half(start_att, goal_att)
+    )
+    sys_opts = SystemOptions(k_rk=p.k_rk, t_rk_s=p.t_rk, u_rrt_nm=p.u_rrt, g_rrt=p.g_rrt,
+                             zeta=p.zeta, attitude_range_rad=np.deg2rad(p.attitude_range_deg),
+                             joint_rate_range=p.joint_rate_range, control_subset=p.control_subset)
+    system = FreeFloatingSystem(chaser, scene, r_cm, sys_opts, center, n_threads=nt)
+    zeros = np.zeros(chaser.model.nv)
+    x_start = system.pack(scenario.start_joints, zeros, start_att)
+    x_goal = system.pack(goal_joints, zeros, goal_att)
+    return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
+                   scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
+                   goal_ee, x_start, x_goal)
+
+
+def _slerp_half(qa: FloatArray, qb: FloatArray) -> FloatArray:
+    if np.dot(qa, qb) < 0:
+        qb = -qb
+    m = qa + qb
+    return m / np.linalg.norm(m)
+
+
+def _configuration(chaser: ChaserModel, theta: FloatArray, att: FloatArray, r_cm: FloatArray
+                   ) -> FloatArray:
+    from ffplan.dynamics.state import configuration
+
+    coords = att[0] if chaser.base == "planar" else att
+    return configuration(chaser, theta, coords, r_cm)
+
+
+def _check_state(scene: CollisionScene, chaser: ChaserModel, theta: FloatArray, att: FloatArray,
+                 r_cm: FloatArray, key: str, where: str) -> None:
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    for name, x, a, b in zip(chaser.joint_names, theta, lo, hi, strict=True):
+        if not a < x < b:
+            raise InfeasibleStartError(
+                f"{where}: {key}: joint {name} = {x:.4f} is outside its limits ({a:.4f}, {b:.4f})"
+            )
+    q = _configuration(chaser, theta, att, r_cm)
+    pairs = scene.colliding_pairs(q)
+    if pairs:
+        raise InfeasibleStartError(f"{where}: {key}: the configuration collides ({', '.join(pairs)})")
+
+
+def attitude_error_deg(chaser: ChaserModel, att: FloatArray, goal: FloatArray) -> float:
+    """Eq. 27 (planar |Δψ|) or the geodesic angle in 3D, degrees."""
+    if chaser.base == "planar":
+        return float(np.rad2deg(abs(float(np.asarray(att).reshape(-1)[0]) - float(goal[0]))))
+    return float(np.rad2deg(quat_geodesic(np.asarray(att), goal)))
+
+
+def attitude_interface(chaser: ChaserModel, att: FloatArray) -> list[float]:
+    """Attitude as in the scenario: [ψ] or ZYX Euler."""
+    if chaser.base == "planar":
+        return [float(np.asarray(att).reshape(-1)[0])]
+    return [float(x) for x in quat_to_zyx(np.asarray(att))]
+
+
+def plan(scenario: Scenario, progress: ProgressFn | None = None,
+         n_threads: int | None = None) -> PlanOutcome:
+    """Plan, connect, smooth, time-scale, compute torques and replay a scenario."""
+    t_total = time.perf_counter()
+    problem = load_problem(scenario, n_threads)
+    p = scenario.planner
+    if p.algorithm != "birrt":
+        from ffplan.planning.baselines import run_baseline
+
+        return run_baseline(problem, progress, t_total)
+    opts = BiRRTOptions(n_vertices=p.n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
+                        seed=p.seed)
+    result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts, progress)
+    ia, ib = result.pair
+    path = joint_path_from_trees(problem.system, result.trees[0], result.trees[1], ia, ib)
+    return finish(problem, result, path.t, path.theta, path.t_connect, t_total)
+
+
+def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_path: FloatArray,
+           t_connect: float | None, t_total: float) -> PlanOutcome:
+    """Smooth, re-check, time-scale, compute torques, replay and summarise a joint path."""
+    scenario, chaser = problem.scenario, problem.chaser
+    p = scenario.planner
+    theta_s = moving_average(theta_path, p.smoothing_window)
+    traj = time_parametrize(chaser, t_path, theta_s, duration=scenario.duration_s,
+                            torque_limits=scenario.torque_limits,
+                            sample_dt=scenario.sample_dt_s,
+                            t_connect=t_connect)
+    att0 = problem.start_att[0] if chaser.base == "planar" else problem.start_att
+    replay = replay_joint_path(chaser, traj.theta, att0, problem.r_cm)
+    summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total)
+    return PlanOutcome(problem, result, traj, replay, summary)
+
+
+def check_trajectory(problem: Problem, theta: FloatArray, q: FloatArray) -> tuple[bool, bool]:
+    """(collision-free, within joint limits) at every sample of a replayed trajectory."""
+    chaser = problem.chaser
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    within = bool(np.all((theta >= lo) & (theta <= hi)))
+    free = not bool(np.any(problem.scene.collides(q)))
+    return free, within
+
+
+def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
+              replay: ReplayResult, total_s: float) -> dict[str, Any]:
+    """The summary.json fields of DESIGN.md."""
+    from ffplan.versions import versions
+
+    scenario, chaser = problem.scenario, problem.chaser
+    final_att = replay.att[-1]
+    ee = replay.ee_position[-1]
+    dim = 2 if chaser.base == "planar" else 3
+    ee_err = float(np.linalg.norm(ee[:dim] - problem.goal_ee[:dim]))
+    att_err = attitude_error_deg(chaser, final_att, problem.goal_att)
+    free, within = check_trajectory(problem, traj.theta, replay.q)
+    reasons = []
+    if not result.success:
+        reasons.append(result.reason)
+    if ee_err > scenario.tol_end_effector_m:
+        reasons.append(f"end-effector error {ee_err:.4g} m exceeds the tolerance "
+                       f"{scenario.tol_end_effector_m} m")
+    if att_err > scenario.tol_attitude_deg:
+        reasons.append(f"base attitude error {att_err:.4g}° exceeds the tolerance "
+                       f"{scenario.tol_attitude_deg}°")
+    if not free:
+        reasons.append("the smoothed trajectory collides")
+    if not within:
+        reasons.append("the smoothed trajectory leaves the joint limits")
+    return {
+        "success": not reasons,
+        "reason": "; ".join(reasons),
+        "planner": scenario.planner.algorithm,
+        "seed": scenario.planner.seed,
+        "n_vertices": scenario.planner.n_vertices,
+        "d_ab": float(result.d_ab),
+        "n_ab": int(result.n_ab),
+        "planning_time_s": float(result.timings.total),
+        "total_time_s": float(total_s),
+        "final_end_effector": [float(x) for x in ee[:dim]],
+        "final_base_attitude": attitude_interface(chaser, final_att),
+        "final_end_effector_error_m": ee_err,
+        "final_base_attitude_error_deg": att_err,
+        "max_abs_torque_nm": float(np.max(np.abs(traj.tau))),
+        "duration_s": traj.duration,
+        "collision_free": free,
+        "within_joint_limits": within,
+        "model_urdf": str(chaser.urdf_path),
+        "joint_names": list(chaser.joint_names),
+        "end_effector_frame": chaser.end_effector_frame,
+        "goal_end_effector": [float(x) for x in problem.goal_ee[:dim]],
+        "goal_base_attitude": attitude_interface(chaser, problem.goal_att),
+        "goal_joints": [float(x) for x in problem.goal_joints],
+        "start_joints": [float(x) for x in problem.start_joints],
+        "base": chaser.base,
+        "system_com": [float(x) for x in problem.r_cm],
+        "t_connect_s": traj.t_connect,
+        "tree_sizes": [t.size for t in result.trees],
+        "timings_s": {
+            "dynamics": result.timings.dynamics,
+            "collision": result.timings.collision,
+            "nearest_neighbours": result.timings.nearest,
+            "tree_growth": result.timings.total,
+        },
+        "versions": versions(),
+    }

@@ -1,0 +1,267 @@
+"""BUILD_BI-RRT and EXTEND_TREE (Algorithms 1–2), batched.
+
+Tree A grows forward in time from x(0), tree B backward in time from x(t_f). Every k_bi-th
+iteration extends both trees towards each other from a closest pair (Alg. 1 l. 4–9); the others
+extend each tree from its nearest vertex towards a random state (l. 11–14). An extension
+propagates every candidate control, drops candidates that violate joint limits or collide, and
+keeps the one closest to the goal (Alg. 2).
+
+Differences from Algorithm 1, all documented in the README:
+
+* **Rounds.** ``batch_size`` consecutive iterations form a round whose extensions of both trees
+  are propagated in one batched call. Within a round, nearest vertices are looked up in the trees
+  as they were at the start of the round. ``batch_size = 1`` is Algorithm 1's order.
+* **No repeated connection attempts.** The closest pairs are kept in a heap; a connection step
+  pops the closest pair not tried yet. Extending the same pair twice gives the same vertices
+  (the extension is deterministic), which Algorithm 1 would add again and again once d_AB stops
+  improving. A round with m connection steps uses the m closest untried pairs.
+* **No duplicate children.** A vertex is not expanded twice with the same control: when the best
+  candidate repeats an earlier expansion of that vertex the next best is taken.
+
+The closest pair (d_AB) is exact under the system's metric: each new vertex is matched against
+the other tree with an exact nearest-neighbour query, so the global minimum is always among
+the stored pairs. n_AB is the tree size when the final closest pair was found.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffplan._types import FloatArray, IntArray
+from ffplan.planning.protocol import PlanningSystem
+from ffplan.planning.tree import Tree
+
+ProgressFn = Callable[[int, int, float], None]
+
+
+@dataclass(frozen=True)
+class BiRRTOptions:
+    """Options of the bi-directional RRT.
+
+    Attributes:
+        n_vertices: vertices per tree (n_ver).
+        k_bi: every k_bi-th iteration extends the trees towards each other (0: never).
+        batch_size: iterations per batched round (1: Algorithm 1's order).
+        seed: seed of the random generator (same seed, same trees, bit for bit).
+        max_iterations_factor: give up after this many × n_vertices iterations.
+    """
+
+    n_vertices: int = 50_000
+    k_bi: int = 2
+    batch_size: int = 32
+    seed: int = 1
+    max_iterations_factor: int = 20
+
+
+@dataclass
+class Timings:
+    """Wall time (s) spent in each part of tree growth."""
+
+    dynamics: float = 0.0
+    collision: float = 0.0
+    nearest: float = 0.0
+    total: float = 0.0
+
+
+@dataclass
+class PlannerResult:
+    """Outcome of tree growth.
+
+    Attributes:
+        success: both trees reached n_vertices.
+        reason: why not, when ``success`` is False.
+        trees: tree A (forward) and, for the bi-directional planner, tree B (backward).
+        pair: closest vertices (index in A, index in B); for one tree: (selected, -1).
+        d_ab: distance of the closest pair (eq. 21).
+        n_ab: tree size when that pair was found.
+        iterations: iterations run.
+        timings: time split.
+        d_ab_history: (tree size, d_AB) each time the closest pair improved.
+    """
+
+    success: bool
+    reason: str
+    trees: list[Tree]
+    pair: tuple[int, int]
+    d_ab: float
+    n_ab: int
+    iterations: int
+    timings: Timings
+    d_ab_history: list[tuple[int, float]] = field(default_factory=list)
+
+
+class _PairHeap:
+    """Closest cross-tree pairs seen so far; each is handed out for connection once."""
+
+    def __init__(self) -> None:
+        self.heap: list[tuple[float, int, int]] = []
+        self.best = (np.inf, -1, -1)
+
+    def push(self, d: FloatArray, ia: IntArray, ib: IntArray) -> bool:
+        improved = False
+        for dk, a, b in zip(d.tolist(), ia.tolist(), ib.tolist(), strict=True):
+            heapq.heappush(self.heap, (dk, a, b))
+            if dk < self.best[0]:
+                self.best = (dk, a, b)
+                improved = True
+        return improved
+
+    def pop(self, count: int) -> list[tuple[int, int]]:
+        out = []
+        while self.heap and len(out) < count:
+            _, a, b = heapq.heappop(self.heap)
+            out.append((a, b))
+        return out
+
+
+def choose_candidates(
+    tree: Tree,
+    near: IntArray,
+    cand: FloatArray,
+    signs: FloatArray,
+    d: FloatArray,
+) -> tuple[list[int], list[int]]:
+    """Alg. 2 l. 4–12: per row the valid candidate closest to its goal (d = inf when invalid),
+    skipping expansions the vertex already had. Returns (rows, chosen candidate index).
+    """
+    order = np.argsort(d, axis=1)
+    rows, picks = [], []
+    for r in range(d.shape[0]):
+        for j in order[r]:
+            if not np.isfinite(d[r, j]):
+                break
+            key = (int(near[r]), signs[r, j].tobytes())
+            if key in tree.expanded:
+                continue
+            tree.expanded.add(key)
+            rows.append(r)
+            picks.append(int(j))
+            break
+    return rows, picks
+
+
+def extend(
+    system: PlanningSystem,
+    tree: Tree,
+    near: IntArray,
+    goals: FloatArray,
+    cand: FloatArray,
+    signs: FloatArray,
+    timings: Timings,
+) -> IntArray:
+    """Validate candidates, pick the best per row and add it to ``tree``; returns new indices."""
+    n_rows, k, dim = cand.shape
+    t0 = time.perf_counter()
+    valid = system.is_valid(cand.reshape(-1, dim)).reshape(n_rows, k)
+    timings.collision += time.perf_counter() - t0
+    d = system.distance(cand, goals[:, None, :])
+    d = np.where(valid, d, np.inf)
+    rows, picks = choose_candidates(tree, near, cand, signs, d)
+    if not rows:
+        return np.zeros(0, dtype=np.int64)
+    r, j = np.asarray(rows), np.asarray(picks)
+    t0 = time.perf_counter()
+    idx = tree.add(cand[r, j], near[r], signs[r, j])
+    timings.nearest += time.perf_counter() - t0
+    return idx
+
+
+def build_birrt(
+    system: PlanningSystem,
+    x_start: FloatArray,
+    x_goal: FloatArray,
+    options: BiRRTOptions,
+    progress: ProgressFn | None = None,
+) -> PlannerResult:
+    """Grow tree A from ``x_start`` forward and tree B from ``x_goal`` backward in time.
+
+    Args:
+        system: the planning system.
+        x_start: x(0).
+        x_goal: x(t_f).
+        options: planner options.
+        progress: called after each round with (vertices in both trees, target, d_AB).
+
+    Returns:
+        Trees, closest pair and timings.
+    """
+    rng = np.random.default_rng(options.seed)
+    t_start = time.perf_counter()
+    timings = Timings()
+    n_sign = system.control_dim
+    tree_a = Tree(system, x_start, +1, n_sign)
+    tree_b = Tree(system, x_goal, -1, n_sign)
+    pairs = _PairHeap()
+    d0 = float(system.distance(x_start, x_goal))
+    pairs.push(np.array([d0]), np.array([0]), np.array([0]))
+    history = [(1, d0)]
+    n_ab = 1
+    n_ver = options.n_vertices
+    k_bi = options.k_bi
+    i_ver = 0
+    cap = options.max_iterations_factor * n_ver
+    while (tree_a.size < n_ver or tree_b.size < n_ver) and i_ver < cap:
+        K = options.batch_size
+        iters = np.arange(i_ver + 1, i_ver + K + 1)
+        n_connect = int(np.sum(iters % k_bi == 0)) if k_bi > 0 else 0
+        connect = pairs.pop(n_connect)
+        n_random = K - len(connect)
+        t0 = time.perf_counter()
+        goals_a = [tree_b.states[[b for _, b in connect]]]
+        near_a = [np.array([a for a, _ in connect], dtype=np.int64)]
+        goals_b = [tree_a.states[[a for a, _ in connect]]]
+        near_b = [np.array([b for _, b in connect], dtype=np.int64)]
+        if n_random:
+            ga = system.sample(rng, n_random)
+            gb = system.sample(rng, n_random)
+            goals_a.append(ga)
+            near_a.append(tree_a.nn.nearest(ga)[0])
+            goals_b.append(gb)
+            near_b.append(tree_b.nn.nearest(gb)[0])
+        timings.nearest += time.perf_counter() - t0
+        ga_all, na_all = np.concatenate(goals_a), np.concatenate(near_a)
+        gb_all, nb_all = np.concatenate(goals_b), np.concatenate(near_b)
+        grow_a = tree_a.size < n_ver
+        grow_b = tree_b.size < n_ver
+        if not grow_a:
+            ga_all, na_all = ga_all[:0], na_all[:0]
+        if not grow_b:
+            gb_all, nb_all = gb_all[:0], nb_all[:0]
+        starts = np.concatenate([tree_a.states[na_all], tree_b.states[nb_all]])
+        direction = np.concatenate([np.ones(len(na_all)), -np.ones(len(nb_all))])
+        t0 = time.perf_counter()
+        cand, signs = system.propagate(starts, direction)
+        timings.dynamics += time.perf_counter() - t0
+        na = len(na_all)
+        new_a = extend(system, tree_a, na_all, ga_all, cand[:na], signs[:na], timings)
+        new_b = extend(system, tree_b, nb_all, gb_all, cand[na:], signs[na:], timings)
+        # keep the closest pairs up to date (exact: every new vertex vs the other tree)
+        t0 = time.perf_counter()
+        improved = False
+        if new_a.size:
+            ib, d = tree_b.nn.nearest(tree_a.states[new_a])
+            improved |= pairs.push(d, new_a, ib)
+        if new_b.size:
+            ia, d = tree_a.nn.nearest(tree_b.states[new_b])
+            improved |= pairs.push(d, ia, new_b)
+        timings.nearest += time.perf_counter() - t0
+        i_ver += K
+        if improved:
+            n_ab = max(tree_a.size, tree_b.size)
+            history.append((n_ab, pairs.best[0]))
+        if progress is not None:
+            progress(tree_a.size + tree_b.size, 2 * n_ver, pairs.best[0])
+    timings.total = time.perf_counter() - t_start
+    d_ab, ia, ib = pairs.best
+    success = tree_a.size >= n_ver and tree_b.size >= n_ver
+    reason = "" if success else (
+        f"trees stopped growing at {tree_a.size} / {tree_b.size} vertices after {i_ver}"
+        " iterations: most extensions violate the limits or collide"
+    )
+    return PlannerResult(success, reason, [tree_a, tree_b], (ia, ib), d_ab, n_ab, i_ver,
+                         timings, history)

@@ -1,0 +1,70 @@
+"""A motion tree: states, parent links, the control of each edge, and its NN index."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffplan._types import FloatArray, IntArray
+from ffplan.planning.nearest import NearestNeighbors
+from ffplan.planning.protocol import PlanningSystem
+
+
+class Tree:
+    """Vertices grown from one root, forward (direction +1) or backward (−1) in time.
+
+    Args:
+        system: the planning system (metric, embedding).
+        root: root state (dim,).
+        direction: +1 for a tree grown forward in time, −1 backward.
+        n_control_dims: length of the stored control of an edge (sign vector).
+    """
+
+    def __init__(
+        self, system: PlanningSystem, root: FloatArray, direction: int, n_control_dims: int
+    ) -> None:
+        self.direction = direction
+        self.nn = NearestNeighbors(system.dim, system.distance, system.embed)
+        self.parents = np.full(1024, -1, dtype=np.int64)
+        self.controls = np.zeros((1024, n_control_dims))
+        self.nn.add(np.asarray(root, dtype=float)[None, :])
+        # bitmask-free duplicate guard: (parent, control) pairs already expanded
+        self.expanded: set[tuple[int, bytes]] = set()
+
+    @property
+    def size(self) -> int:
+        """Number of vertices."""
+        return self.nn.size
+
+    @property
+    def states(self) -> FloatArray:
+        """Vertex states (size, dim)."""
+        return self.nn.states[: self.size]
+
+    def add(self, states: FloatArray, parents: IntArray, controls: FloatArray) -> IntArray:
+        """Add vertices with their parents and edge controls; returns their indices."""
+        start = self.size
+        need = start + states.shape[0]
+        while need > self.parents.shape[0]:
+            self.parents = np.concatenate([self.parents, np.full(self.parents.shape[0], -1)])
+            self.controls = np.concatenate([self.controls, np.zeros_like(self.controls)])
+        idx = self.nn.add(states)
+        self.parents[start:need] = parents
+        self.controls[start:need] = controls
+        return idx
+
+    def path_to_root(self, index: int) -> IntArray:
+        """Vertex indices from ``index`` back to the root (inclusive)."""
+        path = [index]
+        parents = self.parents
+        while parents[path[-1]] >= 0:
+            path.append(int(parents[path[-1]]))
+        return np.asarray(path, dtype=np.int64)
+
+    def arrays(self) -> dict[str, FloatArray | IntArray]:
+        """The tree as plain arrays (states, parents, controls)."""
+        n = self.size
+        return {
+            "states": self.states.copy(),
+            "parents": self.parents[:n].copy(),
+            "controls": self.controls[:n].copy(),
+        }

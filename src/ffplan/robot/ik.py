@@ -1,0 +1,153 @@
+"""Free-floating inverse kinematics of the goal (section 4: θ from r_ee and Θ_s).
+
+With zero momentum the system CoM stays where it started, so at the goal base attitude R_s the
+base sits at r_s = r_CM − R_s·c(θ) (eq. 18) and the end effector at
+r_ee = r_CM + R_s·(p_ee(θ) − c(θ)), with p_ee and c the end-effector and CoM positions in the
+satellite frame. Damped least squares on that map's Jacobian (Pinocchio frame and CoM
+Jacobians), from several seeds, projected onto the joint limits.
+
+Choice among solutions (documented rule): the valid (within limits, collision-free when a
+checker is given) solution closest to the start joints in ‖Δθ‖. For the paper's planar scenario
+this is θ(t_f) = [0.137, −1.521] (same elbow sense as the start); for a redundant arm it picks
+the member of the self-motion family reached from the start pose.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import FloatArray
+from ffplan.errors import UnreachableGoalError
+from ffplan.robot.chaser import ChaserModel
+
+
+def end_effector_pose(
+    chaser: ChaserModel, theta: FloatArray, R_base: FloatArray, r_cm: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """End-effector position and rotation in CS_ine, and the 6×n Jacobian wrt θ.
+
+    Args:
+        chaser: the system.
+        theta: joint positions.
+        R_base: base rotation in CS_ine.
+        r_cm: fixed system CoM (3,).
+
+    Returns:
+        position (3,), rotation (3, 3), Jacobian (6, n) [linear; angular] in CS_ine.
+    """
+    model = chaser.model
+    data = model.createData()
+    q = chaser.neutral_q(theta)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    com = np.array(pin.centerOfMass(model, data, q))
+    J_com = np.array(pin.jacobianCenterOfMass(model, data, q, False))
+    fid = chaser.ee_frame_id
+    J_ee = np.array(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED))
+    nvb = chaser.nv_base
+    frame = data.oMf[fid]
+    p_rel = np.array(frame.translation) - com
+    position = np.asarray(r_cm) + R_base @ p_rel
+    rotation = R_base @ np.array(frame.rotation)
+    J = np.vstack([R_base @ (J_ee[:3, nvb:] - J_com[:, nvb:]), R_base @ J_ee[3:, nvb:]])
+    return position, rotation, J
+
+
+def _solve_from(
+    chaser: ChaserModel,
+    seed: FloatArray,
+    target_position: FloatArray,
+    target_rotation: FloatArray | None,
+    R_base: FloatArray,
+    r_cm: FloatArray,
+    iterations: int,
+    tol: float,
+) -> tuple[FloatArray, float]:
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    planar = chaser.base == "planar"
+    theta = np.clip(seed.astype(float), lo, hi)
+    damping = 1e-3
+    err_norm = np.inf
+    for _ in range(iterations):
+        pos, rot, J = end_effector_pose(chaser, theta, R_base, r_cm)
+        e = [target_position - pos]
+        rows = [J[:3]]
+        if target_rotation is not None:
+            e.append(rot @ pin.log3(rot.T @ target_rotation))
+            rows.append(J[3:])
+        err = np.concatenate(e)
+        Jm = np.vstack(rows)
+        if planar:
+            keep = [0, 1] + ([5] if target_rotation is not None else [])
+            err, Jm = err[keep], Jm[keep]
+        err_norm = float(np.linalg.norm(err))
+        if err_norm < tol:
+            break
+        JJt = Jm @ Jm.T + damping**2 * np.eye(Jm.shape[0])
+        step = Jm.T @ np.linalg.solve(JJt, err)
+        theta = np.clip(theta + step, lo, hi)
+    return theta, err_norm
+
+
+def solve_goal_joints(
+    chaser: ChaserModel,
+    target_position: FloatArray,
+    R_base: FloatArray,
+    r_cm: FloatArray,
+    start_joints: FloatArray,
+    *,
+    target_rotation: FloatArray | None = None,
+    is_free: Callable[[FloatArray], bool] | None = None,
+    n_seeds: int = 24,
+    seed: int = 0,
+    tol: float = 1e-10,
+    iterations: int = 200,
+) -> FloatArray:
+    """Joints that put the end effector at the goal with the base at R_base (eq. 18).
+
+    Args:
+        chaser: the system.
+        target_position: goal end-effector position in CS_ine (3,), m.
+        R_base: goal base rotation.
+        r_cm: fixed system CoM (3,).
+        start_joints: the start joints (first seed, and the tie-break reference).
+        target_rotation: goal end-effector rotation (optional).
+        is_free: collision test of a joint vector at the goal attitude.
+        n_seeds: random seeds in addition to the start joints.
+        seed: seed of the generator for the random seeds.
+        tol: residual (m, rad) accepted as a solution.
+        iterations: DLS iterations per seed.
+
+    Raises:
+        UnreachableGoalError: no seed converges to a valid solution.
+    """
+    rng = np.random.default_rng(seed)
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    seeds = [np.asarray(start_joints, dtype=float)]
+    seeds += list(rng.uniform(lo, hi, size=(n_seeds, chaser.n_joints)))
+    solutions: list[FloatArray] = []
+    best_residual = np.inf
+    for s in seeds:
+        theta, res = _solve_from(chaser, s, np.asarray(target_position, dtype=float),
+                                 target_rotation, R_base, r_cm, iterations, tol)
+        best_residual = min(best_residual, res)
+        if res < tol and np.all(theta > lo) and np.all(theta < hi):
+            solutions.append(theta)
+    if is_free is not None:
+        free = [s for s in solutions if is_free(s)]
+        if solutions and not free:
+            raise UnreachableGoalError(
+                f"every inverse-kinematics solution for the goal {list(np.round(target_position, 4))}"
+                " collides"
+            )
+        solutions = free
+    if not solutions:
+        raise UnreachableGoalError(
+            f"goal end effector {list(np.round(np.asarray(target_position), 4))} m is out of reach"
+            f" at the goal attitude (best residual {best_residual:.3g} within joint limits)"
+        )
+    dist = [float(np.linalg.norm(s - start_joints)) for s in solutions]
+    return solutions[int(np.argmin(dist))]

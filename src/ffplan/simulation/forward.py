@@ -1,0 +1,96 @@
+"""Forward simulation of the torque profile with a joint PD tracking loop (Fig. 2).
+
+The full free-floating state (base pose included) is integrated with RK4 on eq. 17 (``pin.aba``,
+zero base wrench), the configuration advanced on the manifold with ``pin.integrate``. The joint
+torque is the planned feed-forward plus u_PD = K_p(θ_ref − θ) + K_d(θ̇_ref − θ̇), the reference
+linearly interpolated between trajectory samples. Returns the states, so momentum and CoM drift
+can be measured.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import FloatArray
+from ffplan.robot.chaser import ChaserModel
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """Simulated motion.
+
+    Attributes:
+        t: times (s).
+        q: (N, nq) configurations.
+        v: (N, nv) velocities (base twist in CS_s).
+    """
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+
+
+def simulate_torques(
+    chaser: ChaserModel,
+    q0: FloatArray,
+    v0: FloatArray,
+    t_ref: FloatArray,
+    theta_ref: FloatArray,
+    dtheta_ref: FloatArray,
+    tau_ff: FloatArray,
+    *,
+    kp: float = 100.0,
+    kd: float = 20.0,
+    dt: float = 1e-3,
+) -> ForwardResult:
+    """Integrate eq. 17 under feed-forward torques plus joint PD tracking.
+
+    Args:
+        chaser: the system.
+        q0, v0: initial Pinocchio state.
+        t_ref: reference times (s).
+        theta_ref, dtheta_ref, tau_ff: (N, n) reference joints, rates and torques.
+        kp: proportional gain (N·m/rad); 0 disables the loop.
+        kd: derivative gain (N·m·s/rad).
+        dt: integration step (s).
+    """
+    model = chaser.model
+    data = model.createData()
+    nvb = chaser.nv_base
+    T = float(t_ref[-1])
+    steps = max(int(np.ceil(T / dt)), 1)
+    h = T / steps
+
+    def ref(t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        th = np.array([np.interp(t, t_ref, theta_ref[:, j]) for j in range(theta_ref.shape[1])])
+        dth = np.array([np.interp(t, t_ref, dtheta_ref[:, j]) for j in range(theta_ref.shape[1])])
+        tf = np.array([np.interp(t, t_ref, tau_ff[:, j]) for j in range(theta_ref.shape[1])])
+        return th, dth, tf
+
+    def accel(t: float, q: FloatArray, v: FloatArray) -> FloatArray:
+        th, dth, tf = ref(t)
+        u = tf + kp * (th - q[chaser.nq_base :]) + kd * (dth - v[nvb:])
+        tau = np.zeros(model.nv)
+        tau[nvb:] = u
+        return np.array(pin.aba(model, data, q, v, tau))
+
+    qs = np.empty((steps + 1, model.nq))
+    vs = np.empty((steps + 1, model.nv))
+    q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
+    qs[0], vs[0] = q, v
+    for i in range(steps):
+        t = i * h
+        a1 = accel(t, q, v)
+        q2, v2 = pin.integrate(model, q, 0.5 * h * v), v + 0.5 * h * a1
+        a2 = accel(t + 0.5 * h, q2, v2)
+        q3, v3 = pin.integrate(model, q, 0.5 * h * v2), v + 0.5 * h * a2
+        a3 = accel(t + 0.5 * h, q3, v3)
+        q4, v4 = pin.integrate(model, q, h * v3), v + h * a3
+        a4 = accel(t + h, q4, v4)
+        q = pin.integrate(model, q, h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4))
+        v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        qs[i + 1], vs[i + 1] = q, v
+    return ForwardResult(np.linspace(0.0, T, steps + 1), qs, vs)

@@ -1,0 +1,159 @@
+"""Composing satellite + stock arm into a chaser URDF that load_chaser accepts."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from ffplan.errors import ModelError
+from ffplan.robot import example_robot_data_dir, load_chaser, models_dir
+from ffplan.robot.compose import SatelliteBody, compose_chaser
+
+ROBOTS = example_robot_data_dir()
+pytestmark = pytest.mark.skipif(ROBOTS is None, reason="example-robot-data not installed")
+
+FRONT = {"mount_xyz": (0.5, 0.0, 0.0), "mount_rpy": (0.0, math.pi / 2, 0.0)}
+BODY = SatelliteBody(mass=100.0, size=(1.0, 0.8, 0.6))
+
+# arm -> (URDF under example-robot-data's robots/, arm joints, end-effector frame)
+ARMS = {
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", 6, "tool0"),
+    "panda": ("panda_description/urdf/panda.urdf", 7, "panda_hand_tcp"),
+    "z1": ("z1_description/urdf/z1.urdf", 6, "gripperStator"),
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", 7, "link_eef"),
+}
+
+# Satellite masses documented in models/README.md (kg) and the bundled end-effector frames.
+BUNDLED = {"ur5_chaser": (170.0, 6, "tool0"), "panda_chaser": (140.0, 7, "panda_hand_tcp")}
+
+
+def link_masses(path: Path) -> float:
+    root = ET.parse(path).getroot()
+    return sum(float(m.get("value", "0")) for m in root.findall("link/inertial/mass"))
+
+
+def check_collision_meshes(chaser, urdf: Path) -> None:
+    declared = ET.parse(urdf).getroot().findall("link/collision/geometry/mesh")
+    objects = chaser.collision_model.geometryObjects
+    meshes = [o for o in objects if "BVH" in type(o.geometry).__name__]
+    assert len(meshes) == len(declared) > 0
+    for obj in meshes:
+        assert Path(obj.meshPath).is_file(), obj.meshPath
+    for mesh in declared:
+        name = mesh.get("filename", "")
+        assert name.startswith("package://") or Path(name).is_absolute(), name
+
+
+@pytest.mark.parametrize("arm", sorted(ARMS))
+def test_compose_known_arm(arm: str, tmp_path: Path) -> None:
+    rel, dof, frame = ARMS[arm]
+    out = compose_chaser(arm, tmp_path / f"{arm}.urdf", satellite=BODY, **FRONT)
+    chaser = load_chaser(out, end_effector=frame, load_visuals=False)
+
+    assert chaser.base == "free-flyer"
+    assert chaser.n_joints == dof
+    assert np.all(np.isfinite(chaser.lower_limits)) and np.all(np.isfinite(chaser.upper_limits))
+    assert chaser.model.existFrame(frame)
+    assert chaser.total_mass == pytest.approx(BODY.mass + link_masses(ROBOTS / rel), abs=1e-9)
+    check_collision_meshes(chaser, out)
+
+    root = ET.parse(out).getroot()
+    first = root.find("link")
+    assert first is not None and first.get("name") == "satellite"
+    assert first.find("inertial/mass").get("value") == "100"
+    ixx, iyy, izz = (float(first.find("inertial/inertia").get(k)) for k in ("ixx", "iyy", "izz"))
+    assert (ixx, iyy, izz) == pytest.approx((100 / 12 * 1.0, 100 / 12 * 1.36, 100 / 12 * 1.64))
+    mount = next(j for j in root.findall("joint") if j.get("name") == "arm_mount")
+    assert mount.get("type") == "fixed" and mount.find("parent").get("link") == "satellite"
+    assert all(j.get("type") != "continuous" for j in root.findall("joint"))
+
+    # The arm base sits on the +x face, its z-axis along the satellite's +x.
+    data = chaser.model.createData()
+    pin.framesForwardKinematics(chaser.model, data, chaser.neutral_q())
+    base = data.oMf[chaser.model.getFrameId(mount.find("child").get("link"))]
+    assert base.translation == pytest.approx([0.5, 0.0, 0.0], abs=1e-9)
+    assert base.rotation[:, 2] == pytest.approx([1.0, 0.0, 0.0], abs=1e-9)
+
+
+def test_panda_fingers_frozen_by_default_and_on_request(tmp_path: Path) -> None:
+    out = compose_chaser("panda", tmp_path / "p.urdf", satellite=BODY, **FRONT)
+    joints = {j.get("name"): j for j in ET.parse(out).getroot().findall("joint")}
+    assert joints["panda_finger_joint1"].get("type") == "fixed"
+    assert joints["panda_finger_joint2"].find("mimic") is None
+
+    free = compose_chaser("panda", tmp_path / "f.urdf", satellite=BODY, freeze_joints=[])
+    assert load_chaser(free, load_visuals=False).n_joints == 9
+    some = ["panda_joint7", "panda_finger_joint1", "panda_finger_joint2"]
+    six = compose_chaser("panda", tmp_path / "s.urdf", freeze_joints=some)
+    assert load_chaser(six, load_visuals=False).n_joints == 6
+    with pytest.raises(ModelError, match="panda_joint1"):
+        compose_chaser("panda", tmp_path / "x.urdf", freeze_joints=["no_such_joint"])
+
+
+def test_continuous_joint_and_relative_mesh(tmp_path: Path) -> None:
+    (tmp_path / "src" / "meshes").mkdir(parents=True)
+    shutil.copy(ROBOTS / "ur_description/meshes/ur5/collision/base.stl", tmp_path / "src/meshes")
+    urdf = tmp_path / "src" / "toy.urdf"
+    urdf.write_text(
+        """<robot name="toy">
+  <link name="world"/>
+  <joint name="fix" type="fixed"><parent link="world"/><child link="base"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/></joint>
+  <link name="base"><inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0"
+    izz="1"/></inertial></link>
+  <joint name="spin" type="continuous"><parent link="base"/><child link="tip"/>
+    <axis xyz="0 0 1"/></joint>
+  <link name="tip"><inertial><mass value="0.5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1"
+    iyz="0" izz="0.1"/></inertial>
+    <collision><geometry><mesh filename="meshes/base.stl"/></geometry></collision></link>
+</robot>"""
+    )
+    out = compose_chaser(urdf, tmp_path / "out" / "toy_chaser.urdf", satellite=BODY)
+    chaser = load_chaser(out, load_visuals=False)
+    assert chaser.joint_names == ["spin"]
+    assert chaser.lower_limits[0] == pytest.approx(-2 * math.pi)
+    assert chaser.upper_limits[0] == pytest.approx(2 * math.pi)
+    assert chaser.total_mass == pytest.approx(102.5)
+    check_collision_meshes(chaser, out)
+    # The massless "world" root is dropped; its fixed joint folds into the default mount (+z face).
+    names = {link.get("name") for link in ET.parse(out).getroot().findall("link")}
+    assert "world" not in names
+    data = chaser.model.createData()
+    pin.framesForwardKinematics(chaser.model, data, chaser.neutral_q())
+    assert data.oMf[chaser.model.getFrameId("base")].translation == pytest.approx([0, 0, 0.4])
+
+
+def test_errors(tmp_path: Path) -> None:
+    with pytest.raises(ModelError, match=r"unknown arm 'ur6'.*panda.*ur5"):
+        compose_chaser("ur6", tmp_path / "x.urdf")
+    with pytest.raises(ModelError, match="not found"):
+        compose_chaser(tmp_path / "missing.urdf", tmp_path / "x.urdf")
+    with pytest.raises(ModelError, match="mass"):
+        SatelliteBody(mass=-1.0)
+    with pytest.raises(ModelError, match="inertia"):
+        SatelliteBody(inertia=(1.0, 0.0, 1.0))
+
+
+@pytest.mark.parametrize("name", sorted(BUNDLED))
+def test_bundled_chasers(name: str) -> None:
+    mass, dof, frame = BUNDLED[name]
+    urdf = models_dir() / f"{name}.urdf"
+    chaser = load_chaser(name, load_visuals=False)
+    assert chaser.n_joints == dof
+    assert chaser.end_effector_frame == frame and chaser.model.existFrame(frame)
+    root = ET.parse(urdf).getroot()
+    satellite = root.find("link")
+    assert satellite.get("name") == "satellite"
+    assert float(satellite.find("inertial/mass").get("value")) == mass
+    assert float(satellite.find("inertial/inertia").get("izz")) == pytest.approx(mass / 6)
+    assert chaser.total_mass == pytest.approx(link_masses(urdf))
+    assert load_chaser(urdf, load_visuals=False).n_joints == dof
+    check_collision_meshes(chaser, urdf)
+    readme = (models_dir() / "README.md").read_text(encoding="utf-8")
+    assert f"{mass:g} kg" in readme
