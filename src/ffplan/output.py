@@ -62,8 +62,6 @@ def resolved_scenario(outcome: PlanOutcome) -> dict[str, Any]:
     planner = raw.setdefault("planner", {})
     for key in ("algorithm", "n_vertices", "seed"):
         planner[key] = getattr(sc.planner, key)
-    goal = raw.setdefault("goal", {})
-    goal.setdefault("joints_solved", [float(x) for x in outcome.problem.goal_joints])
     return raw
 
 

@@ -81,7 +81,8 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     self_coll = p.self_collision if p.self_collision is not None else chaser.base != "planar"
     scene = CollisionScene(chaser, scenario.obstacles,
                            CollisionOptions(method=p.collision, h_rrt=p.h_rrt,
-                                            self_collision=self_coll), n_threads=nt)
+                                            self_collision=self_coll,
+                                            margin_m=p.clearance), n_threads=nt)
     start_att = attitude_to_quat(chaser, scenario.start_attitude)
     goal_att = attitude_to_quat(chaser, scenario.goal_attitude)
     planar = chaser.base == "planar"

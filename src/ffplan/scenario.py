@@ -31,7 +31,7 @@ _SECTIONS = {
     "planner": {"algorithm", "n_vertices", "k_rk", "t_rk", "k_bi", "u_rrt", "g_rrt", "h_rrt",
                 "zeta", "seed", "collision", "batch_size", "smoothing_window",
                 "attitude_range_deg", "joint_rate_range", "self_collision", "control_subset",
-                "exact_arrival", "rrt_n_vertices"},
+                "exact_arrival", "rrt_n_vertices", "clearance"},
     "limits": {"torque"},
     "trajectory": {"duration", "sample_dt"},
     "name": set(),
@@ -64,6 +64,7 @@ class PlannerSettings:
     control_subset: int = 0
     exact_arrival: bool = False
     rrt_n_vertices: int | None = None
+    clearance: float = 0.005
 
 
 @dataclass(frozen=True)
@@ -368,6 +369,7 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
         self_collision=t.get("self_collision"),
         control_subset=subset,
         exact_arrival=bool(t.get("exact_arrival", d.exact_arrival)),
+        clearance=r.number(t, "planner", "clearance", d.clearance),
         rrt_n_vertices=None if rrt_n is None else r.number(t, "planner", "rrt_n_vertices", None,
                                                            positive=True, integer=True),
     )

@@ -24,12 +24,16 @@ class CollisionOptions:
         h_rrt: sections per link for the point test.
         self_collision: also check pairs of non-adjacent bodies of the chaser.
         base_vs_obstacles: also check the satellite body against the obstacles.
+        margin_m: clearance (m) the planner keeps from obstacles while growing the trees
+            (coal only); the final trajectory check uses zero margin. A small margin absorbs
+            the joint shift at the connection point and the smoothing.
     """
 
     method: str = "coal"
     h_rrt: int = 10
     self_collision: bool = False
     base_vs_obstacles: bool = True
+    margin_m: float = 0.0
 
 
 def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
@@ -80,6 +84,12 @@ class CollisionScene:
         self.geometry_model = gm
         self.obstacle_ids = obstacle_ids
         self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
+        self.margin_pool = None
+        if self.options.margin_m > 0.0:
+            self.margin_pool = pin.GeometryPool(model, gm, max(1, n_threads))
+            for gd in self.margin_pool.getGeometryDatas():
+                for req in gd.collisionRequests:
+                    req.security_margin = self.options.margin_m
         self.data = model.createData()
         self.geometry_data = gm.createData()
         self.kinematics = BatchKinematics(model)
@@ -99,11 +109,12 @@ class CollisionScene:
         """Number of collision pairs checked by coal."""
         return len(self.geometry_model.collisionPairs)
 
-    def collides(self, q: FloatArray) -> BoolArray:
+    def collides(self, q: FloatArray, with_margin: bool = False) -> BoolArray:
         """Whether each configuration collides.
 
         Args:
             q: Pinocchio configurations with the base placed in CS_ine, shape (B, nq).
+            with_margin: count distances below ``margin_m`` as collisions.
 
         Returns:
             (B,) bool.
@@ -113,7 +124,8 @@ class CollisionScene:
             return self._point_test(q)
         if self.n_pairs == 0:
             return np.zeros(q.shape[0], dtype=bool)
-        res = pin.computeCollisionsInParallel(self.n_threads, self.pool, q.T, True)
+        pool = self.margin_pool if with_margin and self.margin_pool is not None else self.pool
+        res = pin.computeCollisionsInParallel(self.n_threads, pool, q.T, True)
         return np.asarray(res, dtype=bool)
 
     def _point_test(self, q: FloatArray) -> BoolArray:

@@ -258,5 +258,5 @@ class FreeFloatingSystem:
         ok = self.within_limits(s)
         if np.any(ok):
             idx = np.flatnonzero(ok)
-            ok[idx] = ~self.scene.collides(self.configurations(s[idx]))
+            ok[idx] = ~self.scene.collides(self.configurations(s[idx]), with_margin=True)
         return ok

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from ffplan.dynamics.state import momentum_world
 from ffplan.output import read_run
@@ -63,9 +64,6 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
         v0 = np.zeros(chaser.model.nv)
         sim = simulate_torques(chaser, q0, v0, t, theta, dtheta, tau)
         q_end = sim.q[-1]
-        th_end = q_end[chaser.nq_base :]
-        rep_end = replay_joint_path(chaser, th_end[None, :], 0.0, problem.r_cm)  # ee offsets
-        import pinocchio as pin
 
         data = chaser.model.createData()
         pin.framesForwardKinematics(chaser.model, data, q_end)
@@ -79,7 +77,6 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
         coms = []
         for k in range(0, len(sim.t), max(1, len(sim.t) // 200)):
             coms.append(np.array(pin.centerOfMass(chaser.model, data, sim.q[k])))
-        del rep_end
         report.update({
             "forward_end_effector_error_m": float(np.linalg.norm(ee_fwd[:dim]
                                                                  - problem.goal_ee[:dim])),

@@ -1,0 +1,26 @@
+"""Shared fixtures: the bundled chasers, loaded once per session (no visual geometry)."""
+
+from __future__ import annotations
+
+import pytest
+
+from ffplan.robot import load_chaser
+from ffplan.robot.chaser import ChaserModel
+
+
+@pytest.fixture(scope="session")
+def planar() -> ChaserModel:
+    """The paper's planar 2-DoF chaser (Rybus et al., Tables I–II)."""
+    return load_chaser("paper_planar_2dof", load_visuals=False)
+
+
+@pytest.fixture(scope="session")
+def ur5() -> ChaserModel:
+    """UR5 on a free-flying satellite (6 arm joints)."""
+    return load_chaser("ur5_chaser", load_visuals=False)
+
+
+@pytest.fixture(scope="session")
+def panda() -> ChaserModel:
+    """Panda on a free-flying satellite (7 arm joints)."""
+    return load_chaser("panda_chaser", load_visuals=False)

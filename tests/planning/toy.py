@@ -1,0 +1,53 @@
+"""A 2-D double integrator with a box obstacle: a toy system for the planner protocol."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class DoubleIntegrator:
+    """State [x, y, vx, vy]; controls ±a per axis for half the step, then damping."""
+
+    dim = 4
+    control_dim = 2
+
+    def __init__(self, obstacle=((0.4, 0.6), (0.2, 0.8)), dt=0.05, steps=4, accel=1.0):
+        self.obstacle = np.asarray(obstacle, dtype=float)  # [[xmin, xmax], [ymin, ymax]]
+        self.dt, self.steps, self.accel = dt, steps, accel
+        idx = np.arange(4)[:, None]
+        self.signs = 1.0 - 2.0 * ((idx >> np.array([1, 0])) & 1)
+
+    @property
+    def n_controls(self) -> int:
+        return 4
+
+    def sample(self, rng, count):
+        out = np.zeros((count, 4))
+        out[:, :2] = rng.uniform(0.0, 1.0, size=(count, 2))
+        return out
+
+    def distance(self, a, b):
+        return np.linalg.norm(a[..., :2] - b[..., :2], axis=-1)
+
+    def embed(self, s):
+        return s[..., :2]
+
+    def propagate(self, states, direction, signs=None):
+        B = states.shape[0]
+        if signs is None:
+            signs = np.broadcast_to(self.signs, (B, 4, 2))
+        s = np.repeat(states, 4, axis=0).copy()
+        sg = signs.reshape(-1, 2)
+        h = np.repeat(np.asarray(direction, dtype=float), 4)[:, None] * self.dt
+        for i in range(self.steps):
+            acc = sg * self.accel if i < self.steps // 2 else -5.0 * s[:, 2:] * np.sign(h)
+            s[:, 2:] += h * acc
+            s[:, :2] += h * s[:, 2:]
+        return s.reshape(B, 4, 4), np.asarray(signs)
+
+    def is_valid(self, s):
+        s = np.atleast_2d(s)
+        inside = np.all((s[:, :2] >= 0.0) & (s[:, :2] <= 1.0), axis=1)
+        (x0, x1), (y0, y1) = self.obstacle
+        hit = (s[:, 0] > x0) & (s[:, 0] < x1) & (s[:, 1] > y0) & (s[:, 1] < y1)
+        return inside & ~hit
