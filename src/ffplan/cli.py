@@ -23,7 +23,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--outdir", type=Path, default=None)
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--n-vertices", type=int, default=None)
-    p.add_argument("--planner", choices=["birrt", "rrt", "apf"], default=None)
+    p.add_argument("--planner", choices=["birrt", "rrt"], default=None)
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     v = sub.add_parser("verify", help="re-simulate a run directory and print its errors")

@@ -181,16 +181,41 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
     t_total = time.perf_counter()
     problem = load_problem(scenario, n_threads)
     p = scenario.planner
+    if p.algorithm == "rrt":
+        return _plan_rrt(problem, progress, t_total)
     if p.algorithm != "birrt":
-        from ffplan.planning.baselines import run_baseline
-
-        return run_baseline(problem, progress, t_total)
+        raise ScenarioError(f"planner '{p.algorithm}' is not available yet; use birrt or rrt")
     opts = BiRRTOptions(n_vertices=p.n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
                         seed=p.seed)
     result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts, progress)
     ia, ib = result.pair
     path = joint_path_from_trees(problem.system, result.trees[0], result.trees[1], ia, ib)
     return finish(problem, result, path.t, path.theta, path.t_connect, t_total)
+
+
+def _plan_rrt(problem: Problem, progress: ProgressFn | None, t_total: float) -> PlanOutcome:
+    """One-directional RRT (section 5): the vertex whose end effector is closest to the goal."""
+    from ffplan.planning.rrt import build_rrt
+    from ffplan.trajectory import joint_path_one_tree
+
+    system, p = problem.system, problem.scenario.planner
+    fid = problem.chaser.ee_frame_id
+    frame = problem.chaser.model.frames[fid]
+
+    def score(states: FloatArray) -> FloatArray:
+        theta = system.theta(states)
+        pts = system.kinematics.points(theta, [int(frame.parentJoint)],
+                                       np.array([frame.placement.translation]))[:, 0]
+        com = system.kinematics.center_of_mass(theta)
+        R = system.rotation(states)
+        ee = problem.r_cm + np.einsum("bij,bj->bi", R, pts - com)
+        return np.linalg.norm(ee - problem.goal_ee, axis=1)
+
+    n_ver = p.rrt_n_vertices or p.n_vertices
+    result = build_rrt(system, problem.x_start, n_ver, score, seed=p.seed,
+                       batch_size=p.batch_size, progress=progress)
+    path = joint_path_one_tree(system, result.trees[0], result.pair[0])
+    return finish(problem, result, path.t, path.theta, None, t_total)
 
 
 def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_path: FloatArray,

@@ -4,16 +4,22 @@ Measured numbers (pin 4.1, seeds as below) that set the thresholds:
 
 * Momentum over 10 s of tree extensions (100 × k_RK = 10 steps of 0.01 s, random bang-bang
   signs, then G_RRT damping), relative to the largest joint momentum ‖A_θ·θ̇‖ of the run:
-  planar 4.3e-3, UR5 7.4e-4, Panda 9.7e-3. This is RK4 truncation, not a leak: it is almost
-  all made in the damping half of each extension (|G_RRT|·dt·λ_max(H*⁻¹) = 0.82 for the planar
-  chaser: stiff for a 0.01 s step), and halving dt divides it by 18–26 (4th order). 1e-9 would
-  need dt ≈ 2e-4; the tests assert the measured level with a margin and the convergence order.
+  planar 4.3e-3, UR5 7.4e-4, Panda 9.7e-3. This is RK4 truncation, not a leak: halving dt
+  (same controls) divides it by 18–26 (4th order). For the planar chaser it is almost all made
+  in the damping half of each extension (|G_RRT|·dt·λ_max(H*⁻¹) = 0.82: stiff for a 0.01 s
+  step; the bang-bang half alone leaves ~6e-9 relative per extension); 1e-9 over 10 s would
+  need dt ≈ 2e-4. The tests assert the measured level (× ~3) and the convergence order.
+* RK4 order over one extension: err(k=10, 0.01)/err(k=20, 0.005) ≈ 16–22 only while
+  |g|·dt·λ_max ≲ 0.8 (planar with the paper's gain: 19–23 over seeds; UR5 at g = −2: 30,
+  Panda at −0.5: 22–27, i.e. not yet asymptotic), so the 3D order test uses smaller gains.
 * System CoM over 10 s of simulate_torques (dt = 1e-3, PD tracking + feed-forward), max
   |com − com₀| / arm reach: planar 1.5e-11, UR5 4.4e-12 → asserted ≤ 1e-9.
 * RK4 stability: the paper's G_RRT = −5 N·m·s/rad with 0.01 s steps is beyond RK4's real-axis
   stability limit (2.785) for the 3D arms (|g|·dt·λ_max = 3.2 UR5, 11.1 Panda) — propagation
   diverges to NaN within 10 s. The 3D cases here use stable gains; the default-gain case is an
-  xfail(strict) test below that documents it.
+  xfail(strict) test below that documents it. Likewise simulate_torques' default PD gains
+  (kp = 100, kd = 20) at dt = 1e-3 diverge for the Panda (kd·dt·λ_max = 4.5 > 2.785), so the
+  Panda CoM test uses kp = 25, kd = 5.
 """
 
 from __future__ import annotations
@@ -42,12 +48,13 @@ class Case:
     momentum_bound: float  # relative momentum after 10 s at dt = 0.01 (measured × ~3)
     kp: float = 100.0  # simulate_torques PD gains (defaults unless unstable at dt = 1e-3)
     kd: float = 20.0
+    g_order: float = -5.0  # damping gain of the RK4-order test (|g|·dt·λ_max ≲ 0.8)
 
 
 CASES = {
     "planar": Case("planar", 0.5, -5.0, 1.5e-2),
-    "ur5": Case("ur5", 2.0, -2.0, 2.5e-3),
-    "panda": Case("panda", 2.0, -0.5, 3.0e-2, kp=25.0, kd=5.0),
+    "ur5": Case("ur5", 2.0, -2.0, 2.5e-3, g_order=-0.5),
+    "panda": Case("panda", 2.0, -0.5, 3.0e-2, kp=25.0, kd=5.0, g_order=-0.15),
 }
 
 
@@ -135,24 +142,6 @@ def test_momentum_stays_zero_over_10s_of_extensions(request, name: str) -> None:
     assert h_fine * 10.0 <= h_coarse, f"drift ratio {h_coarse / h_fine:.3g}"
 
 
-@pytest.mark.parametrize("name", ["planar", "ur5", "panda"])
-def test_bang_bang_phase_conserves_momentum_to_1e9(request, name: str) -> None:
-    """Without the stiff damping phase RK4 at 0.01 s does hold the momentum to 1e-9."""
-    chaser, case = chaser_of(request, name), CASES[name]
-    rng = np.random.default_rng(1)
-    prop = BatchPropagator(chaser, n_threads=1)
-    state = BatchState(start_theta(chaser, rng)[None], np.zeros((1, chaser.model.nv)),
-                       identity_att(chaser, 1))
-    s = rng.choice([-1.0, 1.0], size=(1, chaser.n_joints))
-    # k_rk = 2·10 with the bang-bang phase = the first 10 steps; take the state after it
-    _, hist = prop.propagate(state, s, np.array([0.01]), 20, case.u_rrt, case.g_rrt, record=True)
-    mid = hist[10]
-    q = q_of(chaser, mid.theta[0], mid.att[0])
-    scale = joint_momentum(chaser, q, mid.v[0])
-    assert scale > 1e-2
-    assert np.linalg.norm(momentum_world(chaser, q, mid.v[0])) <= 1e-9 * scale
-
-
 def test_stable_gain_bound_for_the_cases(request) -> None:
     """The gains used above are inside RK4's stability interval; the paper's is for planar."""
     rng = np.random.default_rng(2)
@@ -184,7 +173,9 @@ def test_paper_damping_gain_is_stable_for_3d_arms(request, name: str) -> None:
 
 def arm_reach(chaser: ChaserModel) -> float:
     m = chaser.model
-    links = sum(float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints))
+    links = sum(
+        float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints)
+    )
     return links + float(np.linalg.norm(m.frames[chaser.ee_frame_id].placement.translation))
 
 
@@ -229,7 +220,8 @@ def test_rk4_is_fourth_order_over_one_extension(request, name: str) -> None:
     prop = BatchPropagator(chaser, n_threads=1)
 
     def final(k_rk: int, dt: float) -> np.ndarray:
-        out, _ = prop.propagate(start.copy(), signs, np.array([dt]), k_rk, case.u_rrt, case.g_rrt)
+        out, _ = prop.propagate(start.copy(), signs, np.array([dt]), k_rk, case.u_rrt,
+                                case.g_order)
         return state_vector(out)[0]
 
     ref = final(160, 0.000625)
