@@ -50,8 +50,22 @@ class BatchKinematics:
             self.axis.append(axis)
             self.axis_skew.append(_skew(axis))
         self.masses = np.array([model.inertias[j].mass for j in range(1, model.njoints)])
+        self.rot_inertias = np.array([model.inertias[j].inertia for j in range(1, model.njoints)])
+        # subtree[k, i]: body i (0 = base) moves with arm joint k
+        self.subtree = np.zeros((self.n_joints, self.n_joints + 1), dtype=bool)
+        for k in range(self.n_joints):
+            for i in range(1, self.n_joints + 1):
+                j = i + 1
+                while j > 1:
+                    if j == k + 2:
+                        self.subtree[k, i] = True
+                        break
+                    j = self.parents[j]
         self.levers = np.array([model.inertias[j].lever for j in range(1, model.njoints)])
         self.total_mass = float(self.masses.sum())
+        self.planar = model.joints[1].shortname() == "JointModelPlanar" and all(
+            model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
+        )
 
     def joint_frames(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Placement of every joint (index j-1 for Pinocchio joint j ≥ 1) in the base frame.
@@ -102,3 +116,67 @@ class BatchKinematics:
         R, p = self.joint_frames(theta)
         idx = np.asarray(joint_ids) - 1
         return p[:, idx] + np.einsum("bjkl,jl->bjk", R[:, idx], offsets)
+
+    def momentum_map(self, theta: FloatArray) -> FloatArray:
+        """Zero-momentum base twist per unit joint rate, in the base frame, shape (B, 6, n).
+
+        v_base = map·θ̇ makes the total linear momentum and the angular momentum about the
+        system CoM zero (eq. 19 and the zero angular momentum): with r_i = c_i − c,
+        K_w·ω = −K_θ·θ̇ where K_w = Σ I_i + m_i(|r_i|²·1 − r_i r_iᵀ), and v = c × ω − L_θ·θ̇/M.
+        Rows are [v (3), ω (3)] like Pinocchio's free-flyer twist.
+        """
+        if self.planar:
+            return self._momentum_map_planar(theta)
+        R, p = self.joint_frames(theta)
+        B = theta.shape[0]
+        m = self.masses
+        c_i = p + np.matmul(R, self.levers[None, :, :, None])[..., 0]
+        c = np.tensordot(c_i, m, axes=([1], [0])) / self.total_mass
+        r = c_i - c[:, None, :]
+        Iw = np.matmul(np.matmul(R, self.rot_inertias[None]), np.swapaxes(R, -1, -2))
+        rr = np.sum(r * r, axis=-1)
+        mr = r * m[None, :, None]
+        K_w = Iw.sum(axis=1) + np.eye(3) * np.sum(rr * m, axis=1)[:, None, None]
+        K_w -= np.matmul(np.swapaxes(mr, 1, 2), r)
+        L_th = np.empty((B, 3, self.n_joints))
+        K_th = np.empty((B, 3, self.n_joints))
+        for k in range(self.n_joints):
+            sub = self.subtree[k]
+            a = np.matmul(R[:, k + 1], self.axis[k])
+            ms = m[sub]
+            if self.revolute[k]:
+                lin = np.cross(a[:, None, :], c_i[:, sub] - p[:, k + 1][:, None, :])
+                L_th[:, :, k] = np.tensordot(lin, ms, axes=([1], [0]))
+                K_th[:, :, k] = np.matmul(Iw[:, sub].sum(axis=1), a[:, :, None])[..., 0]
+                K_th[:, :, k] += np.tensordot(np.cross(r[:, sub], lin), ms, axes=([1], [0]))
+            else:
+                L_th[:, :, k] = ms.sum() * a
+                K_th[:, :, k] = np.cross(np.tensordot(r[:, sub], ms, axes=([1], [0])), a)
+        W = -np.linalg.solve(K_w, K_th)
+        V = np.cross(c[:, :, None], W, axis=1) - L_th / self.total_mass
+        return np.concatenate([V, W], axis=1)
+
+    def _momentum_map_planar(self, theta: FloatArray) -> FloatArray:
+        # every axis is z: only x, y positions and the z inertias enter
+        R, p = self.joint_frames(theta)
+        B = theta.shape[0]
+        m = self.masses
+        c_i = (p + np.matmul(R, self.levers[None, :, :, None])[..., 0])[..., :2]
+        c = np.tensordot(c_i, m, axes=([1], [0])) / self.total_mass
+        r = c_i - c[:, None, :]
+        izz = self.rot_inertias[:, 2, 2]
+        K_w = izz.sum() + np.sum(m * np.sum(r * r, axis=-1), axis=1)
+        out = np.zeros((B, 6, self.n_joints))
+        for k in range(self.n_joints):
+            sub = self.subtree[k]
+            d = c_i[:, sub] - p[:, k + 1][:, None, :2]
+            ms = m[sub]
+            lx = -np.tensordot(d[..., 1], ms, axes=([1], [0]))
+            ly = np.tensordot(d[..., 0], ms, axes=([1], [0]))
+            k_th = izz[sub].sum() + np.tensordot(np.sum(r[:, sub] * d, axis=-1), ms,
+                                                 axes=([1], [0]))
+            w = -k_th / K_w
+            out[:, 5, k] = w
+            out[:, 0, k] = c[:, 1] * w - lx / self.total_mass
+            out[:, 1, k] = -c[:, 0] * w - ly / self.total_mass
+        return out
