@@ -120,29 +120,64 @@ class _PairHeap:
 
 
 def choose_candidates(
+    system: PlanningSystem,
     tree: Tree,
     near: IntArray,
     cand: FloatArray,
     signs: FloatArray,
     d: FloatArray,
-) -> tuple[list[int], list[int]]:
-    """Alg. 2 l. 4–12: per row the valid candidate closest to its goal (d = inf when invalid),
-    skipping expansions the vertex already had. Returns (rows, chosen candidate index).
+    timings: Timings,
+) -> tuple[IntArray, IntArray]:
+    """Alg. 2 l. 4–12: per row the valid candidate closest to its goal.
+
+    Validity (limits, collision) is checked lazily: all rows test their closest candidate in
+    one batched call, the rows whose pick was invalid test their next one, and so on. The pick
+    is the one a full check of every candidate would give; collision queries drop from 2^n per
+    extension to about one. Expansions the vertex already had (same control) are skipped.
+
+    Returns:
+        (rows, chosen candidate index per row).
     """
+    n_rows, k = d.shape
     order = np.argsort(d, axis=1)
-    rows, picks = [], []
-    for r in range(d.shape[0]):
-        for j in order[r]:
-            if not np.isfinite(d[r, j]):
+    pos = np.zeros(n_rows, dtype=np.int64)  # next position in ``order`` per row
+    picks = np.full(n_rows, -1, dtype=np.int64)
+    taken: set[tuple[int, bytes]] = set()  # picked in this batch (earlier rows first)
+    invalid: set[tuple[int, bytes]] = set()
+    active = list(range(n_rows))
+    dim = cand.shape[-1]
+    while active:
+        proposed: dict[tuple[int, bytes], int] = {}
+        trial_rows, trial_cols, waiting = [], [], []
+        for r in active:
+            while pos[r] < k:
+                j = int(order[r, pos[r]])
+                key = (int(near[r]), signs[r, j].tobytes())
+                if key in tree.expanded or key in taken or key in invalid:
+                    pos[r] += 1
+                    continue
+                if key in proposed:  # same vertex and control as an earlier row: wait for it
+                    waiting.append(r)
+                    break
+                proposed[key] = r
+                trial_rows.append(r)
+                trial_cols.append(j)
+                pos[r] += 1
                 break
-            key = (int(near[r]), signs[r, j].tobytes())
-            if key in tree.expanded:
-                continue
-            tree.expanded.add(key)
-            rows.append(r)
-            picks.append(int(j))
+        if not trial_rows:
             break
-    return rows, picks
+        rr, jj = np.asarray(trial_rows), np.asarray(trial_cols)
+        t0 = time.perf_counter()
+        ok = system.is_valid(cand[rr, jj].reshape(-1, dim))
+        timings.collision += time.perf_counter() - t0
+        for key, good in zip(proposed, ok.tolist(), strict=True):
+            (taken if good else invalid).add(key)
+        picks[rr[ok]] = jj[ok]
+        retry = set(rr[~ok].tolist()) | set(waiting)
+        active = [r for r in sorted(retry) if pos[r] < k or r in waiting]
+    rows = np.flatnonzero(picks >= 0)
+    tree.expanded |= taken
+    return rows, picks[rows]
 
 
 def extend(
@@ -154,17 +189,13 @@ def extend(
     signs: FloatArray,
     timings: Timings,
 ) -> IntArray:
-    """Validate candidates, pick the best per row and add it to ``tree``; returns new indices."""
-    n_rows, k, dim = cand.shape
-    t0 = time.perf_counter()
-    valid = system.is_valid(cand.reshape(-1, dim)).reshape(n_rows, k)
-    timings.collision += time.perf_counter() - t0
-    d = system.distance(cand, goals[:, None, :])
-    d = np.where(valid, d, np.inf)
-    rows, picks = choose_candidates(tree, near, cand, signs, d)
-    if not rows:
+    """Pick the best valid candidate per row and add it to ``tree``; returns new indices."""
+    if cand.shape[0] == 0:
         return np.zeros(0, dtype=np.int64)
-    r, j = np.asarray(rows), np.asarray(picks)
+    d = system.distance(cand, goals[:, None, :])
+    r, j = choose_candidates(system, tree, near, cand, signs, d, timings)
+    if r.size == 0:
+        return np.zeros(0, dtype=np.int64)
     t0 = time.perf_counter()
     idx = tree.add(cand[r, j], near[r], signs[r, j])
     timings.nearest += time.perf_counter() - t0
