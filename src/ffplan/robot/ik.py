@@ -134,6 +134,7 @@ def solve_goal_joints(
         theta, res = _solve_from(chaser, s, np.asarray(target_position, dtype=float),
                                  target_rotation, R_base, r_cm, iterations, tol)
         best_residual = min(best_residual, res)
+        theta = _nearest_turn(theta, np.asarray(start_joints, dtype=float), lo, hi)
         if res < tol and np.all(theta > lo) and np.all(theta < hi):
             solutions.append(theta)
     if is_free is not None:
@@ -151,3 +152,16 @@ def solve_goal_joints(
         )
     dist = [float(np.linalg.norm(s - start_joints)) for s in solutions]
     return solutions[int(np.argmin(dist))]
+
+
+def _nearest_turn(theta: FloatArray, ref: FloatArray, lo: FloatArray, hi: FloatArray
+                  ) -> FloatArray:
+    """Shift joints by whole turns (same pose) to the value nearest ``ref`` within limits."""
+    out = theta.copy()
+    turn = 2.0 * np.pi
+    for i in range(out.size):
+        k = np.round((ref[i] - out[i]) / turn)
+        for cand in (out[i] + k * turn, out[i] + (k - 1) * turn, out[i] + (k + 1) * turn):
+            if lo[i] < cand < hi[i] and abs(cand - ref[i]) < abs(out[i] - ref[i]):
+                out[i] = cand
+    return out

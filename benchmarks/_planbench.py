@@ -1,0 +1,55 @@
+"""Shared by plan_paper.py and plan_3d.py: grow the trees of a scenario, time the split."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from ffplan.pipeline import load_problem
+from ffplan.planning.birrt import BiRRTOptions, build_birrt
+from ffplan.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+HEADER = (f"{'scenario':<16} {'N/tree':>7} {'wall (s)':>8} {'vert/s/tree':>11} {'dyn (s)':>8} "
+          f"{'NN (s)':>7} {'coll (s)':>8} {'other (s)':>9} {'µs/vert':>8} {'iters':>7} "
+          f"{'d_AB':>8}")
+
+
+def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> dict[str, Any]:
+    """Plan the trees only (no trajectory) and return the timing split."""
+    sc = load_scenario(scenario).with_overrides(n_vertices=n_vertices, seed=seed, **overrides)
+    problem = load_problem(sc)
+    p = sc.planner
+    t0 = time.perf_counter()
+    r = build_birrt(problem.system, problem.x_start, problem.x_goal,
+                    BiRRTOptions(n_vertices=n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
+                                 seed=seed))
+    wall = time.perf_counter() - t0
+    t = r.timings
+    n_total = sum(tree.size for tree in r.trees)
+    return {
+        "scenario": sc.name, "n_vertices": n_vertices, "seed": seed, "wall_s": wall,
+        "vertices_per_s_per_tree": n_total / 2 / wall, "dynamics_s": t.dynamics,
+        "nearest_s": t.nearest, "collision_s": t.collision,
+        "other_s": wall - t.dynamics - t.nearest - t.collision,
+        "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": r.d_ab,
+        "n_controls": problem.system.n_controls, "batch_size": p.batch_size,
+        "threads": problem.system.propagator.n_threads,
+    }
+
+
+def line(row: dict[str, Any]) -> str:
+    return (f"{row['scenario']:<16} {row['n_vertices']:>7} {row['wall_s']:>8.2f} "
+            f"{row['vertices_per_s_per_tree']:>11.0f} {row['dynamics_s']:>8.2f} "
+            f"{row['nearest_s']:>7.2f} {row['collision_s']:>8.2f} {row['other_s']:>9.2f} "
+            f"{row['us_per_vertex']:>8.1f} {row['iterations']:>7} {row['d_ab']:>8.4f}")
+
+
+def write(path: Path, rows: list[dict[str, Any]]) -> None:
+    from ffplan.versions import versions
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"rows": rows, "versions": versions()}, indent=2))
+    print(f"wrote {path}")
