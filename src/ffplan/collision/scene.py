@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -27,6 +28,10 @@ class CollisionOptions:
         margin_m: clearance (m) the planner keeps from obstacles while growing the trees
             (coal only); the final trajectory check uses zero margin. A small margin absorbs
             the joint shift at the connection point and the smoothing.
+        convex_hulls: check the chaser's mesh geometry through the meshes' convex hulls
+            (GJK on hulls instead of BVH traversal: several times faster). A hull contains its
+            mesh, so this never misses a collision; it can only report one a little early
+            (in concavities).
     """
 
     method: str = "coal"
@@ -34,6 +39,14 @@ class CollisionOptions:
     self_collision: bool = False
     base_vs_obstacles: bool = True
     margin_m: float = 0.0
+    convex_hulls: bool = True
+
+
+def _use_convex_hull(go: pin.GeometryObject) -> None:
+    geom = go.geometry
+    if isinstance(geom, coal.BVHModelBase) and geom.num_vertices > 0:
+        geom.buildConvexHull(True, "Qt")
+        go.geometry = geom.convex
 
 
 def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
@@ -64,6 +77,9 @@ class CollisionScene:
         model = chaser.model
         gm = chaser.collision_model.copy()
         robot_ids = list(range(gm.ngeoms))
+        if self.options.convex_hulls:
+            for go in gm.geometryObjects:
+                _use_convex_hull(go)
         obstacle_ids = []
         for k, ob in enumerate(self.obstacles):
             go = pin.GeometryObject(f"{ob.name}_{k}", 0, 0, ob.placement(), ob.geometry())
