@@ -141,13 +141,13 @@ def solve_goal_joints(
         free = [s for s in solutions if is_free(s)]
         if solutions and not free:
             raise UnreachableGoalError(
-                f"every inverse-kinematics solution for the goal {list(np.round(target_position, 4))}"
+                f"every inverse-kinematics solution for the goal {_fmt(target_position)}"
                 " collides"
             )
         solutions = free
     if not solutions:
         raise UnreachableGoalError(
-            f"goal end effector {list(np.round(np.asarray(target_position), 4))} m is out of reach"
+            f"goal end effector {_fmt(target_position)} m is out of reach"
             f" at the goal attitude (best residual {best_residual:.3g} within joint limits)"
         )
     dist = [float(np.linalg.norm(s - start_joints)) for s in solutions]
@@ -165,3 +165,7 @@ def _nearest_turn(theta: FloatArray, ref: FloatArray, lo: FloatArray, hi: FloatA
             if lo[i] < cand < hi[i] and abs(cand - ref[i]) < abs(out[i] - ref[i]):
                 out[i] = cand
     return out
+
+
+def _fmt(x: FloatArray) -> str:
+    return "[" + ", ".join(f"{float(v):.4g}" for v in np.asarray(x).reshape(-1)) + "]"
