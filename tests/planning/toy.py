@@ -21,6 +21,9 @@ class DoubleIntegrator:
     def n_controls(self) -> int:
         return 4
 
+    def control_signs(self, count):
+        return np.broadcast_to(self.signs, (count, 4, 2))
+
     def sample(self, rng, count):
         out = np.zeros((count, 4))
         out[:, :2] = rng.uniform(0.0, 1.0, size=(count, 2))
@@ -35,15 +38,16 @@ class DoubleIntegrator:
     def propagate(self, states, direction, signs=None):
         B = states.shape[0]
         if signs is None:
-            signs = np.broadcast_to(self.signs, (B, 4, 2))
-        s = np.repeat(states, 4, axis=0).copy()
+            signs = self.control_signs(B)
+        k = signs.shape[1]
+        s = np.repeat(states, k, axis=0).copy()
         sg = signs.reshape(-1, 2)
-        h = np.repeat(np.asarray(direction, dtype=float), 4)[:, None] * self.dt
+        h = np.repeat(np.asarray(direction, dtype=float), k)[:, None] * self.dt
         for i in range(self.steps):
             acc = sg * self.accel if i < self.steps // 2 else -5.0 * s[:, 2:] * np.sign(h)
             s[:, 2:] += h * acc
             s[:, :2] += h * s[:, 2:]
-        return s.reshape(B, 4, 4), np.asarray(signs)
+        return s.reshape(B, k, 4), np.asarray(signs)
 
     def is_valid(self, s):
         s = np.atleast_2d(s)

@@ -152,6 +152,9 @@ def choose_candidates(
         for r in active:
             while pos[r] < k:
                 j = int(order[r, pos[r]])
+                if not np.isfinite(d[r, j]):  # not propagated (expanded before) or diverged
+                    pos[r] = k
+                    break
                 key = (int(near[r]), signs[r, j].tobytes())
                 if key in tree.expanded or key in taken or key in invalid:
                     pos[r] += 1
@@ -178,6 +181,42 @@ def choose_candidates(
     rows = np.flatnonzero(picks >= 0)
     tree.expanded |= taken
     return rows, picks[rows]
+
+
+def propagate_unexpanded(
+    system: PlanningSystem, segments: list[tuple[Tree, IntArray, float]]
+) -> list[tuple[FloatArray, FloatArray]]:
+    """Candidates of every (tree, nearest vertices, time direction) segment in one call.
+
+    A vertex is never expanded twice with the same control, so only the controls a vertex has
+    not been expanded with are propagated; the others come back as NaN rows (about a fifth of
+    the candidates of a 10,000-vertex paper run).
+    """
+    counts = [len(near) for _, near, _ in segments]
+    total = sum(counts)
+    signs = np.asarray(system.control_signs(total))
+    k = signs.shape[1]
+    fresh = np.ones((total, k), dtype=bool)
+    row = 0
+    for tree, near, _ in segments:
+        if tree.expanded:
+            for r, v in enumerate(near.tolist()):
+                for j in range(k):
+                    if (v, signs[row + r, j].tobytes()) in tree.expanded:
+                        fresh[row + r, j] = False
+        row += len(near)
+    states = np.concatenate([tree.states[near] for tree, near, _ in segments])
+    direction = np.concatenate([np.full(len(near), d) for _, near, d in segments])
+    rr, jj = np.nonzero(fresh)
+    cand = np.full((total, k, system.dim), np.nan)
+    if rr.size:
+        out, _ = system.propagate(states[rr], direction[rr], signs[rr, jj][:, None, :])
+        cand[rr, jj] = out[:, 0]
+    result, row = [], 0
+    for c in counts:
+        result.append((cand[row : row + c], signs[row : row + c]))
+        row += c
+    return result
 
 
 def extend(
@@ -263,14 +302,12 @@ def build_birrt(
             ga_all, na_all = ga_all[:0], na_all[:0]
         if not grow_b:
             gb_all, nb_all = gb_all[:0], nb_all[:0]
-        starts = np.concatenate([tree_a.states[na_all], tree_b.states[nb_all]])
-        direction = np.concatenate([np.ones(len(na_all)), -np.ones(len(nb_all))])
         t0 = time.perf_counter()
-        cand, signs = system.propagate(starts, direction)
+        (cand_a, signs_a), (cand_b, signs_b) = propagate_unexpanded(
+            system, [(tree_a, na_all, 1.0), (tree_b, nb_all, -1.0)])
         timings.dynamics += time.perf_counter() - t0
-        na = len(na_all)
-        new_a = extend(system, tree_a, na_all, ga_all, cand[:na], signs[:na], timings)
-        new_b = extend(system, tree_b, nb_all, gb_all, cand[na:], signs[na:], timings)
+        new_a = extend(system, tree_a, na_all, ga_all, cand_a, signs_a, timings)
+        new_b = extend(system, tree_b, nb_all, gb_all, cand_b, signs_b, timings)
         # keep the closest pairs up to date (exact: every new vertex vs the other tree)
         t0 = time.perf_counter()
         improved = False

@@ -25,6 +25,10 @@ class PlanningSystem(Protocol):
         """Candidate controls tried per extension."""
         ...
 
+    def control_signs(self, count: int) -> FloatArray:
+        """The controls to try for ``count`` extensions, shape (count, n_controls, control_dim)."""
+        ...
+
     def sample(self, rng: np.random.Generator, count: int) -> FloatArray:
         """``count`` random states, shape (count, dim)."""
         ...

@@ -13,7 +13,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.planning.birrt import PlannerResult, ProgressFn, Timings, extend
+from ffplan.planning.birrt import PlannerResult, ProgressFn, Timings, extend, propagate_unexpanded
 from ffplan.planning.protocol import PlanningSystem
 from ffplan.planning.tree import Tree
 
@@ -53,7 +53,7 @@ def build_rrt(
         near = tree.nn.nearest(goals)[0]
         timings.nearest += time.perf_counter() - t1
         t1 = time.perf_counter()
-        cand, signs = system.propagate(tree.states[near], np.ones(k))
+        ((cand, signs),) = propagate_unexpanded(system, [(tree, near, 1.0)])
         timings.dynamics += time.perf_counter() - t1
         extend(system, tree, near, goals, cand, signs, timings)
         it += k
