@@ -17,9 +17,10 @@ Measured numbers (pin 4.1, seeds as below) that set the thresholds:
 * RK4 stability: the paper's G_RRT = −5 N·m·s/rad with 0.01 s steps is beyond RK4's real-axis
   stability limit (2.785) for the 3D arms (|g|·dt·λ_max = 3.2 UR5, 11.1 Panda) — propagation
   diverges to NaN within 10 s. The 3D cases here use stable gains; the default-gain case is an
-  xfail(strict) test below that documents it. Likewise simulate_torques' default PD gains
-  (kp = 100, kd = 20) at dt = 1e-3 diverge for the Panda (kd·dt·λ_max = 4.5 > 2.785), so the
-  Panda CoM test uses kp = 25, kd = 5.
+  xfail(strict) test below that documents it; ffplan refuses such a g_rrt (exit 2). The
+  simulate_torques PD gains
+  are accelerations (the PD term is scaled by the reduced inertia H*), so the defaults
+  (kp = 100 s⁻², kd = 20 s⁻¹) are stable for every arm at dt = 1e-3.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ class Case:
 CASES = {
     "planar": Case("planar", 0.5, -5.0, 1.5e-2),
     "ur5": Case("ur5", 2.0, -2.0, 2.5e-3, g_order=-0.5),
-    "panda": Case("panda", 2.0, -0.5, 3.0e-2, kp=25.0, kd=5.0, g_order=-0.15),
+    "panda": Case("panda", 2.0, -0.5, 3.0e-2, g_order=-0.15),
 }
 
 

@@ -69,3 +69,22 @@ def joint_torques(
         a_b = -np.linalg.solve(M[:nvb, :nvb], f[:nvb])
         out[k] = f[nvb:] + M[nvb:, :nvb] @ a_b
     return out
+
+
+RK4_REAL_STABILITY = 2.785  # RK4 is stable for h·λ in (−2.785, 0] on the real axis
+
+
+def damping_gain_limit(chaser: ChaserModel, thetas: FloatArray, t_rk: float) -> float:
+    """Largest |G_RRT| for which RK4 at step t_rk keeps u = G·θ̇ damping stable.
+
+    The damping phase is θ̈ ≈ G·H*⁻¹·θ̇ with H* the reduced (zero-momentum) joint inertia,
+    H* = M_θθ − M_θb M_bb⁻¹ M_bθ; RK4 needs |G|·t_rk·λmax(H*⁻¹) < 2.785 at every configuration
+    visited (evaluated at ``thetas``, shape (K, n)).
+    """
+    nb = chaser.nv_base
+    lam = 0.0
+    for theta in np.atleast_2d(thetas):
+        M = mass_matrix(chaser, chaser.neutral_q(theta))
+        H = M[nb:, nb:] - M[nb:, :nb] @ np.linalg.solve(M[:nb, :nb], M[:nb, nb:])
+        lam = max(lam, 1.0 / float(np.linalg.eigvalsh(H).min()))
+    return RK4_REAL_STABILITY / (t_rk * lam)

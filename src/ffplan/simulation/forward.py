@@ -2,8 +2,11 @@
 
 The full free-floating state (base pose included) is integrated with RK4 on eq. 17 (``pin.aba``,
 zero base wrench), the configuration advanced on the manifold with ``pin.integrate``. The joint
-torque is the planned feed-forward plus u_PD = K_p(θ_ref − θ) + K_d(θ̇_ref − θ̇), the reference
-linearly interpolated between trajectory samples. Returns the states, so momentum and CoM drift
+torque is the planned feed-forward plus u_PD = H*(θ)·[K_p(θ_ref − θ) + K_d(θ̇_ref − θ̇)], the
+reference linearly interpolated between trajectory samples. Scaling the PD term by the reduced
+(zero-momentum) joint inertia H* = M_θθ − M_θb M_bb⁻¹ M_bθ, updated every step, makes K_p and K_d
+accelerations per unit error (s⁻², s⁻¹): the same gains track a 0.1 kg wrist and a 5 kg
+shoulder alike, and stay inside RK4's stability region for any arm. Returns the states, so momentum and CoM drift
 can be measured.
 """
 
@@ -53,8 +56,8 @@ def simulate_torques(
         q0, v0: initial Pinocchio state.
         t_ref: reference times (s).
         theta_ref, dtheta_ref, tau_ff: (N, n) reference joints, rates and torques.
-        kp: proportional gain (N·m/rad); 0 disables the loop.
-        kd: derivative gain (N·m·s/rad).
+        kp: proportional gain (s⁻², scaled by H*); 0 disables the loop.
+        kd: derivative gain (s⁻¹, scaled by H*).
         dt: integration step (s).
     """
     model = chaser.model
@@ -70,9 +73,16 @@ def simulate_torques(
         tf = np.array([np.interp(t, t_ref, tau_ff[:, j]) for j in range(theta_ref.shape[1])])
         return th, dth, tf
 
+    H = np.eye(chaser.n_joints)
+
+    def reduced_inertia(q: FloatArray) -> FloatArray:
+        M = np.array(pin.crba(model, data, q))
+        M = np.triu(M) + np.triu(M, 1).T
+        return M[nvb:, nvb:] - M[nvb:, :nvb] @ np.linalg.solve(M[:nvb, :nvb], M[:nvb, nvb:])
+
     def accel(t: float, q: FloatArray, v: FloatArray) -> FloatArray:
         th, dth, tf = ref(t)
-        u = tf + kp * (th - q[chaser.nq_base :]) + kd * (dth - v[nvb:])
+        u = tf + H @ (kp * (th - q[chaser.nq_base :]) + kd * (dth - v[nvb:]))
         tau = np.zeros(model.nv)
         tau[nvb:] = u
         return np.array(pin.aba(model, data, q, v, tau))
@@ -83,6 +93,8 @@ def simulate_torques(
     qs[0], vs[0] = q, v
     for i in range(steps):
         t = i * h
+        if kp or kd:
+            H = reduced_inertia(q)
         a1 = accel(t, q, v)
         q2, v2 = pin.integrate(model, q, 0.5 * h * v), v + 0.5 * h * a1
         a2 = accel(t + 0.5 * h, q2, v2)
