@@ -116,3 +116,15 @@ control_subset = 8
     summary = _plan_and_verify(scenario, tmp_path / "z1", capsys)
     assert summary["end_effector_frame"] == "gripperMover"
     assert len(summary["joint_names"]) == 6
+
+
+def test_unstable_damping_gain_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                          ) -> None:
+    text = UR5.read_text().replace("g_rrt = -2.0", "g_rrt = -5.0")
+    scenario = tmp_path / "ur5_paper_gain.toml"
+    scenario.write_text(text)
+    out = tmp_path / "out"
+    assert main(["plan", str(scenario), "-o", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "[planner] g_rrt" in err[0] and "unstable" in err[0]
+    assert not out.exists()
