@@ -1,4 +1,4 @@
-"""Command line: ``ffplan plan | verify | info | compose`` (DESIGN.md's contract)."""
+"""Command line: ``ffplan plan | verify | info | compose | replay | figures`` (DESIGN.md)."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--outdir", type=Path, default=None)
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--n-vertices", type=int, default=None)
-    p.add_argument("--planner", choices=["birrt", "rrt"], default=None)
+    p.add_argument("--planner", choices=["birrt", "rrt", "apf"], default=None)
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     v = sub.add_parser("verify", help="re-simulate a run directory and print its errors")
@@ -40,6 +40,30 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--mount", type=float, nargs=6, default=None, metavar=("X", "Y", "Z", "R", "P", "Yaw"))
     c.add_argument("-o", "--output", type=Path, required=True)
     c.add_argument("--overwrite", action="store_true")
+    r = sub.add_parser("replay", help="replay a run directory in Meshcat (browser)")
+    r.add_argument("outdir", type=Path)
+    r.add_argument("--html", type=Path, nargs="?", const=Path(), default=None, metavar="FILE",
+                   help="write a self-contained HTML page instead of serving "
+                        "(default FILE: OUTDIR/replay.html)")
+    r.add_argument("--open", action="store_true", help="open the replay in the web browser")
+    r.add_argument("--trees", action="store_true", help="also draw the tree edges")
+    r.add_argument("--collision-geometry", action="store_true",
+                   help="draw the collision geometry (a much smaller page for mesh robots)")
+    f = sub.add_parser("figures", help="write the paper's figures (PNG) into OUTDIR/figures/")
+    f.add_argument("outdir", type=Path)
+    f.add_argument("--compare", type=Path, nargs="+", default=[], metavar="RUNDIR",
+                   help="other runs of the scenario to overlay on Figs. 7-9 (e.g. rrt, apf)")
+    k = sub.add_parser("campaign", help="run many plans (planners × seeds × grid) into DIR")
+    k.add_argument("campaign", type=Path, help="campaign file (TOML)")
+    k.add_argument("-o", "--outdir", type=Path, required=True, metavar="DIR",
+                   help="campaign directory; run again with the same DIR to resume")
+    k.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: the available cores)")
+    k.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask distributed scheduler, e.g. tcp://10.0.0.5:8786")
+    k.add_argument("--ompl-log", type=Path, default=None, metavar="FILE",
+                   help="also write the runs as an OMPL benchmark log (Planner Arena)")
+    k.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     return ap
 
 
@@ -83,7 +107,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     write_run(outcome, outdir, overwrite=args.overwrite)
     s = outcome.summary
     if not args.quiet:
-        print(f"{outdir}: success={s['success']} d_AB={s['d_ab']:.5g} n_AB={s['n_ab']} "
+        d_ab = "n/a" if s["d_ab"] is None else f"{s['d_ab']:.5g}"
+        print(f"{outdir}: success={s['success']} d_AB={d_ab} n_AB={s['n_ab']} "
               f"ee_error={s['final_end_effector_error_m']:.4g} m "
               f"attitude_error={s['final_base_attitude_error_deg']:.4g} deg "
               f"planning={s['planning_time_s']:.1f} s total={s['total_time_s']:.1f} s")
@@ -156,11 +181,84 @@ def cmd_compose(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_replay(args: argparse.Namespace) -> int:
+    """``ffplan replay``: Meshcat live on 127.0.0.1, or a static HTML page with ``--html``."""
+    import webbrowser
+
+    from ffplan.viz.replay import replay_html, serve_replay
+    from ffplan.viz.scene import ReplayOptions
+
+    options = ReplayOptions(trees=args.trees, collision_geometry=args.collision_geometry)
+    if args.html is None:
+        serve_replay(args.outdir, options, open_browser=args.open)
+        return EXIT_OK
+    page = replay_html(args.outdir, options)
+    html = args.outdir / "replay.html" if args.html == Path() else args.html
+    tmp = html.with_name(f".{html.name}.tmp")
+    try:
+        tmp.write_text(page, encoding="utf-8")
+        tmp.replace(html)
+    except OSError as err:
+        tmp.unlink(missing_ok=True)
+        return _fail(f"cannot write {html}: {err.strerror or err}")
+    print(html)
+    if args.open:
+        webbrowser.open(html.resolve().as_uri(), new=2)
+    return EXIT_OK
+
+
+def cmd_figures(args: argparse.Namespace) -> int:
+    """``ffplan figures``: the paper's figures of a run as PNG files in OUTDIR/figures/."""
+    from ffplan.viz.figures import paper_figures
+    from ffplan.viz.run_data import load_run_data
+
+    run = load_run_data(args.outdir)
+    compare = [load_run_data(d) for d in args.compare]
+    for other in compare:
+        if (other.chaser.base, other.n_joints) != (run.chaser.base, run.n_joints):
+            return _fail(f"--compare {other.outdir}: a {other.chaser.base} run with "
+                         f"{other.n_joints} joints cannot be overlaid on {args.outdir} "
+                         f"({run.chaser.base}, {run.n_joints} joints)")
+    figures = paper_figures(run, compare)
+    outdir = args.outdir / "figures"
+    try:
+        outdir.mkdir(exist_ok=True)
+        for name, fig in figures.items():
+            tmp = outdir / f".{name}.png.tmp"
+            fig.savefig(tmp, format="png")
+            tmp.replace(outdir / f"{name}.png")
+            print(outdir / f"{name}.png")
+    except OSError as err:
+        return _fail(f"cannot write the figures into {outdir}: {err.strerror or err}")
+    return EXIT_OK
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """``ffplan campaign``: exit 0 when every run finished, 1 when some raised, 130 on Ctrl-C."""
+    from ffplan.campaign import load_campaign, run_campaign
+
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers must be ≥ 1, got {args.workers}")
+    spec = load_campaign(args.campaign)
+    res = run_campaign(spec, args.outdir, workers=args.workers, scheduler=args.scheduler,
+                       progress=False if args.quiet else None, ompl_log=args.ompl_log)
+    if res.interrupted:
+        print(f"ffplan: interrupted; {res.finished} of {res.total} runs are in "
+              f"{args.outdir / 'runs'} (run again to resume)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if not args.quiet:
+        print(f"{args.outdir}: {res.finished} of {res.total} runs finished ({res.skipped} "
+              f"earlier, {res.completed} now, {len(res.failed)} failed) in {res.wall_s:.0f} s; "
+              f"report: {args.outdir / 'report.md'}")
+    return EXIT_OK if not res.failed else EXIT_MISSED
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``ffplan`` console script."""
     args = _parser().parse_args(argv)
     commands = {"plan": cmd_plan, "verify": cmd_verify, "info": cmd_info,
-                "compose": cmd_compose}
+                "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
+                "campaign": cmd_campaign}
     try:
         return commands[args.command](args)
     except FfplanError as err:

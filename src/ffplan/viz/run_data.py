@@ -1,0 +1,214 @@
+"""A run directory read back for display: trajectory columns, trees, goal and the model."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ffplan._types import FloatArray, IntArray
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.dynamics.state import com_in_base
+from ffplan.errors import FfplanError, OutputError
+from ffplan.output import read_run
+from ffplan.robot.chaser import ChaserModel, load_chaser, set_base_inertia
+from ffplan.scenario import Scenario, load_scenario
+
+
+@dataclass(frozen=True)
+class TreeData:
+    """One motion tree of trees.npz.
+
+    Attributes:
+        states: (N, dim) vertex states [θ (n), v (nv), attitude (1 yaw | 4 quaternion)].
+        parents: (N,) parent index of each vertex (−1 for the root).
+    """
+
+    states: FloatArray
+    parents: IntArray
+
+
+@dataclass(frozen=True)
+class RunData:
+    """What the figures and the replay need from a run directory.
+
+    Attributes:
+        outdir: the run directory.
+        summary: summary.json.
+        scenario: the resolved scenario.toml.
+        chaser: the model, with the scenario's mass overrides (and visuals if asked).
+        t: (N,) sample times (s).
+        theta, dtheta, tau: (N, n) joints (rad), rates (rad/s), torques (N·m).
+        base_position: (N, 3) satellite frame origin in CS_ine (m).
+        att: (N,) planar yaw (rad) or (N, 4) quaternions (x, y, z, w).
+        ee_position: (N, 3) end effector in CS_ine (m).
+        r_cm: (3,) fixed system centre of mass in CS_ine (m).
+        goal_ee: (3,) target end-effector position (m).
+        goal_att: goal yaw (1,) or quaternion (4,).
+        goal_joints: (n,) goal joints (rad).
+        t_connect: time of the connection T_A → T_B (s), None for one-tree planners.
+        trees: trees A and B (B absent for one-tree planners); empty without trees.npz.
+        pair: (i_A, i_B) connecting vertices (i_A only for one-tree planners).
+    """
+
+    outdir: Path
+    summary: dict[str, Any]
+    scenario: Scenario
+    chaser: ChaserModel
+    t: FloatArray
+    theta: FloatArray
+    dtheta: FloatArray
+    tau: FloatArray
+    base_position: FloatArray
+    att: FloatArray
+    ee_position: FloatArray
+    r_cm: FloatArray
+    goal_ee: FloatArray
+    goal_att: FloatArray
+    goal_joints: FloatArray
+    t_connect: float | None
+    trees: tuple[TreeData, ...]
+    pair: tuple[int, ...]
+
+    @property
+    def planar(self) -> bool:
+        """A planar (2D) run."""
+        return self.chaser.base == "planar"
+
+    @property
+    def dim(self) -> int:
+        """Workspace dimension: 2 (planar) or 3."""
+        return 2 if self.planar else 3
+
+    @property
+    def n_joints(self) -> int:
+        """Arm joints n."""
+        return self.chaser.n_joints
+
+    @property
+    def label(self) -> str:
+        """Legend label of the run: its planner's name."""
+        return {"birrt": "bi-directional RRT", "rrt": "RRT (one tree)", "apf": "APF"}.get(
+            str(self.summary.get("planner", "")), str(self.summary.get("planner", "run")))
+
+    def rotation(self, att: FloatArray) -> FloatArray:
+        """Rotation matrices of attitude coordinates: yaw (…,) or quaternions (…, 4)."""
+        return yaw_to_matrix(np.asarray(att)) if self.planar else quat_to_matrix(att)
+
+    def configurations(self) -> FloatArray:
+        """(N, nq) Pinocchio configurations of the trajectory samples."""
+        N = self.t.size
+        q = np.tile(self.chaser.neutral_q(), (N, 1))
+        q[:, self.chaser.nq_base :] = self.theta
+        if self.planar:
+            q[:, 0:2] = self.base_position[:, :2]
+            q[:, 2], q[:, 3] = np.cos(self.att), np.sin(self.att)
+        else:
+            q[:, 0:3], q[:, 3:7] = self.base_position, self.att
+        return q
+
+    def goal_configuration(self) -> FloatArray:
+        """Pinocchio configuration of the goal state, the base placed by eq. 18."""
+        R = self.rotation(self.goal_att[0] if self.planar else self.goal_att)
+        p = self.r_cm - R @ com_in_base(self.chaser, self.goal_joints)
+        q = self.chaser.neutral_q(self.goal_joints)
+        if self.planar:
+            q[0:2], q[2:4] = p[:2], [np.cos(self.goal_att[0]), np.sin(self.goal_att[0])]
+        else:
+            q[0:3], q[3:7] = p, self.goal_att
+        return q
+
+
+def load_chaser_of(scenario: Scenario, load_visuals: bool) -> ChaserModel:
+    """The scenario's chaser with its base mass and inertia overrides (as in load_problem)."""
+    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
+                         end_effector=scenario.end_effector, load_visuals=load_visuals)
+    if scenario.base_mass is not None or scenario.base_inertia is not None:
+        inertia = None if scenario.base_inertia is None else np.asarray(scenario.base_inertia,
+                                                                        dtype=float)
+        set_base_inertia(chaser, scenario.base_mass, inertia)
+    if scenario.base_mass_scale != 1.0:
+        s = scenario.base_mass_scale
+        set_base_inertia(chaser, chaser.base_mass * s, chaser.base_inertia * s)
+    return chaser
+
+
+def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
+    """Read a run directory (summary.json, trajectory.csv, scenario.toml, trees.npz).
+
+    Raises:
+        OutputError: the directory is missing or is not a readable run directory.
+    """
+    outdir = Path(outdir)
+    if not outdir.is_dir():
+        raise OutputError(f"run directory not found: {outdir}")
+    for name in ("summary.json", "trajectory.csv", "scenario.toml"):
+        if not (outdir / name).is_file():
+            raise OutputError(f"{outdir} is not a run directory (no {name})")
+    summary, header, rows = read_run(outdir)
+    try:
+        scenario = load_scenario(outdir / "scenario.toml")
+        chaser = load_chaser_of(scenario, load_visuals)
+    except FfplanError as err:
+        raise OutputError(f"{outdir}/scenario.toml: {err}") from err
+    planar = chaser.base == "planar"
+    n = chaser.n_joints
+    col = {h: i for i, h in enumerate(header)}
+
+    def cols(*names: str) -> FloatArray:
+        missing = [c for c in names if c not in col]
+        if missing:
+            raise OutputError(f"{outdir}/trajectory.csv: missing columns {', '.join(missing)}")
+        return rows[:, [col[c] for c in names]]
+
+    joints = [str(i + 1) for i in range(n)]
+    xyz = ("x", "y") if planar else ("x", "y", "z")
+    base = np.zeros((rows.shape[0], 3))
+    ee = np.zeros((rows.shape[0], 3))
+    base[:, : len(xyz)] = cols(*[f"base_{a}" for a in xyz])
+    ee[:, : len(xyz)] = cols(*[f"ee_{a}" for a in xyz])
+    att = cols("base_yaw")[:, 0] if planar else cols(*[f"base_q{a}" for a in "xyzw"])
+    r_cm = np.asarray(summary.get("system_com") or _system_com(chaser, scenario), dtype=float)
+    goal_att_iface = np.asarray(summary.get("goal_base_attitude", scenario.goal_attitude))
+    goal_att = goal_att_iface[:1] if planar else zyx_to_quat(goal_att_iface)
+    goal_ee = np.zeros(3)
+    goal_ee_given = summary.get("goal_end_effector", scenario.goal_end_effector)
+    if goal_ee_given is not None:
+        goal_ee[: len(goal_ee_given)] = goal_ee_given
+    theta = cols(*[f"theta_{j}" for j in joints])
+    goal_joints = summary.get("goal_joints", scenario.goal_joints)
+    goal_joints = theta[-1] if goal_joints is None else np.asarray(goal_joints, dtype=float)
+    trees, pair = _trees(outdir)
+    t_connect = summary.get("t_connect_s")
+    return RunData(
+        outdir=outdir, summary=summary, scenario=scenario, chaser=chaser,
+        t=cols("t")[:, 0], theta=theta,
+        dtheta=cols(*[f"dtheta_{j}" for j in joints]), tau=cols(*[f"tau_{j}" for j in joints]),
+        base_position=base, att=att, ee_position=ee, r_cm=r_cm, goal_ee=goal_ee,
+        goal_att=goal_att, goal_joints=goal_joints,
+        t_connect=None if t_connect is None else float(t_connect), trees=trees, pair=pair,
+    )
+
+
+def _system_com(chaser: ChaserModel, scenario: Scenario) -> FloatArray:
+    """CS_ine is at the start position of the satellite frame (section 5)."""
+    att = np.asarray(scenario.start_attitude, dtype=float)
+    R = yaw_to_matrix(att[0]) if chaser.base == "planar" else quat_to_matrix(zyx_to_quat(att))
+    return np.asarray(R @ com_in_base(chaser, scenario.start_joints))
+
+
+def _trees(outdir: Path) -> tuple[tuple[TreeData, ...], tuple[int, ...]]:
+    path = outdir / "trees.npz"
+    if not path.is_file():
+        return (), ()
+    try:
+        with np.load(path) as npz:
+            trees = tuple(TreeData(np.asarray(npz[f"{k}_states"]), np.asarray(npz[f"{k}_parents"]))
+                          for k in "ab" if f"{k}_states" in npz)
+            pair = tuple(int(i) for i in np.asarray(npz["pair"]).reshape(-1)) if "pair" in npz \
+                else ()
+    except (OSError, ValueError, KeyError) as err:
+        raise OutputError(f"{path} is not readable: {err}") from err
+    return trees, pair

@@ -1,0 +1,62 @@
+"""Small run directories (planar paper scenario, UR5 free flyer), planned once per session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ffplan.output import write_run
+from ffplan.pipeline import plan
+from ffplan.robot import models_dir
+from ffplan.scenario import load_scenario
+
+UR5_SCENARIO = """
+name = "ur5_small"
+
+[robot]
+model = "ur5_chaser"
+
+[start]
+joints = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+base_attitude = [0.0, 0.0, 0.0]
+
+[goal]
+joints = [0.3, -1.4, 1.4, -1.5, -1.57, 0.2]
+base_attitude = [0.02, 0.01, 0.0]
+
+[[obstacles]]
+shape = "box"
+center = [1.7, 0.25, -0.1]
+size = [0.6, 0.6, 0.6]
+
+[[obstacles]]
+shape = "sphere"
+center = [1.2, -0.9, 0.3]
+radius = 0.15
+
+[planner]
+n_vertices = 150
+u_rrt = 2.0
+g_rrt = -2.0
+control_subset = 8
+seed = 1
+"""
+
+
+@pytest.fixture(scope="session")
+def planar_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The paper's scenario with small trees (the plan may miss the tolerances)."""
+    scenario = load_scenario(models_dir() / "scenarios" / "paper_planar.toml")
+    outcome = plan(scenario.with_overrides(n_vertices=800, batch_size=8), n_threads=1)
+    return write_run(outcome, tmp_path_factory.mktemp("viz") / "planar")
+
+
+@pytest.fixture(scope="session")
+def ur5_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A six-DoF free-flyer run with goal joints given directly and tiny trees."""
+    base = tmp_path_factory.mktemp("viz3d")
+    path = base / "ur5_small.toml"
+    path.write_text(UR5_SCENARIO)
+    outcome = plan(load_scenario(path), n_threads=1)
+    return write_run(outcome, base / "run")
