@@ -83,7 +83,9 @@ def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False) -> Pa
                 trees[f"{name}_{key}"] = arr
         trees["pair"] = np.asarray(outcome.result.pair)
         trees["d_ab_history"] = np.asarray(outcome.result.d_ab_history, dtype=float)
-        np.savez_compressed(tmp / "trees.npz", **trees)
+        # allow_pickle spelled out at numpy's default only so that mypy does not check the
+        # **trees values against that bool parameter (no array here is an object array)
+        np.savez_compressed(tmp / "trees.npz", allow_pickle=True, **trees)
         if outdir.exists():
             backup = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.old.", dir=outdir.parent))
             backup.rmdir()

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
+from tests.planning.toy import DoubleIntegrator
 
 from ffplan.planning.birrt import BiRRTOptions, build_birrt
-from tests.planning.toy import DoubleIntegrator
 
 
 @pytest.mark.parametrize("batch", [1, 8])

@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.planning.toy import DoubleIntegrator
 
 from ffplan.planning.birrt import Timings, choose_candidates
 from ffplan.planning.tree import Tree
-
-from tests.planning.toy import DoubleIntegrator
 
 
 class CountingSystem(DoubleIntegrator):

@@ -40,7 +40,9 @@ def points_in_boxes(
 
     Args:
         points: (B, P, 3) link points in CS_ine.
-        corners, edges, edge_sq: from :func:`box_frames`.
+        corners: box corners, from :func:`box_frames`.
+        edges: box edge vectors, from :func:`box_frames`.
+        edge_sq: squared edge lengths, from :func:`box_frames`.
         planar: test only the two in-plane edges (the box is a rectangle).
 
     Returns:

@@ -10,8 +10,8 @@ import pinocchio as pin
 
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.obstacles import Obstacle
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
 from ffplan.collision.point_test import box_frames, link_points, points_in_boxes
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 
@@ -113,7 +113,8 @@ class CollisionScene:
         if self.options.method == "points" and self.obstacles:
             self._point_setup = box_frames(self.obstacles)
         elif self.options.method not in ("coal", "points"):
-            raise ValueError(f"unknown collision method '{self.options.method}'; valid: coal, points")
+            raise ValueError(f"unknown collision method '{self.options.method}'; "
+                             "valid: coal, points")
         # chain of the point test: joint origins of the arm, then the end effector
         frame = model.frames[chaser.ee_frame_id]
         self._chain_joints = [*range(2, model.njoints), int(frame.parentJoint)]

@@ -47,7 +47,9 @@ def joint_torques(
 
     Args:
         chaser: the system.
-        theta, dtheta, ddtheta: (N, n) joint positions, rates, accelerations.
+        theta: (N, n) joint positions (rad).
+        dtheta: (N, n) joint rates (rad/s).
+        ddtheta: (N, n) joint accelerations (rad/s²).
 
     Returns:
         (N, n) torques (N·m).

@@ -137,7 +137,7 @@ class FullState:
     theta: FloatArray
 
     def vector(self) -> FloatArray:
-        """x as one vector [v_s, ω_s, θ̇, r_s, Θ_s, θ]."""
+        """X as one vector [v_s, ω_s, θ̇, r_s, Θ_s, θ]."""
         parts = (self.v_s, self.omega_s, self.dtheta, self.r_s, self.attitude, self.theta)
         return np.concatenate([np.atleast_1d(p) for p in parts])
 
@@ -152,7 +152,7 @@ class FullState:
         n = chaser.n_joints
         if chaser.base == "planar":
             psi = float(np.arctan2(q[3], q[2]))
-            R = yaw_to_matrix(psi)[:2, :2]
+            R = yaw_to_matrix(np.asarray(psi))[:2, :2]
             return cls(R @ v[0:2], np.array([v[2]]), v[3:].copy(), q[0:2].copy(),
                        np.array([psi]), q[4:].copy())
         R = quat_to_matrix(q[3:7])
@@ -166,7 +166,7 @@ class FullState:
         v[chaser.nv_base :] = self.dtheta
         if chaser.base == "planar":
             psi = float(self.attitude[0])
-            R = yaw_to_matrix(psi)[:2, :2]
+            R = yaw_to_matrix(np.asarray(psi))[:2, :2]
             q[0:2], q[2:4] = self.r_s, [np.cos(psi), np.sin(psi)]
             v[0:2], v[2] = R.T @ self.v_s, self.omega_s[0]
         else:
@@ -186,8 +186,9 @@ class FullState:
         theta: FloatArray,
         r_cm: FloatArray,
     ) -> FullState:
-        """Rebuild x from x_RRT: r_s from the fixed CoM (eq. 18), v_s from zero linear momentum
-        (eq. 19).
+        """Rebuild x from x_RRT.
+
+        r_s follows from the fixed CoM (eq. 18), v_s from zero linear momentum (eq. 19).
         """
         att = np.asarray(attitude, dtype=float).reshape(-1)
         coords = att[0] if chaser.base == "planar" else zyx_to_quat(att)

@@ -19,7 +19,6 @@ from ffplan.dynamics.attitude import (
     quat_geodesic,
     quat_to_matrix,
     sample_rotations_in_ball,
-    wrap_angle,
     yaw_to_matrix,
 )
 from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
@@ -137,9 +136,11 @@ class FreeFloatingSystem:
         return k if 0 < k < len(self.signs) else len(self.signs)
 
     def sample(self, rng: np.random.Generator, count: int) -> FloatArray:
-        """Random states (count, dim): θ uniform within the joint limits, θ̇ and ω uniform in
-        their ranges, attitude uniform within ``attitude_range_rad`` of the mid attitude
-        (uniform on SO(3) restricted to a geodesic ball in 3D).
+        """Random states, shape (count, dim).
+
+        θ uniform within the joint limits, θ̇ and ω uniform in their ranges, attitude uniform
+        within ``attitude_range_rad`` of the mid attitude (uniform on SO(3) restricted to a
+        geodesic ball in 3D).
         """
         o = self.options
         theta = rng.uniform(self.lower, self.upper, size=(count, self.n))

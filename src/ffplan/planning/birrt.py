@@ -112,7 +112,7 @@ class _PairHeap:
         return improved
 
     def pop(self, count: int) -> list[tuple[int, int]]:
-        out = []
+        out: list[tuple[int, int]] = []
         while self.heap and len(out) < count:
             _, a, b = heapq.heappop(self.heap)
             out.append((a, b))
@@ -325,11 +325,12 @@ def build_birrt(
         if progress is not None:
             progress(tree_a.size + tree_b.size, 2 * n_ver, pairs.best[0])
     timings.total = time.perf_counter() - t_start
-    d_ab, ia, ib = pairs.best
+    # not ia/ib: those names hold the IntArray nearest-neighbour results inside the loop
+    d_ab, pair_a, pair_b = pairs.best
     success = tree_a.size >= n_ver and tree_b.size >= n_ver
     reason = "" if success else (
         f"trees stopped growing at {tree_a.size} / {tree_b.size} vertices after {i_ver}"
         " iterations: most extensions violate the limits or collide"
     )
-    return PlannerResult(success, reason, [tree_a, tree_b], (ia, ib), d_ab, n_ab, i_ver,
+    return PlannerResult(success, reason, [tree_a, tree_b], (pair_a, pair_b), d_ab, n_ab, i_ver,
                          timings, history)

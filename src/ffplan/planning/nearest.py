@@ -102,8 +102,7 @@ class NearestNeighbors:
             better = d[np.arange(nq), j] < best_d
             best_d = np.where(better, d[np.arange(nq), j], best_d)
             best_i = np.where(better, buf[j], best_i)
-        todo = np.flatnonzero(kth < best_d) if self._tree is not None else []
-        if len(todo):
+        if self._tree is not None and len(todo := np.flatnonzero(kth < best_d)):
             # the k-th Euclidean candidate is still closer than the best exact distance: any
             # point within the Euclidean ball of that radius may win, so check all of them
             balls = self._tree.query_ball_point(q_emb[todo], best_d[todo], return_sorted=False)

@@ -38,7 +38,7 @@ class PlanningSystem(Protocol):
         ...
 
     def embed(self, s: FloatArray) -> FloatArray:
-        """Euclidean embedding with ‖embed(a) − embed(b)‖ ≤ distance(a, b)."""
+        """A Euclidean embedding e with ‖e(a) − e(b)‖ ≤ distance(a, b)."""
         ...
 
     def propagate(

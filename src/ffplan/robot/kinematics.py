@@ -14,7 +14,8 @@ import pinocchio as pin
 
 from ffplan._types import FloatArray
 
-_AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]), "Z": np.array([0.0, 0.0, 1.0])}
+_AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
+         "Z": np.array([0.0, 0.0, 1.0])}
 
 
 def _skew(a: FloatArray) -> FloatArray:
@@ -32,7 +33,9 @@ class BatchKinematics:
     def __init__(self, model: pin.Model) -> None:
         self.n_joints = model.njoints - 2
         self.parents = [int(model.parents[j]) for j in range(model.njoints)]
-        self.placement_R = [np.array(model.jointPlacements[j].rotation) for j in range(model.njoints)]
+        self.placement_R = [
+            np.array(model.jointPlacements[j].rotation) for j in range(model.njoints)
+        ]
         self.placement_p = [
             np.array(model.jointPlacements[j].translation) for j in range(model.njoints)
         ]

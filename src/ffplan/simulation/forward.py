@@ -6,8 +6,8 @@ torque is the planned feed-forward plus u_PD = H*(θ)·[K_p(θ_ref − θ) + K_d
 reference linearly interpolated between trajectory samples. Scaling the PD term by the reduced
 (zero-momentum) joint inertia H* = M_θθ − M_θb M_bb⁻¹ M_bθ, updated every step, makes K_p and K_d
 accelerations per unit error (s⁻², s⁻¹): the same gains track a 0.1 kg wrist and a 5 kg
-shoulder alike, and stay inside RK4's stability region for any arm. Returns the states, so momentum and CoM drift
-can be measured.
+shoulder alike, and stay inside RK4's stability region for any arm. Returns the states, so
+momentum and CoM drift can be measured.
 """
 
 from __future__ import annotations
@@ -53,9 +53,12 @@ def simulate_torques(
 
     Args:
         chaser: the system.
-        q0, v0: initial Pinocchio state.
+        q0: initial Pinocchio configuration.
+        v0: initial Pinocchio velocity.
         t_ref: reference times (s).
-        theta_ref, dtheta_ref, tau_ff: (N, n) reference joints, rates and torques.
+        theta_ref: (N, n) reference joints (rad).
+        dtheta_ref: (N, n) reference joint rates (rad/s).
+        tau_ff: (N, n) feed-forward torques (N·m).
         kp: proportional gain (s⁻², scaled by H*); 0 disables the loop.
         kd: derivative gain (s⁻¹, scaled by H*).
         dt: integration step (s).

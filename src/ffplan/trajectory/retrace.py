@@ -85,7 +85,7 @@ def joint_path_from_trees(
     shift = th_a[-1] - th_b[0]
     theta = np.concatenate([th_a, th_b[1:] + shift])
     dt = system.options.t_rk_s
-    t = np.arange(theta.shape[0]) * dt
+    t = np.arange(theta.shape[0], dtype=np.float64) * dt
     return JointPath(t, theta, t_connect=float(t[len(th_a) - 1]), shift=shift)
 
 
@@ -93,5 +93,5 @@ def joint_path_one_tree(system: FreeFloatingSystem, tree: Tree, index: int) -> J
     """Joint path from the root of a forward tree to ``index`` (one-directional RRT)."""
     states = dense_edges(system, tree, tree.path_to_root(index)[::-1])
     theta = system.theta(states)
-    t = np.arange(theta.shape[0]) * system.options.t_rk_s
+    t = np.arange(theta.shape[0], dtype=np.float64) * system.options.t_rk_s
     return JointPath(t, theta)
