@@ -37,7 +37,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--arm", required=True, help="example-robot-data arm name or URDF path")
     c.add_argument("--satellite-mass", type=float, default=None, help="kg")
     c.add_argument("--satellite-size", type=float, nargs=3, default=None, help="box edges, m")
-    c.add_argument("--mount", type=float, nargs=6, default=None, metavar=("X", "Y", "Z", "R", "P", "Yaw"))
+    c.add_argument("--mount", type=float, nargs=6, default=None,
+                   metavar=("X", "Y", "Z", "R", "P", "Yaw"))
     c.add_argument("-o", "--output", type=Path, required=True)
     c.add_argument("--overwrite", action="store_true")
     r = sub.add_parser("replay", help="replay a run directory in Meshcat (browser)")

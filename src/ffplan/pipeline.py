@@ -10,8 +10,13 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.collision import CollisionOptions, CollisionScene
-from ffplan.dynamics.attitude import quat_geodesic, quat_to_zyx, yaw_to_matrix, zyx_to_quat
-from ffplan.dynamics.attitude import quat_to_matrix
+from ffplan.dynamics.attitude import (
+    quat_geodesic,
+    quat_to_matrix,
+    quat_to_zyx,
+    yaw_to_matrix,
+    zyx_to_quat,
+)
 from ffplan.dynamics.propagation import default_threads
 from ffplan.dynamics.state import attitude_to_quat, com_in_base
 from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
@@ -27,6 +32,7 @@ from ffplan.trajectory import (
     moving_average,
     time_parametrize,
 )
+from ffplan.trajectory.exact_arrival import ArrivalResult, ArrivalTarget, exact_arrival
 
 
 @dataclass
@@ -115,6 +121,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
         goal_joints = solve_goal_joints(chaser, target, Rf, r_cm, scenario.start_joints,
                                         target_rotation=target_rot, is_free=is_free)
     _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
+    _check_damping(chaser, scenario, goal_joints, where)
     goal_ee = end_effector_pose(chaser, goal_joints, Rf, r_cm)[0]
     center = (
         np.array([0.5 * (start_att[0] + goal_att[0])]) if planar
@@ -130,6 +137,24 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
                    goal_ee, x_start, x_goal)
+
+
+def _check_damping(chaser: ChaserModel, scenario: Scenario, goal_joints: FloatArray,
+                   where: str) -> None:
+    """Refuse a G_RRT whose damping phase RK4 cannot integrate stably for this robot."""
+    from ffplan.dynamics.inverse import damping_gain_limit
+
+    p = scenario.planner
+    rng = np.random.default_rng(0)
+    lo = np.maximum(chaser.lower_limits, -np.pi)
+    hi = np.minimum(chaser.upper_limits, np.pi)
+    thetas = np.vstack([scenario.start_joints, goal_joints, rng.uniform(lo, hi, (16, lo.size))])
+    limit = damping_gain_limit(chaser, thetas, p.t_rk)
+    if abs(p.g_rrt) >= limit:
+        raise ScenarioError(
+            f"{where}: [planner] g_rrt: {p.g_rrt} is unstable for this robot at t_rk = {p.t_rk} s"
+            f" (RK4 needs |g_rrt| < {limit:.3g}); use e.g. g_rrt = {-0.5 * limit:.2g}"
+        )
 
 
 def _slerp_half(qa: FloatArray, qb: FloatArray) -> FloatArray:
@@ -158,7 +183,8 @@ def _check_state(scene: CollisionScene, chaser: ChaserModel, theta: FloatArray, 
     q = _configuration(chaser, theta, att, r_cm)
     pairs = scene.colliding_pairs(q)
     if pairs:
-        raise InfeasibleStartError(f"{where}: {key}: the configuration collides ({', '.join(pairs)})")
+        raise InfeasibleStartError(
+            f"{where}: {key}: the configuration collides ({', '.join(pairs)})")
 
 
 def attitude_error_deg(chaser: ChaserModel, att: FloatArray, goal: FloatArray) -> float:
@@ -183,8 +209,10 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
     p = scenario.planner
     if p.algorithm == "rrt":
         return _plan_rrt(problem, progress, t_total)
+    if p.algorithm == "apf":
+        return _plan_apf(problem, progress, t_total)
     if p.algorithm != "birrt":
-        raise ScenarioError(f"planner '{p.algorithm}' is not available yet; use birrt or rrt")
+        raise ScenarioError(f"unknown planner '{p.algorithm}'; use birrt, rrt or apf")
     opts = BiRRTOptions(n_vertices=p.n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
                         seed=p.seed)
     result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts, progress)
@@ -218,12 +246,46 @@ def _plan_rrt(problem: Problem, progress: ProgressFn | None, t_total: float) -> 
     return finish(problem, result, path.t, path.theta, None, t_total)
 
 
+def _plan_apf(problem: Problem, progress: ProgressFn | None, t_total: float) -> PlanOutcome:
+    """Artificial potential field baseline (section 5): the end effector to the target only.
+
+    The descent's states become a one-branch tree (trees.npz), d_AB is null and n_AB 0.
+    """
+    from ffplan.dynamics.workspace import ChaserWorkspace
+    from ffplan.planning.apf import APFOptions, plan_apf
+    from ffplan.planning.birrt import Timings
+    from ffplan.planning.tree import Tree
+
+    system, p = problem.system, problem.scenario.planner
+    dim = 2 if problem.chaser.base == "planar" else 3
+    apf = plan_apf(ChaserWorkspace(system), problem.x_start, problem.goal_ee[:dim],
+                   APFOptions(dt_s=p.t_rk, seed=p.seed), progress)
+    tree = Tree(system, problem.x_start, +1, system.n)
+    m = apf.states.shape[0]
+    if m > 1:
+        tree.add(apf.states[1:], np.arange(m - 1), apf.torques)
+    timings = Timings(dynamics=apf.time_dynamics_s, collision=apf.time_distances_s,
+                      total=apf.time_s)
+    result = PlannerResult(apf.success, apf.reason, [tree], (m - 1, -1), float("nan"), 0,
+                           apf.simulated_steps, timings)
+    outcome = finish(problem, result, apf.t, system.theta(apf.states), None, t_total)
+    outcome.summary["d_ab"] = None
+    outcome.summary["apf"] = {"escapes": apf.escapes, "simulated_steps": apf.simulated_steps,
+                              "min_distance_m": apf.min_distance_m,
+                              "planner_end_effector_error_m": apf.final_error_m}
+    return outcome
+
+
 def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_path: FloatArray,
            t_connect: float | None, t_total: float) -> PlanOutcome:
     """Smooth, re-check, time-scale, compute torques, replay and summarise a joint path."""
     scenario, chaser = problem.scenario, problem.chaser
     p = scenario.planner
     theta_s = moving_average(theta_path, p.smoothing_window)
+    arrival = None
+    if p.exact_arrival and t_connect is not None:  # closes the connection gap of T_AB
+        arrival = correct_arrival(problem, t_path, theta_s, t_connect)
+        theta_s = arrival.theta_path
     traj = time_parametrize(chaser, t_path, theta_s, duration=scenario.duration_s,
                             torque_limits=scenario.torque_limits,
                             sample_dt=scenario.sample_dt_s,
@@ -231,7 +293,32 @@ def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_pa
     att0 = problem.start_att[0] if chaser.base == "planar" else problem.start_att
     replay = replay_joint_path(chaser, traj.theta, att0, problem.r_cm)
     summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total)
+    _add_arrival_summary(summary, arrival)
     return PlanOutcome(problem, result, traj, replay, summary)
+
+
+def correct_arrival(problem: Problem, t_path: FloatArray, theta_path: FloatArray,
+                    t_connect: float | None) -> ArrivalResult:
+    """The exact-arrival correction of a smoothed joint path (see trajectory.exact_arrival)."""
+    target = ArrivalTarget(problem.start_att, problem.goal_att, problem.goal_joints,
+                           problem.goal_ee, problem.r_cm)
+    return exact_arrival(problem.chaser, problem.scene, t_path, theta_path, target,
+                         sample_dt=problem.scenario.sample_dt_s, t_connect=t_connect)
+
+
+def _add_arrival_summary(summary: dict[str, Any], arrival: ArrivalResult | None) -> None:
+    """Uncorrected errors and the correction's report; a failed correction goes to reason."""
+    if arrival is None:
+        summary["uncorrected_end_effector_error_m"] = summary["final_end_effector_error_m"]
+        summary["uncorrected_base_attitude_error_deg"] = summary["final_base_attitude_error_deg"]
+        summary["exact_arrival"] = {"enabled": False}
+        return
+    summary["uncorrected_end_effector_error_m"] = arrival.uncorrected_end_effector_error_m
+    summary["uncorrected_base_attitude_error_deg"] = arrival.uncorrected_base_attitude_error_deg
+    summary["exact_arrival"] = arrival.summary()
+    summary["timings_s"]["exact_arrival"] = arrival.time_s
+    if not arrival.converged:
+        summary["reason"] = "; ".join(r for r in (summary["reason"], arrival.reason) if r)
 
 
 def check_trajectory(problem: Problem, theta: FloatArray, q: FloatArray) -> tuple[bool, bool]:

@@ -38,7 +38,8 @@ _SECTIONS = {
     "description": set(),
     "obstacles": set(),
 }
-_OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale", "name"}
+_OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
+                  "name"}
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,7 @@ class PlannerSettings:
     joint_rate_range: float = 1.0
     self_collision: bool | None = None
     control_subset: int = 0
-    exact_arrival: bool = False
+    exact_arrival: bool = True
     rrt_n_vertices: int | None = None
     clearance: float = 0.005
 
@@ -319,7 +320,8 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
     d = PlannerSettings()
     algo = t.get("algorithm", d.algorithm)
     if algo not in PLANNERS:
-        raise r.fail("[planner] algorithm", f"unknown planner {algo!r}; valid: {', '.join(PLANNERS)}")
+        raise r.fail("[planner] algorithm",
+                     f"unknown planner {algo!r}; valid: {', '.join(PLANNERS)}")
     coll = t.get("collision", d.collision)
     if coll not in COLLISION_METHODS:
         raise r.fail("[planner] collision",

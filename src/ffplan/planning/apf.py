@@ -48,10 +48,25 @@ APFProgressFn = Callable[[int, int, float], None]
 class WorkspaceQuantitiesLike(Protocol):
     """Workspace quantities at one state (see ffplan.dynamics.workspace)."""
 
-    ee_position: FloatArray
-    ee_jacobian: FloatArray
-    distances: FloatArray
-    distance_gradients: FloatArray
+    @property
+    def ee_position(self) -> FloatArray:
+        """End-effector position (d,), m."""
+        ...
+
+    @property
+    def ee_jacobian(self) -> FloatArray:
+        """Generalised Jacobian of the end-effector position (d, n)."""
+        ...
+
+    @property
+    def distances(self) -> FloatArray:
+        """Distances of the checked pairs (k,), m."""
+        ...
+
+    @property
+    def distance_gradients(self) -> FloatArray:
+        """∂ρ/∂θ of each pair (k, n)."""
+        ...
 
 
 class WorkspaceSystem(Protocol):
@@ -192,7 +207,7 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
     descent (Barraquand–Latombe's randomized planner), at most ``max_escapes`` times.
 
     Args:
-        system: the workspace system (for the chaser: ``ffplan.dynamics.workspace.ChaserWorkspace``).
+        system: the workspace system (the chaser: ``dynamics.workspace.ChaserWorkspace``).
         x_start: start state (at rest: zero momentum).
         target: end-effector target position (d,) in CS_ine, m.
         options: gains and limits.
@@ -242,9 +257,11 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
         if walk_left == 0 and err < phase_best - o.tolerance_m:
             phase_best, phase_best_step = err, k
         stalled = walk_left == 0 and k - phase_best_step >= n_stall
+        if blocked and best[0] == np.inf:
+            reason = (f"the descent from the start hit an obstacle or a joint limit after"
+                      f" {k * o.dt_s:.2f} s (raise the repulsion or the damping)")
+            break
         if blocked or stalled:
-            if blocked and best[0] == np.inf and escapes == 0:
-                reason = f"the start descent hit an obstacle or a joint limit after {k * o.dt_s:.2f} s"
             if not blocked and err < best[0]:
                 best = (err, k)
             if best[0] < np.inf:
@@ -280,7 +297,7 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
         if progress is not None and simulated % 50 == 0:
             progress(simulated, budget, float(min(best[0], err)))
     del phase_start
-    final_err = errors[len(states) - 1] if len(errors) >= len(states) else float("nan")
+    final_err = errors[len(states) - 1]
     if not success and not reason:
         reason = (f"the potential field left the end effector {final_err:.4g} m from the target"
                   f" (a local minimum; {escapes} random escapes)")
@@ -290,7 +307,7 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
     return APFResult(
         success=success or final_err < o.accept_m,
         reason=reason,
-        t=np.arange(arr.shape[0]) * o.dt_s,
+        t=np.arange(arr.shape[0], dtype=np.float64) * o.dt_s,
         states=arr,
         torques=np.asarray(torques).reshape(-1, system.n_joints),
         final_error_m=float(final_err),

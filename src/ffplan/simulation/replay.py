@@ -4,8 +4,11 @@ With zero linear and angular momentum the base twist is v_b = −A_b⁻¹A_θ(θ
 momentum matrix, base frame), so the attitude change depends only on the joint path. Between
 samples the joints move linearly (the contract of trajectory.csv); along each segment the
 attitude ODE Ṙ = R·[ω]×, ω = M_ω(θ(s))·Δθ is integrated with one RK4 step in the segment
-parameter s ∈ [0, 1] (momentum map at s = 0, ½, 1). The base position follows from the fixed
-system CoM (eq. 18).
+parameter s ∈ [0, 1] (momentum map at s = 0, ½, 1; Simpson's rule for the planar yaw). The base
+position follows from the fixed system CoM (eq. 18).
+
+The momentum map is evaluated for all samples at once with :class:`BatchKinematics`;
+:func:`integrate_attitude_reference` is the same scheme with one Pinocchio call per sample.
 """
 
 from __future__ import annotations
@@ -13,12 +16,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ffplan._types import FloatArray
 from ffplan.dynamics.attitude import quat_multiply, quat_to_matrix, yaw_to_matrix
 from ffplan.dynamics.state import momentum_map
 from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
 
 
 @dataclass(frozen=True)
@@ -38,9 +41,111 @@ class ReplayResult:
     q: FloatArray
 
 
-def _omega_map(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
-    M = momentum_map(chaser, theta)
-    return M[2:3] if chaser.base == "planar" else M[3:6]
+def segment_rates(kin: BatchKinematics, theta: FloatArray) -> tuple[FloatArray, FloatArray,
+                                                                     FloatArray]:
+    """Base angular increments ω·Δs at the start, middle and end of every linear segment.
+
+    Args:
+        kin: batched kinematics of the chaser.
+        theta: joint samples (..., N, n); leading axes are independent paths.
+
+    Returns:
+        three arrays (..., N−1, k): k = 1 (planar ω_z) or 3 (body angular velocity).
+    """
+    theta = np.asarray(theta, dtype=float)
+    lead, (N, n) = theta.shape[:-2], theta.shape[-2:]
+    d = np.diff(theta, axis=-2)
+    mid = 0.5 * (theta[..., 1:, :] + theta[..., :-1, :])
+    pts = np.concatenate([theta, mid], axis=-2).reshape(-1, n)
+    M = kin.momentum_map(pts)
+    rows = M[:, 5:6] if kin.planar else M[:, 3:6]
+    rows = rows.reshape(*lead, 2 * N - 1, rows.shape[1], n)
+    node, half = rows[..., :N, :, :], rows[..., N:, :, :]
+    w0 = np.einsum("...kj,...j->...k", node[..., :-1, :, :], d)
+    wh = np.einsum("...kj,...j->...k", half, d)
+    w1 = np.einsum("...kj,...j->...k", node[..., 1:, :, :], d)
+    return w0, wh, w1
+
+
+def _omega_matrix(w: FloatArray) -> FloatArray:
+    """Ω(w) with q ⊗ (w, 0) = Ω(w)·q for quaternions (x, y, z, w)."""
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    Om = np.zeros(w.shape[:-1] + (4, 4))
+    Om[..., 0, 1], Om[..., 0, 2], Om[..., 0, 3] = z, -y, x
+    Om[..., 1, 0], Om[..., 1, 2], Om[..., 1, 3] = -z, x, y
+    Om[..., 2, 0], Om[..., 2, 1], Om[..., 2, 3] = y, -x, z
+    Om[..., 3, 0], Om[..., 3, 1], Om[..., 3, 2] = -x, -y, -z
+    return Om
+
+
+def segment_steps(w0: FloatArray, wh: FloatArray, w1: FloatArray) -> FloatArray:
+    """4×4 matrices of one RK4 step of q̇ = ½ q ⊗ (ω, 0) per segment, shape (..., 4, 4)."""
+    eye = np.eye(4)
+    K1 = 0.5 * _omega_matrix(w0)
+    Kh = 0.5 * _omega_matrix(wh)
+    K2 = Kh @ (eye + 0.5 * K1)
+    K3 = Kh @ (eye + 0.5 * K2)
+    K4 = 0.5 * _omega_matrix(w1) @ (eye + K3)
+    return eye + (K1 + 2.0 * K2 + 2.0 * K3 + K4) / 6.0
+
+
+def attitude_along(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | float
+                   ) -> FloatArray:
+    """Base attitude at every sample of one piecewise-linear joint path.
+
+    Args:
+        kin: batched kinematics of the chaser.
+        theta: (N, n) joint samples.
+        att0: initial yaw (planar) or quaternion (x, y, z, w).
+
+    Returns:
+        (N,) yaw or (N, 4) quaternions.
+    """
+    theta = np.atleast_2d(theta)
+    N = theta.shape[0]
+    if N < 2:
+        return np.array([float(np.asarray(att0).reshape(-1)[0])]) if kin.planar else \
+            np.asarray(att0, dtype=float).reshape(1, 4)
+    w0, wh, w1 = segment_rates(kin, theta)
+    if kin.planar:
+        inc = (w0[:, 0] + 4.0 * wh[:, 0] + w1[:, 0]) / 6.0
+        return float(np.asarray(att0).reshape(-1)[0]) + np.concatenate([[0.0], np.cumsum(inc)])
+    A = segment_steps(w0, wh, w1)
+    out = np.empty((N, 4))
+    q = np.asarray(att0, dtype=float).reshape(4)
+    out[0] = q
+    for k in range(N - 1):
+        q = A[k] @ q
+        q = q / np.sqrt(q @ q)
+        out[k + 1] = q
+    return out
+
+
+def final_attitude(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | float
+                   ) -> FloatArray:
+    """Final base attitude of several joint paths at once (same scheme as :func:`attitude_along`).
+
+    Args:
+        kin: batched kinematics of the chaser.
+        theta: (P, N, n) joint samples of P paths.
+        att0: common initial yaw or quaternion.
+
+    Returns:
+        (P,) yaw or (P, 4) quaternions.
+    """
+    theta = np.asarray(theta, dtype=float)
+    w0, wh, w1 = segment_rates(kin, theta)
+    if kin.planar:
+        inc = (w0[..., 0] + 4.0 * wh[..., 0] + w1[..., 0]) / 6.0
+        return float(np.asarray(att0).reshape(-1)[0]) + inc.sum(axis=-1)
+    A = segment_steps(w0, wh, w1)  # (P, N-1, 4, 4); the product in time order, pairwise
+    while A.shape[1] > 1:
+        odd = A[:, -1:] if A.shape[1] % 2 else None
+        A = A[:, 1::2] @ A[:, 0 : A.shape[1] - (A.shape[1] % 2) : 2]
+        if odd is not None:
+            A = np.concatenate([A, odd], axis=1)
+    q = A[:, 0] @ np.asarray(att0, dtype=float).reshape(4)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
 def integrate_attitude(
@@ -56,6 +161,18 @@ def integrate_attitude(
     Returns:
         (N,) yaw or (N, 4) quaternions.
     """
+    return attitude_along(BatchKinematics(chaser.model), theta, att0)
+
+
+def _omega_map(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
+    M = momentum_map(chaser, theta)
+    return M[2:3] if chaser.base == "planar" else M[3:6]
+
+
+def integrate_attitude_reference(
+    chaser: ChaserModel, theta: FloatArray, att0: FloatArray | float
+) -> FloatArray:
+    """:func:`integrate_attitude` with one ``pin.computeCentroidalMap`` per sample (slow)."""
     theta = np.atleast_2d(theta)
     N = theta.shape[0]
     planar = chaser.base == "planar"
@@ -85,33 +202,33 @@ def integrate_attitude(
     return out
 
 
+def place_along(chaser: ChaserModel, kin: BatchKinematics, theta: FloatArray, att: FloatArray,
+                r_cm: FloatArray) -> ReplayResult:
+    """Base pose (eq. 18), end-effector position and configurations for given attitudes."""
+    theta = np.atleast_2d(theta)
+    N = theta.shape[0]
+    planar = chaser.base == "planar"
+    R = yaw_to_matrix(np.asarray(att)) if planar else quat_to_matrix(np.asarray(att))
+    frame = chaser.model.frames[chaser.ee_frame_id]
+    com = kin.center_of_mass(theta)
+    ee_b = kin.points(theta, [int(frame.parentJoint)],
+                      np.array([frame.placement.translation]))[:, 0]
+    base = np.asarray(r_cm)[None, :] - np.einsum("bij,bj->bi", R, com)
+    ee = base + np.einsum("bij,bj->bi", R, ee_b)
+    qs = np.tile(chaser.neutral_q(), (N, 1))
+    qs[:, chaser.nq_base :] = theta
+    if planar:
+        qs[:, 0:2] = base[:, :2]
+        qs[:, 2], qs[:, 3] = np.cos(att), np.sin(att)
+    else:
+        qs[:, 0:3], qs[:, 3:7] = base, att
+    return ReplayResult(np.asarray(att), base, ee, qs)
+
+
 def replay_joint_path(
     chaser: ChaserModel, theta: FloatArray, att0: FloatArray | float, r_cm: FloatArray
 ) -> ReplayResult:
     """Base attitude and position and end-effector position along a joint path."""
-    theta = np.atleast_2d(theta)
-    att = integrate_attitude(chaser, theta, att0)
-    model = chaser.model
-    data = model.createData()
-    fid = chaser.ee_frame_id
-    N = theta.shape[0]
-    base = np.empty((N, 3))
-    ee = np.empty((N, 3))
-    qs = np.empty((N, model.nq))
-    for k in range(N):
-        q = chaser.neutral_q(theta[k])
-        com = np.array(pin.centerOfMass(model, data, q))
-        pin.updateFramePlacement(model, data, fid)
-        if chaser.base == "planar":
-            R = yaw_to_matrix(att[k])
-        else:
-            R = quat_to_matrix(att[k])
-        p = np.asarray(r_cm) - R @ com
-        base[k] = p
-        ee[k] = p + R @ np.array(data.oMf[fid].translation)
-        if chaser.base == "planar":
-            q[0:2], q[2:4] = p[:2], [np.cos(att[k]), np.sin(att[k])]
-        else:
-            q[0:3], q[3:7] = p, att[k]
-        qs[k] = q
-    return ReplayResult(att, base, ee, qs)
+    kin = BatchKinematics(chaser.model)
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    return place_along(chaser, kin, theta, attitude_along(kin, theta, att0), r_cm)

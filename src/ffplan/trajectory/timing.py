@@ -41,6 +41,12 @@ class TimedTrajectory:
         return float(self.t[-1])
 
 
+def sample_times(t_path: FloatArray, sample_dt: float) -> FloatArray:
+    """Uniform output sample times (s, tree timing) of :func:`time_parametrize`."""
+    T0 = float(t_path[-1])
+    return np.linspace(0.0, T0, max(int(np.ceil(T0 / sample_dt)) + 1, 2))
+
+
 def time_parametrize(
     chaser: ChaserModel,
     t_path: FloatArray,
@@ -65,8 +71,7 @@ def time_parametrize(
     """
     spline = CubicSpline(t_path, theta_path, axis=0, bc_type="clamped")
     T0 = float(t_path[-1])
-    n_samples = max(int(np.ceil(T0 / sample_dt)) + 1, 2)
-    s = np.linspace(0.0, T0, n_samples)
+    s = sample_times(t_path, sample_dt)
     theta = spline(s)
     d1 = spline(s, 1)
     d2 = spline(s, 2)

@@ -35,22 +35,38 @@ def _groups(points: Sequence[Point]) -> list[tuple[str, list[Point], str]]:
              _COLORS[i % len(_COLORS)]) for i, n in enumerate(sizes)]
 
 
+def _log_if_wide(values: list[float]) -> bool:
+    """Log axis when positive values span more than two decades."""
+    pos = [v for v in values if v > 0.0]
+    return len(pos) == len(values) and len(pos) > 1 and max(pos) > 100.0 * min(pos)
+
+
 def _scatter(ax: Axes, points: Sequence[Point], groups: list[tuple[str, list[Point], str]],
              x: str, y: str, ux: str | None = None, uy: str | None = None) -> None:
     uncorrected = ux is not None or uy is not None
     differs = uncorrected and any(
         abs(p.get(ux or x, p.get(x, 0.0)) - p.get(x, 0.0)) > 1e-12
         or abs(p.get(uy or y, p.get(y, 0.0)) - p.get(y, 0.0)) > 1e-12 for p in points)
+    all_x: list[float] = []
+    all_y: list[float] = []
     for label, pts, color in groups:
         xs = [p[x] for p in pts if x in p and y in p]
         ys = [p[y] for p in pts if x in p and y in p]
         ax.scatter(xs, ys, color=color, s=22, label=label)
+        all_x += xs
+        all_y += ys
         if differs:
             kx, ky = ux or x, uy or y
             uxs = [p[kx] for p in pts if kx in p and ky in p]
             uys = [p[ky] for p in pts if kx in p and ky in p]
             ax.scatter(uxs, uys, facecolors="none", edgecolors=color, s=22,
                        label=f"{label}, uncorrected")
+            all_x += uxs
+            all_y += uys
+    if _log_if_wide(all_x):
+        ax.set_xscale("log")
+    if _log_if_wide(all_y):
+        ax.set_yscale("log")
     ax.grid(True, color="0.9")
 
 

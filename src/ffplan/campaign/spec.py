@@ -1,0 +1,255 @@
+"""Campaign files (TOML, DESIGN.md): planners × seeds × grid values → a list of runs.
+
+```toml
+scenario = "../scenarios/paper_planar.toml"   # relative to this file
+planners = ["birrt", "rrt", "apf"]
+seeds = 3                                      # a count (seeds 1..3) or a list
+[overrides]                                    # optional: applied to every run
+rrt_n_vertices = 65000
+[grid]                                         # every combination of these values
+n_vertices = [10000, 25000]
+base_mass_scale = [0.5, 1.0, 1.5]
+```
+
+Grid and override keys name scenario entries: a ``[planner]`` key (``n_vertices``, ``k_bi``,
+``u_rrt``, ``clearance``, ...; not ``algorithm`` or ``seed``, which ``planners`` and ``seeds``
+give), one of the ``[robot]`` mass keys (``base_mass_scale``, ``base_mass``,
+``base_inertia``), or any ``section.key`` (``tolerance.end_effector``, ``trajectory.duration``).
+Every run's scenario is validated when the campaign is loaded, so a bad value fails at once.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ffplan.errors import FfplanError, ScenarioError
+from ffplan.scenario import _SECTIONS, PLANNERS, Scenario, parse_scenario
+
+_TOP_KEYS = {"scenario", "planners", "seeds", "grid", "overrides", "name", "description"}
+_ROBOT_KEYS = ("base_mass_scale", "base_mass", "base_inertia")
+_RUN_PLANNER_KEYS = ("algorithm", "seed")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a campaign.
+
+    Attributes:
+        run_id: directory name under ``DIR/runs/`` (planner, seed and grid values).
+        planner: ``birrt``, ``rrt`` or ``apf``.
+        seed: planner seed.
+        grid: the grid values of this run, in the campaign's key order.
+        scenario_raw: the scenario as a TOML dict with the run's values applied.
+        scenario_path: the scenario file (relative paths inside it resolve from its folder).
+    """
+
+    run_id: str
+    planner: str
+    seed: int
+    grid: dict[str, Any]
+    scenario_raw: dict[str, Any]
+    scenario_path: Path
+
+    @property
+    def fingerprint(self) -> str:
+        """SHA-256 of the run's resolved scenario: a finished run is reused only if it matches."""
+        text = json.dumps(self.scenario_raw, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def scenario(self) -> Scenario:
+        """The validated scenario of this run."""
+        return parse_scenario(copy.deepcopy(self.scenario_raw), self.scenario_path)
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """A parsed campaign file.
+
+    Attributes:
+        path: the campaign file.
+        name: campaign name (default: the file stem).
+        scenario_path: the base scenario file.
+        planners: planners in the file's order.
+        seeds: seeds in the file's order.
+        grid: grid keys and their values, in the file's order.
+        overrides: values applied to every run.
+        runs: every combination, planners outermost, then seeds, then the grid.
+    """
+
+    path: Path
+    name: str
+    scenario_path: Path
+    planners: list[str]
+    seeds: list[int]
+    grid: dict[str, list[Any]]
+    overrides: dict[str, Any]
+    runs: list[RunSpec] = field(default_factory=list)
+
+
+def grid_keys() -> list[str]:
+    """Plain grid keys (``section.key`` forms are accepted too)."""
+    planner = sorted(k for k in _SECTIONS["planner"] if k not in _RUN_PLANNER_KEYS)
+    return [*_ROBOT_KEYS, *planner]
+
+
+def _target(key: str, where: str) -> tuple[str, str]:
+    """(section, key) of a grid or override key."""
+    if "." in key:
+        sect, name = key.split(".", 1)
+        valid = _SECTIONS.get(sect)
+        if not valid or name not in valid:
+            raise ScenarioError(f"{where}: unknown scenario key {key!r}; use a [planner] key, "
+                                f"{', '.join(_ROBOT_KEYS)}, or section.key with a valid key")
+        if sect == "planner" and name in _RUN_PLANNER_KEYS:
+            raise ScenarioError(f"{where}: {key!r} is set by 'planners' / 'seeds'")
+        return sect, name
+    if key in _ROBOT_KEYS:
+        return "robot", key
+    if key in _RUN_PLANNER_KEYS:
+        raise ScenarioError(f"{where}: {key!r} is set by 'planners' / 'seeds', not the grid")
+    if key in _SECTIONS["planner"]:
+        return "planner", key
+    raise ScenarioError(f"{where}: unknown grid key {key!r}; valid: {', '.join(grid_keys())} "
+                        "(or section.key)")
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, list):
+        return "_".join(_value_text(v) for v in value)
+    return str(value)
+
+
+def run_id(planner: str, seed: int, grid: dict[str, Any]) -> str:
+    """``<planner>-seed<NNN>[-<key>=<value>...]``, safe as a directory name."""
+    parts = [planner, f"seed{seed:03d}"]
+    parts += [f"{key}={_value_text(value)}" for key, value in grid.items()]
+    return re.sub(r"[^A-Za-z0-9._=+-]", "_", "-".join(parts))
+
+
+def _apply(raw: dict[str, Any], values: dict[str, Any]) -> None:
+    for key, value in values.items():
+        sect, name = _target(key, "<internal>")
+        table = raw.setdefault(sect, {})
+        if not isinstance(table, dict):
+            raise ScenarioError(f"[{sect}] is not a table")
+        table[name] = value
+
+
+def load_campaign(path: str | Path) -> CampaignSpec:
+    """Read and validate a campaign file and every run's scenario.
+
+    Raises:
+        ScenarioError: missing or malformed file, unknown keys or planners, bad values.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError(f"campaign file not found: {p}")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{p}: malformed TOML: {err}") from err
+    except UnicodeDecodeError as err:
+        raise ScenarioError(f"{p}: not a text file") from err
+    for key in data:
+        if key not in _TOP_KEYS:
+            raise ScenarioError(f"{p}: {key}: unknown key; valid: {', '.join(sorted(_TOP_KEYS))}")
+    scen = data.get("scenario")
+    if not isinstance(scen, str):
+        raise ScenarioError(f"{p}: scenario: missing (the path of a scenario file)")
+    scenario_path = (p.parent / scen).resolve()
+    if not scenario_path.is_file():
+        raise ScenarioError(f"{p}: scenario: file not found: {scenario_path}")
+    try:
+        base_raw = tomllib.loads(scenario_path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{scenario_path}: malformed TOML: {err}") from err
+
+    planners = data.get("planners", ["birrt"])
+    if isinstance(planners, str):
+        planners = [planners]
+    if not isinstance(planners, list) or not planners:
+        raise ScenarioError(f"{p}: planners: expected a non-empty list of {', '.join(PLANNERS)}")
+    for name in planners:
+        if name not in PLANNERS:
+            raise ScenarioError(f"{p}: planners: unknown planner {name!r}; valid: "
+                                f"{', '.join(PLANNERS)}")
+    if len(set(planners)) != len(planners):
+        raise ScenarioError(f"{p}: planners: repeated planner")
+    seeds = _seeds(data.get("seeds", 1), p)
+
+    grid_raw = data.get("grid", {})
+    if not isinstance(grid_raw, dict):
+        raise ScenarioError(f"{p}: [grid]: expected a table of lists")
+    grid: dict[str, list[Any]] = {}
+    for key, values in grid_raw.items():
+        _target(key, f"{p}: [grid] {key}")
+        if not isinstance(values, list) or not values:
+            raise ScenarioError(f"{p}: [grid] {key}: expected a non-empty list of values")
+        grid[key] = values
+    overrides = data.get("overrides", {})
+    if not isinstance(overrides, dict):
+        raise ScenarioError(f"{p}: [overrides]: expected a table")
+    for key in overrides:
+        _target(key, f"{p}: [overrides] {key}")
+        if key in grid:
+            raise ScenarioError(f"{p}: [overrides] {key}: also in [grid]")
+    name = data.get("name", p.stem)
+    if not isinstance(name, str):
+        raise ScenarioError(f"{p}: name: expected a string")
+
+    runs: list[RunSpec] = []
+    seen: dict[str, str] = {}
+    combos = list(itertools.product(*grid.values())) if grid else [()]
+    for planner in planners:
+        for seed in seeds:
+            for combo in combos:
+                values = dict(zip(grid, combo, strict=True))
+                raw = copy.deepcopy(base_raw)
+                _apply(raw, overrides)
+                _apply(raw, values)
+                raw.setdefault("planner", {})
+                raw["planner"]["algorithm"] = planner
+                raw["planner"]["seed"] = seed
+                rid = run_id(planner, seed, values)
+                if rid in seen:
+                    raise ScenarioError(f"{p}: [grid]: values {values} and {seen[rid]} give the "
+                                        f"same run id {rid!r}")
+                seen[rid] = str(values)
+                spec = RunSpec(rid, planner, seed, values, raw, scenario_path)
+                try:
+                    spec.scenario()
+                except FfplanError as err:
+                    detail = ", ".join(f"{k} = {v!r}" for k, v in values.items())
+                    raise ScenarioError(f"{p}: run {rid}{' (' + detail + ')' if detail else ''}:"
+                                        f" {err}") from err
+                runs.append(spec)
+    return CampaignSpec(p.resolve(), name, scenario_path, list(planners), seeds, grid,
+                        dict(overrides), runs)
+
+
+def _seeds(value: Any, p: Path) -> list[int]:
+    if isinstance(value, bool):
+        raise ScenarioError(f"{p}: seeds: expected a count or a list of integers")
+    if isinstance(value, int):
+        if value < 1:
+            raise ScenarioError(f"{p}: seeds: the count must be ≥ 1, got {value}")
+        return list(range(1, value + 1))
+    if (isinstance(value, list) and value
+            and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in value)):
+        if len(set(value)) != len(value):
+            raise ScenarioError(f"{p}: seeds: repeated seed")
+        return list(value)
+    raise ScenarioError(f"{p}: seeds: expected a count ≥ 1 or a non-empty list of integers ≥ 0,"
+                        f" got {value!r}")

@@ -1,0 +1,147 @@
+"""results.csv, report.md (Tables III–V), Figs 14–15 and the OMPL log from fake summaries."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from ffplan.campaign.report import write_reports
+from ffplan.campaign.spec import load_campaign
+from ffplan.campaign.store import CampaignStore
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "models" / "scenarios" / "paper_planar.toml"
+
+
+def _summary(planner: str, seed: int, n_ver: int, scale: float, corrected: bool) -> dict:
+    k = seed + n_ver / 100 + scale
+    ee_err = 0.001 * k
+    return {
+        "success": planner == "birrt",
+        "reason": "" if planner == "birrt" else "base attitude error exceeds the tolerance",
+        "planner": planner,
+        "seed": seed,
+        "n_vertices": n_ver,
+        "d_ab": None if planner == "apf" else 0.002 * k,
+        "n_ab": 0 if planner == "apf" else int(10 * k),
+        "planning_time_s": 1.0 + k,
+        "total_time_s": 2.0 + k,
+        "final_end_effector": [1.2 + ee_err, -0.1],
+        "final_base_attitude": [math.radians(20.0 - 0.1 * k)],
+        "final_end_effector_error_m": ee_err,
+        "final_base_attitude_error_deg": 0.1 * k,
+        "uncorrected_end_effector_error_m": ee_err * (3.0 if corrected else 1.0),
+        "uncorrected_base_attitude_error_deg": 0.1 * k * (3.0 if corrected else 1.0),
+        "max_abs_torque_nm": 5.0,
+        "duration_s": 10.0,
+        "collision_free": True,
+        "within_joint_limits": True,
+        "model_urdf": "/x.urdf",
+        "joint_names": ["joint_1", "joint_2"],
+        "end_effector_frame": "end_effector",
+        "base": "planar",
+        "tree_sizes": [n_ver, n_ver] if planner == "birrt" else [n_ver],
+        "timings_s": {"dynamics": 0.5, "collision": 0.2},
+        "exact_arrival": {"enabled": corrected},
+        "versions": {"ffplan": "0.1.0", "pin": "4.1.0"},
+    }
+
+
+@pytest.fixture()
+def campaign(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text(f'scenario = "{PAPER}"\nplanners = ["birrt", "rrt", "apf"]\nseeds = 2\n'
+                    "[grid]\nn_vertices = [100, 200]\nbase_mass_scale = [0.5, 1.0]\n")
+    spec = load_campaign(path)
+    store = CampaignStore(tmp_path / "out")
+    store.prepare(spec)
+    for run in spec.runs[:-1]:  # the last run is "not finished yet"
+        s = _summary(run.planner, run.seed, run.grid["n_vertices"],
+                     run.grid["base_mass_scale"], run.planner == "birrt")
+        store.install(run.run_id, {"summary.json": json.dumps(s).encode()})
+    store.record_error(spec.runs[-1].run_id, "RuntimeError: boom\ntraceback")
+    return spec, store
+
+
+def test_results_csv_one_row_per_finished_run(campaign):
+    spec, store = campaign
+    write_reports(spec, store)
+    with open(store.root / "results.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["run_id"] for r in rows] == [r.run_id for r in spec.runs[:-1]]
+    first = rows[0]
+    assert first["grid.n_vertices"] == "100" and first["grid.base_mass_scale"] == "0.5"
+    assert float(first["final_end_effector_x"]) == pytest.approx(1.2 + 0.001 * 2.5)
+    assert first["final_base_attitude_1"] != ""
+    assert first["joint_names"] == "joint_1;joint_2"
+    assert first["timings_s.dynamics"] == "0.5" and first["versions.pin"] == "4.1.0"
+    assert first["tree_sizes_2"] == "100"
+    apf = next(r for r in rows if r["planner"] == "apf")
+    assert apf["d_ab"] == "" and apf["tree_sizes_2"] == ""
+
+
+def test_report_tables_and_figures(campaign):
+    spec, store = campaign
+    written = write_reports(spec, store)
+    report = (store.root / "report.md").read_text()
+    assert "## Table III" in report and "## Table IV" in report and "## Table V" in report
+    header = next(line for line in report.splitlines() if line.startswith("| Parameter |"))
+    assert "Bi-directional RRT" in header and "Basic RRT" in header and "APF" in header
+    # corrected and uncorrected errors side by side
+    assert "End-effector position error, uncorrected (m)" in report
+    assert "Chaser satellite orientation error, uncorrected (°)" in report
+    # Table IV: bi-RRT, n_vertices = 100 has seeds 1, 2 × scales 0.5, 1.0 → k = 2.5 … 4.0
+    table4 = report.split("## Table IV")[1].split("## ")[0]
+    d_min = next(line for line in table4.splitlines() if "closest distance" in line)
+    cells = [c.strip() for c in d_min.strip("|").split("|")]
+    assert cells[2] == f"{0.002 * 2.5:.4f}" and cells[3] == f"{0.002 * 3.5:.4f}"
+    n_max = next(line for line in table4.splitlines() if "(n_AB)" in line)
+    assert "Min" in n_max and f"{int(10 * 2.5)}" in n_max
+    table5 = report.split("## Table V")[1].split("## ")[0]
+    assert "Reduced mass and inertia" in table5 and "Nominal mass and inertia" in table5
+    assert "1 failed" in report and "boom" in report
+    figs = [p for p in written if p.suffix == ".png"]
+    assert [p.name for p in figs] == ["fig14.png", "fig15.png"]
+    for p in figs:
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "![fig14](figures/fig14.png)" in report
+
+
+def test_ompl_log_parses_with_ompls_converter(campaign, tmp_path):
+    stats = pytest.importorskip("ompl._benchmark_statistics")
+    spec, store = campaign
+    log = tmp_path / "c.log"
+    write_reports(spec, store, ompl_log=log)
+    db = tmp_path / "c.db"
+    stats.readBenchmarkLog(str(db), [str(log)], False)
+    con = sqlite3.connect(db)
+    names = [n for (n,) in con.execute("SELECT name FROM plannerConfigs")]
+    assert "ffplan_birrt_n_vertices_100_base_mass_scale_0_5" in names
+    assert len(names) == 3 * 4
+    n_runs = con.execute("SELECT count(*) FROM runs").fetchone()[0]
+    assert n_runs == len(spec.runs) - 1
+    solved = con.execute("SELECT sum(solved) FROM runs").fetchone()[0]
+    assert solved == 8
+    d_ab = con.execute("SELECT d_AB FROM runs WHERE d_AB IS NULL").fetchall()
+    assert len(d_ab) == 2 * 4 - 1  # apf: null d_AB
+
+
+def test_stale_temporaries_are_removed_and_changed_scenarios_refused(campaign, tmp_path):
+    spec, store = campaign
+    stale = store.runs_dir / ".birrt-seed001.abc"
+    stale.mkdir()
+    store.prepare(spec)
+    assert not stale.exists()
+    other = tmp_path / "c2.toml"
+    other.write_text(f'scenario = "{PAPER}"\nplanners = ["birrt", "rrt", "apf"]\nseeds = 2\n'
+                     "[overrides]\nk_bi = 3\n"
+                     "[grid]\nn_vertices = [100, 200]\nbase_mass_scale = [0.5, 1.0]\n")
+    from ffplan.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="different scenario"):
+        store.prepare(load_campaign(other))
