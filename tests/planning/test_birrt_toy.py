@@ -13,7 +13,8 @@ def test_toy_trees_meet_around_the_obstacle(batch):
     res = build_birrt(system, start, goal, BiRRTOptions(n_vertices=1500, batch_size=batch, seed=3))
     assert res.success
     a, b = res.trees
-    assert a.size >= 1500 and b.size >= 1500
+    assert a.size == 1500 and b.size == 1500  # exactly n_vertices, never more
+    assert res.n_ab <= 1500
     # every vertex is valid and its parent chain reaches the root
     assert np.all(system.is_valid(a.states)) and np.all(system.is_valid(b.states))
     assert a.path_to_root(a.size - 1)[-1] == 0

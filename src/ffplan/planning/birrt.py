@@ -296,12 +296,10 @@ def build_birrt(
         timings.nearest += time.perf_counter() - t0
         ga_all, na_all = np.concatenate(goals_a), np.concatenate(near_a)
         gb_all, nb_all = np.concatenate(goals_b), np.concatenate(near_b)
-        grow_a = tree_a.size < n_ver
-        grow_b = tree_b.size < n_ver
-        if not grow_a:
-            ga_all, na_all = ga_all[:0], na_all[:0]
-        if not grow_b:
-            gb_all, nb_all = gb_all[:0], nb_all[:0]
+        # never grow a tree past n_vertices (the last round extends only what is left)
+        room_a, room_b = max(n_ver - tree_a.size, 0), max(n_ver - tree_b.size, 0)
+        ga_all, na_all = ga_all[:room_a], na_all[:room_a]
+        gb_all, nb_all = gb_all[:room_b], nb_all[:room_b]
         t0 = time.perf_counter()
         (cand_a, signs_a), (cand_b, signs_b) = propagate_unexpanded(
             system, [(tree_a, na_all, 1.0), (tree_b, nb_all, -1.0)])
