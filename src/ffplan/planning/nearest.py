@@ -108,17 +108,19 @@ class NearestNeighbors:
             balls = self._tree.query_ball_point(q_emb[todo], best_d[todo], return_sorted=False)
             counts = np.fromiter((len(b) for b in balls), dtype=np.int64, count=len(balls))
             if counts.sum():
-                flat = np.fromiter(
-                    (i for b in balls for i in b), dtype=np.int64, count=int(counts.sum())
-                )
-                owner = np.repeat(np.arange(len(todo)), counts)
+                flat = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])
+                owner = np.repeat(np.arange(len(todo)), counts)  # sorted: grouped by query
                 d = self.metric(self.states[flat], queries[todo][owner])
-                order = np.lexsort((d, owner))
-                first = np.concatenate([[0], np.cumsum(counts)[:-1]])[counts > 0]
-                rows = owner[order][first]
-                winner = order[first]
-                better = d[winner] < best_d[todo][rows]
+                starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[counts > 0]
+                rows = owner[starts]
+                # per-query minimum without sorting: segment minima, then the first position
+                # in each segment that attains it
+                mins = np.minimum.reduceat(d, starts)
+                hit = np.flatnonzero(d == np.repeat(mins, counts[counts > 0]))
+                first = np.searchsorted(hit, starts)
+                winner = hit[first]
+                better = mins < best_d[todo][rows]
                 r_idx = todo[rows][better]
-                best_d[r_idx] = d[winner][better]
+                best_d[r_idx] = mins[better]
                 best_i[r_idx] = flat[winner][better]
         return best_i, best_d
