@@ -52,6 +52,7 @@ def run_seed(base: Scenario, seed: int, n_vertices: int, workdir: Path) -> dict[
         "replay_base_attitude_error_deg": rep["replay_base_attitude_error_deg"],
         "collision_free": rep["collision_free"], "within_joint_limits": rep["within_joint_limits"],
         "converged": ea.get("converged", False), "iterations": ea.get("iterations", 0),
+        "rounds": ea.get("rounds", 0),
         "correction_time_s": ea.get("time_s", 0.0),
         "max_correction_rad": ea.get("max_correction_rad", 0.0),
         "planning_time_s": s["planning_time_s"], "total_time_s": s["total_time_s"],

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +49,8 @@ def main() -> None:
         print(f"{seed:>4} {s['d_ab']:>9.2e} {s['n_ab']:>6} "
               f"{s['uncorrected_end_effector_error_m']:>12.2e} "
               f"{s['uncorrected_base_attitude_error_deg']:>13.2e} "
-              f"{s['final_end_effector_error_m']:>12.2e} {s['final_base_attitude_error_deg']:>13.2e}"
+              f"{s['final_end_effector_error_m']:>12.2e} "
+              f"{s['final_base_attitude_error_deg']:>13.2e}"
               f" {str(s['collision_free']):>5} {s['planning_time_s']:>8.1f}"
               f" {s['total_time_s']:>9.1f}", flush=True)
 

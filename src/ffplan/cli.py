@@ -163,21 +163,16 @@ def cmd_compose(args: argparse.Namespace) -> int:
 
     if args.output.exists() and not args.overwrite:
         return _fail(f"{args.output} exists; use --overwrite to replace it")
-    sat = SatelliteBody()
-    kwargs = {}
-    if args.satellite_mass is not None or args.satellite_size is not None:
-        from dataclasses import replace
-
-        changes = {}
-        if args.satellite_mass is not None:
-            changes["mass"] = args.satellite_mass
-        if args.satellite_size is not None:
-            changes["size"] = tuple(args.satellite_size)
-        sat = replace(sat, **changes)
+    default = SatelliteBody()
+    size = default.size if args.satellite_size is None else tuple(args.satellite_size)
+    mass = default.mass if args.satellite_mass is None else args.satellite_mass
+    sat = SatelliteBody(mass=mass, size=(size[0], size[1], size[2]))
+    mount_xyz, mount_rpy = None, (0.0, 0.0, 0.0)
     if args.mount is not None:
-        kwargs["mount_xyz"] = tuple(args.mount[:3])
-        kwargs["mount_rpy"] = tuple(args.mount[3:])
-    path = compose_chaser(args.arm, args.output, satellite=sat, **kwargs)
+        mount_xyz = (args.mount[0], args.mount[1], args.mount[2])
+        mount_rpy = (args.mount[3], args.mount[4], args.mount[5])
+    path = compose_chaser(args.arm, args.output, satellite=sat, mount_xyz=mount_xyz,
+                          mount_rpy=mount_rpy)
     print(path)
     return EXIT_OK
 

@@ -74,7 +74,9 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
                          end_effector=scenario.end_effector, load_visuals=False)
     if scenario.base_mass is not None or scenario.base_inertia is not None:
-        set_base_inertia(chaser, scenario.base_mass, scenario.base_inertia)
+        inertia = (None if scenario.base_inertia is None
+                   else np.asarray(scenario.base_inertia, dtype=float))
+        set_base_inertia(chaser, scenario.base_mass, inertia)
     if scenario.base_mass_scale != 1.0:
         s = scenario.base_mass_scale
         set_base_inertia(chaser, chaser.base_mass * s, chaser.base_inertia * s)

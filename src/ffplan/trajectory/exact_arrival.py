@@ -57,7 +57,7 @@ class ArrivalOptions:
     max_iterations: int = 30
     tol_rad: float = 1e-11
     max_step_rad: float = 0.2
-    max_correction_rad: float = 1.0
+    max_correction_rad: float = 2.0
     coarse_samples: int = 600
     fd_step_rad: float = 1e-6
 
