@@ -27,12 +27,14 @@ from ffplan.robot.ik import end_effector_pose, solve_goal_joints
 from ffplan.scenario import Scenario
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
+    ArrivalResult,
+    ArrivalTarget,
     TimedTrajectory,
+    exact_arrival,
     joint_path_from_trees,
     moving_average,
     time_parametrize,
 )
-from ffplan.trajectory.exact_arrival import ArrivalResult, ArrivalTarget, exact_arrival
 
 
 @dataclass
@@ -136,6 +138,12 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     zeros = np.zeros(chaser.model.nv)
     x_start = system.pack(scenario.start_joints, zeros, start_att)
     x_goal = system.pack(goal_joints, zeros, goal_att)
+    for key, x in (("[start]", x_start), ("[goal]", x_goal)):
+        if not bool(system.is_valid(x[None, :])[0]):
+            raise InfeasibleStartError(
+                f"{where}: {key}: the configuration is closer than the planning clearance "
+                f"({p.clearance} m) to an obstacle, so its tree cannot grow; move it or lower "
+                "[planner] clearance")
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
                    goal_ee, x_start, x_goal)

@@ -41,6 +41,7 @@ BAD = {
     "positive damping": _replace("g_rrt = -5.0", "g_rrt = 5.0"),
     "missing urdf": _replace('model = "paper_planar_2dof"', 'urdf = "nowhere.urdf"'),
     "unknown planner": _replace('algorithm = "birrt"', 'algorithm = "magic"'),
+    "start within the clearance": _replace("seed = 1", "seed = 1\nclearance = 0.3"),
 }
 
 

@@ -103,9 +103,13 @@ class CollisionScene:
         self.margin_pool = None
         if self.options.margin_m > 0.0:
             self.margin_pool = pin.GeometryPool(model, gm, max(1, n_threads))
+            obstacle_set = set(obstacle_ids)
+            near_obstacle = [pair.first in obstacle_set or pair.second in obstacle_set
+                             for pair in gm.collisionPairs]
             for gd in self.margin_pool.getGeometryDatas():
-                for req in gd.collisionRequests:
-                    req.security_margin = self.options.margin_m
+                # the clearance is kept from obstacles only; self-collision pairs use none
+                for req, keep in zip(gd.collisionRequests, near_obstacle, strict=True):
+                    req.security_margin = self.options.margin_m if keep else 0.0
         self.data = model.createData()
         self.geometry_data = gm.createData()
         self.kinematics = BatchKinematics(model)
