@@ -16,7 +16,7 @@ from scipy.interpolate import CubicSpline
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision import CollisionOptions, CollisionScene
 from ffplan.collision.obstacles import Obstacle
-from ffplan.dynamics.attitude import quat_geodesic, quat_to_matrix, zyx_to_quat
+from ffplan.dynamics.attitude import quat_geodesic, quat_to_matrix, yaw_to_matrix, zyx_to_quat
 from ffplan.errors import ScenarioError
 from ffplan.output import write_run
 from ffplan.pipeline import Problem, finish, load_problem, plan
@@ -77,8 +77,7 @@ def _target(chaser: ChaserModel, t: FloatArray, theta: FloatArray, start_att: Fl
     att = rep.att[-1]
     planar = chaser.base == "planar"
     goal_att = np.array([att]) if planar else np.asarray(att)
-    R = quat_to_matrix(goal_att) if not planar else np.array(
-        [[np.cos(att), -np.sin(att), 0.0], [np.sin(att), np.cos(att), 0.0], [0.0, 0.0, 1.0]])
+    R = yaw_to_matrix(att) if planar else quat_to_matrix(goal_att)
     ee = end_effector_pose(chaser, theta[-1], R, r_cm)[0]
     return ArrivalTarget(start_att, goal_att, theta[-1].copy(), ee, r_cm)
 
