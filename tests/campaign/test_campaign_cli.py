@@ -57,7 +57,8 @@ def _check_run_dir(run: Path, planner: str) -> dict:
 
 @pytest.mark.slow
 def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
-    campaign = _campaign(tmp_path, '["rrt", "apf"]', "[1, 2]", 400)
+    # six runs one after another: after the first lands, at least five are still to go
+    campaign = _campaign(tmp_path, '["rrt", "apf"]', "[1, 2, 3]", 400)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "ffplan", "campaign", str(campaign), "-o", str(out)]
     proc = subprocess.Popen([*cmd, "--workers", "1"], stdout=subprocess.PIPE,
@@ -71,14 +72,14 @@ def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err and "run again to resume" in err and "Traceback" not in err
     first = _finished(out / "runs")
-    assert 1 <= len(first) < 4, (first, err)
+    assert 1 <= len(first) < 6, (first, err)
     kept = {rid: (out / "runs" / rid / "summary.json").stat().st_mtime_ns for rid in first}
 
     res = subprocess.run([*cmd, "--workers", "2", "--quiet"], capture_output=True, text=True,
                          timeout=300)
     assert res.returncode == 0, res.stderr
     runs = _finished(out / "runs")
-    assert runs == sorted(["rrt-seed001", "rrt-seed002", "apf-seed001", "apf-seed002"])
+    assert runs == sorted(f"{p}-seed00{s}" for p in ("rrt", "apf") for s in (1, 2, 3))
     assert [p.name for p in (out / "runs").iterdir() if p.name.startswith(".")] == []
     for rid, mtime in kept.items():  # finished runs are never redone
         assert (out / "runs" / rid / "summary.json").stat().st_mtime_ns == mtime
@@ -98,7 +99,7 @@ def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
             assert summary["tree_sizes"] == [400]
     # a third start has nothing left to do
     again = subprocess.run([*cmd], capture_output=True, text=True, timeout=120)
-    assert again.returncode == 0 and "4 earlier, 0 now" in again.stdout
+    assert again.returncode == 0 and "6 earlier, 0 now" in again.stdout
 
 
 @pytest.mark.slow
