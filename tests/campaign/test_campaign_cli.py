@@ -61,8 +61,11 @@ def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
     campaign = _campaign(tmp_path, '["rrt", "apf"]', "[1, 2, 3]", 400)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "ffplan", "campaign", str(campaign), "-o", str(out)]
+    # a background job of a non-interactive shell inherits SIGINT ignored (POSIX); give the
+    # campaign the default disposition so Ctrl-C reaches it as it would from a terminal
     proc = subprocess.Popen([*cmd, "--workers", "1"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while not _finished(out / "runs") and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -16,8 +16,8 @@ is linear in the data), with the replay's integration scheme, so the replay of t
 ends at the goal. The Jacobian is the first variation of the attitude ODE on a coarse copy of
 the path (the map's derivative by finite differences, all joints in one batched call); the
 residual of every sample then polishes the solution. Bumps whose support would take the path
-into a collision or past a joint limit are dropped and the solve is repeated; then other bump
-counts are tried.
+into a collision or past a joint limit are dropped and the solve is repeated with finer bumps;
+then other bump counts are tried.
 """
 
 from __future__ import annotations
@@ -44,10 +44,10 @@ class ArrivalOptions:
     """Settings of the exact-arrival correction.
 
     Attributes:
-        bump_counts: bumps per joint of the bases tried in turn: the minimum-norm correction
-            of another basis is another path, which may clear what the first one hit.
-        drop_rounds: re-solves per basis without the bumps that took the path into a collision
-            or past a joint limit.
+        bump_counts: bumps per joint of the first round of each attempt; the minimum-norm
+            correction of another basis is another path, which may clear what one hit.
+        max_rounds: rounds per attempt; each doubles the bumps and drops those that took the
+            path into a collision or past a joint limit in an earlier round.
         max_iterations: Gauss–Newton iterations per round.
         tol_rad: attitude residual (rad) at which the correction has converged.
         max_step_rad: largest change of one bump coefficient per iteration (rad).
@@ -56,8 +56,8 @@ class ArrivalOptions:
         fd_step_rad: finite-difference step of the momentum map's derivative (rad).
     """
 
-    bump_counts: tuple[int, ...] = (4, 6, 3, 8, 5, 12)
-    drop_rounds: int = 2
+    bump_counts: tuple[int, ...] = (4, 6, 3, 5)
+    max_rounds: int = 4
     max_iterations: int = 30
     tol_rad: float = 1e-11
     max_step_rad: float = 0.2
@@ -204,24 +204,27 @@ def exact_arrival(
     u_path, u_fine = t_path / T, s / T
     coarse = np.unique(np.round(np.linspace(0, s.size - 1, min(opts.coarse_samples, s.size)))
                        ).astype(int)
-    for ramp, K in itertools.product(ramps, opts.bump_counts):
+    for ramp, k0 in itertools.product(ramps, opts.bump_counts):
         base_path = theta_path - ramp[:, None] * gap[None, :]
         base_fine = _spline(t_path, base_path, s)
-        phi_path = bumps(u_path, K)[0]
-        phi_fine = _spline(t_path, phi_path, s)
         bad = np.zeros((s.size, chaser.n_joints), dtype=bool)
-        for _ in range(opts.drop_rounds + 1):
+        for rnd in range(opts.max_rounds):
             rounds += 1
+            K = k0 * 2**rnd
+            phi_path = bumps(u_path, K)[0]
+            phi_fine = _spline(t_path, phi_path, s)
             active = _active_bumps(bumps(u_fine, K)[0], bad)
             if active.sum() < res.dim:
                 reason = "too few bumps clear of collisions and joint limits"
-                break
+                continue
             C, it, ok, why = _solve(res, base_fine, phi_fine, u_fine[coarse],
                                     bumps(u_fine[coarse], K)[1], active, coarse, opts)
             iterations += it
             if not ok:
                 reason = why
-                break
+                if "would move" in why:
+                    break  # finer bumps need about as much motion
+                continue
             fine = base_fine + phi_fine @ C
             new_bad = checker.violations(fine)
             if new_bad.any():
