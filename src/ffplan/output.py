@@ -8,6 +8,7 @@ replaced when asked (``overwrite``) and only once the new one is complete.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import shutil
 import tempfile
@@ -59,9 +60,15 @@ def resolved_scenario(outcome: PlanOutcome) -> dict[str, Any]:
     for ob, item in zip(sc.obstacles, raw.get("obstacles", []), strict=False):
         if ob.file is not None:
             item["file"] = str(ob.file)
+    # every planner setting and base override as run (campaign grids override any of them)
     planner = raw.setdefault("planner", {})
-    for key in ("algorithm", "n_vertices", "seed"):
-        planner[key] = getattr(sc.planner, key)
+    for key, value in dataclasses.asdict(sc.planner).items():
+        if value is not None:
+            planner[key] = list(value) if isinstance(value, tuple) else value
+    for key in ("base_mass", "base_inertia", "base_mass_scale"):
+        value = getattr(sc, key)
+        if value is not None and not (key == "base_mass_scale" and value == 1.0):
+            robot[key] = value
     return raw
 
 

@@ -161,15 +161,19 @@ def load_scenario(path: str | Path) -> Scenario:
         ScenarioError: missing or malformed file, unknown keys, wrong types or lengths.
     """
     p = Path(path)
+    return parse_scenario(read_toml(p, "scenario"), p)
+
+
+def read_toml(p: Path, kind: str) -> dict[str, Any]:
+    """The table of a TOML file; a missing, malformed or binary file is a ScenarioError."""
     if not p.is_file():
-        raise ScenarioError(f"scenario file not found: {p}")
+        raise ScenarioError(f"{kind} file not found: {p}")
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        return tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{p}: malformed TOML: {err}") from err
     except UnicodeDecodeError as err:
         raise ScenarioError(f"{p}: not a text file") from err
-    return parse_scenario(data, p)
 
 
 def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from ffplan.errors import FfplanError, ScenarioError
-from ffplan.scenario import _SECTIONS, PLANNERS, Scenario, parse_scenario
+from ffplan.scenario import _SECTIONS, PLANNERS, Scenario, parse_scenario, read_toml
 
 _TOP_KEYS = {"scenario", "planners", "seeds", "grid", "overrides", "name", "description"}
 _ROBOT_KEYS = ("base_mass_scale", "base_mass", "base_inertia")
@@ -154,14 +154,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
         ScenarioError: missing or malformed file, unknown keys or planners, bad values.
     """
     p = Path(path)
-    if not p.is_file():
-        raise ScenarioError(f"campaign file not found: {p}")
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{p}: malformed TOML: {err}") from err
-    except UnicodeDecodeError as err:
-        raise ScenarioError(f"{p}: not a text file") from err
+    data = read_toml(p, "campaign")
     for key in data:
         if key not in _TOP_KEYS:
             raise ScenarioError(f"{p}: {key}: unknown key; valid: {', '.join(sorted(_TOP_KEYS))}")
