@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -13,27 +14,62 @@ def _metric(a, b):
 
 
 def _embed(s):
+    # groups: θ (2 coordinates), the attitude chord (2)
     return np.concatenate([s[..., :2], np.cos(s[..., 2:3]), np.sin(s[..., 2:3])], axis=-1)
 
 
-@settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 3000), st.floats(0.1, 4.0))
-def test_nearest_equals_brute_force(seed, n, spread):
+def _brute(pts, queries):
+    d = _metric(pts[None, :, :], queries[:, None, :])
+    return d.argmin(axis=1), d.min(axis=1)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 3000), st.floats(0.1, 4.0),
+       st.sampled_from([None, [2, 2]]), st.integers(1, 40))
+def test_nearest_equals_brute_force(seed, n, spread, groups, leaf_size):
     rng = np.random.default_rng(seed)
-    nn = NearestNeighbors(3, _metric, _embed, min_buffer=64)
+    nn = NearestNeighbors(3, _metric, _embed, groups, leaf_size=leaf_size,
+                          buffer_size=50)
     pts = rng.uniform(-spread, spread, size=(n, 3))
-    for chunk in np.array_split(pts, 7):
+    for chunk in np.array_split(pts, 9):
         if len(chunk):
             nn.add(chunk)
-    queries = rng.uniform(-2 * spread, 2 * spread, size=(40, 3))
+            # queries far outside the cloud and inside it
+            queries = np.concatenate([rng.uniform(-3 * spread, 3 * spread, size=(20, 3)),
+                                      nn.states[: nn.size][rng.integers(0, nn.size, 10)]
+                                      + rng.normal(0, 0.01 * spread, size=(10, 3))])
+            idx, d = nn.nearest(queries)
+            b_idx, b_d = _brute(nn.states[: nn.size], queries)
+            assert np.allclose(d, b_d, atol=1e-12)
+            assert np.allclose(_metric(nn.states[idx], queries), d, atol=1e-12)
+
+
+def test_ties_go_to_the_lowest_index_like_argmin():
+    rng = np.random.default_rng(3)
+    base = rng.uniform(-1, 1, size=(200, 3))
+    pts = np.concatenate([base, base, base])  # every point three times
+    nn = NearestNeighbors(3, _metric, _embed, [2, 2], leaf_size=8, buffer_size=64)
+    for chunk in np.array_split(pts, 13):
+        nn.add(chunk)
+    queries = rng.uniform(-1.5, 1.5, size=(50, 3))
     idx, d = nn.nearest(queries)
-    brute = _metric(pts[None, :, :], queries[:, None, :])
-    assert np.allclose(d, brute.min(axis=1), atol=1e-12)
-    assert np.allclose(_metric(pts[idx], queries), d)
+    b_idx, b_d = _brute(pts, queries)
+    assert np.array_equal(idx, b_idx)
+    assert np.array_equal(d, b_d)
 
 
-def test_embedding_is_a_lower_bound():
+def test_groups_must_cover_the_embedding():
+    nn = NearestNeighbors(3, _metric, _embed, [2, 1])
+    with pytest.raises(ValueError, match="do not add up"):
+        nn.add(np.zeros((1, 3)))
+
+
+def test_embedding_groups_are_lower_bounds():
     rng = np.random.default_rng(0)
     a = rng.uniform(-4, 4, size=(1000, 3))
     b = rng.uniform(-4, 4, size=(1000, 3))
-    assert np.all(np.linalg.norm(_embed(a) - _embed(b), axis=1) <= _metric(a, b) + 1e-12)
+    ea, eb = _embed(a), _embed(b)
+    group_sum = np.linalg.norm(ea[:, :2] - eb[:, :2], axis=1) + np.linalg.norm(
+        ea[:, 2:] - eb[:, 2:], axis=1)
+    assert np.all(np.linalg.norm(ea - eb, axis=1) <= group_sum + 1e-12)
+    assert np.all(group_sum <= _metric(a, b) + 1e-12)

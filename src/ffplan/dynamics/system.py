@@ -178,11 +178,25 @@ class FreeFloatingSystem:
             d = d + z1 * np.linalg.norm(self.omega_inertial(a) - self.omega_inertial(b), axis=-1)
         return d
 
+    @property
+    def embed_groups(self) -> list[int]:
+        """Sizes of :meth:`embed`'s groups, one per non-zero term of eq. 21, in its order."""
+        z1, z2, z3, z4 = self.options.zeta
+        groups = [self.n]
+        if z3:
+            groups.append(2 if self.planar else 9)
+        if z2:
+            groups.append(self.n)
+        if z1:
+            groups.append(1 if self.planar else 3)
+        return groups
+
     def embed(self, s: FloatArray) -> FloatArray:
         """Euclidean embedding whose distances never exceed eq. 21's (for exact NN search).
 
         Each term's group is scaled by its ζ; the attitude is embedded as (cos ψ, sin ψ) or
-        R/√2, whose chord 2·sin(Δ/2) ≤ Δ; and √(Σ a_k²) ≤ Σ a_k.
+        R/√2, whose chord 2·sin(Δ/2) ≤ Δ; so each group's Euclidean distance is at most its
+        term (:attr:`embed_groups`), and √(Σ a_k²) ≤ Σ a_k for the whole.
         """
         z1, z2, z3, z4 = self.options.zeta
         parts = [z4 * self.theta(s)]

@@ -310,10 +310,12 @@ def build_birrt(
         t0 = time.perf_counter()
         improved = False
         if new_a.size:
-            ib, d = tree_b.nn.nearest(tree_a.states[new_a])
+            ib, d = tree_b.nn.nearest(tree_a.states[new_a], tree_a.hint_other(new_a))
+            tree_a.other_nearest[new_a] = ib
             improved |= pairs.push(d, new_a, ib)
         if new_b.size:
-            ia, d = tree_a.nn.nearest(tree_b.states[new_b])
+            ia, d = tree_a.nn.nearest(tree_b.states[new_b], tree_b.hint_other(new_b))
+            tree_b.other_nearest[new_b] = ia
             improved |= pairs.push(d, ia, new_b)
         timings.nearest += time.perf_counter() - t0
         i_ver += K

@@ -1,25 +1,99 @@
 """Exact nearest neighbours under a sum-of-norms metric, for trees that grow.
 
 Eq. 21 is a weighted sum of norms, not a Euclidean distance, so a KD-tree cannot answer it
-directly. The system supplies an embedding e(·) with ‖e(a) − e(b)‖ ≤ d(a, b). A query takes the
-k Euclidean-nearest stored points, computes d for them, and is exact as soon as the k-th
-Euclidean distance reaches the best d found (no unseen point can beat it: its d is at least its
-Euclidean distance); otherwise a ball query of radius best-d collects every possible winner.
-Points added since the last KD-tree build sit in a small buffer that is scanned exactly; the
-tree is rebuilt when the buffer outgrows a fraction of it, so the total build cost stays
-O(N log² N) and a query O(log N + buffer).
+directly, and a Euclidean ball around a far query holds thousands of points that cannot win
+(measured on the paper scenario at 50,000 vertices: ~3,000 per query, for one winner). This
+structure prunes with the metric's own bound instead.
+
+The system supplies an embedding e(·) split into consecutive groups, one per term of the metric,
+with ‖e_g(a) − e_g(b)‖ ≤ term_g(a, b), so d(a, b) ≥ Σ_g ‖e_g(a) − e_g(b)‖. Stored points sit in
+balanced KD-trees (median splits on the widest coordinate, leaves of at most ``leaf_size``
+points) whose every node keeps its bounding box in embedding space. For a box B,
+Σ_g dist(e_g(q), B_g) bounds d(q, p) from below for every point p under the node — the exact
+product-box bound of the sum of norms, tighter than any single Euclidean ball. A query
+(vectorised over a batch and over all trees, level by level):
+
+1. descends greedily to the leaf with the smaller bound at each node and scans it exactly: an
+   upper bound u;
+2. descends again keeping every node whose bound is below u, then scans the surviving leaves
+   (the best-bounded few of each query first, which tighten u, then the rest that can still beat
+   it). The minimum found is the nearest: a pruned node cannot hold a point closer than u.
+
+Growth: new points wait in a small buffer that is scanned exactly; when it fills it becomes a
+new KD-tree, and trees of similar size are merged and rebuilt (the logarithmic method: each
+point is rebuilt O(log N) times, so building costs O(N log² N) overall).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ffplan._types import FloatArray, IntArray
 
 Metric = Callable[[FloatArray, FloatArray], FloatArray]
+_NO_INDEX = np.iinfo(np.int64).max
+
+
+@dataclass
+class _KDTree:
+    """A balanced KD-tree in heap order (children of node k: 2k + 1, 2k + 2).
+
+    Attributes:
+        ids: point indices in leaf order.
+        depth: levels below the root (leaves: the last 2^depth nodes).
+        leaf_bounds: leaf j holds ``ids[leaf_bounds[j]:leaf_bounds[j + 1]]``.
+        lo, hi: bounding box of every node (nodes, E).
+    """
+
+    ids: IntArray
+    depth: int
+    leaf_bounds: IntArray
+    lo: FloatArray
+    hi: FloatArray
+
+
+def _build(ids: IntArray, pts: FloatArray, leaf_size: int) -> _KDTree:
+    """Balanced KD-tree of points ``pts`` (their indices ``ids``)."""
+    n = len(ids)
+    depth = max(0, int(np.ceil(np.log2(max(n / leaf_size, 1.0)))))
+    order = np.arange(n)
+    bounds = [0, n]  # segment boundaries of the current level
+    for _ in range(depth):
+        new = [0]
+        for s, e in zip(bounds[:-1], bounds[1:], strict=True):
+            seg = order[s:e]
+            p = pts[seg]
+            axis = int(np.argmax(p.max(axis=0) - p.min(axis=0)))
+            mid = (e - s) // 2
+            order[s:e] = seg[np.argpartition(p[:, axis], mid)]
+            new += [s + mid, e]
+        bounds = new
+    leaf_bounds = np.asarray(bounds, dtype=np.int64)
+    sorted_pts = pts[order]
+    n_nodes = 2 ** (depth + 1) - 1
+    lo = np.empty((n_nodes, pts.shape[1]))
+    hi = np.empty((n_nodes, pts.shape[1]))
+    first_leaf = 2**depth - 1
+    lo[first_leaf:] = np.minimum.reduceat(sorted_pts, leaf_bounds[:-1], axis=0)
+    hi[first_leaf:] = np.maximum.reduceat(sorted_pts, leaf_bounds[:-1], axis=0)
+    for level in range(depth - 1, -1, -1):
+        k = np.arange(2**level - 1, 2 ** (level + 1) - 1)
+        lo[k] = np.minimum(lo[2 * k + 1], lo[2 * k + 2])
+        hi[k] = np.maximum(hi[2 * k + 1], hi[2 * k + 2])
+    return _KDTree(ids[order], depth, leaf_bounds, lo, hi)
+
+
+def _concat_ranges(starts: IntArray, ends: IntArray) -> IntArray:
+    """Concatenation of ``arange(s, e)`` for each pair, without a Python loop."""
+    counts = ends - starts
+    total = int(counts.sum())
+    if total == 0:
+        return np.empty(0, dtype=np.int64)
+    offsets = np.repeat(starts - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
+    return np.arange(total, dtype=np.int64) + offsets
 
 
 class NearestNeighbors:
@@ -28,9 +102,12 @@ class NearestNeighbors:
     Args:
         dim: state dimension.
         metric: exact distance (broadcasting).
-        embed: Euclidean lower-bound embedding.
-        k: Euclidean candidates per query before the exactness check.
-        rebuild_fraction: rebuild the KD-tree when the buffer exceeds this share of it.
+        embed: lower-bound embedding, see the module docstring.
+        groups: sizes of the embedding's consecutive groups (their norms are summed in the
+            bound); ``None``: one group, i.e. the plain Euclidean bound ‖e(a) − e(b)‖ ≤ d.
+        leaf_size: at most this many points per leaf.
+        buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
+        first_leaves: leaves per query scanned before the rest are pruned again.
     """
 
     def __init__(
@@ -38,29 +115,34 @@ class NearestNeighbors:
         dim: int,
         metric: Metric,
         embed: Callable[[FloatArray], FloatArray],
-        k: int = 16,
-        rebuild_fraction: float = 0.05,
-        min_buffer: int = 384,
+        groups: Sequence[int] | None = None,
+        leaf_size: int = 16,
+        buffer_size: int = 128,
+        first_leaves: int = 2,
     ) -> None:
         self.dim = dim
         self.metric = metric
         self.embed_fn = embed
-        self.k = k
-        self.rebuild_fraction = rebuild_fraction
-        self.min_buffer = min_buffer
+        self.groups = None if groups is None else [int(g) for g in groups]
+        self.leaf_size = leaf_size
+        self.buffer_size = buffer_size
+        self.first_leaves = first_leaves
         self.states = np.empty((1024, dim))
         self.emb: FloatArray | None = None
         self.size = 0
-        self._tree: cKDTree | None = None
-        self._tree_size = 0
+        self._trees: list[_KDTree] = []
+        self._sorted = 0  # points [0, _sorted) are in KD-trees; the rest is the buffer
+        self._group_matrix = np.ones((1, 1))
 
+    # -- growth -----------------------------------------------------------------------
     def add(self, states: FloatArray) -> IntArray:
         """Store states (M, dim); returns their indices."""
         states = np.atleast_2d(states)
         m = states.shape[0]
         emb = self.embed_fn(states)
         if self.emb is None:
-            self.emb = np.empty((self.states.shape[0], emb.shape[1]))
+            self._allocate(emb.shape[1])
+        assert self.emb is not None
         while self.size + m > self.states.shape[0]:
             grow = self.states.shape[0]
             self.states = np.concatenate([self.states, np.empty((grow, self.dim))])
@@ -69,58 +151,170 @@ class NearestNeighbors:
         self.states[idx] = states
         self.emb[idx] = emb
         self.size += m
-        buffered = self.size - self._tree_size
-        if buffered > max(self.min_buffer, self.rebuild_fraction * self._tree_size):
-            self._tree = cKDTree(self.emb[: self.size])
-            self._tree_size = self.size
+        if self.size - self._sorted >= self.buffer_size:
+            ids = np.arange(self._sorted, self.size)
+            while self._trees and len(self._trees[-1].ids) < 2 * len(ids):
+                ids = np.concatenate([self._trees.pop().ids, ids])
+            self._trees.append(_build(ids, self.emb[ids], self.leaf_size))
+            self._sorted = self.size
+            self._index()
         return idx
 
-    def nearest(self, queries: FloatArray) -> tuple[IntArray, FloatArray]:
-        """Index and distance of the exact nearest stored state for each query (Q, dim)."""
+    def _allocate(self, n_emb: int) -> None:
+        """Allocate the embedding store and check the groups on the first insertion."""
+        self.emb = np.empty((self.states.shape[0], n_emb))
+        if self.groups is None:
+            self.groups = [n_emb]
+        if sum(self.groups) != n_emb:
+            raise ValueError(f"embedding groups {self.groups} do not add up to the "
+                             f"embedding's {n_emb} coordinates")
+        # (E, groups) of 0/1: squared gaps @ matrix = squared gap of each group
+        self._group_matrix = np.repeat(np.eye(len(self.groups)), self.groups, axis=0)
+
+    def _index(self) -> None:
+        """Join the KD-trees into one forest: node boxes, children, leaf ranges, roots."""
+        lo, hi, left, leaf_start, leaf_end, roots, order = [], [], [], [], [], [], []
+        n_nodes = n_points = 0
+        for t in self._trees:
+            k = len(t.lo)
+            first_leaf = 2**t.depth - 1
+            child = 2 * np.arange(k) + 1 + n_nodes
+            child[first_leaf:] = -1
+            start = np.full(k, -1, dtype=np.int64)
+            end = np.full(k, -1, dtype=np.int64)
+            start[first_leaf:] = t.leaf_bounds[:-1] + n_points
+            end[first_leaf:] = t.leaf_bounds[1:] + n_points
+            lo.append(t.lo)
+            hi.append(t.hi)
+            left.append(child)
+            leaf_start.append(start)
+            leaf_end.append(end)
+            roots.append(n_nodes)
+            order.append(t.ids)
+            n_nodes += k
+            n_points += len(t.ids)
+        self._lo, self._hi = np.concatenate(lo), np.concatenate(hi)
+        self._left = np.concatenate(left)
+        self._leaf_start, self._leaf_end = np.concatenate(leaf_start), np.concatenate(leaf_end)
+        self._roots = np.asarray(roots, dtype=np.int64)
+        self._node_root = np.repeat(self._roots, [len(t.lo) for t in self._trees])
+        self._order = np.concatenate(order)
+        self._descent_start = self._start_nodes()
+
+    # -- queries ----------------------------------------------------------------------
+    def nearest(self, queries: FloatArray, hint: IntArray | None = None
+                ) -> tuple[IntArray, FloatArray]:
+        """Index and distance of the exact nearest stored state for each query (Q, dim).
+
+        Ties go to the lowest index (as a brute-force argmin would). ``hint``: a stored index
+        per query likely to be close (e.g. the nearest of a new vertex's parent); it only
+        speeds the search up, the answer is exact either way.
+        """
         queries = np.atleast_2d(queries)
         nq = queries.shape[0]
-        best_d = np.full(nq, np.inf)
-        best_i = np.zeros(nq, dtype=np.int64)
         if self.size == 0:
             raise ValueError("nearest() on an empty set")
-        q_emb = self.embed_fn(queries)
-        kth = np.zeros(nq)
-        if self._tree is not None:
-            k = min(self.k, self._tree_size)
-            e_dist, e_idx = self._tree.query(q_emb, k=k)
-            e_dist = e_dist.reshape(nq, k)
-            e_idx = e_idx.reshape(nq, k)
-            d = self.metric(self.states[e_idx], queries[:, None, :])
-            j = np.argmin(d, axis=1)
-            best_d = d[np.arange(nq), j]
-            best_i = e_idx[np.arange(nq), j]
-            kth = e_dist[:, -1] if k < self._tree_size else np.full(nq, np.inf)
-        if self.size > self._tree_size:
-            buf = np.arange(self._tree_size, self.size)
-            d = self.metric(self.states[None, buf, :], queries[:, None, :])
-            j = np.argmin(d, axis=1)
-            better = d[np.arange(nq), j] < best_d
-            best_d = np.where(better, d[np.arange(nq), j], best_d)
-            best_i = np.where(better, buf[j], best_i)
-        if self._tree is not None and len(todo := np.flatnonzero(kth < best_d)):
-            # the k-th Euclidean candidate is still closer than the best exact distance: any
-            # point within the Euclidean ball of that radius may win, so check all of them
-            balls = self._tree.query_ball_point(q_emb[todo], best_d[todo], return_sorted=False)
-            counts = np.fromiter((len(b) for b in balls), dtype=np.int64, count=len(balls))
-            if counts.sum():
-                flat = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls])
-                owner = np.repeat(np.arange(len(todo)), counts)  # sorted: grouped by query
-                d = self.metric(self.states[flat], queries[todo][owner])
-                starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[counts > 0]
-                rows = owner[starts]
-                # per-query minimum without sorting: segment minima, then the first position
-                # in each segment that attains it
-                mins = np.minimum.reduceat(d, starts)
-                hit = np.flatnonzero(d == np.repeat(mins, counts[counts > 0]))
-                first = np.searchsorted(hit, starts)
-                winner = hit[first]
-                better = mins < best_d[todo][rows]
-                r_idx = todo[rows][better]
-                best_d[r_idx] = mins[better]
-                best_i[r_idx] = flat[winner][better]
+        best_d = np.full(nq, np.inf)
+        best_i = np.full(nq, _NO_INDEX)
+        buffered = np.arange(self._sorted, self.size)
+        if len(buffered):
+            self._scan(queries, np.repeat(np.arange(nq), len(buffered)), np.tile(buffered, nq),
+                       best_d, best_i)
+        if hint is not None:
+            self._scan(queries, np.arange(nq), np.asarray(hint, dtype=np.int64), best_d, best_i)
+        if self._trees:
+            self._search(queries, self.embed_fn(queries), best_d, best_i, hint is not None)
         return best_i, best_d
+
+    def _bound(self, q_emb: FloatArray, nodes: IntArray) -> FloatArray:
+        """Σ_g dist(e_g(q), box_g) for (query embedding, node) pairs."""
+        gap = np.maximum(self._lo[nodes] - q_emb, 0.0) + np.maximum(q_emb - self._hi[nodes], 0.0)
+        gap *= gap
+        if self._group_matrix.shape[1] == 1:
+            return np.sqrt(gap.sum(axis=-1))
+        return np.sqrt(gap @ self._group_matrix).sum(axis=-1)
+
+    def _start_nodes(self) -> IntArray:
+        """Where descents start.
+
+        In each tree, every node of the deepest level ≤ 4 whose distance to the leaves is even
+        (descents jump two levels at a time).
+        """
+        nodes = []
+        for root, t in zip(self._roots, self._trees, strict=True):
+            level = min(4, t.depth)
+            level -= (t.depth - level) % 2
+            nodes.append(root + np.arange(2**level - 1, 2 ** (level + 1) - 1))
+        return np.concatenate(nodes)
+
+    def _grandchildren(self, node: IntArray) -> IntArray:
+        """The four nodes two levels below each node (heap order within its tree), (M, 4)."""
+        local = node - self._node_root[node]
+        first = 4 * local + 3 + self._node_root[node]
+        return first[:, None] + np.arange(4)
+
+    def _search(self, queries: FloatArray, q_emb: FloatArray,
+                best_d: FloatArray, best_i: IntArray, hinted: bool) -> None:
+        nq = len(queries)
+        starts = self._descent_start
+        n_start = len(starts)
+        q = np.repeat(np.arange(nq), n_start)
+        node = np.tile(starts, nq)
+        bound = self._bound(q_emb[q], node)
+        if not hinted:
+            # 1. greedy descent from the best-bounded start node: an upper bound
+            pick = np.argmin(bound.reshape(nq, n_start), axis=1)
+            cur = starts[pick]
+            qs = np.arange(nq)
+            while np.any(inner := self._left[cur] >= 0):
+                qi = qs[inner]
+                g = self._grandchildren(cur[inner])
+                b = self._bound(q_emb[qi][:, None, :], g)
+                cur[inner] = g[np.arange(len(qi)), np.argmin(b, axis=1)]
+            self._scan_leaves(queries, qs, cur, best_d, best_i)
+        # 2. every node whose bound is below the best distance so far
+        leaf_q, leaf_node, leaf_bound = [], [], []
+        while len(node):
+            keep = bound < best_d[q]
+            q, node, bound = q[keep], node[keep], bound[keep]
+            is_leaf = self._left[node] < 0
+            leaf_q.append(q[is_leaf])
+            leaf_node.append(node[is_leaf])
+            leaf_bound.append(bound[is_leaf])
+            q, node = np.repeat(q[~is_leaf], 4), self._grandchildren(node[~is_leaf]).ravel()
+            bound = self._bound(q_emb[q], node)
+        q, node = np.concatenate(leaf_q), np.concatenate(leaf_node)
+        bound = np.concatenate(leaf_bound)
+        # the best-bounded leaves of each query first, then the rest that can still win
+        order = np.lexsort((bound, q))
+        q, node, bound = q[order], node[order], bound[order]
+        early = np.arange(len(q)) - np.searchsorted(q, q, side="left") < self.first_leaves
+        self._scan_leaves(queries, q[early], node[early], best_d, best_i)
+        late = ~early & (bound < best_d[q])
+        self._scan_leaves(queries, q[late], node[late], best_d, best_i)
+
+    def _scan_leaves(self, queries: FloatArray, q: IntArray, leaves: IntArray,
+                     best_d: FloatArray, best_i: IntArray) -> None:
+        """Scan the points of (query, leaf) pairs, grouped by query."""
+        start, end = self._leaf_start[leaves], self._leaf_end[leaves]
+        pos = _concat_ranges(start, end)
+        self._scan(queries, np.repeat(q, end - start), self._order[pos], best_d, best_i)
+
+    def _scan(self, queries: FloatArray, owner: IntArray, points: IntArray,
+              best_d: FloatArray, best_i: IntArray) -> None:
+        """Exact distances of (owner query, point) pairs; lowers best_d / best_i in place.
+
+        Pairs must be grouped by owner; ties go to the lowest index.
+        """
+        if not len(points):
+            return
+        d = self.metric(self.states[points], queries[owner])
+        starts = np.flatnonzero(np.concatenate([[True], owner[1:] != owner[:-1]]))
+        rows = owner[starts]
+        mins = np.minimum.reduceat(d, starts)
+        counts = np.diff(np.concatenate([starts, [len(d)]]))
+        winner = np.minimum.reduceat(
+            np.where(d == np.repeat(mins, counts), points, _NO_INDEX), starts)
+        better = (mins < best_d[rows]) | ((mins == best_d[rows]) & (winner < best_i[rows]))
+        best_d[rows[better]] = mins[better]
+        best_i[rows[better]] = winner[better]

@@ -38,7 +38,12 @@ class PlanningSystem(Protocol):
         ...
 
     def embed(self, s: FloatArray) -> FloatArray:
-        """A Euclidean embedding e with ‖e(a) − e(b)‖ ≤ distance(a, b)."""
+        """A Euclidean embedding e with ‖e(a) − e(b)‖ ≤ distance(a, b).
+
+        A system whose metric is a sum of norms may also expose ``embed_groups`` (sizes of the
+        embedding's consecutive groups, with Σ_g ‖e_g(a) − e_g(b)‖ ≤ distance(a, b)); the
+        nearest-neighbour search then prunes with that tighter bound.
+        """
         ...
 
     def propagate(

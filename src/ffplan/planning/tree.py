@@ -23,8 +23,12 @@ class Tree:
         self, system: PlanningSystem, root: FloatArray, direction: int, n_control_dims: int
     ) -> None:
         self.direction = direction
-        self.nn = NearestNeighbors(system.dim, system.distance, system.embed)
+        self.nn = NearestNeighbors(system.dim, system.distance, system.embed,
+                                   getattr(system, "embed_groups", None))
         self.parents = np.full(1024, -1, dtype=np.int64)
+        # per vertex: its nearest vertex in the other tree when it was added (the other root
+        # for the root); a child's search in the other tree starts from its parent's
+        self.other_nearest = np.zeros(1024, dtype=np.int64)
         self.controls = np.zeros((1024, n_control_dims))
         self.nn.add(np.asarray(root, dtype=float)[None, :])
         # bitmask-free duplicate guard: (parent, control) pairs already expanded
@@ -47,10 +51,16 @@ class Tree:
         while need > self.parents.shape[0]:
             self.parents = np.concatenate([self.parents, np.full(self.parents.shape[0], -1)])
             self.controls = np.concatenate([self.controls, np.zeros_like(self.controls)])
+            self.other_nearest = np.concatenate([self.other_nearest,
+                                                 np.zeros_like(self.other_nearest)])
         idx = self.nn.add(states)
         self.parents[start:need] = parents
         self.controls[start:need] = controls
         return idx
+
+    def hint_other(self, vertices: IntArray) -> IntArray:
+        """For new vertices: their parents' nearest vertices in the other tree."""
+        return self.other_nearest[self.parents[vertices]]
 
     def path_to_root(self, index: int) -> IntArray:
         """Vertex indices from ``index`` back to the root (inclusive)."""
