@@ -56,9 +56,17 @@ def yaw_to_matrix(yaw: FloatArray) -> FloatArray:
 
 
 def quat_geodesic(qa: FloatArray, qb: FloatArray) -> FloatArray:
-    """Geodesic angle between rotations (rad, in [0, π]): 2·acos(|⟨qa, qb⟩|)."""
-    dot = np.abs(np.sum(np.asarray(qa) * np.asarray(qb), axis=-1))
-    return 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+    """Geodesic angle between rotations (rad, in [0, π]): 2·acos(|⟨qa, qb⟩|).
+
+    Computed as 4·atan2(‖qa − s·qb‖, ‖qa + s·qb‖) with s = sign⟨qa, qb⟩, which is the same
+    angle for unit quaternions but accurate to rounding near zero (acos of a dot product one
+    ulp below 1 is already 1.5e-8 rad).
+    """
+    qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
+    s = np.where(np.sum(qa * qb, axis=-1) < 0.0, -1.0, 1.0)[..., None]
+    diff = np.linalg.norm(qa - s * qb, axis=-1)
+    plus = np.linalg.norm(qa + s * qb, axis=-1)
+    return 4.0 * np.arctan2(diff, plus)
 
 
 def quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
