@@ -278,7 +278,8 @@ def _plan_apf(problem: Problem, progress: ProgressFn | None, t_total: float) -> 
                       total=apf.time_s)
     result = PlannerResult(apf.success, apf.reason, [tree], (m - 1, -1), float("nan"), 0,
                            apf.simulated_steps, timings)
-    outcome = finish(problem, result, apf.t, system.theta(apf.states), None, t_total)
+    outcome = finish(problem, result, apf.t, system.theta(apf.states), None, t_total,
+                     smooth=False)
     outcome.summary["d_ab"] = None
     outcome.summary["apf"] = {"escapes": apf.escapes, "simulated_steps": apf.simulated_steps,
                               "min_distance_m": apf.min_distance_m,
@@ -287,11 +288,16 @@ def _plan_apf(problem: Problem, progress: ProgressFn | None, t_total: float) -> 
 
 
 def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_path: FloatArray,
-           t_connect: float | None, t_total: float) -> PlanOutcome:
-    """Smooth, re-check, time-scale, compute torques, replay and summarise a joint path."""
+           t_connect: float | None, t_total: float, smooth: bool = True) -> PlanOutcome:
+    """Smooth, re-check, time-scale, compute torques, replay and summarise a joint path.
+
+    ``smooth=False`` skips the moving average, for paths that are already integrated
+    trajectories (APF): averaging the point-reflected start of a motion that accelerates from
+    rest bends it, and the spline turns that bend into a torque spike at t = 0.
+    """
     scenario, chaser = problem.scenario, problem.chaser
     p = scenario.planner
-    theta_s = moving_average(theta_path, p.smoothing_window)
+    theta_s = moving_average(theta_path, p.smoothing_window) if smooth else theta_path
     arrival = None
     if p.exact_arrival and t_connect is not None:  # closes the connection gap of T_AB
         arrival = correct_arrival(problem, t_path, theta_s, t_connect)

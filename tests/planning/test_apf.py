@@ -212,3 +212,9 @@ def test_apf_on_the_paper_scenario_writes_a_valid_run(tmp_path):
     assert np.allclose(rows[0, 1:3], [0.982, -2.608])
     trees = np.load(out / "trees.npz")
     assert trees["a_states"].shape[0] == summary["tree_sizes"][0]
+    # the written torques are the field's own (the path is an integrated trajectory, not
+    # re-smoothed): no spike at t = 0 beyond what the field commanded
+    tau = rows[:, [header.index("tau_1"), header.index("tau_2")]]
+    field = trees["a_controls"][1:]
+    assert np.all(np.abs(tau).max(axis=0) <= 1.05 * np.abs(field).max(axis=0))
+    assert np.allclose(tau[0], field[0], rtol=0.05)
