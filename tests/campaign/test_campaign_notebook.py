@@ -2,35 +2,20 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import nbformat
 import pytest
+from tests._notebooks import NOTEBOOKS, assert_stripped, run_notebook
 
-NOTEBOOK = Path(__file__).resolve().parents[2] / "notebooks" / "03_campaigns.ipynb"
+NOTEBOOK = NOTEBOOKS / "03_campaigns.ipynb"
 
 
 def test_outputs_are_stripped():
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            assert not cell.outputs and cell.execution_count is None
-    assert sum("parameters" in c.metadata.get("tags", []) for c in nb.cells) == 1
+    assert_stripped(NOTEBOOK)
 
 
 @pytest.mark.slow
 def test_notebook_runs_a_small_campaign(tmp_path):
-    from nbclient import NotebookClient
-
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    at = next(i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", []))
-    # papermill-style: a cell after the parameters cell overrides them
-    nb.cells.insert(at + 1, nbformat.v4.new_code_cell(
-        f"N_VERTICES = 300\nWORKERS = 2\noutdir = {str(tmp_path / 'campaign')!r}"))
-    NotebookClient(nb, timeout=180, kernel_name="python3",
-                   resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()
-    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
-    assert not [o for o in outputs if o.output_type == "error"]
+    outputs = run_notebook(
+        NOTEBOOK, f"N_VERTICES = 300\nWORKERS = 2\noutdir = {str(tmp_path / 'campaign')!r}", 180)
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert "3 of 3 runs finished" in text and "second start: 3 skipped, 0 planned" in text
     markdown = "".join(o.get("data", {}).get("text/markdown", "") for o in outputs)
