@@ -16,8 +16,9 @@ product-box bound of the sum of norms, tighter than any single Euclidean ball. A
 1. descends greedily to the leaf with the smaller bound at each node and scans it exactly: an
    upper bound u;
 2. descends again keeping every node whose bound is below u, then scans the surviving leaves
-   (the best-bounded few of each query first, which tighten u, then the rest that can still beat
-   it). The minimum found is the nearest: a pruned node cannot hold a point closer than u.
+   in rounds of increasing bound (the best-bounded few of each query first, which tighten u,
+   then those that can still beat it). The minimum found is the nearest: a pruned node cannot
+   hold a point closer than the best distance found.
 
 Growth: new points wait in a small buffer that is scanned exactly; when it fills it becomes a
 new KD-tree, and trees of similar size are merged and rebuilt (the logarithmic method: each
@@ -107,7 +108,8 @@ class NearestNeighbors:
             bound); ``None``: one group, i.e. the plain Euclidean bound ‖e(a) − e(b)‖ ≤ d.
         leaf_size: at most this many points per leaf.
         buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
-        first_leaves: leaves per query scanned before the rest are pruned again.
+        rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
+            round: ranks below rounds[0], then below rounds[1], ..., then the rest.
     """
 
     def __init__(
@@ -118,7 +120,7 @@ class NearestNeighbors:
         groups: Sequence[int] | None = None,
         leaf_size: int = 16,
         buffer_size: int = 128,
-        first_leaves: int = 2,
+        rounds: Sequence[int] = (2, 8, 32),
     ) -> None:
         self.dim = dim
         self.metric = metric
@@ -126,7 +128,7 @@ class NearestNeighbors:
         self.groups = None if groups is None else [int(g) for g in groups]
         self.leaf_size = leaf_size
         self.buffer_size = buffer_size
-        self.first_leaves = first_leaves
+        self._rounds = [*rounds, np.iinfo(np.int64).max]
         self.states = np.empty((1024, dim))
         self.emb: FloatArray | None = None
         self.size = 0
@@ -285,13 +287,21 @@ class NearestNeighbors:
             bound = self._bound(q_emb[q], node)
         q, node = np.concatenate(leaf_q), np.concatenate(leaf_node)
         bound = np.concatenate(leaf_bound)
-        # the best-bounded leaves of each query first, then the rest that can still win
+        # in rounds of each query's next best-bounded leaves (ranks below 2, 8, 32, then all),
+        # pruning again before each round: the first leaves usually hold the winner and
+        # tighten the bound for the rest
         order = np.lexsort((bound, q))
         q, node, bound = q[order], node[order], bound[order]
-        early = np.arange(len(q)) - np.searchsorted(q, q, side="left") < self.first_leaves
-        self._scan_leaves(queries, q[early], node[early], best_d, best_i)
-        late = ~early & (bound < best_d[q])
-        self._scan_leaves(queries, q[late], node[late], best_d, best_i)
+        rank = np.arange(len(q)) - np.searchsorted(q, q, side="left")
+        for limit in self._rounds:
+            keep = bound < best_d[q]
+            q, node, bound, rank = q[keep], node[keep], bound[keep], rank[keep]
+            now = rank < limit
+            self._scan_leaves(queries, q[now], node[now], best_d, best_i)
+            later = ~now
+            q, node, bound, rank = q[later], node[later], bound[later], rank[later]
+            if not len(q):
+                break
 
     def _scan_leaves(self, queries: FloatArray, q: IntArray, leaves: IntArray,
                      best_d: FloatArray, best_i: IntArray) -> None:
