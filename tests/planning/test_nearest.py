@@ -38,10 +38,12 @@ def test_nearest_equals_brute_force(seed, n, spread, groups, leaf_size):
             queries = np.concatenate([rng.uniform(-3 * spread, 3 * spread, size=(20, 3)),
                                       nn.states[: nn.size][rng.integers(0, nn.size, 10)]
                                       + rng.normal(0, 0.01 * spread, size=(10, 3))])
-            idx, d = nn.nearest(queries)
             b_idx, b_d = _brute(nn.states[: nn.size], queries)
-            assert np.allclose(d, b_d, atol=1e-12)
-            assert np.allclose(_metric(nn.states[idx], queries), d, atol=1e-12)
+            # with and without hints (any stored index, or -1 for none): the same answer
+            hint = rng.integers(-1, nn.size, len(queries))
+            for idx, d in (nn.nearest(queries), nn.nearest(queries, hint)):
+                assert np.allclose(d, b_d, atol=1e-12)
+                assert np.allclose(_metric(nn.states[idx], queries), d, atol=1e-12)
 
 
 def test_ties_go_to_the_lowest_index_like_argmin():

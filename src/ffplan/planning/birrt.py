@@ -18,9 +18,15 @@ Differences from Algorithm 1, all documented in the README:
 * **No duplicate children.** A vertex is not expanded twice with the same control: when the best
   candidate repeats an earlier expansion of that vertex the next best is taken.
 
+* **Matching one round late.** Each new vertex is matched against the other tree at the start
+  of the next round, in the same search as that round's random goals (one search per tree and
+  round instead of two), so a pair found in round r is first available for connection in round
+  r + 2 instead of r + 1.
+
 The closest pair (d_AB) is exact under the system's metric: each new vertex is matched against
-the other tree with an exact nearest-neighbour query, so the global minimum is always among
-the stored pairs. n_AB is the tree size when the final closest pair was found.
+the other tree with an exact nearest-neighbour query (the last round's after the loop), so the
+global minimum is always among the stored pairs. n_AB is the tree size when the final closest
+pair was found.
 """
 
 from __future__ import annotations
@@ -275,6 +281,24 @@ def build_birrt(
     k_bi = options.k_bi
     i_ver = 0
     cap = options.max_iterations_factor * n_ver
+    # new vertices not yet matched against the other tree: matched at the start of the next
+    # round, in the same search as that round's random goals (one search per tree and round)
+    pending_a = pending_b = np.empty(0, dtype=np.int64)
+
+    def match(tree: Tree, goals: FloatArray, other: Tree, pending: IntArray
+              ) -> tuple[IntArray, bool]:
+        """Nearest vertices of ``tree`` to the goals, and whether d_AB improved.
+
+        ``other``'s pending vertices are matched in the same search and pushed as pairs.
+        """
+        queries = np.concatenate([goals, other.states[pending]])
+        hint = np.concatenate([np.full(len(goals), -1), other.hint_other(pending)])
+        idx, d = tree.nn.nearest(queries, hint)
+        mine = idx[len(goals):]
+        other.other_nearest[pending] = mine
+        ia, ib = (mine, pending) if tree is tree_a else (pending, mine)
+        return idx[: len(goals)], pairs.push(d[len(goals):], ia, ib)
+
     while (tree_a.size < n_ver or tree_b.size < n_ver) and i_ver < cap:
         K = options.batch_size
         iters = np.arange(i_ver + 1, i_ver + K + 1)
@@ -282,20 +306,17 @@ def build_birrt(
         connect = pairs.pop(n_connect)
         n_random = K - len(connect)
         t0 = time.perf_counter()
-        goals_a = [tree_b.states[[b for _, b in connect]]]
-        near_a = [np.array([a for a, _ in connect], dtype=np.int64)]
-        goals_b = [tree_a.states[[a for a, _ in connect]]]
-        near_b = [np.array([b for _, b in connect], dtype=np.int64)]
-        if n_random:
-            ga = system.sample(rng, n_random)
-            gb = system.sample(rng, n_random)
-            goals_a.append(ga)
-            near_a.append(tree_a.nn.nearest(ga)[0])
-            goals_b.append(gb)
-            near_b.append(tree_b.nn.nearest(gb)[0])
+        ga, gb = system.sample(rng, n_random), system.sample(rng, n_random)
+        near_ga, better_a = match(tree_a, ga, tree_b, pending_b)
+        near_gb, better_b = match(tree_b, gb, tree_a, pending_a)
+        if better_a or better_b:
+            n_ab = max(tree_a.size, tree_b.size)
+            history.append((n_ab, pairs.best[0]))
+        ga_all = np.concatenate([tree_b.states[[b for _, b in connect]], ga])
+        na_all = np.concatenate([np.array([a for a, _ in connect], dtype=np.int64), near_ga])
+        gb_all = np.concatenate([tree_a.states[[a for a, _ in connect]], gb])
+        nb_all = np.concatenate([np.array([b for _, b in connect], dtype=np.int64), near_gb])
         timings.nearest += time.perf_counter() - t0
-        ga_all, na_all = np.concatenate(goals_a), np.concatenate(near_a)
-        gb_all, nb_all = np.concatenate(goals_b), np.concatenate(near_b)
         # never grow a tree past n_vertices (the last round extends only what is left)
         room_a, room_b = max(n_ver - tree_a.size, 0), max(n_ver - tree_b.size, 0)
         ga_all, na_all = ga_all[:room_a], na_all[:room_a]
@@ -304,26 +325,19 @@ def build_birrt(
         (cand_a, signs_a), (cand_b, signs_b) = propagate_unexpanded(
             system, [(tree_a, na_all, 1.0), (tree_b, nb_all, -1.0)])
         timings.dynamics += time.perf_counter() - t0
-        new_a = extend(system, tree_a, na_all, ga_all, cand_a, signs_a, timings)
-        new_b = extend(system, tree_b, nb_all, gb_all, cand_b, signs_b, timings)
-        # keep the closest pairs up to date (exact: every new vertex vs the other tree)
-        t0 = time.perf_counter()
-        improved = False
-        if new_a.size:
-            ib, d = tree_b.nn.nearest(tree_a.states[new_a], tree_a.hint_other(new_a))
-            tree_a.other_nearest[new_a] = ib
-            improved |= pairs.push(d, new_a, ib)
-        if new_b.size:
-            ia, d = tree_a.nn.nearest(tree_b.states[new_b], tree_b.hint_other(new_b))
-            tree_b.other_nearest[new_b] = ia
-            improved |= pairs.push(d, ia, new_b)
-        timings.nearest += time.perf_counter() - t0
+        pending_a = extend(system, tree_a, na_all, ga_all, cand_a, signs_a, timings)
+        pending_b = extend(system, tree_b, nb_all, gb_all, cand_b, signs_b, timings)
         i_ver += K
-        if improved:
-            n_ab = max(tree_a.size, tree_b.size)
-            history.append((n_ab, pairs.best[0]))
         if progress is not None:
             progress(tree_a.size + tree_b.size, 2 * n_ver, pairs.best[0])
+    # match the last round's vertices: the closest pair is exact over both whole trees
+    t0 = time.perf_counter()
+    _, better_a = match(tree_a, np.empty((0, system.dim)), tree_b, pending_b)
+    _, better_b = match(tree_b, np.empty((0, system.dim)), tree_a, pending_a)
+    if better_a or better_b:
+        n_ab = max(tree_a.size, tree_b.size)
+        history.append((n_ab, pairs.best[0]))
+    timings.nearest += time.perf_counter() - t0
     timings.total = time.perf_counter() - t_start
     # not ia/ib: those names hold the IntArray nearest-neighbour results inside the loop
     d_ab, pair_a, pair_b = pairs.best

@@ -208,9 +208,9 @@ class NearestNeighbors:
                 ) -> tuple[IntArray, FloatArray]:
         """Index and distance of the exact nearest stored state for each query (Q, dim).
 
-        Ties go to the lowest index (as a brute-force argmin would). ``hint``: a stored index
-        per query likely to be close (e.g. the nearest of a new vertex's parent); it only
-        speeds the search up, the answer is exact either way.
+        Ties go to the lowest index (as a brute-force argmin would). ``hint``: per query a
+        stored index likely to be close (e.g. the nearest of a new vertex's parent), or −1; it
+        only speeds the search up, the answer is exact either way.
         """
         queries = np.atleast_2d(queries)
         nq = queries.shape[0]
@@ -218,14 +218,18 @@ class NearestNeighbors:
             raise ValueError("nearest() on an empty set")
         best_d = np.full(nq, np.inf)
         best_i = np.full(nq, _NO_INDEX)
+        if nq == 0:
+            return best_i, best_d
         buffered = np.arange(self._sorted, self.size)
         if len(buffered):
             self._scan(queries, np.repeat(np.arange(nq), len(buffered)), np.tile(buffered, nq),
                        best_d, best_i)
-        if hint is not None:
-            self._scan(queries, np.arange(nq), np.asarray(hint, dtype=np.int64), best_d, best_i)
+        hint = np.full(nq, -1) if hint is None else np.asarray(hint, dtype=np.int64)
+        hinted = np.flatnonzero(hint >= 0)
+        self._scan(queries, hinted, hint[hinted], best_d, best_i)
         if self._trees:
-            self._search(queries, self.embed_fn(queries), best_d, best_i, hint is not None)
+            self._search(queries, self.embed_fn(queries), best_d, best_i,
+                         np.flatnonzero(hint < 0))
         return best_i, best_d
 
     def _bound(self, q_emb: FloatArray, nodes: IntArray) -> FloatArray:
@@ -256,18 +260,17 @@ class NearestNeighbors:
         return first[:, None] + np.arange(4)
 
     def _search(self, queries: FloatArray, q_emb: FloatArray,
-                best_d: FloatArray, best_i: IntArray, hinted: bool) -> None:
+                best_d: FloatArray, best_i: IntArray, unhinted: IntArray) -> None:
         nq = len(queries)
         starts = self._descent_start
         n_start = len(starts)
         q = np.repeat(np.arange(nq), n_start)
         node = np.tile(starts, nq)
         bound = self._bound(q_emb[q], node)
-        if not hinted:
+        if len(unhinted):
             # 1. greedy descent from the best-bounded start node: an upper bound
-            pick = np.argmin(bound.reshape(nq, n_start), axis=1)
-            cur = starts[pick]
-            qs = np.arange(nq)
+            qs = unhinted
+            cur = starts[np.argmin(bound.reshape(nq, n_start)[qs], axis=1)]
             while np.any(inner := self._left[cur] >= 0):
                 qi = qs[inner]
                 g = self._grandchildren(cur[inner])
