@@ -11,7 +11,7 @@ from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.errors import UnreachableGoalError
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
 
-BASE_ZYX = np.array([0.0524, 0.0349, 0.0])  # the goal base attitude of the bundled scenarios
+BASE_ZYX = np.array([0.0524, 0.0349, 0.0])  # a base attitude of a few degrees: yaw 3°, pitch 2°
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
