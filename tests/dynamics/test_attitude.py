@@ -130,11 +130,11 @@ def test_sample_rotations_in_ball_stays_within_radius(seed, center, radius, coun
     assert max(true_angle(center, o) for o in out) <= radius + ACOS_TOL
 
 
-def test_sample_rotations_in_ball_fills_the_ball() -> None:
+@pytest.mark.parametrize("r", [0.17, 1.0, 3.0])
+def test_sample_rotations_in_ball_fills_the_ball(r: float) -> None:
     """Haar-uniform in the ball: P(angle ≤ r/2 | angle ≤ r) = (r/2 − sin(r/2))/(r − sin r)."""
     rng = np.random.default_rng(1)
     center = zyx_to_quat(np.array([0.3, -0.2, 1.0]))
-    r = 1.0
     out = sample_rotations_in_ball(rng, center, r, 4000)
     d = quat_geodesic(out, center[None, :])
     frac = float(np.mean(d <= r / 2))

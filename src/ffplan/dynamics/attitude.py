@@ -95,7 +95,10 @@ def sample_rotations_in_ball(
 ) -> FloatArray:
     """Rotations uniform (Haar measure) within a geodesic ball around ``center``.
 
-    Rejection sampling from the uniform distribution on SO(3); for a radius ≥ π this is the
+    The Haar measure is bi-invariant, so a uniform rotation within angle r of ``center`` is
+    ``center`` ⊗ (a rotation by ω about a uniform axis), where ω on [0, r] has the density of
+    the rotation angle under Haar, ∝ 1 − cos ω = 2 sin²(ω/2) (drawn by rejection against
+    sin²(r/2), which accepts at least 1/3 of the draws for any r ≤ π). For r ≥ π this is the
     uniform distribution on all rotations.
 
     Args:
@@ -104,12 +107,16 @@ def sample_rotations_in_ball(
         radius_rad: geodesic radius (rad).
         count: number of samples.
     """
-    out = np.empty((0, 4))
-    while out.shape[0] < count:
-        need = count - out.shape[0]
-        # the fraction of SO(3) within angle r is (r - sin r)/π; oversample accordingly
-        frac = max((min(radius_rad, np.pi) - np.sin(min(radius_rad, np.pi))) / np.pi, 1e-6)
-        trial = Rotation.random(int(need / frac * 1.3) + 8, random_state=rng).as_quat()
-        keep = trial[quat_geodesic(trial, center[None, :]) <= radius_rad]
-        out = np.concatenate([out, keep])
-    return out[:count]
+    r = min(float(radius_rad), np.pi)
+    omega = np.empty(0)
+    while omega.size < count:
+        need = count - omega.size
+        w = rng.uniform(0.0, r, size=2 * need + 8)
+        keep = rng.uniform(0.0, 1.0, size=w.size) * np.sin(r / 2) ** 2 <= np.sin(w / 2) ** 2
+        omega = np.concatenate([omega, w[keep]])
+    omega = omega[:count]
+    axis = rng.normal(size=(count, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    local = np.concatenate([axis * np.sin(omega / 2)[:, None], np.cos(omega / 2)[:, None]], axis=1)
+    out = quat_multiply(np.broadcast_to(np.asarray(center, dtype=float), local.shape), local)
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
