@@ -27,6 +27,7 @@ from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.simulation.verify import verify_run
 from ffplan.trajectory import joint_path_from_trees, moving_average
 from ffplan.trajectory.exact_arrival import (
+    ArrivalOptions,
     ArrivalTarget,
     bumps,
     exact_arrival,
@@ -169,6 +170,9 @@ class _JointWall:
     def collides(self, q: FloatArray, with_margin: bool = False) -> BoolArray:
         return np.atleast_2d(q)[:, self.nq_base + 1] < self.floor
 
+    def min_distance(self, q: FloatArray) -> float:
+        return float(np.asarray(q)[self.nq_base + 1] - self.floor)
+
 
 def test_bumps_that_would_collide_or_pass_a_limit_are_dropped(
     paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget]
@@ -193,6 +197,24 @@ def test_bumps_that_would_collide_or_pass_a_limit_are_dropped(
     theta_s, _, rep = _replay(narrow, t, result.theta_path, target.start_att, target.r_cm)
     assert theta_s[:, 0].max() <= top and theta_s[:, 1].min() >= floor
     assert np.rad2deg(abs(rep.att[-1] - target.goal_att[0])) < 1e-6
+
+
+def test_the_step_is_weighted_away_from_a_close_obstacle(
+    paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget]
+) -> None:
+    t, theta, target = planar_case
+    gapped = _with_gap(t, theta, np.array([0.05, -0.05]), 0.5)
+    # a wall 1 cm below joint 2's lowest point: never hit, but close where joint 2 is lowest
+    wall = _JointWall(paper.chaser.nq_base, gapped[:, 1].min() - 0.01)
+    where = np.argmin(gapped[:, 1])
+    moved = {}
+    for d0 in (0.0, 0.05):
+        r = exact_arrival(paper.chaser, wall, t, gapped, target,  # type: ignore[arg-type]
+                          sample_dt=SAMPLE_DT, t_connect=5.0,
+                          options=ArrivalOptions(clearance_weight_m=d0))
+        assert r.converged and r.base_attitude_error_deg < 1e-6
+        moved[d0] = abs(r.theta_path[where, 1] - gapped[where, 1])
+    assert moved[0.05] < 0.1 * moved[0.0]
 
 
 def test_an_unreachable_attitude_keeps_the_uncorrected_path(

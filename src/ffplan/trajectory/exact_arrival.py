@@ -54,6 +54,9 @@ class ArrivalOptions:
         max_correction_rad: largest joint deviation (rad) the correction may reach.
         coarse_samples: samples of the coarse path used for the Jacobian.
         fd_step_rad: finite-difference step of the momentum map's derivative (rad).
+        clearance_weight_m: the minimum-norm step is weighted so that bumps whose support
+            passes closer than this to an obstacle (on the uncorrected path) move less:
+            weight 1 + max over the support of φ·(this / distance)²; 0 turns it off.
     """
 
     bump_counts: tuple[int, ...] = (4, 6, 3, 5)
@@ -64,6 +67,7 @@ class ArrivalOptions:
     max_correction_rad: float = 2.0
     coarse_samples: int = 600
     fd_step_rad: float = 1e-6
+    clearance_weight_m: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -204,6 +208,7 @@ def exact_arrival(
     u_path, u_fine = t_path / T, s / T
     coarse = np.unique(np.round(np.linspace(0, s.size - 1, min(opts.coarse_samples, s.size)))
                        ).astype(int)
+    near = _closeness(checker, fine_unc, coarse, opts.clearance_weight_m)
     for ramp, k0 in itertools.product(ramps, opts.bump_counts):
         base_path = theta_path - ramp[:, None] * gap[None, :]
         base_fine = _spline(t_path, base_path, s)
@@ -217,8 +222,10 @@ def exact_arrival(
             if active.sum() < res.dim:
                 reason = "too few bumps clear of collisions and joint limits"
                 continue
-            C, it, ok, why = _solve(res, base_fine, phi_fine, u_fine[coarse],
-                                    bumps(u_fine[coarse], K)[1], active, coarse, opts)
+            phi_c = bumps(u_fine[coarse], K)
+            weight = 1.0 + np.max(phi_c[0] * near[:, None], axis=0)  # (K,)
+            C, it, ok, why = _solve(res, base_fine, phi_fine, u_fine[coarse], phi_c[1], active,
+                                    coarse, opts, weight)
             iterations += it
             if not ok:
                 reason = why
@@ -257,6 +264,16 @@ def _final_errors(chaser: ChaserModel, kin: BatchKinematics, res: AttitudeResidu
     return ee, float(np.rad2deg(np.linalg.norm(r)))
 
 
+def _closeness(checker: _Checker, fine_unc: FloatArray, coarse: IntArray, d0: float
+               ) -> FloatArray:
+    """(d0 / clearance)² at the coarse samples of the uncorrected path (0 without a scene)."""
+    if checker.scene is None or d0 <= 0.0:
+        return np.zeros(coarse.size)
+    q = checker._placed(fine_unc[coarse])[1]
+    d = np.array([checker.scene.min_distance(qi) for qi in q])
+    return np.asarray((d0 / np.maximum(d, 1e-3 * d0)) ** 2)
+
+
 def _active_bumps(phi_fine: FloatArray, bad: BoolArray) -> BoolArray:
     """(K, n) bumps whose support touches no bad sample of their joint.
 
@@ -267,15 +284,21 @@ def _active_bumps(phi_fine: FloatArray, bad: BoolArray) -> BoolArray:
 
 
 def _solve(res: AttitudeResidual, base_fine: FloatArray, phi_fine: FloatArray, u_coarse: FloatArray,
-           dphi_coarse: FloatArray, active: BoolArray, coarse: IntArray, opts: ArrivalOptions
-           ) -> tuple[FloatArray, int, bool, str]:
+           dphi_coarse: FloatArray, active: BoolArray, coarse: IntArray, opts: ArrivalOptions,
+           weight: FloatArray) -> tuple[FloatArray, int, bool, str]:
     """Gauss–Newton on the coarse path, then polishing with the residual of every sample.
+
+    Steps are the minimum of Σ (weight_k·ΔC_kj)² that cancel the linearised residual.
 
     Returns:
         coefficients (K, n), iterations, success, reason.
     """
     K, n = active.shape
     idx = np.flatnonzero(active.reshape(-1))
+    w = np.repeat(weight, n)[idx]  # C is (K, n), flattened row-major
+
+    def min_norm(J: FloatArray, r: FloatArray) -> FloatArray:
+        return np.asarray(np.linalg.lstsq(J / w, r, rcond=None)[0] / w)
     base_c, phi_c = base_fine[coarse], phi_fine[coarse]
     C = np.zeros((K, n))
 
@@ -292,7 +315,7 @@ def _solve(res: AttitudeResidual, base_fine: FloatArray, phi_fine: FloatArray, u
     for it in range(1, opts.max_iterations + 1):  # noqa: B007
         if np.linalg.norm(r) < 0.1 * opts.tol_rad:
             break
-        step = -np.linalg.lstsq(J, r, rcond=None)[0]  # minimum norm
+        step = -min_norm(J, r)
         big = np.max(np.abs(step))
         if big > opts.max_step_rad:
             step *= opts.max_step_rad / big
@@ -318,7 +341,7 @@ def _solve(res: AttitudeResidual, base_fine: FloatArray, phi_fine: FloatArray, u
         r_f = res(fine[None])[0]
         if np.linalg.norm(r_f) < opts.tol_rad:
             return C, it, True, ""
-        C.reshape(-1)[idx] -= np.linalg.lstsq(J, r_f, rcond=None)[0]
+        C.reshape(-1)[idx] -= min_norm(J, r_f)
         fine = base_fine + phi_fine @ C
         it += 1
     r_f = res(fine[None])[0]
