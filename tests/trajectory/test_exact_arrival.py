@@ -211,7 +211,7 @@ def test_the_step_is_weighted_away_from_a_close_obstacle(
     for d0 in (0.0, 0.05):
         r = exact_arrival(paper.chaser, wall, t, gapped, target,  # type: ignore[arg-type]
                           sample_dt=SAMPLE_DT, t_connect=5.0,
-                          options=ArrivalOptions(clearance_weight_m=d0))
+                          options=ArrivalOptions(clearance_weight_m=d0, weighted_first=True))
         assert r.converged and r.base_attitude_error_deg < 1e-6
         moved[d0] = abs(r.theta_path[where, 1] - gapped[where, 1])
     assert moved[0.05] < 0.1 * moved[0.0]

@@ -54,9 +54,11 @@ class ArrivalOptions:
         max_correction_rad: largest joint deviation (rad) the correction may reach.
         coarse_samples: samples of the coarse path used for the Jacobian.
         fd_step_rad: finite-difference step of the momentum map's derivative (rad).
-        clearance_weight_m: the minimum-norm step is weighted so that bumps whose support
-            passes closer than this to an obstacle (on the uncorrected path) move less:
-            weight 1 + max over the support of φ·(this / distance)²; 0 turns it off.
+        clearance_weight_m: when the plain minimum-norm corrections all fail, they are tried
+            again with steps weighted so that bumps whose support passes closer than this to
+            an obstacle (on the uncorrected path) move less: weight 1 + max over the support of
+            φ·(this / distance)²; 0 turns the second pass off.
+        weighted_first: try the weighted steps first.
     """
 
     bump_counts: tuple[int, ...] = (4, 6, 3, 5)
@@ -68,6 +70,7 @@ class ArrivalOptions:
     coarse_samples: int = 600
     fd_step_rad: float = 1e-6
     clearance_weight_m: float = 0.05
+    weighted_first: bool = False
 
 
 @dataclass(frozen=True)
@@ -208,8 +211,13 @@ def exact_arrival(
     u_path, u_fine = t_path / T, s / T
     coarse = np.unique(np.round(np.linspace(0, s.size - 1, min(opts.coarse_samples, s.size)))
                        ).astype(int)
-    near = _closeness(checker, fine_unc, coarse, opts.clearance_weight_m)
-    for ramp, k0 in itertools.product(ramps, opts.bump_counts):
+    # first the plain minimum-norm steps, then (if those fail) steps weighted away from obstacles
+    closeness = [np.zeros(coarse.size)]
+    if opts.clearance_weight_m > 0.0 and scene is not None:
+        closeness.append(_closeness(checker, fine_unc, coarse, opts.clearance_weight_m))
+        if opts.weighted_first:
+            closeness.reverse()
+    for near, ramp, k0 in itertools.product(closeness, ramps, opts.bump_counts):
         base_path = theta_path - ramp[:, None] * gap[None, :]
         base_fine = _spline(t_path, base_path, s)
         bad = np.zeros((s.size, chaser.n_joints), dtype=bool)
