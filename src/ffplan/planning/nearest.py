@@ -1,9 +1,10 @@
 """Exact nearest neighbours under a sum-of-norms metric, for trees that grow.
 
 Eq. 21 is a weighted sum of norms, not a Euclidean distance, so a KD-tree cannot answer it
-directly, and a Euclidean ball around a far query holds thousands of points that cannot win
-(measured on the paper scenario at 50,000 vertices: ~3,000 per query, for one winner). This
-structure prunes with the metric's own bound instead.
+directly, and a Euclidean ball around a far query holds many points that cannot win (on the
+paper scenario at 50,000 vertices, a random goal's ball of the true nearest distance holds
+~1,400 vertices; this structure checks ~210: ``python benchmarks/nn_checks.py``). It prunes
+with the metric's own bound instead.
 
 The system supplies an embedding e(·) split into consecutive groups, one per term of the metric,
 with ‖e_g(a) − e_g(b)‖ ≤ term_g(a, b), so d(a, b) ≥ Σ_g ‖e_g(a) − e_g(b)‖. Stored points sit in
