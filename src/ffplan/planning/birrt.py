@@ -275,8 +275,7 @@ def build_birrt(
     pairs = _PairHeap()
     d0 = float(system.distance(x_start, x_goal))
     pairs.push(np.array([d0]), np.array([0]), np.array([0]))
-    history = [(1, d0)]
-    n_ab = 1
+    history = [(1, d0)]  # n_AB is the size in its last entry
     n_ver = options.n_vertices
     k_bi = options.k_bi
     i_ver = 0
@@ -299,6 +298,14 @@ def build_birrt(
         ia, ib = (mine, pending) if tree is tree_a else (pending, mine)
         return idx[: len(goals)], pairs.push(d[len(goals):], ia, ib)
 
+    def match_both(ga: FloatArray, gb: FloatArray) -> tuple[IntArray, IntArray]:
+        """Both trees' searches of a round; records d_AB when it improved."""
+        near_ga, better_a = match(tree_a, ga, tree_b, pending_b)
+        near_gb, better_b = match(tree_b, gb, tree_a, pending_a)
+        if better_a or better_b:
+            history.append((max(tree_a.size, tree_b.size), pairs.best[0]))
+        return near_ga, near_gb
+
     while (tree_a.size < n_ver or tree_b.size < n_ver) and i_ver < cap:
         K = options.batch_size
         iters = np.arange(i_ver + 1, i_ver + K + 1)
@@ -307,11 +314,7 @@ def build_birrt(
         n_random = K - len(connect)
         t0 = time.perf_counter()
         ga, gb = system.sample(rng, n_random), system.sample(rng, n_random)
-        near_ga, better_a = match(tree_a, ga, tree_b, pending_b)
-        near_gb, better_b = match(tree_b, gb, tree_a, pending_a)
-        if better_a or better_b:
-            n_ab = max(tree_a.size, tree_b.size)
-            history.append((n_ab, pairs.best[0]))
+        near_ga, near_gb = match_both(ga, gb)
         ga_all = np.concatenate([tree_b.states[[b for _, b in connect]], ga])
         na_all = np.concatenate([np.array([a for a, _ in connect], dtype=np.int64), near_ga])
         gb_all = np.concatenate([tree_a.states[[a for a, _ in connect]], gb])
@@ -332,19 +335,15 @@ def build_birrt(
             progress(tree_a.size + tree_b.size, 2 * n_ver, pairs.best[0])
     # match the last round's vertices: the closest pair is exact over both whole trees
     t0 = time.perf_counter()
-    _, better_a = match(tree_a, np.empty((0, system.dim)), tree_b, pending_b)
-    _, better_b = match(tree_b, np.empty((0, system.dim)), tree_a, pending_a)
-    if better_a or better_b:
-        n_ab = max(tree_a.size, tree_b.size)
-        history.append((n_ab, pairs.best[0]))
+    no_goals = np.empty((0, system.dim))
+    match_both(no_goals, no_goals)
     timings.nearest += time.perf_counter() - t0
     timings.total = time.perf_counter() - t_start
-    # not ia/ib: those names hold the IntArray nearest-neighbour results inside the loop
     d_ab, pair_a, pair_b = pairs.best
     success = tree_a.size >= n_ver and tree_b.size >= n_ver
     reason = "" if success else (
         f"trees stopped growing at {tree_a.size} / {tree_b.size} vertices after {i_ver}"
         " iterations: most extensions violate the limits or collide"
     )
-    return PlannerResult(success, reason, [tree_a, tree_b], (pair_a, pair_b), d_ab, n_ab, i_ver,
-                         timings, history)
+    return PlannerResult(success, reason, [tree_a, tree_b], (pair_a, pair_b), d_ab,
+                         history[-1][0], i_ver, timings, history)

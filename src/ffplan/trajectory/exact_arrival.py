@@ -217,20 +217,24 @@ def exact_arrival(
         closeness.append(_closeness(checker, fine_unc, coarse, opts.clearance_weight_m))
         if opts.weighted_first:
             closeness.reverse()
-    for near, ramp, k0 in itertools.product(closeness, ramps, opts.bump_counts):
-        base_path = theta_path - ramp[:, None] * gap[None, :]
-        base_fine = _spline(t_path, base_path, s)
+    bases = [(theta_path - r[:, None] * gap[None, :]) for r in ramps]
+    bases_fine = [_spline(t_path, b, s) for b in bases]
+    basis: dict[int, tuple[FloatArray, FloatArray, FloatArray, tuple[FloatArray, FloatArray]]] = {}
+    for near, i_ramp, k0 in itertools.product(closeness, range(len(ramps)), opts.bump_counts):
+        base_path, base_fine = bases[i_ramp], bases_fine[i_ramp]
         bad = np.zeros((s.size, chaser.n_joints), dtype=bool)
         for rnd in range(opts.max_rounds):
             rounds += 1
             K = k0 * 2**rnd
-            phi_path = bumps(u_path, K)[0]
-            phi_fine = _spline(t_path, phi_path, s)
-            active = _active_bumps(bumps(u_fine, K)[0], bad)
+            if K not in basis:  # the same bases recur across ramps and passes
+                phi_path = bumps(u_path, K)[0]
+                basis[K] = (phi_path, _spline(t_path, phi_path, s), bumps(u_fine, K)[0],
+                            bumps(u_fine[coarse], K))
+            phi_path, phi_fine, phi_u_fine, phi_c = basis[K]
+            active = _active_bumps(phi_u_fine, bad)
             if active.sum() < res.dim:
                 reason = "too few bumps clear of collisions and joint limits"
                 continue
-            phi_c = bumps(u_fine[coarse], K)
             weight = 1.0 + np.max(phi_c[0] * near[:, None], axis=0)  # (K,)
             C, it, ok, why = _solve(res, base_fine, phi_fine, u_fine[coarse], phi_c[1], active,
                                     coarse, opts, weight)
@@ -274,9 +278,8 @@ def _final_errors(chaser: ChaserModel, kin: BatchKinematics, res: AttitudeResidu
 
 def _closeness(checker: _Checker, fine_unc: FloatArray, coarse: IntArray, d0: float
                ) -> FloatArray:
-    """(d0 / clearance)² at the coarse samples of the uncorrected path (0 without a scene)."""
-    if checker.scene is None or d0 <= 0.0:
-        return np.zeros(coarse.size)
+    """(d0 / clearance)² at the coarse samples of the uncorrected path."""
+    assert checker.scene is not None
     q = checker._placed(fine_unc[coarse])[1]
     d = np.array([checker.scene.min_distance(qi) for qi in q])
     return np.asarray((d0 / np.maximum(d, 1e-3 * d0)) ** 2)
