@@ -34,3 +34,30 @@ def test_group_norms_sum_to_a_lower_bound_of_eq21(name, zeta) -> None:
     assert np.all(np.linalg.norm(ea - eb, axis=1) <= group_sum + 1e-12)
     # tight where only joints and rates differ
     assert np.allclose(group_sum[:1000], d[:1000], rtol=1e-9, atol=1e-14)
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "ur5_capture"])
+@pytest.mark.parametrize("zeta", [(0.0, 0.0, 1.0, 1.0), (0.3, 0.5, 2.0, 1.5)])
+def test_eq21_from_the_embedding_alone_equals_the_metric(name, zeta) -> None:
+    """The compiled NN computes eq. 21 from embeddings (group kinds); it must be eq. 21."""
+    from ffplan.planning import _nn_kernel
+
+    sc = load_scenario(SCENARIOS / f"{name}.toml").with_overrides(zeta=list(zeta))
+    system = load_problem(sc).system
+    rng = np.random.default_rng(11)
+    a, b = system.sample(rng, 3000), system.sample(rng, 3000)
+    b[:1000] = a[:1000] + rng.normal(0.0, 1e-6, size=a[:1000].shape)  # near pairs
+    if system.planar:
+        b[:1000, system.n + system.nv:] = a[:1000, system.n + system.nv:]
+    else:
+        q = b[:1000, system.n + system.nv:]
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+    groups = system.embed_groups
+    gstart = np.concatenate([[0], np.cumsum(groups)]).astype(np.int64)
+    kinds = _nn_kernel.kind_codes(system.embed_kinds)
+    ea = system.embed(a)
+    scales = _nn_kernel.group_scales(ea[0], gstart, kinds)
+    d_emb = _nn_kernel.pair_distances(ea, system.embed(b), gstart, kinds, scales)
+    d = system.distance(a, b)
+    assert np.allclose(d_emb, d, rtol=1e-10, atol=1e-12)
+    assert d[:1000].max() < 1e-4  # the near pairs are near

@@ -23,12 +23,18 @@ def _brute(pts, queries):
     return d.argmin(axis=1), d.min(axis=1)
 
 
-@settings(max_examples=30, deadline=None)
+# the NumPy path (a metric callable, with the Euclidean or the product-box bound) and the
+# compiled path (the metric from the embedding: group kinds)
+_PATHS = [(None, None), ([2, 2], None), ([2, 2], ["euclidean", "circle"])]
+
+
+@settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 3000), st.floats(0.1, 4.0),
-       st.sampled_from([None, [2, 2]]), st.integers(1, 40))
-def test_nearest_equals_brute_force(seed, n, spread, groups, leaf_size):
+       st.sampled_from(_PATHS), st.integers(1, 40))
+def test_nearest_equals_brute_force(seed, n, spread, path, leaf_size):
     rng = np.random.default_rng(seed)
-    nn = NearestNeighbors(3, _metric, _embed, groups, leaf_size=leaf_size,
+    groups, kinds = path
+    nn = NearestNeighbors(3, _metric, _embed, groups, kinds, leaf_size=leaf_size,
                           buffer_size=50)
     pts = rng.uniform(-spread, spread, size=(n, 3))
     for chunk in np.array_split(pts, 9):
@@ -46,18 +52,31 @@ def test_nearest_equals_brute_force(seed, n, spread, groups, leaf_size):
                 assert np.allclose(_metric(nn.states[idx], queries), d, atol=1e-12)
 
 
-def test_ties_go_to_the_lowest_index_like_argmin():
+@pytest.mark.parametrize("kinds", [None, ["euclidean", "circle"]])
+@pytest.mark.parametrize("leaf_size", [1, 8])
+def test_ties_go_to_the_lowest_index_like_argmin(kinds, leaf_size):
     rng = np.random.default_rng(3)
     base = rng.uniform(-1, 1, size=(200, 3))
     pts = np.concatenate([base, base, base])  # every point three times
-    nn = NearestNeighbors(3, _metric, _embed, [2, 2], leaf_size=8, buffer_size=64)
+    nn = NearestNeighbors(3, _metric, _embed, [2, 2], kinds, leaf_size=leaf_size,
+                          buffer_size=64)
     for chunk in np.array_split(pts, 13):
         nn.add(chunk)
     queries = rng.uniform(-1.5, 1.5, size=(50, 3))
     idx, d = nn.nearest(queries)
     b_idx, b_d = _brute(pts, queries)
     assert np.array_equal(idx, b_idx)
-    assert np.array_equal(d, b_d)
+    if kinds is None:
+        assert np.array_equal(d, b_d)  # the same metric, the same numbers
+    else:  # eq. 21 evaluated from the embeddings: equal to rounding
+        assert np.allclose(d, b_d, rtol=1e-13, atol=1e-15)
+
+
+def test_kinds_need_one_group_each_and_known_names():
+    with pytest.raises(ValueError, match="one group size each"):
+        NearestNeighbors(3, _metric, _embed, [4], ["euclidean", "circle"])
+    with pytest.raises(ValueError, match="unknown embedding group kind 'sphere'"):
+        NearestNeighbors(3, _metric, _embed, [2, 2], ["euclidean", "sphere"])
 
 
 def test_groups_must_cover_the_embedding():

@@ -66,7 +66,7 @@ class FreeFloatingSystem:
         r_cm: fixed system centre of mass in CS_ine (3,).
         options: extension and metric parameters.
         attitude_center: attitude coordinates (ψ or quaternion) around which to sample.
-        n_threads: threads for batched Pinocchio calls.
+        n_threads: threads for batched Pinocchio calls and nearest-neighbour queries.
     """
 
     def __init__(
@@ -83,6 +83,7 @@ class FreeFloatingSystem:
         self.r_cm = np.asarray(r_cm, dtype=float)
         self.options = options
         self.propagator = BatchPropagator(chaser, n_threads)
+        self.n_threads = self.propagator.n_threads  # also for the compiled NN queries
         self.kinematics = BatchKinematics(chaser.model)
         self.n = chaser.n_joints
         self.nv = chaser.model.nv
@@ -190,6 +191,22 @@ class FreeFloatingSystem:
         if z1:
             groups.append(1 if self.planar else 3)
         return groups
+
+    @property
+    def embed_kinds(self) -> list[str]:
+        """How each of :meth:`embed`'s groups gives its term of eq. 21 exactly.
+
+        The joint position, joint rate and angular velocity terms are the group norms
+        ("euclidean"); the attitude term is the angle between the embedded ψ ("circle") or the
+        embedded rotation matrices ("rotation"), so the nearest-neighbour search can compute
+        eq. 21 on the embeddings alone.
+        """
+        z1, z2, z3, _ = self.options.zeta
+        kinds = ["euclidean"]
+        if z3:
+            kinds.append("circle" if self.planar else "rotation")
+        kinds += ["euclidean"] * (bool(z2) + bool(z1))
+        return kinds
 
     def embed(self, s: FloatArray) -> FloatArray:
         """Euclidean embedding whose distances never exceed eq. 21's (for exact NN search).

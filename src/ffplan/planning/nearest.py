@@ -31,12 +31,15 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.planning import _nn_kernel as _kernel
 
 Metric = Callable[[FloatArray, FloatArray], FloatArray]
 _NO_INDEX = np.iinfo(np.int64).max
+_MAX_THREADS = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 
 
 @dataclass
@@ -58,33 +61,48 @@ class _KDTree:
 
 
 def _build(ids: IntArray, pts: FloatArray, leaf_size: int) -> _KDTree:
-    """Balanced KD-tree of points ``pts`` (their indices ``ids``)."""
+    """Balanced KD-tree of points ``pts`` (their indices ``ids``).
+
+    Level by level, every segment is split at its median along its widest coordinate; all
+    segments of a level at once (one lexsort by segment, then coordinate).
+    """
     n = len(ids)
     depth = max(0, int(np.ceil(np.log2(max(n / leaf_size, 1.0)))))
     order = np.arange(n)
-    bounds = [0, n]  # segment boundaries of the current level
+    bounds = np.array([0, n], dtype=np.int64)  # segment boundaries of the current level
     for _ in range(depth):
-        new = [0]
-        for s, e in zip(bounds[:-1], bounds[1:], strict=True):
-            seg = order[s:e]
-            p = pts[seg]
-            axis = int(np.argmax(p.max(axis=0) - p.min(axis=0)))
-            mid = (e - s) // 2
-            order[s:e] = seg[np.argpartition(p[:, axis], mid)]
-            new += [s + mid, e]
-        bounds = new
-    leaf_bounds = np.asarray(bounds, dtype=np.int64)
+        starts, ends = bounds[:-1], bounds[1:]
+        p = pts[order]
+        full = starts < ends
+        axis = np.zeros(len(starts), dtype=np.int64)
+        if n:
+            spread = (np.maximum.reduceat(p, starts[full], axis=0)
+                      - np.minimum.reduceat(p, starts[full], axis=0))
+            axis[full] = np.argmax(spread, axis=1)
+        seg = np.repeat(np.arange(len(starts)), ends - starts)
+        order = order[np.lexsort((p[np.arange(n), axis[seg]], seg))]
+        mids = starts + (ends - starts) // 2
+        bounds = np.empty(2 * len(starts) + 1, dtype=np.int64)
+        bounds[0:-1:2], bounds[1::2], bounds[-1] = starts, mids, n
+    leaf_bounds = bounds
     sorted_pts = pts[order]
     n_nodes = 2 ** (depth + 1) - 1
-    lo = np.empty((n_nodes, pts.shape[1]))
-    hi = np.empty((n_nodes, pts.shape[1]))
     first_leaf = 2**depth - 1
-    lo[first_leaf:] = np.minimum.reduceat(sorted_pts, leaf_bounds[:-1], axis=0)
-    hi[first_leaf:] = np.maximum.reduceat(sorted_pts, leaf_bounds[:-1], axis=0)
+    lo = np.full((n_nodes, pts.shape[1]), np.inf)  # empty leaves: neutral in the min/max
+    hi = np.full((n_nodes, pts.shape[1]), -np.inf)
+    full = leaf_bounds[:-1] < leaf_bounds[1:]
+    if n:
+        lo[first_leaf + np.flatnonzero(full)] = np.minimum.reduceat(
+            sorted_pts, leaf_bounds[:-1][full], axis=0)
+        hi[first_leaf + np.flatnonzero(full)] = np.maximum.reduceat(
+            sorted_pts, leaf_bounds[:-1][full], axis=0)
     for level in range(depth - 1, -1, -1):
         k = np.arange(2**level - 1, 2 ** (level + 1) - 1)
         lo[k] = np.minimum(lo[2 * k + 1], lo[2 * k + 2])
         hi[k] = np.maximum(hi[2 * k + 1], hi[2 * k + 2])
+    # then an empty leaf (a one-point segment split in two) takes its parent's finite box
+    empty = first_leaf + np.flatnonzero(~full)
+    lo[empty], hi[empty] = lo[(empty - 1) // 2], hi[(empty - 1) // 2]
     return _KDTree(ids[order], depth, leaf_bounds, lo, hi)
 
 
@@ -107,10 +125,15 @@ class NearestNeighbors:
         embed: lower-bound embedding, see the module docstring.
         groups: sizes of the embedding's consecutive groups (their norms are summed in the
             bound); ``None``: one group, i.e. the plain Euclidean bound ‖e(a) − e(b)‖ ≤ d.
+        kinds: per group, how its term of the metric follows from the embedding ("euclidean",
+            "circle", "rotation": see :mod:`ffplan.planning._nn_kernel`). When given, the
+            metric is Σ_g term_g and queries run compiled on the embeddings (``metric`` is then
+            only the reference); otherwise they are vectorised NumPy calling ``metric``.
         leaf_size: at most this many points per leaf.
         buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
         rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
             round: ranks below rounds[0], then below rounds[1], ..., then the rest.
+        n_threads: threads of a compiled query (default: numba's, i.e. all cores).
     """
 
     def __init__(
@@ -119,23 +142,32 @@ class NearestNeighbors:
         metric: Metric,
         embed: Callable[[FloatArray], FloatArray],
         groups: Sequence[int] | None = None,
+        kinds: Sequence[str] | None = None,
         leaf_size: int = 16,
         buffer_size: int = 128,
         rounds: Sequence[int] = (2, 8, 32),
+        n_threads: int | None = None,
     ) -> None:
         self.dim = dim
         self.metric = metric
         self.embed_fn = embed
         self.groups = None if groups is None else [int(g) for g in groups]
+        self.kinds = None if kinds is None else _kernel.kind_codes(list(kinds))
+        if self.kinds is not None and (self.groups is None or len(self.groups) != len(self.kinds)):
+            raise ValueError(f"embedding group kinds {list(kinds or [])} need one group size "
+                             f"each, got groups {self.groups}")
+        self._emb_scale = 0.0  # max |embedding coordinate| stored: sets the pruning slack
         self.leaf_size = leaf_size
         self.buffer_size = buffer_size
         self._rounds = [*rounds, np.iinfo(np.int64).max]
+        self.n_threads = min(n_threads or _MAX_THREADS, _MAX_THREADS)
         self.states = np.empty((1024, dim))
         self.emb: FloatArray | None = None
         self.size = 0
         self._trees: list[_KDTree] = []
         self._sorted = 0  # points [0, _sorted) are in KD-trees; the rest is the buffer
         self._group_matrix = np.ones((1, 1))
+        self._forest: dict[str, np.ndarray] = {}  # capacity arrays behind the forest views
 
     # -- growth -----------------------------------------------------------------------
     def add(self, states: FloatArray) -> IntArray:
@@ -144,7 +176,7 @@ class NearestNeighbors:
         m = states.shape[0]
         emb = self.embed_fn(states)
         if self.emb is None:
-            self._allocate(emb.shape[1])
+            self._allocate(emb)
         assert self.emb is not None
         while self.size + m > self.states.shape[0]:
             grow = self.states.shape[0]
@@ -154,6 +186,8 @@ class NearestNeighbors:
         self.states[idx] = states
         self.emb[idx] = emb
         self.size += m
+        if m:
+            self._emb_scale = max(self._emb_scale, float(np.abs(emb).max()))
         if self.size - self._sorted >= self.buffer_size:
             ids = np.arange(self._sorted, self.size)
             while self._trees and len(self._trees[-1].ids) < 2 * len(ids):
@@ -163,8 +197,9 @@ class NearestNeighbors:
             self._index()
         return idx
 
-    def _allocate(self, n_emb: int) -> None:
+    def _allocate(self, first: FloatArray) -> None:
         """Allocate the embedding store and check the groups on the first insertion."""
+        n_emb = first.shape[1]
         self.emb = np.empty((self.states.shape[0], n_emb))
         if self.groups is None:
             self.groups = [n_emb]
@@ -173,36 +208,54 @@ class NearestNeighbors:
                              f"embedding's {n_emb} coordinates")
         # (E, groups) of 0/1: squared gaps @ matrix = squared gap of each group
         self._group_matrix = np.repeat(np.eye(len(self.groups)), self.groups, axis=0)
+        self._gstart = np.concatenate([[0], np.cumsum(self.groups)]).astype(np.int64)
+        self._scales = np.zeros(len(self.groups))
+        if self.kinds is not None:
+            self._scales = _kernel.group_scales(first[0], self._gstart, self.kinds)
 
     def _index(self) -> None:
-        """Join the KD-trees into one forest: node boxes, children, leaf ranges, roots."""
-        lo, hi, left, leaf_start, leaf_end, roots, order = [], [], [], [], [], [], []
-        n_nodes = n_points = 0
-        for t in self._trees:
-            k = len(t.lo)
-            first_leaf = 2**t.depth - 1
-            child = 2 * np.arange(k) + 1 + n_nodes
-            child[first_leaf:] = -1
-            start = np.full(k, -1, dtype=np.int64)
-            end = np.full(k, -1, dtype=np.int64)
-            start[first_leaf:] = t.leaf_bounds[:-1] + n_points
-            end[first_leaf:] = t.leaf_bounds[1:] + n_points
-            lo.append(t.lo)
-            hi.append(t.hi)
-            left.append(child)
-            leaf_start.append(start)
-            leaf_end.append(end)
-            roots.append(n_nodes)
-            order.append(t.ids)
-            n_nodes += k
-            n_points += len(t.ids)
-        self._lo, self._hi = np.concatenate(lo), np.concatenate(hi)
-        self._left = np.concatenate(left)
-        self._leaf_start, self._leaf_end = np.concatenate(leaf_start), np.concatenate(leaf_end)
-        self._roots = np.asarray(roots, dtype=np.int64)
-        self._node_root = np.repeat(self._roots, [len(t.lo) for t in self._trees])
-        self._order = np.concatenate(order)
+        """Join the KD-trees into one forest: node boxes, children, leaf ranges, roots.
+
+        Trees are only ever popped from and pushed to the end of the list, so the forest keeps
+        the arrays of the unchanged leading trees in place and writes the new last tree after
+        them (capacity doubles as needed): each flush costs the size of the new tree only.
+        """
+        assert self.emb is not None
+        *kept, t = self._trees
+        n_nodes = sum(len(k.lo) for k in kept)
+        n_points = sum(len(k.ids) for k in kept)
+        k = len(t.lo)
+        first_leaf = 2**t.depth - 1
+        child = 2 * np.arange(k, dtype=np.int64) + 1 + n_nodes
+        child[first_leaf:] = -1
+        start = np.full(k, -1, dtype=np.int64)
+        end = np.full(k, -1, dtype=np.int64)
+        start[first_leaf:] = t.leaf_bounds[:-1] + n_points
+        end[first_leaf:] = t.leaf_bounds[1:] + n_points
+        nodes = {"lo": t.lo, "hi": t.hi, "left": child, "leaf_start": start, "leaf_end": end,
+                 "node_root": np.full(k, n_nodes, dtype=np.int64)}
+        points = {"order": t.ids, "leaf_emb": self.emb[t.ids]}  # a leaf's points adjacent
+        views = {name: self._put(name, n_nodes, v) for name, v in nodes.items()}
+        views |= {name: self._put(name, n_points, v) for name, v in points.items()}
+        self._lo, self._hi, self._left = views["lo"], views["hi"], views["left"]
+        self._leaf_start, self._leaf_end = views["leaf_start"], views["leaf_end"]
+        self._node_root, self._order = views["node_root"], views["order"]
+        self._leaf_emb = views["leaf_emb"]
+        self._roots = np.cumsum([0] + [len(k.lo) for k in kept], dtype=np.int64)
         self._descent_start = self._start_nodes()
+
+    def _put(self, name: str, offset: int, values: np.ndarray) -> np.ndarray:
+        """Write values at rows [offset, offset + len) of a forest array; a view of [0, end)."""
+        end = offset + len(values)
+        buf = self._forest.get(name)
+        if buf is None or buf.shape[0] < end:
+            grown = np.empty((max(end, 2 * (0 if buf is None else buf.shape[0])),)
+                             + values.shape[1:], dtype=values.dtype)
+            if buf is not None:
+                grown[:offset] = buf[:offset]
+            self._forest[name] = buf = grown
+        buf[offset:end] = values
+        return buf[:end]
 
     # -- queries ----------------------------------------------------------------------
     def nearest(self, queries: FloatArray, hint: IntArray | None = None
@@ -221,17 +274,35 @@ class NearestNeighbors:
         best_i = np.full(nq, _NO_INDEX)
         if nq == 0:
             return best_i, best_d
+        hint = np.full(nq, -1) if hint is None else np.asarray(hint, dtype=np.int64)
+        if self.kinds is not None:
+            return self._nearest_compiled(queries, hint)
         buffered = np.arange(self._sorted, self.size)
         if len(buffered):
             self._scan(queries, np.repeat(np.arange(nq), len(buffered)), np.tile(buffered, nq),
                        best_d, best_i)
-        hint = np.full(nq, -1) if hint is None else np.asarray(hint, dtype=np.int64)
         hinted = np.flatnonzero(hint >= 0)
         self._scan(queries, hinted, hint[hinted], best_d, best_i)
         if self._trees:
             self._search(queries, self.embed_fn(queries), best_d, best_i,
                          np.flatnonzero(hint < 0))
         return best_i, best_d
+
+    def _nearest_compiled(self, queries: FloatArray, hint: IntArray
+                          ) -> tuple[IntArray, FloatArray]:
+        assert self.emb is not None and self.kinds is not None
+        if self._trees:
+            forest = (self._lo, self._hi, self._left, self._leaf_start, self._leaf_end,
+                      self._leaf_emb, self._order, self._roots)
+        else:
+            empty_f, empty_i = np.empty((0, self.emb.shape[1])), np.empty(0, dtype=np.int64)
+            forest = (empty_f, empty_f, empty_i, empty_i, empty_i, empty_f, empty_i, empty_i)
+        q_emb = np.ascontiguousarray(self.embed_fn(queries), dtype=float)
+        slack = 1e-12 * (1.0 + self._emb_scale)
+        numba.set_num_threads(self.n_threads)
+        return _kernel.nearest(q_emb, np.ascontiguousarray(hint), self.emb, self._sorted,
+                               self.size, *forest, self._gstart, self.kinds, self._scales,
+                               slack, 4 * self.n_threads)
 
     def _bound(self, q_emb: FloatArray, nodes: IntArray) -> FloatArray:
         """Σ_g dist(e_g(q), box_g) for (query embedding, node) pairs."""

@@ -24,7 +24,9 @@ class Tree:
     ) -> None:
         self.direction = direction
         self.nn = NearestNeighbors(system.dim, system.distance, system.embed,
-                                   getattr(system, "embed_groups", None))
+                                   getattr(system, "embed_groups", None),
+                                   getattr(system, "embed_kinds", None),
+                                   n_threads=getattr(system, "n_threads", None))
         self.parents = np.full(1024, -1, dtype=np.int64)
         # per vertex: its nearest vertex in the other tree when it was added (the other root
         # for the root); a child's search in the other tree starts from its parent's

@@ -1,0 +1,211 @@
+"""Compiled queries of :class:`ffplan.planning.nearest.NearestNeighbors` (numba).
+
+Used when the metric is a sum over the embedding's groups of a function of that group alone,
+so that exact distances can be computed on the embeddings themselves (no Python callback per
+point). Group kinds:
+
+* ``EUCLIDEAN``: the term is ‖Δe_g‖.
+* ``CIRCLE``: e_g = z·(cos ψ, sin ψ); the term is z·|wrap(Δψ)| = z·atan2(|a × b|, a·b).
+* ``ROTATION``: e_g = z·R/√2 (row-major 3×3); the term is z·angle(RaᵀRb), the geodesic angle
+  atan2(‖vee(M − Mᵀ)‖/2, (tr M − 1)/2) with M = RaᵀRb.
+
+Each term is at least the group's chord ‖Δe_g‖, so the product-box bound Σ_g dist(e_g(q), B_g)
+of a KD-tree node still bounds every point below it. A query scans the unsorted buffer and its
+hint, then walks each KD-tree depth-first, nearer child first, skipping a node whose bound
+exceeds the best distance so far by more than ``slack`` (rounding in the bound and in the exact
+term can differ by a few ulps; the slack keeps the answer exact, ties included: equal distances
+go to the lowest index, as a brute-force argmin would).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numba import njit
+
+EUCLIDEAN, CIRCLE, ROTATION = 0, 1, 2
+_SQRT2 = math.sqrt(2.0)
+
+
+@njit(cache=True, inline="always")
+def _exact(x, emb, p, acc, gstart, kinds, scales):
+    """Eq. 21 from the embeddings, given the squared chord of every group in ``acc``."""
+    total = 0.0
+    for g in range(kinds.shape[0]):
+        kind = kinds[g]
+        if kind == EUCLIDEAN:
+            total += math.sqrt(acc[g])
+        elif kind == CIRCLE:
+            s = gstart[g]
+            dot = x[s] * emb[p, s] + x[s + 1] * emb[p, s + 1]
+            cross = x[s] * emb[p, s + 1] - x[s + 1] * emb[p, s]
+            total += scales[g] * math.atan2(abs(cross), dot)
+        else:
+            z = scales[g]
+            total += z * _rotation_angle(x, emb, p, gstart[g], 2.0 / (z * z))
+    return total
+
+
+@njit(cache=True, inline="always")
+def _rotation_angle(x, emb, p, s, k):
+    """Angle of RaᵀRb from embedded rows (Ra = √k·x[s:s+9] as 3×3, Rb from emb[p])."""
+    tr = 0.0
+    for i in range(9):
+        tr += x[s + i] * emb[p, s + i]
+    tr *= k
+    # M = RaᵀRb, M_kl = Σ_i Ra_ik Rb_il; vee(M − Mᵀ) = 2·sin(angle)·axis
+    m12 = m21 = m02 = m20 = m01 = m10 = 0.0
+    for i in range(3):
+        r = s + 3 * i
+        a0, a1, a2 = x[r], x[r + 1], x[r + 2]
+        b0, b1, b2 = emb[p, r], emb[p, r + 1], emb[p, r + 2]
+        m12 += a1 * b2
+        m21 += a2 * b1
+        m02 += a0 * b2
+        m20 += a2 * b0
+        m01 += a0 * b1
+        m10 += a1 * b0
+    v0, v1, v2 = (m21 - m12) * k, (m02 - m20) * k, (m10 - m01) * k
+    return math.atan2(0.5 * math.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
+
+
+@njit(cache=True, inline="always")
+def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
+              ):
+    """Lower best = [distance, index] by row p of emb, the point of index pid (ties: lowest).
+
+    The chord sum Σ_g ‖Δe_g‖ (no transcendental function) bounds the distance from below; only
+    a point whose bound can still win gets its exact distance.
+    """
+    bound = 0.0
+    for g in range(acc.shape[0]):
+        sq = 0.0
+        for i in range(gstart[g], gstart[g + 1]):
+            d = x[i] - emb[p, i]
+            sq += d * d
+        acc[g] = sq
+        bound += math.sqrt(sq)
+    if bound > best[0] + slack:
+        return
+    d = _exact(x, emb, p, acc, gstart, kinds, scales)
+    if d < best[0] or (d == best[0] and pid < best[1]):
+        best[0] = d
+        best[1] = pid
+
+
+@njit(cache=True, inline="always")
+def _box_bound(x, lo, hi, node, gstart):
+    """Σ_g dist(x_g, box_g) of one node."""
+    total = 0.0
+    for g in range(gstart.shape[0] - 1):
+        sq = 0.0
+        for i in range(gstart[g], gstart[g + 1]):
+            v = x[i]
+            d = max(lo[node, i] - v, v - hi[node, i], 0.0)
+            sq += d * d
+        total += math.sqrt(sq)
+    return total
+
+
+@njit(cache=True, boundscheck=False, parallel=True)
+def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf_end,
+            leaf_emb, order, roots, gstart, kinds, scales, slack, n_chunks
+            ):
+    """Exact nearest stored embedding for each query embedding: (indices, distances).
+
+    ``emb`` holds the embeddings by index (the hint and the buffer rows are read there);
+    ``leaf_emb`` the KD-trees' points in leaf order (``order``: their indices), so that a
+    leaf's points are adjacent in memory. Queries are split in ``n_chunks`` chunks, run in
+    parallel threads.
+    """
+    nq = q_emb.shape[0]
+    out_i = np.empty(nq, dtype=np.int64)
+    out_d = np.empty(nq)
+    n_chunks = max(1, min(nq, n_chunks))
+    for c in numba.prange(n_chunks):
+        acc = np.empty(kinds.shape[0])
+        stack_node = np.empty(256, dtype=np.int64)
+        stack_bound = np.empty(256)
+        best = np.empty(2)
+        for qi in range(c * nq // n_chunks, (c + 1) * nq // n_chunks):
+            x = q_emb[qi]
+            best[0] = np.inf
+            best[1] = np.iinfo(np.int64).max
+            if hint[qi] >= 0:
+                _consider(x, emb, hint[qi], hint[qi], acc, gstart, kinds, scales, best, slack)
+            for p in range(buf_start, buf_end):
+                _consider(x, emb, p, p, acc, gstart, kinds, scales, best, slack)
+            for r in range(roots.shape[0]):
+                stack_node[0] = roots[r]
+                stack_bound[0] = _box_bound(x, lo, hi, roots[r], gstart)
+                top = 1
+                while top > 0:
+                    top -= 1
+                    node = stack_node[top]
+                    if stack_bound[top] > best[0] + slack:
+                        continue
+                    child = left[node]
+                    if child < 0:
+                        for j in range(leaf_start[node], leaf_end[node]):
+                            _consider(x, leaf_emb, j, order[j], acc, gstart, kinds, scales,
+                                      best, slack)
+                        continue
+                    b1 = _box_bound(x, lo, hi, child, gstart)
+                    b2 = _box_bound(x, lo, hi, child + 1, gstart)
+                    # push the farther child first so that the nearer one is visited next
+                    if b1 <= b2:
+                        far, fb, near, nb = child + 1, b2, child, b1
+                    else:
+                        far, fb, near, nb = child, b1, child + 1, b2
+                    if fb <= best[0] + slack:
+                        stack_node[top] = far
+                        stack_bound[top] = fb
+                        top += 1
+                    if nb <= best[0] + slack:
+                        stack_node[top] = near
+                        stack_bound[top] = nb
+                        top += 1
+            out_d[qi] = best[0]
+            out_i[qi] = np.int64(best[1])
+    return out_i, out_d
+
+
+@njit(cache=True, boundscheck=False)
+def pair_distances(a, b, gstart, kinds, scales):
+    """Exact metric between rows of two embedding arrays of the same shape."""
+    n_groups = kinds.shape[0]
+    acc = np.empty(n_groups)
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        x = a[i]
+        for g in range(n_groups):
+            acc[g] = 0.0
+            for j in range(gstart[g], gstart[g + 1]):
+                d = x[j] - b[i, j]
+                acc[g] += d * d
+        out[i] = _exact(x, b, i, acc, gstart, kinds, scales)
+    return out
+
+
+def kind_codes(kinds: list[str]) -> np.ndarray:
+    """Names ("euclidean", "circle", "rotation") to the kernel's codes."""
+    table = {"euclidean": EUCLIDEAN, "circle": CIRCLE, "rotation": ROTATION}
+    try:
+        return np.asarray([table[k] for k in kinds], dtype=np.int64)
+    except KeyError as exc:
+        raise ValueError(f"unknown embedding group kind {exc.args[0]!r}; "
+                         f"expected one of {sorted(table)}") from None
+
+
+def group_scales(row: np.ndarray, gstart: np.ndarray, kinds: np.ndarray) -> np.ndarray:
+    """Each group's ζ read from one embedding: ‖ζ·(cos, sin)‖ = ζ, ‖ζ·R/√2‖ = ζ·√1.5."""
+    scales = np.zeros(len(kinds))
+    for g, kind in enumerate(kinds):
+        norm = float(np.linalg.norm(row[gstart[g]:gstart[g + 1]]))
+        if kind == CIRCLE:
+            scales[g] = norm
+        elif kind == ROTATION:
+            scales[g] = norm / math.sqrt(1.5)
+    return scales
