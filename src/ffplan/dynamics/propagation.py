@@ -69,22 +69,22 @@ class BatchPropagator:
         self.nqb = chaser.nq_base
         self.n = chaser.n_joints
         self.planar = chaser.base == "planar"
-        self._q_buffers: dict[int, FloatArray] = {}
+        self._q_buffers: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.evaluations = 0
 
-    def _q_buffer(self, batch: int) -> FloatArray:
-        buf = self._q_buffers.get(batch)
-        if buf is None:
-            buf = np.tile(self.chaser.neutral_q(), (batch, 1))
-            self._q_buffers[batch] = buf
-        return buf
+    def _buffers(self, batch: int) -> tuple[FloatArray, FloatArray]:
+        """Per batch size: configurations (base at the origin) and torques (zero on the base)."""
+        bufs = self._q_buffers.get(batch)
+        if bufs is None:
+            bufs = (np.tile(self.chaser.neutral_q(), (batch, 1)), np.zeros((batch, self.model.nv)))
+            self._q_buffers[batch] = bufs
+        return bufs
 
     def acceleration(self, theta: FloatArray, v: FloatArray, tau_joints: FloatArray) -> FloatArray:
         """Forward dynamics (eq. 17, zero base wrench) for a batch: v̇ of shape (B, nv)."""
         batch = theta.shape[0]
-        q = self._q_buffer(batch)
+        q, tau = self._buffers(batch)
         q[:, self.nqb :] = theta
-        tau = np.zeros((batch, self.model.nv))
         tau[:, self.nvb :] = tau_joints
         a = np.empty((batch, self.model.nv))
         vc = np.ascontiguousarray(v)
@@ -92,16 +92,44 @@ class BatchPropagator:
         self.evaluations += batch
         return a
 
-    def _derivative(
-        self, theta: FloatArray, v: FloatArray, att: FloatArray, tau: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        a = self.acceleration(theta, v, tau)
-        dtheta = v[:, self.nvb :]
-        if self.planar:
-            datt = v[:, 2:3]
-        else:
-            datt = quat_rate(att, v[:, 3:6])
-        return dtheta, a, datt
+    # The integrator works on packed rows [θ, v, attitude] (one NumPy operation per RK4 update
+    # instead of three).
+    def _pack(self, state: BatchState) -> FloatArray:
+        return np.concatenate([state.theta, state.v, state.att], axis=1)
+
+    def _unpack(self, x: FloatArray) -> BatchState:
+        n, nv = self.n, self.model.nv
+        return BatchState(x[:, :n], x[:, n : n + nv], x[:, n + nv :])
+
+    def _derivative(self, x: FloatArray, tau_bang: FloatArray | None, damp: FloatArray
+                    ) -> FloatArray:
+        """d/dt of packed rows under bang-bang torques, or damping when ``tau_bang`` is None."""
+        n, nv, nvb = self.n, self.model.nv, self.nvb
+        v = x[:, n : n + nv]
+        joint_rates = v[:, nvb:]
+        dx = np.empty_like(x)
+        dx[:, :n] = joint_rates
+        tau = damp * joint_rates if tau_bang is None else tau_bang
+        dx[:, n : n + nv] = self.acceleration(x[:, :n], v, tau)
+        dx[:, n + nv :] = v[:, 2:3] if self.planar else quat_rate(x[:, n + nv :], v[:, 3:6])
+        return dx
+
+    def _step_packed(self, x: FloatArray, h: FloatArray, tau_bang: FloatArray | None,
+                     damp: FloatArray) -> FloatArray:
+        k1 = self._derivative(x, tau_bang, damp)
+        k2 = self._derivative(x + (0.5 * h) * k1, tau_bang, damp)
+        k3 = self._derivative(x + (0.5 * h) * k2, tau_bang, damp)
+        k4 = self._derivative(x + h * k3, tau_bang, damp)
+        k2 += k3
+        k2 *= 2.0
+        k1 += k2
+        k1 += k4
+        k1 *= h / 6.0
+        out = x + k1
+        if not self.planar:
+            att = out[:, self.n + self.model.nv :]
+            att /= np.linalg.norm(att, axis=1, keepdims=True)
+        return out
 
     def step(
         self,
@@ -114,27 +142,8 @@ class BatchPropagator:
         """One RK4 step; bang-bang torques ``signs·u_rrt`` or, when ``signs`` is None, damping."""
         h = dt[:, None]
         damp = np.sign(dt)[:, None] * g_rrt
-
-        def torque(v: FloatArray) -> FloatArray:
-            if signs is None:
-                return damp * v[:, self.nvb :]
-            return signs * u_rrt
-
-        th, v, at = state.theta, state.v, state.att
-        k1 = self._derivative(th, v, at, torque(v))
-        th2, v2, at2 = th + 0.5 * h * k1[0], v + 0.5 * h * k1[1], at + 0.5 * h * k1[2]
-        k2 = self._derivative(th2, v2, at2, torque(v2))
-        th3, v3, at3 = th + 0.5 * h * k2[0], v + 0.5 * h * k2[1], at + 0.5 * h * k2[2]
-        k3 = self._derivative(th3, v3, at3, torque(v3))
-        th4, v4, at4 = th + h * k3[0], v + h * k3[1], at + h * k3[2]
-        k4 = self._derivative(th4, v4, at4, torque(v4))
-        w = h / 6.0
-        theta = th + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
-        vel = v + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-        att = at + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-        if not self.planar:
-            att /= np.linalg.norm(att, axis=1, keepdims=True)
-        return BatchState(theta, vel, att)
+        tau_bang = None if signs is None else signs * u_rrt
+        return self._unpack(self._step_packed(self._pack(state), h, tau_bang, damp))
 
     def propagate(
         self,
@@ -161,12 +170,16 @@ class BatchPropagator:
             The final states and, if ``record``, the k_RK + 1 states including the start.
         """
         half = k_rk // 2
+        h = np.asarray(dt, dtype=float)[:, None]
+        damp = np.sign(h) * g_rrt
+        tau_bang = signs * u_rrt
+        x = self._pack(state)
         history = [state] if record else []
         for i in range(k_rk):
-            state = self.step(state, dt, signs if i < half else None, u_rrt, g_rrt)
+            x = self._step_packed(x, h, tau_bang if i < half else None, damp)
             if record:
-                history.append(state)
-        return state, history
+                history.append(self._unpack(x))
+        return self._unpack(x), history
 
 
 def bang_bang_signs(n: int) -> FloatArray:
