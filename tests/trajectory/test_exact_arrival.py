@@ -266,3 +266,23 @@ def test_paper_plan_at_5000_vertices_arrives_exactly(tmp_path: Path) -> None:
         s["uncorrected_base_attitude_error_deg"], rel=1e-9)
     assert off["final_end_effector_error_m"] == pytest.approx(
         s["uncorrected_end_effector_error_m"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_a_path_that_grazes_the_obstacle_early_arrives_exactly(tmp_path: Path) -> None:
+    """Table V's lighter base, seed 13, 5,000 vertices: the path runs 6–9 mm from the obstacle
+    over its first third, and every correction spread over the whole path turns the arm into
+    it; correcting only after the last near pass arrives."""
+    raw = tomllib.loads((MODELS / "scenarios/paper_planar.toml").read_text())
+    raw["robot"]["base_mass_scale"] = 0.5
+    raw["planner"].update(n_vertices=5000, seed=13)
+    out = plan(parse_scenario(raw, MODELS / "scenarios/paper_planar.toml"))
+    s = out.summary
+    assert s["exact_arrival"]["converged"] and s["success"], s["reason"]
+    # the case this test is about (if a planner change grows other trees, find another seed)
+    assert s["exact_arrival"]["frozen_until_s"] > 0.0
+    write_run(out, tmp_path / "run")
+    report = verify_run(tmp_path / "run", forward=False).report
+    assert report["replay_base_attitude_error_deg"] <= 1e-4
+    assert report["replay_end_effector_error_m"] <= 1e-5
+    assert report["collision_free"] and report["within_joint_limits"]

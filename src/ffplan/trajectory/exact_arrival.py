@@ -17,7 +17,9 @@ ends at the goal. The Jacobian is the first variation of the attitude ODE on a c
 the path (the map's derivative by finite differences, all joints in one batched call); the
 residual of every sample then polishes the solution. Bumps whose support would take the path
 into a collision or past a joint limit are dropped and the solve is repeated with finer bumps;
-then other bump counts are tried.
+then other bump counts are tried. If all of that fails: the same with the path frozen up to its
+last pass near an obstacle (the attitude at a sample depends only on the path before it, so
+nothing changes there), then with steps weighted away from obstacles.
 """
 
 from __future__ import annotations
@@ -54,10 +56,12 @@ class ArrivalOptions:
         max_correction_rad: largest joint deviation (rad) the correction may reach.
         coarse_samples: samples of the coarse path used for the Jacobian.
         fd_step_rad: finite-difference step of the momentum map's derivative (rad).
-        clearance_weight_m: when the plain minimum-norm corrections all fail, they are tried
-            again with steps weighted so that bumps whose support passes closer than this to
-            an obstacle (on the uncorrected path) move less: weight 1 + max over the support of
-            φ·(this / distance)²; 0 turns the second pass off.
+        clearance_weight_m: "near an obstacle" for the fallbacks of the plain minimum-norm
+            corrections: (a) only bumps after the uncorrected path's last sample closer than
+            this to an obstacle (the path up to it, and so the attitude along it, stays as
+            planned); (b) steps weighted so that bumps whose support passes closer than this
+            move less: weight 1 + max over the support of φ·(this / distance)². 0 turns both
+            off.
         weighted_first: try the weighted steps first.
     """
 
@@ -211,18 +215,34 @@ def exact_arrival(
     u_path, u_fine = t_path / T, s / T
     coarse = np.unique(np.round(np.linspace(0, s.size - 1, min(opts.coarse_samples, s.size)))
                        ).astype(int)
-    # first the plain minimum-norm steps, then (if those fail) steps weighted away from obstacles
-    closeness = [np.zeros(coarse.size)]
+    # first the plain minimum-norm steps; if those fail, plain steps on the part of the path
+    # after its last pass near an obstacle, then steps weighted away from obstacles
+    # (a pass: closeness weights, samples the bumps must not touch)
+    plain = np.zeros(coarse.size)
+    no_freeze = np.zeros(s.size, dtype=bool)
+    passes = [(plain, no_freeze)]
     if opts.clearance_weight_m > 0.0 and scene is not None:
-        closeness.append(_closeness(checker, fine_unc, coarse, opts.clearance_weight_m))
+        d0 = opts.clearance_weight_m
+        clear = _clearance(checker, fine_unc[coarse])
+        near_obstacle = np.flatnonzero(clear < d0)
+        if near_obstacle.size and coarse[near_obstacle[-1]] < 0.9 * s.size:
+            # the attitude at a sample depends on the whole path before it, so a correction
+            # after the last near pass leaves every configuration up to it unchanged
+            freeze = np.zeros(s.size, dtype=bool)
+            freeze[: coarse[near_obstacle[-1]] + 1] = True
+            passes.append((plain, freeze))
+        weighted = (np.asarray((d0 / np.maximum(clear, 1e-3 * d0)) ** 2), no_freeze)
         if opts.weighted_first:
-            closeness.reverse()
+            passes.insert(0, weighted)
+        else:
+            passes.append(weighted)
     bases = [(theta_path - r[:, None] * gap[None, :]) for r in ramps]
     bases_fine = [_spline(t_path, b, s) for b in bases]
     basis: dict[int, tuple[FloatArray, FloatArray, FloatArray, tuple[FloatArray, FloatArray]]] = {}
-    for near, i_ramp, k0 in itertools.product(closeness, range(len(ramps)), opts.bump_counts):
+    for (near, frozen), i_ramp, k0 in itertools.product(passes, range(len(ramps)),
+                                                        opts.bump_counts):
         base_path, base_fine = bases[i_ramp], bases_fine[i_ramp]
-        bad = np.zeros((s.size, chaser.n_joints), dtype=bool)
+        bad = np.repeat(frozen[:, None], chaser.n_joints, axis=1)
         for rnd in range(opts.max_rounds):
             rounds += 1
             K = k0 * 2**rnd
@@ -257,7 +277,9 @@ def exact_arrival(
             return ArrivalResult(corrected, True, "", iterations, rounds,
                                  time.perf_counter() - t0, ee_unc, att_unc, ee_err, att_err,
                                  float(np.max(np.abs(corrected - theta_path))),
-                                 {"n_bumps": K, "active_bumps": int(active.sum())})
+                                 {"n_bumps": K, "active_bumps": int(active.sum()),
+                                  "frozen_until_s": float(s[frozen].max() if frozen.any()
+                                                          else 0.0)})
     return ArrivalResult(theta_path, False, f"exact arrival did not converge: {reason}",
                          iterations, rounds, time.perf_counter() - t0, ee_unc, att_unc,
                          ee_unc, att_unc, 0.0)
@@ -276,13 +298,11 @@ def _final_errors(chaser: ChaserModel, kin: BatchKinematics, res: AttitudeResidu
     return ee, float(np.rad2deg(np.linalg.norm(r)))
 
 
-def _closeness(checker: _Checker, fine_unc: FloatArray, coarse: IntArray, d0: float
-               ) -> FloatArray:
-    """(d0 / clearance)² at the coarse samples of the uncorrected path."""
+def _clearance(checker: _Checker, fine: FloatArray) -> FloatArray:
+    """Smallest link–obstacle distance (m) at each sample of a path."""
     assert checker.scene is not None
-    q = checker._placed(fine_unc[coarse])[1]
-    d = np.array([checker.scene.min_distance(qi) for qi in q])
-    return np.asarray((d0 / np.maximum(d, 1e-3 * d0)) ** 2)
+    q = checker._placed(fine)[1]
+    return np.array([checker.scene.min_distance(qi) for qi in q])
 
 
 def _active_bumps(phi_fine: FloatArray, bad: BoolArray) -> BoolArray:
