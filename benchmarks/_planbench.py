@@ -40,6 +40,17 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
     }
 
 
+def grow_median(scenario: Path, n_vertices: int, seed: int, repeat: int, **overrides: Any
+                ) -> dict[str, Any]:
+    """:func:`grow` ``repeat`` times (the same seed, so the same trees); the run of median wall
+    time, with every wall time in ``walls_s`` (a shared 2-core machine varies by ~10 %)."""
+    runs = sorted((grow(scenario, n_vertices, seed, **overrides) for _ in range(repeat)),
+                  key=lambda r: r["wall_s"])
+    row = runs[(len(runs) - 1) // 2]
+    row["walls_s"] = [r["wall_s"] for r in runs]
+    return row
+
+
 def line(row: dict[str, Any]) -> str:
     return (f"{row['scenario']:<16} {row['n_vertices']:>7} {row['wall_s']:>8.2f} "
             f"{row['vertices_per_s_per_tree']:>11.0f} {row['dynamics_s']:>8.2f} "

@@ -2,7 +2,7 @@
 split by dynamics / NN / collision, with all 2^n controls and with a random subset
 (target: ≥ 1,000 vertices/s per tree for six-DoF).
 
-    python benchmarks/plan_3d.py [--n-vertices 5000] [--subsets 0 16 8]
+    python benchmarks/plan_3d.py [--n-vertices 5000] [--subsets 0 16 8] [--repeat 1]
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from _planbench import HEADER, ROOT, grow, line, write
+from _planbench import HEADER, ROOT, grow_median, line, write
 
 SCENARIOS = ("ur5_capture.toml", "panda_redundant.toml")
 
@@ -21,14 +21,16 @@ def main() -> None:
     ap.add_argument("--subsets", type=int, nargs="+", default=[0, 16, 8],
                     help="control_subset values (0: all 2^n sign vectors)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per row; the row is the run of median wall time")
     ap.add_argument("--json", type=Path, default=ROOT / "benchmarks/results/plan_3d.json")
     args = ap.parse_args()
     print(HEADER + f" {'controls':>8}")
     rows = []
     for name in SCENARIOS:
         for subset in args.subsets:
-            row = grow(ROOT / "models/scenarios" / name, args.n_vertices, args.seed,
-                       control_subset=subset)
+            row = grow_median(ROOT / "models/scenarios" / name, args.n_vertices, args.seed,
+                              args.repeat, control_subset=subset)
             rows.append(row)
             print(line(row) + f" {row['n_controls']:>8}", flush=True)
     write(args.json, rows)

@@ -2,6 +2,7 @@
 split at several tree sizes (target: 50,000 per tree in ≤ 20 s on 2 cores).
 
     python benchmarks/plan_paper.py [--sizes 10000 50000 200000] [--seed 1] [--batch-size 32]
+                                    [--repeat 1]
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from _planbench import HEADER, ROOT, grow, line, write
+from _planbench import HEADER, ROOT, grow_median, line, write
 
 
 def main() -> None:
@@ -18,6 +19,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--batch-size", type=int, default=None,
                     help="iterations per batched round (default: the scenario's)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per size; the row is the run of median wall time")
     ap.add_argument("--scenario", type=Path, default=ROOT / "models/scenarios/paper_planar.toml")
     ap.add_argument("--json", type=Path, default=ROOT / "benchmarks/results/plan_paper.json")
     args = ap.parse_args()
@@ -25,7 +28,7 @@ def main() -> None:
     rows = []
     for n in args.sizes:
         extra = {} if args.batch_size is None else {"batch_size": args.batch_size}
-        rows.append(grow(args.scenario, n, args.seed, **extra))
+        rows.append(grow_median(args.scenario, n, args.seed, args.repeat, **extra))
         print(line(rows[-1]), flush=True)
     write(args.json, rows)
 
