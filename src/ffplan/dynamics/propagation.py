@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_rate
+from ffplan.dynamics import _rk4_kernel as _rk4
 from ffplan.robot.chaser import ChaserModel
 
 
@@ -71,6 +71,7 @@ class BatchPropagator:
         self.planar = chaser.base == "planar"
         self._q_buffers: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.evaluations = 0
+        self._no_torque = np.zeros((1, self.n))  # the bang-bang argument in damping stages
 
     def _buffers(self, batch: int) -> tuple[FloatArray, FloatArray]:
         """Per batch size: configurations (base at the origin) and torques (zero on the base)."""
@@ -80,20 +81,8 @@ class BatchPropagator:
             self._q_buffers[batch] = bufs
         return bufs
 
-    def acceleration(self, theta: FloatArray, v: FloatArray, tau_joints: FloatArray) -> FloatArray:
-        """Forward dynamics (eq. 17, zero base wrench) for a batch: v̇ of shape (B, nv)."""
-        batch = theta.shape[0]
-        q, tau = self._buffers(batch)
-        q[:, self.nqb :] = theta
-        tau[:, self.nvb :] = tau_joints
-        a = np.empty((batch, self.model.nv))
-        vc = np.ascontiguousarray(v)
-        pin.abaInParallel(self.n_threads, self.pool, q.T, vc.T, tau.T, a.T)
-        self.evaluations += batch
-        return a
-
-    # The integrator works on packed rows [θ, v, attitude] (one NumPy operation per RK4 update
-    # instead of three).
+    # The integrator works on packed rows [θ, v, attitude]; the arithmetic around each ABA call
+    # is compiled (ffplan.dynamics._rk4_kernel), in the order the NumPy expressions had.
     def _pack(self, state: BatchState) -> FloatArray:
         return np.concatenate([state.theta, state.v, state.att], axis=1)
 
@@ -104,32 +93,24 @@ class BatchPropagator:
     def _derivative(self, x: FloatArray, tau_bang: FloatArray | None, damp: FloatArray
                     ) -> FloatArray:
         """d/dt of packed rows under bang-bang torques, or damping when ``tau_bang`` is None."""
-        n, nv, nvb = self.n, self.model.nv, self.nvb
-        v = x[:, n : n + nv]
-        joint_rates = v[:, nvb:]
-        dx = np.empty_like(x)
-        dx[:, :n] = joint_rates
-        tau = damp * joint_rates if tau_bang is None else tau_bang
-        dx[:, n : n + nv] = self.acceleration(x[:, :n], v, tau)
-        dx[:, n + nv :] = v[:, 2:3] if self.planar else quat_rate(x[:, n + nv :], v[:, 3:6])
-        return dx
+        batch, nv = x.shape[0], self.model.nv
+        q, tau = self._buffers(batch)
+        vc = np.empty((batch, nv))
+        bang = tau_bang is not None
+        _rk4.aba_inputs(x, self.n, nv, self.nqb, self.nvb, q, vc, tau,
+                        tau_bang if bang else self._no_torque, damp, bang)
+        a = np.empty((batch, nv))
+        pin.abaInParallel(self.n_threads, self.pool, q.T, vc.T, tau.T, a.T)
+        self.evaluations += batch
+        return _rk4.derivative_rows(x, a, self.n, nv, self.nvb, self.planar)
 
     def _step_packed(self, x: FloatArray, h: FloatArray, tau_bang: FloatArray | None,
                      damp: FloatArray) -> FloatArray:
         k1 = self._derivative(x, tau_bang, damp)
-        k2 = self._derivative(x + (0.5 * h) * k1, tau_bang, damp)
-        k3 = self._derivative(x + (0.5 * h) * k2, tau_bang, damp)
-        k4 = self._derivative(x + h * k3, tau_bang, damp)
-        k2 += k3
-        k2 *= 2.0
-        k1 += k2
-        k1 += k4
-        k1 *= h / 6.0
-        out = x + k1
-        if not self.planar:
-            att = out[:, self.n + self.model.nv :]
-            att /= np.linalg.norm(att, axis=1, keepdims=True)
-        return out
+        k2 = self._derivative(_rk4.stage(x, h, 0.5, k1), tau_bang, damp)
+        k3 = self._derivative(_rk4.stage(x, h, 0.5, k2), tau_bang, damp)
+        k4 = self._derivative(_rk4.stage(x, h, 1.0, k3), tau_bang, damp)
+        return _rk4.combine(x, h, k1, k2, k3, k4, self.n + self.model.nv, self.planar)
 
     def step(
         self,
