@@ -209,3 +209,69 @@ def group_scales(row: np.ndarray, gstart: np.ndarray, kinds: np.ndarray) -> np.n
         elif kind == ROTATION:
             scales[g] = norm / math.sqrt(1.5)
     return scales
+
+
+@njit(cache=True, boundscheck=False)
+def _select(order, pts, axis, s, e, k):
+    """Quickselect (three-way partition) of order[s:e] by key pts[·, axis].
+
+    Afterwards the entry at k has the (k − s)-th smallest key, with keys before it ≤ and after
+    it ≥ its own.
+    """
+    lo, hi = s, e - 1
+    while lo < hi:
+        a, b, c = pts[order[lo], axis], pts[order[(lo + hi) // 2], axis], pts[order[hi], axis]
+        pivot = max(min(a, b), min(max(a, b), c))  # median of three
+        lt, i, gt = lo, lo, hi
+        while i <= gt:
+            v = pts[order[i], axis]
+            if v < pivot:
+                order[lt], order[i] = order[i], order[lt]
+                lt += 1
+                i += 1
+            elif v > pivot:
+                order[gt], order[i] = order[i], order[gt]
+                gt -= 1
+            else:
+                i += 1
+        if k < lt:
+            hi = lt - 1
+        elif k > gt:
+            lo = gt + 1
+        else:
+            return
+
+
+@njit(cache=True, boundscheck=False)
+def build_order(pts, depth):
+    """Leaf order and leaf boundaries of a balanced KD-tree of ``depth`` levels.
+
+    Level by level, each segment is split at its median (position len // 2) along its widest
+    coordinate; returns (order (n,), leaf_bounds (2^depth + 1,)).
+    """
+    n, dim = pts.shape
+    order = np.arange(n)
+    bounds = np.zeros(2**depth + 1, dtype=np.int64)
+    bounds[1] = n
+    count = 1
+    new = np.empty_like(bounds)
+    for _ in range(depth):
+        for j in range(count):
+            s, e = bounds[j], bounds[j + 1]
+            mid = s + (e - s) // 2
+            new[2 * j], new[2 * j + 1] = s, mid
+            if e - s > 1:
+                best, axis = -1.0, 0
+                for d in range(dim):
+                    lo, hi = np.inf, -np.inf
+                    for i in range(s, e):
+                        v = pts[order[i], d]
+                        lo = min(lo, v)
+                        hi = max(hi, v)
+                    if hi - lo > best:
+                        best, axis = hi - lo, d
+                _select(order, pts, axis, s, e, mid)
+        count *= 2
+        new[count] = n
+        bounds[: count + 1] = new[: count + 1]
+    return order, bounds

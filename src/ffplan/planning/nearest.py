@@ -63,28 +63,12 @@ class _KDTree:
 def _build(ids: IntArray, pts: FloatArray, leaf_size: int) -> _KDTree:
     """Balanced KD-tree of points ``pts`` (their indices ``ids``).
 
-    Level by level, every segment is split at its median along its widest coordinate; all
-    segments of a level at once (one lexsort by segment, then coordinate).
+    Level by level, every segment is split at its median along its widest coordinate
+    (compiled quickselect, :func:`ffplan.planning._nn_kernel.build_order`).
     """
     n = len(ids)
     depth = max(0, int(np.ceil(np.log2(max(n / leaf_size, 1.0)))))
-    order = np.arange(n)
-    bounds = np.array([0, n], dtype=np.int64)  # segment boundaries of the current level
-    for _ in range(depth):
-        starts, ends = bounds[:-1], bounds[1:]
-        p = pts[order]
-        full = starts < ends
-        axis = np.zeros(len(starts), dtype=np.int64)
-        if n:
-            spread = (np.maximum.reduceat(p, starts[full], axis=0)
-                      - np.minimum.reduceat(p, starts[full], axis=0))
-            axis[full] = np.argmax(spread, axis=1)
-        seg = np.repeat(np.arange(len(starts)), ends - starts)
-        order = order[np.lexsort((p[np.arange(n), axis[seg]], seg))]
-        mids = starts + (ends - starts) // 2
-        bounds = np.empty(2 * len(starts) + 1, dtype=np.int64)
-        bounds[0:-1:2], bounds[1::2], bounds[-1] = starts, mids, n
-    leaf_bounds = bounds
+    order, leaf_bounds = _kernel.build_order(np.ascontiguousarray(pts, dtype=float), depth)
     sorted_pts = pts[order]
     n_nodes = 2 ** (depth + 1) - 1
     first_leaf = 2**depth - 1
