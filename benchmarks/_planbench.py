@@ -36,6 +36,7 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
         "other_s": wall - t.dynamics - t.nearest - t.collision,
         "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": r.d_ab,
         "n_controls": problem.system.n_controls, "batch_size": p.batch_size,
+        "aba_evaluations": problem.system.propagator.evaluations,
         "threads": problem.system.propagator.n_threads,
     }
 

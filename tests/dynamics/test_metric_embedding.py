@@ -7,17 +7,25 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.pipeline import load_problem
+from ffplan.planning import _nn_kernel
 from ffplan.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "models" / "scenarios"
 
 
-@pytest.mark.parametrize("name", ["paper_planar", "ur5_capture"])
-@pytest.mark.parametrize("zeta", [(0.0, 0.0, 1.0, 1.0), (0.3, 0.5, 2.0, 1.5)])
-def test_group_norms_sum_to_a_lower_bound_of_eq21(name, zeta) -> None:
+@pytest.fixture(scope="module", params=[
+    (name, zeta) for name in ("paper_planar", "ur5_capture")
+    for zeta in ((0.0, 0.0, 1.0, 1.0), (0.3, 0.5, 2.0, 1.5))])
+def system(request) -> FreeFloatingSystem:
+    """A bundled planar or 3D system with the paper's ζ or all four terms of eq. 21."""
+    name, zeta = request.param
     sc = load_scenario(SCENARIOS / f"{name}.toml").with_overrides(zeta=list(zeta))
-    system = load_problem(sc).system
+    return load_problem(sc).system
+
+
+def test_group_norms_sum_to_a_lower_bound_of_eq21(system: FreeFloatingSystem) -> None:
     rng = np.random.default_rng(7)
     a, b = system.sample(rng, 2000), system.sample(rng, 2000)
     # near pairs too, where the chord of the attitude is closest to the angle
@@ -36,14 +44,8 @@ def test_group_norms_sum_to_a_lower_bound_of_eq21(name, zeta) -> None:
     assert np.allclose(group_sum[:1000], d[:1000], rtol=1e-9, atol=1e-14)
 
 
-@pytest.mark.parametrize("name", ["paper_planar", "ur5_capture"])
-@pytest.mark.parametrize("zeta", [(0.0, 0.0, 1.0, 1.0), (0.3, 0.5, 2.0, 1.5)])
-def test_eq21_from_the_embedding_alone_equals_the_metric(name, zeta) -> None:
+def test_eq21_from_the_embedding_alone_equals_the_metric(system: FreeFloatingSystem) -> None:
     """The compiled NN computes eq. 21 from embeddings (group kinds); it must be eq. 21."""
-    from ffplan.planning import _nn_kernel
-
-    sc = load_scenario(SCENARIOS / f"{name}.toml").with_overrides(zeta=list(zeta))
-    system = load_problem(sc).system
     rng = np.random.default_rng(11)
     a, b = system.sample(rng, 3000), system.sample(rng, 3000)
     b[:1000] = a[:1000] + rng.normal(0.0, 1e-6, size=a[:1000].shape)  # near pairs

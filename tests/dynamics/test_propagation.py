@@ -110,6 +110,16 @@ def random_zero_momentum_batch(
     return BatchState(theta, v, att)
 
 
+def random_extensions(chaser: ChaserModel, seed: int, batch: int
+                      ) -> tuple[BatchState, np.ndarray, np.ndarray]:
+    """Zero-momentum start states, random bang-bang signs, forward (even) / backward rows."""
+    rng = np.random.default_rng(seed)
+    start = random_zero_momentum_batch(chaser, rng, batch)
+    all_signs = bang_bang_signs(chaser.n_joints)
+    signs = all_signs[rng.integers(0, all_signs.shape[0], size=batch)]
+    return start, signs, np.where(np.arange(batch) % 2 == 0, 0.01, -0.01)
+
+
 def run_extensions(
     chaser: ChaserModel, case: Case, signs: np.ndarray, theta0: np.ndarray, dt: float, k_rk: int
 ) -> tuple[float, float]:
@@ -235,12 +245,8 @@ def test_rk4_is_fourth_order_over_one_extension(request, name: str) -> None:
 @pytest.mark.parametrize("name", ["planar", "ur5", "panda"])
 def test_batched_equals_one_by_one(request, name: str) -> None:
     chaser, case = chaser_of(request, name), CASES[name]
-    rng = np.random.default_rng(9)
     B = 16
-    start = random_zero_momentum_batch(chaser, rng, B)
-    all_signs = bang_bang_signs(chaser.n_joints)
-    signs = all_signs[rng.integers(0, all_signs.shape[0], size=B)]
-    dt = np.where(np.arange(B) % 2 == 0, 0.01, -0.01)
+    start, signs, dt = random_extensions(chaser, 9, B)
     prop = BatchPropagator(chaser, n_threads=4)
     batched, _ = prop.propagate(start.copy(), signs, dt, 10, case.u_rrt, case.g_rrt)
     single_prop = BatchPropagator(chaser, n_threads=1)
@@ -255,6 +261,56 @@ def test_batched_equals_one_by_one(request, name: str) -> None:
     moved = state_vector(batched) - state_vector(start)
     assert np.linalg.norm(moved[0] + moved[2]) < np.linalg.norm(moved[0]) + np.linalg.norm(moved[2])
     assert np.all(np.abs(moved[:, : chaser.n_joints]).max(axis=1) > 1e-4)
+
+
+def _reference_extension(chaser: ChaserModel, start: BatchState, signs: np.ndarray,
+                         dt: np.ndarray, k_rk: int, u: float, g: float) -> BatchState:
+    """The control law integrated by textbook RK4 in NumPy, one pin.aba per state and stage."""
+    model, data = chaser.model, chaser.model.createData()
+    nvb, planar = chaser.nv_base, chaser.base == "planar"
+    h = dt[:, None]
+
+    def f(theta, v, att, bang):
+        tau = signs * u if bang else np.sign(h) * g * v[:, nvb:]
+        a = np.empty_like(v)
+        for b in range(len(v)):
+            a[b] = pin.aba(model, data, chaser.neutral_q(theta[b]), v[b],
+                           np.concatenate([np.zeros(nvb), tau[b]]))
+        if planar:
+            datt = v[:, 2:3]
+        else:
+            x, y, z, w = att.T
+            wx, wy, wz = v[:, 3:6].T
+            datt = 0.5 * np.stack([w * wx + y * wz - z * wy, w * wy + z * wx - x * wz,
+                                   w * wz + x * wy - y * wx, -x * wx - y * wy - z * wz], axis=1)
+        return v[:, nvb:], a, datt
+
+    th, v, att = start.theta, start.v, start.att
+    for i in range(k_rk):
+        bang = i < k_rk // 2
+        k1 = f(th, v, att, bang)
+        k2 = f(*(x + 0.5 * h * k for x, k in zip((th, v, att), k1, strict=True)), bang)
+        k3 = f(*(x + 0.5 * h * k for x, k in zip((th, v, att), k2, strict=True)), bang)
+        k4 = f(*(x + h * k for x, k in zip((th, v, att), k3, strict=True)), bang)
+        th, v, att = (x + h / 6 * (a + 2 * b + 2 * c + d)
+                      for x, a, b, c, d in zip((th, v, att), k1, k2, k3, k4, strict=True))
+        if not planar:
+            att = att / np.linalg.norm(att, axis=1, keepdims=True)
+    return BatchState(th, v, att)
+
+
+@pytest.mark.parametrize("name", ["planar", "ur5"])
+def test_compiled_rk4_equals_a_textbook_numpy_rk4(request, name: str) -> None:
+    chaser, case = chaser_of(request, name), CASES[name]
+    start, signs, dt = random_extensions(chaser, 4, 12)
+    got, _ = BatchPropagator(chaser, n_threads=2).propagate(start.copy(), signs, dt, 10,
+                                                             case.u_rrt, case.g_rrt)
+    want = _reference_extension(chaser, start, signs, dt, 10, case.u_rrt, case.g_rrt)
+    # the same arithmetic up to the order of additions in the RK4 sum: equal to rounding
+    scale = np.abs(state_vector(want)).max()
+    np.testing.assert_allclose(state_vector(got), state_vector(want), rtol=0.0,
+                               atol=1e-13 * scale)
+    assert np.abs(state_vector(got) - state_vector(start)).max() > 1e-3  # it moved
 
 
 def test_bang_bang_signs_are_all_distinct() -> None:

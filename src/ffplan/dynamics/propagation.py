@@ -69,16 +69,16 @@ class BatchPropagator:
         self.nqb = chaser.nq_base
         self.n = chaser.n_joints
         self.planar = chaser.base == "planar"
-        self._q_buffers: dict[int, tuple[FloatArray, FloatArray]] = {}
+        self._buffers_by_size: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.evaluations = 0
         self._no_torque = np.zeros((1, self.n))  # the bang-bang argument in damping stages
 
     def _buffers(self, batch: int) -> tuple[FloatArray, FloatArray]:
         """Per batch size: configurations (base at the origin) and torques (zero on the base)."""
-        bufs = self._q_buffers.get(batch)
+        bufs = self._buffers_by_size.get(batch)
         if bufs is None:
             bufs = (np.tile(self.chaser.neutral_q(), (batch, 1)), np.zeros((batch, self.model.nv)))
-            self._q_buffers[batch] = bufs
+            self._buffers_by_size[batch] = bufs
         return bufs
 
     # The integrator works on packed rows [θ, v, attitude]; the arithmetic around each ABA call
@@ -111,20 +111,6 @@ class BatchPropagator:
         k3 = self._derivative(_rk4.stage(x, h, 0.5, k2), tau_bang, damp)
         k4 = self._derivative(_rk4.stage(x, h, 1.0, k3), tau_bang, damp)
         return _rk4.combine(x, h, k1, k2, k3, k4, self.n + self.model.nv, self.planar)
-
-    def step(
-        self,
-        state: BatchState,
-        dt: FloatArray,
-        signs: FloatArray | None,
-        u_rrt: float,
-        g_rrt: float,
-    ) -> BatchState:
-        """One RK4 step; bang-bang torques ``signs·u_rrt`` or, when ``signs`` is None, damping."""
-        h = dt[:, None]
-        damp = np.sign(dt)[:, None] * g_rrt
-        tau_bang = None if signs is None else signs * u_rrt
-        return self._unpack(self._step_packed(self._pack(state), h, tau_bang, damp))
 
     def propagate(
         self,

@@ -83,7 +83,6 @@ class FreeFloatingSystem:
         self.r_cm = np.asarray(r_cm, dtype=float)
         self.options = options
         self.propagator = BatchPropagator(chaser, n_threads)
-        self.n_threads = self.propagator.n_threads  # also for the compiled NN queries
         self.kinematics = BatchKinematics(chaser.model)
         self.n = chaser.n_joints
         self.nv = chaser.model.nv
@@ -191,6 +190,11 @@ class FreeFloatingSystem:
         if z1:
             groups.append(1 if self.planar else 3)
         return groups
+
+    @property
+    def n_threads(self) -> int:
+        """Threads of the batched dynamics, also used by the trees' nearest-neighbour queries."""
+        return self.propagator.n_threads
 
     @property
     def embed_kinds(self) -> list[str]:

@@ -26,7 +26,6 @@ import numpy as np
 from numba import njit
 
 EUCLIDEAN, CIRCLE, ROTATION = 0, 1, 2
-_SQRT2 = math.sqrt(2.0)
 
 
 @njit(cache=True, inline="always")

@@ -3,7 +3,7 @@
 Eq. 21 is a weighted sum of norms, not a Euclidean distance, so a KD-tree cannot answer it
 directly, and a Euclidean ball around a far query holds many points that cannot win (on the
 paper scenario at 50,000 vertices, a random goal's ball of the true nearest distance holds
-~1,400 vertices; this structure checks ~210: ``python benchmarks/nn_checks.py``). It prunes
+~1,150 vertices; this structure checks ~265: ``python benchmarks/nn_checks.py``). It prunes
 with the metric's own bound instead.
 
 The system supplies an embedding e(·) split into consecutive groups, one per term of the metric,
@@ -20,6 +20,11 @@ product-box bound of the sum of norms, tighter than any single Euclidean ball. A
    in rounds of increasing bound (the best-bounded few of each query first, which tighten u,
    then those that can still beat it). The minimum found is the nearest: a pruned node cannot
    hold a point closer than the best distance found.
+
+That is the NumPy path, for any metric given as a callable. When the system also says how
+each group's term follows from the embedding (``kinds``), queries run compiled instead
+(:mod:`ffplan.planning._nn_kernel`): the same trees and bound, walked depth first per query,
+with eq. 21 evaluated on the embeddings.
 
 Growth: new points wait in a small buffer that is scanned exactly; when it fills it becomes a
 new KD-tree, and trees of similar size are merged and rebuilt (the logarithmic method: each

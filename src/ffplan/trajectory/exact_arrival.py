@@ -223,7 +223,7 @@ def exact_arrival(
     passes = [(plain, no_freeze)]
     if opts.clearance_weight_m > 0.0 and scene is not None:
         d0 = opts.clearance_weight_m
-        clear = _clearance(checker, fine_unc[coarse])
+        clear = checker.clearance(fine_unc[coarse])
         near_obstacle = np.flatnonzero(clear < d0)
         if near_obstacle.size and coarse[near_obstacle[-1]] < 0.9 * s.size:
             # the attitude at a sample depends on the whole path before it, so a correction
@@ -296,13 +296,6 @@ def _final_errors(chaser: ChaserModel, kin: BatchKinematics, res: AttitudeResidu
     dim = 2 if res.planar else 3
     ee = float(np.linalg.norm(end.ee_position[0, :dim] - target.goal_ee[:dim]))
     return ee, float(np.rad2deg(np.linalg.norm(r)))
-
-
-def _clearance(checker: _Checker, fine: FloatArray) -> FloatArray:
-    """Smallest link–obstacle distance (m) at each sample of a path."""
-    assert checker.scene is not None
-    q = checker._placed(fine)[1]
-    return np.array([checker.scene.min_distance(qi) for qi in q])
 
 
 def _active_bumps(phi_fine: FloatArray, bad: BoolArray) -> BoolArray:
@@ -404,6 +397,11 @@ class _Checker:
         """Attitudes and configurations along a sampled path."""
         att = attitude_along(self.kin, fine, self.res.att0)
         return att, place_along(self.chaser, self.kin, fine, att, self.target.r_cm).q
+
+    def clearance(self, fine: FloatArray) -> FloatArray:
+        """Smallest link–obstacle distance (m) at each sample of a path."""
+        assert self.scene is not None
+        return np.array([self.scene.min_distance(qi) for qi in self._placed(fine)[1]])
 
     def violations(self, fine: FloatArray) -> BoolArray:
         """(N, n) samples × joints that leave the limits or collide (collisions: all joints)."""
