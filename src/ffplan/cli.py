@@ -23,14 +23,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--outdir", type=Path, default=None)
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--n-vertices", type=int, default=None)
-    p.add_argument("--planner", choices=["birrt", "rrt", "apf"], default=None)
+    p.add_argument("--planner", choices=["birrt", "rrt", "apf", "optimize"], default=None)
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     v = sub.add_parser("verify", help="re-simulate a run directory and print its errors")
     v.add_argument("outdir", type=Path)
     v.add_argument("--no-forward", action="store_true", help="skip the torque simulation")
     i = sub.add_parser("info", help="load a model and print its mass properties")
-    i.add_argument("model", help="bundled model name or URDF path")
+    i.add_argument("model", nargs="?", default=None, help="bundled model name or URDF path")
+    i.add_argument("--gap", type=Path, default=None, metavar="SCENARIO",
+                   help="instead: how far the scenario's goal attitude lies from the attitude "
+                        "the straight joint path leaves (the steering it needs)")
     i.add_argument("--base", choices=["planar", "free-flyer"], default=None)
     i.add_argument("--end-effector", default=None)
     c = sub.add_parser("compose", help="mount an arm on a satellite body (writes a URDF)")
@@ -136,6 +139,10 @@ def cmd_info(args: argparse.Namespace) -> int:
     from ffplan.dynamics.state import com_in_base
     from ffplan.robot import load_chaser
 
+    if args.gap is not None:
+        return _info_gap(args.gap)
+    if args.model is None:
+        return _fail("info: give a model (bundled name or URDF path) or --gap SCENARIO")
     c = load_chaser(args.model, base=args.base, end_effector=args.end_effector,
                     load_visuals=False)
     th = np.zeros(c.n_joints)
@@ -154,6 +161,17 @@ def cmd_info(args: argparse.Namespace) -> int:
         "com_in_base_at_zero_joints_m": np.round(com_in_base(c, th), 6).tolist(),
     }
     print(json.dumps(info, indent=2))
+    return EXIT_OK
+
+
+def _info_gap(path: Path) -> int:
+    """``ffplan info --gap SCENARIO``: the straight-path gap and what the straight path meets."""
+    from ffplan.optimize.gap import straight_path_report
+    from ffplan.pipeline import load_problem
+    from ffplan.scenario import load_scenario
+
+    problem = load_problem(load_scenario(path))
+    print(json.dumps(straight_path_report(problem), indent=2))
     return EXIT_OK
 
 

@@ -19,7 +19,7 @@ from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle
 from ffplan.errors import ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
-PLANNERS = ("birrt", "rrt", "apf")
+PLANNERS = ("birrt", "rrt", "apf", "optimize")
 COLLISION_METHODS = ("coal", "points")
 
 _SECTIONS = {

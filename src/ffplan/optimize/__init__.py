@@ -1,0 +1,1 @@
+"""Attitude steering: seeded, constrained optimisation of the joint path (issue 12)."""

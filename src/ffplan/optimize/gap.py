@@ -1,0 +1,112 @@
+"""The straight joint path and the attitude it leaves: how much steering a task needs.
+
+With zero momentum the base attitude at the end of a joint path depends only on the path's
+geometry (section 4). The straight path start → goal joints is what a planner gets for free;
+the goal attitude's geodesic distance from the attitude that path leaves (the *straight-path
+gap*) is what it has to steer. A task with a gap of 0.4° needs almost nothing; 2–10° needs
+real reorientation.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.dynamics.attitude import quat_geodesic
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.replay import final_attitude
+
+if TYPE_CHECKING:
+    from ffplan.pipeline import Problem
+
+#: samples of the straight path used for the gap (RK4 per segment: converged far below 1e-9°)
+STRAIGHT_SAMPLES = 2001
+
+
+def smoothstep5(u: FloatArray) -> FloatArray:
+    """Quintic ramp 0 → 1 on [0, 1] with zero slope and curvature at both ends."""
+    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    return u**3 * (10.0 + u * (-15.0 + 6.0 * u))
+
+
+def straight_path(theta_start: FloatArray, theta_goal: FloatArray, u: FloatArray) -> FloatArray:
+    """The straight joint path at rest at both ends, sampled at path parameters u ∈ [0, 1].
+
+    Returns:
+        (N, n) joints, rad.
+    """
+    s = smoothstep5(u)[:, None]
+    a, b = np.asarray(theta_start, dtype=float), np.asarray(theta_goal, dtype=float)
+    return a[None, :] + s * (b - a)[None, :]
+
+
+def straight_path_attitude(chaser: ChaserModel, theta_start: FloatArray, theta_goal: FloatArray,
+                           start_att: FloatArray, kin: BatchKinematics | None = None
+                           ) -> FloatArray:
+    """Base attitude (yaw (1,) or quaternion (4,)) at the end of the straight joint path."""
+    kin = kin or BatchKinematics(chaser.model)
+    u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
+    path = straight_path(theta_start, theta_goal, u)
+    att0 = float(start_att[0]) if kin.planar else np.asarray(start_att, dtype=float)
+    att = final_attitude(kin, path[None], att0)
+    return np.atleast_1d(np.asarray(att, dtype=float)).reshape(-1)
+
+
+def attitude_distance_deg(planar: bool, a: FloatArray, b: FloatArray) -> float:
+    """|Δψ| (planar, unwrapped) or the geodesic angle (3D), degrees."""
+    if planar:
+        return float(np.rad2deg(abs(float(a[0]) - float(b[0]))))
+    return float(np.rad2deg(quat_geodesic(np.asarray(a), np.asarray(b))))
+
+
+def straight_path_gap_deg(chaser: ChaserModel, theta_start: FloatArray, theta_goal: FloatArray,
+                          start_att: FloatArray, goal_att: FloatArray) -> float:
+    """The goal attitude's distance (deg) from what the straight joint path leaves."""
+    planar = chaser.base == "planar"
+    end = straight_path_attitude(chaser, theta_start, theta_goal, start_att)
+    return attitude_distance_deg(planar, end, np.asarray(goal_att, dtype=float).reshape(-1))
+
+
+def straight_path_report(problem: Problem) -> dict[str, object]:
+    """What the straight joint path of a loaded problem does (``ffplan info --gap``).
+
+    Keys: ``straight_path_gap_deg``, the attitude it leaves and the goal (as in the scenario),
+    the joint and end-effector travel, and its smallest clearance to the obstacles (m; < 0:
+    it collides) with the pair that comes closest.
+    """
+    from ffplan.dynamics.attitude import quat_to_zyx
+    from ffplan.simulation.replay import replay_joint_path
+
+    chaser = problem.chaser
+    planar = chaser.base == "planar"
+    u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
+    path = straight_path(problem.start_joints, problem.goal_joints, u)
+    att0 = problem.start_att[0] if planar else problem.start_att
+    rep = replay_joint_path(chaser, path, att0, problem.r_cm)
+    end = np.atleast_1d(rep.att[-1])
+    gap = attitude_distance_deg(planar, end, problem.goal_att)
+    to_iface = (lambda a: [float(a[0])]) if planar else (lambda a: quat_to_zyx(a).tolist())
+    checks = rep.q[:: max(1, STRAIGHT_SAMPLES // 400)]
+    names = problem.scene.geometry_model.geometryObjects
+    best = (np.inf, "")
+    for q in checks:
+        for a, b, d, _, _ in problem.scene.pair_distances(q):
+            if d < best[0]:
+                best = (d, f"{names[a].name}–{names[b].name}")
+    dim = 2 if planar else 3
+    return {
+        "straight_path_gap_deg": gap,
+        "straight_path_final_base_attitude": [float(x) for x in to_iface(end)],
+        "goal_base_attitude": [float(x) for x in to_iface(problem.goal_att)],
+        "start_goal_attitude_deg": attitude_distance_deg(planar, problem.start_att,
+                                                         problem.goal_att),
+        "goal_joints": [float(x) for x in problem.goal_joints],
+        "joint_travel_rad": float(np.max(np.abs(problem.goal_joints - problem.start_joints))),
+        "end_effector_travel_m": float(np.linalg.norm(rep.ee_position[-1, :dim]
+                                                      - rep.ee_position[0, :dim])),
+        "straight_path_min_clearance_m": float(best[0]) if np.isfinite(best[0]) else None,
+        "straight_path_closest_pair": best[1],
+    }
