@@ -56,7 +56,10 @@ def _parser() -> argparse.ArgumentParser:
     f = sub.add_parser("figures", help="write the paper's figures (PNG) into OUTDIR/figures/")
     f.add_argument("outdir", type=Path)
     f.add_argument("--compare", type=Path, nargs="+", default=[], metavar="RUNDIR",
-                   help="other runs of the scenario to overlay on Figs. 7-9 (e.g. rrt, apf)")
+                   help="other runs of the scenario to overlay on Figs. 7-9 (e.g. rrt, apf) "
+                        "or 16-18 (other satellite masses)")
+    f.add_argument("--paper-figs", default="3-13", metavar="NUMBERS",
+                   help="which figures, e.g. 16-18 or 7,9 (default 3-13)")
     k = sub.add_parser("campaign", help="run many plans (planners × seeds × grid) into DIR")
     k.add_argument("campaign", type=Path, help="campaign file (TOML)")
     k.add_argument("-o", "--outdir", type=Path, required=True, metavar="DIR",
@@ -223,9 +226,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     """``ffplan figures``: the paper's figures of a run as PNG files in OUTDIR/figures/."""
-    from ffplan.viz.figures import paper_figures
+    from ffplan.viz.figures import figure_numbers, paper_figures
     from ffplan.viz.run_data import load_run_data
 
+    try:
+        numbers = figure_numbers(args.paper_figs)
+    except ValueError as err:
+        return _fail(str(err))
     run = load_run_data(args.outdir)
     compare = [load_run_data(d) for d in args.compare]
     for other in compare:
@@ -233,7 +240,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
             return _fail(f"--compare {other.outdir}: a {other.chaser.base} run with "
                          f"{other.n_joints} joints cannot be overlaid on {args.outdir} "
                          f"({run.chaser.base}, {run.n_joints} joints)")
-    figures = paper_figures(run, compare)
+    figures = paper_figures(run, compare, numbers)
     outdir = args.outdir / "figures"
     try:
         outdir.mkdir(exist_ok=True)

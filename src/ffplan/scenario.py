@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle
-from ffplan.errors import ScenarioError
+from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
+from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
 PLANNERS = ("birrt", "rrt", "apf", "optimize")
@@ -165,15 +165,33 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def read_toml(p: Path, kind: str) -> dict[str, Any]:
-    """The table of a TOML file; a missing, malformed or binary file is a ScenarioError."""
-    if not p.is_file():
-        raise ScenarioError(f"{kind} file not found: {p}")
+    """The table of a TOML file; a missing, malformed or binary file is a ScenarioError.
+
+    A UTF-8 byte-order mark is accepted (editors on Windows write one).
+    """
     try:
-        return tomllib.loads(p.read_text(encoding="utf-8"))
+        if p.is_dir():
+            raise ScenarioError(f"{kind} file {p} is a directory, not a file")
+        if not p.is_file():
+            raise ScenarioError(f"{kind} file not found: {p}")
+        data = p.read_bytes()
+    except OSError as err:  # unreadable, a name too long for the file system, ...
+        raise ScenarioError(f"{kind} file {_short(str(p))}: {err.strerror or err}") from err
+    if b"\0" in data:
+        raise ScenarioError(f"{p}: a binary file, not a TOML {kind} file")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(f"{p}: not UTF-8 text (byte {err.start}); TOML files are UTF-8, "
+                            "save it as UTF-8") from err
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{p}: malformed TOML: {err}") from err
-    except UnicodeDecodeError as err:
-        raise ScenarioError(f"{p}: not a text file") from err
+
+
+def _short(text: str, n: int = 80) -> str:
+    return text if len(text) <= n else f"{text[:n]}..."
 
 
 def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
@@ -193,11 +211,9 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     if "urdf" in robot and "model" in robot:
         raise r.fail("[robot]", "give either model or urdf, not both")
     if "urdf" in robot:
-        if not isinstance(robot["urdf"], str):
+        if not isinstance(robot["urdf"], str) or not robot["urdf"]:
             raise r.fail("[robot] urdf", "expected a path string")
-        model = str((base_dir / robot["urdf"]).resolve())
-        if not Path(model).is_file():
-            raise r.fail("[robot] urdf", f"URDF file not found: {model}")
+        model = _urdf_path(r, base_dir, robot["urdf"])
     elif "model" in robot:
         model = robot["model"]
         if model not in BUNDLED_MODELS:
@@ -212,16 +228,9 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     if ee is not None and not isinstance(ee, str):
         raise r.fail("[robot] end_effector", "expected a frame name")
     base_mass = r.number(robot, "robot", "base_mass", None, positive=True)
-    base_inertia = robot.get("base_inertia")
-    if base_inertia is not None and not (
-        isinstance(base_inertia, int | float) and not isinstance(base_inertia, bool)
-        or isinstance(base_inertia, list)
-    ):
-        raise r.fail("[robot] base_inertia", "expected a number, 3 numbers or a 3×3 list")
     scale = r.number(robot, "robot", "base_mass_scale", 1.0, positive=True)
-
-    planar = (base or (BUNDLED_MODELS[model].base if model in BUNDLED_MODELS else
-                       ("planar" if "planar" in Path(model).name else "free-flyer"))) == "planar"
+    planar = _base_kind(r, model, base) == "planar"
+    base_inertia = _base_inertia(r, robot.get("base_inertia"), planar)
     n_att = 1 if planar else 3
     dim = 2 if planar else 3
 
@@ -234,8 +243,18 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     goal_joints = r.vector(goal, "goal", "joints")
     if goal_ee is None and goal_joints is None:
         raise r.fail("[goal]", "give end_effector (a position) or joints")
+    if goal_ee is not None and goal_joints is not None:
+        raise r.fail("[goal] joints", "give end_effector (solved by inverse kinematics) or "
+                     "joints, not both (the joints fix the end effector)")
+    if goal_joints is not None and goal_ee_att is not None:
+        raise r.fail("[goal] end_effector_attitude", "needs [goal] end_effector, not joints "
+                     "(the joints fix the end effector's attitude)")
     goal_att = r.vector(goal, "goal", "base_attitude", n_att, required=True)
     assert start_joints is not None and goal_att is not None
+    if planar:  # the same attitude, the turn nearest to the start's (|Δψ| ≤ π)
+        start_yaw = 0.0 if start_att is None else float(start_att[0])
+        goal_att = np.array([start_yaw + math.remainder(float(goal_att[0]) - start_yaw,
+                                                        2.0 * math.pi)])
     if goal_joints is not None and goal_joints.shape != start_joints.shape:
         raise r.fail("[goal] joints", f"expected {start_joints.size} values like [start] joints")
 
@@ -255,6 +274,8 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     name = data.get("name", path.stem if path else "scenario")
     if not isinstance(name, str):
         raise r.fail("name", "expected a string")
+    if not isinstance(data.get("description", ""), str):
+        raise r.fail("description", "expected a string")
     return Scenario(
         path=path, name=name, model=model, base=base, end_effector=ee, base_mass=base_mass,
         base_inertia=base_inertia, base_mass_scale=scale, start_joints=start_joints,
@@ -307,13 +328,25 @@ def _obstacles(r: _Reader, items: Any, planar: bool, base_dir: Path) -> list[Obs
                 rot_zyx = np.array([rot_zyx[0], np.pi / 2, 0.0])
         if shape == "mesh":
             f = item.get("file")
-            if not isinstance(f, str):
+            if not isinstance(f, str) or not f:
                 raise r.fail(f"[{sect}] file", "expected the path of an STL/OBJ/DAE mesh")
-            file = (base_dir / f).resolve()
-            if not file.is_file():
-                raise r.fail(f"[{sect}] file", f"mesh file not found: {file}")
             scale = r.vector(item, sect, "scale", 3)
+            if scale is not None and np.any(scale <= 0):
+                raise r.fail(f"[{sect}] scale", f"factors must be > 0, got {scale.tolist()}")
+            try:
+                file = (base_dir / f).resolve()
+                load_mesh(file, scale)
+            except (OSError, ValueError) as err:
+                raise r.fail(f"[{sect}] file", str(err)) from err
+        for key in ("size", "radius", "length", "file", "scale"):
+            used = {"box": ("size",), "sphere": ("radius",), "cylinder": ("radius", "length"),
+                    "capsule": ("radius", "length"), "mesh": ("file", "scale")}[shape]
+            if key in item and key not in used:
+                raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
+                             f"{', '.join(used)}, center, rotation, name)")
         name = item.get("name", f"obstacle_{k + 1}")
+        if not isinstance(name, str):
+            raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
         out.append(Obstacle(shape=shape, center=c3, rotation_zyx=rot_zyx, size=size,
                             radius=radius, length=length, file=file, scale=scale, planar=planar,
                             name=str(name)))
@@ -368,14 +401,87 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
         collision=coll,
         batch_size=r.number(t, "planner", "batch_size", d.batch_size, positive=True, integer=True),
         smoothing_window=window,
-        attitude_range_deg=r.number(t, "planner", "attitude_range_deg", d.attitude_range_deg,
-                                    positive=True),
+        attitude_range_deg=_at_most(r, "attitude_range_deg", 180.0, r.number(
+            t, "planner", "attitude_range_deg", d.attitude_range_deg, positive=True)),
         joint_rate_range=r.number(t, "planner", "joint_rate_range", d.joint_rate_range,
                                   positive=True),
         self_collision=t.get("self_collision"),
         control_subset=subset,
         exact_arrival=bool(t.get("exact_arrival", d.exact_arrival)),
-        clearance=r.number(t, "planner", "clearance", d.clearance),
+        clearance=_clearance(r, t, d.clearance),
         rrt_n_vertices=None if rrt_n is None else r.number(t, "planner", "rrt_n_vertices", None,
                                                            positive=True, integer=True),
     )
+
+
+def _urdf_path(r: _Reader, base_dir: Path, text: str) -> str:
+    try:
+        path = (base_dir / text).resolve()
+        if path.is_dir():
+            raise r.fail("[robot] urdf", f"{path} is a directory, not a URDF file")
+        if not path.is_file():
+            raise r.fail("[robot] urdf", f"URDF file not found: {path}")
+    except OSError as err:  # a name longer than the file system allows, ...
+        raise r.fail("[robot] urdf", f"{_short(text)}: {err.strerror or err}") from err
+    return str(path)
+
+
+def _base_kind(r: _Reader, model: str, base: str | None) -> str:
+    """``[robot] base``, the bundled model's, or what the URDF's joints call for."""
+    if base is not None:
+        return base
+    if model in BUNDLED_MODELS:
+        return BUNDLED_MODELS[model].base
+    from ffplan.robot.chaser import detect_base
+
+    try:
+        return detect_base(Path(model))
+    except ModelError as err:
+        raise r.fail("[robot] urdf", str(err)) from err
+
+
+def _base_inertia(r: _Reader, value: Any, planar: bool) -> float | list[float] | None:
+    """``[robot] base_inertia``: planar a scalar about z; 3 moments or a 3×3 matrix."""
+    if value is None:
+        return None
+    key = "[robot] base_inertia"
+    shapes = "a number (planar, about z), 3 numbers or a 3×3 list" if planar else \
+        "3 numbers [Ixx, Iyy, Izz] or a 3×3 list (a 3D base)"
+
+    def number(x: Any) -> bool:
+        return isinstance(x, int | float) and not isinstance(x, bool)
+
+    rows = value if isinstance(value, list) else [value]
+    flat = [x for row in rows for x in (row if isinstance(row, list) else [row])]
+    if not flat or not all(number(x) for x in flat):
+        raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
+    if not all(math.isfinite(float(x)) for x in flat):
+        raise r.fail(key, "values must be finite")
+    arr = np.asarray(flat, dtype=float)
+    if number(value) and planar:
+        matrix = np.diag([1.0, 1.0, float(value)])
+    elif isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):
+        matrix = np.diag(arr)
+    elif isinstance(value, list) and len(value) == 3 and all(
+            isinstance(row, list) and len(row) == 3 for row in value):
+        matrix = arr.reshape(3, 3)
+        if not np.allclose(matrix, matrix.T, rtol=1e-9, atol=1e-12):
+            raise r.fail(key, "a 3×3 inertia must be symmetric")
+    else:
+        raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
+    if np.any(np.linalg.eigvalsh(matrix) <= 0.0):
+        raise r.fail(key, f"must be positive definite (moments > 0), got {value!r}")
+    return float(value) if number(value) else value  # type: ignore[no-any-return]
+
+
+def _clearance(r: _Reader, t: dict[str, Any], default: float) -> float:
+    value: float = r.number(t, "planner", "clearance", default)
+    if value < 0:
+        raise r.fail("[planner] clearance", f"must be ≥ 0 (m), got {value!r}")
+    return value
+
+
+def _at_most(r: _Reader, key: str, bound: float, value: float) -> float:
+    if value > bound:
+        raise r.fail(f"[planner] {key}", f"must be ≤ {bound:g}, got {value!r}")
+    return value

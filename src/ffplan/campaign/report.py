@@ -1,249 +1,32 @@
-"""DIR/report.md: the paper's Tables III–V and Figs 14–15 from a campaign's finished runs.
+"""DIR/report.md and DIR/report.html, rewritten from a campaign's finished runs.
 
-* Table III — final end-effector position and satellite attitude per method (all planners of
-  the campaign side by side; means over the runs of each planner).
-* Table IV — bi-RRT runs per n_vertices: min / max / average of n_AB, d_AB and both errors.
-* Table V — bi-RRT runs per base mass/inertia scale (when ``base_mass_scale`` is in the grid).
-* Figs 14–15 — n_AB against d_AB, attitude error against end-effector error, and both errors
-  against d_AB (PNG in DIR/figures/, when matplotlib is installed).
-
-When the summaries carry the errors before the exact-arrival correction
-(``uncorrected_end_effector_error_m``, ``uncorrected_base_attitude_error_deg``), the tables show
-corrected and uncorrected errors side by side.
+* the paper's Tables III–V (``ffplan.campaign.tables``) and per-planner success rates and
+  planning times (``ffplan.campaign.planner_stats``);
+* Figs 14–15 (n_AB against d_AB, attitude error against end-effector error, both errors against
+  d_AB), Figs 16–18 when the grid varies the satellite's mass or inertia, and the planners'
+  success rates and planning-time box plots: PNG in DIR/figures/ (when matplotlib is
+  installed; ``ffplan.campaign.report_figures``);
+* report.html (``ffplan.campaign.report_html``): the same in one self-contained page, with a
+  link to every run directory and its replay.html.
 """
 
 from __future__ import annotations
 
-import math
 import platform
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
+from ffplan.campaign.report_figures import FigureSet, write_report_figures
 from ffplan.campaign.results import RunRecord, collect, results_csv
 from ffplan.campaign.spec import CampaignSpec
 from ffplan.campaign.store import CampaignStore
-
-PLANNER_TITLES = {
-    "birrt": "Bi-directional RRT",
-    "rrt": "Basic RRT (one-directional)",
-    "apf": "APF",
-}
-_UNCORR_EE = "uncorrected_end_effector_error_m"
-_UNCORR_ATT = "uncorrected_base_attitude_error_deg"
-
-Getter = Callable[[dict[str, Any]], float | None]
+from ffplan.campaign.tables import as_float, paper_tables, runs_table
 
 
-def _num(value: Any) -> float | None:
-    if value is None or isinstance(value, bool):
-        return None
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return None if math.isnan(x) else x
-
-
-def _key(name: str) -> Getter:
-    return lambda s: _num(s.get(name))
-
-
-def _index(name: str, i: int, scale: float = 1.0) -> Getter:
-    def get(s: dict[str, Any]) -> float | None:
-        v = s.get(name)
-        if not isinstance(v, list) or len(v) <= i:
-            return None
-        x = _num(v[i])
-        return None if x is None else x * scale
-
-    return get
-
-
-def _values(records: Sequence[RunRecord], get: Getter) -> list[float]:
-    return [x for x in (get(r.summary) for r in records) if x is not None]
-
-
-def _fmt(x: float | None, digits: int) -> str:
-    if x is None:
-        return "–"
-    if digits == 0:
-        return f"{x:,.0f}"
-    if x != 0.0 and abs(x) < 10.0 ** (1 - digits):
-        return f"{x:.2e}"  # e.g. an error the exact-arrival correction took to ~1e-9
-    return f"{x:.{digits}f}"
-
-
-def _mean(xs: list[float]) -> float | None:
-    return sum(xs) / len(xs) if xs else None
-
-
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def _has(records: Sequence[RunRecord], key: str) -> bool:
-    return any(_num(r.summary.get(key)) is not None for r in records)
-
-
-def _ee_error_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
-    rows: list[tuple[str, Getter, int]] = [
-        ("End-effector position error (m)", _key("final_end_effector_error_m"), 5)]
-    if _has(records, _UNCORR_EE):
-        rows.append(("End-effector position error, uncorrected (m)", _key(_UNCORR_EE), 5))
-    return rows
-
-
-def _att_error_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
-    rows: list[tuple[str, Getter, int]] = [
-        ("Chaser satellite orientation error (°)", _key("final_base_attitude_error_deg"), 4)]
-    if _has(records, _UNCORR_ATT):
-        rows.append(("Chaser satellite orientation error, uncorrected (°)", _key(_UNCORR_ATT), 4))
-    return rows
-
-
-def _pose_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
-    """Final end-effector position and its error, final attitude and its error (deg)."""
-    planar = all(r.summary.get("base", "planar") == "planar" for r in records)
-    rows: list[tuple[str, Getter, int]] = [
-        (f"End-effector position {axis} (m)", _index("final_end_effector", i), 4)
-        for i, axis in enumerate("XY" if planar else "XYZ")]
-    rows += _ee_error_rows(records)
-    deg = 180.0 / math.pi
-    if planar:
-        rows.append(("Chaser satellite orientation (°)", _index("final_base_attitude", 0, deg), 4))
-    else:
-        rows += [(f"Chaser satellite {name} (°)", _index("final_base_attitude", i, deg), 4)
-                 for i, name in enumerate(("yaw", "pitch", "roll"))]
-    return rows + _att_error_rows(records)
-
-
-def _count_row(groups: Sequence[Sequence[RunRecord]]) -> list[str]:
-    cells = []
-    for g in groups:
-        ok = sum(1 for r in g if r.summary.get("success"))
-        cells.append(f"{len(g)} ({ok})")
-    return ["Runs (within tolerance)", *cells]
-
-
-def table_iii(records: Sequence[RunRecord], planners: Sequence[str]) -> str:
-    """Table III: every planner side by side (means over its runs)."""
-    groups = [[r for r in records if r.spec.planner == p] for p in planners]
-    keep = [(p, g) for p, g in zip(planners, groups, strict=True) if g]
-    if not keep:
-        return ""
-    header = ["Parameter", *(PLANNER_TITLES.get(p, p) for p, _ in keep)]
-    rows = [_count_row([g for _, g in keep])]
-    extra: list[tuple[str, Getter, int]] = [
-        ("d_AB (eq. 21; RRT: end-effector distance of the chosen vertex)", _key("d_ab"), 5),
-        ("n_AB", _key("n_ab"), 0),
-        ("Max. joint torque (N·m)", _key("max_abs_torque_nm"), 2),
-        ("Planning time (s)", _key("planning_time_s"), 1),
-    ]
-    for label, get, digits in [*_pose_rows(records), *extra]:
-        rows.append([label, *(_fmt(_mean(_values(g, get)), digits) for _, g in keep)])
-    multi = any(len(g) > 1 for _, g in keep)
-    note = "\n\nValues are means over each planner's runs." if multi else ""
-    return ("## Table III — final end-effector position and chaser satellite orientation\n\n"
-            + _table(header, rows) + note)
-
-
-def table_iv(records: Sequence[RunRecord]) -> str:
-    """Table IV: bi-RRT runs per n_vertices, min / max / average."""
-    runs = [r for r in records if r.spec.planner == "birrt"]
-    sizes = sorted({int(v) for v in _values(runs, _key("n_vertices"))})
-    if not runs or not sizes:
-        return ""
-    groups = [[r for r in runs if _num(r.summary.get("n_vertices")) == n] for n in sizes]
-    header = ["Quantity", "", *(f"{n:,}" for n in sizes)]
-    rows = [["Runs (within tolerance)", "", *_count_row(groups)[1:]]]
-    quantities: list[tuple[str, Getter, int]] = [
-        ("Number of vertices for which d_AB is obtained (n_AB)", _key("n_ab"), 0),
-        ("The closest distance between the two trees, d_AB", _key("d_ab"), 4),
-    ]
-    quantities += _att_error_rows(runs) + _ee_error_rows(runs)
-    for label, get, digits in quantities:
-        stats = [_values(g, get) for g in groups]
-        rows.append([label, "Min", *(_fmt(min(x) if x else None, digits) for x in stats)])
-        rows.append(["", "Max", *(_fmt(max(x) if x else None, digits) for x in stats)])
-        rows.append(["", "Average", *(_fmt(_mean(x), digits) for x in stats)])
-    rows.append(["Planning time (s)", "Average",
-                 *(_fmt(_mean(_values(g, _key("planning_time_s"))), 1) for g in groups)])
-    return ("## Table IV — bi-directional RRT per number of tree vertices\n\n"
-            + _table(header, rows))
-
-
-def _scale_title(scale: float) -> str:
-    names = {0.5: "Reduced", 1.0: "Nominal", 1.5: "Increased"}
-    name = names.get(scale)
-    base = f"{scale:g}·m_s, {scale:g}·I_s"
-    return f"{name} mass and inertia ({base})" if name else base
-
-
-def table_v(records: Sequence[RunRecord], spec: CampaignSpec) -> str:
-    """Table V: bi-RRT runs per base mass/inertia scale (needs base_mass_scale in the grid)."""
-    if "base_mass_scale" not in spec.grid:
-        return ""
-    runs = [r for r in records if r.spec.planner == "birrt"]
-    scales = [float(s) for s in spec.grid["base_mass_scale"]]
-    groups = [[r for r in runs if float(r.grid_value("base_mass_scale")) == s] for s in scales]
-    if not any(groups):
-        return ""
-    header = ["Parameter", *(_scale_title(s) for s in scales)]
-    rows = [_count_row(groups)]
-    extra: list[tuple[str, Getter, int]] = [("d_AB", _key("d_ab"), 5), ("n_AB", _key("n_ab"), 0)]
-    for label, get, digits in [*_pose_rows(runs), *extra]:
-        rows.append([label, *(_fmt(_mean(_values(g, get)), digits) for g in groups)])
-    multi = any(len(g) > 1 for g in groups)
-    note = "\n\nValues are means over the seeds of each column." if multi else ""
-    return ("## Table V — bi-directional RRT for different satellite mass and inertia\n\n"
-            + _table(header, rows) + note)
-
-
-def runs_table(records: Sequence[RunRecord]) -> str:
-    """Every finished run, one line each."""
-    uncorr = _has(records, _UNCORR_EE)
-    header = ["Run", "Within tolerance", "d_AB", "n_AB", "EE error (m)", "Attitude error (°)"]
-    if uncorr:
-        header += ["EE error, uncorrected (m)", "Attitude error, uncorrected (°)"]
-    header += ["Planning (s)", "Total (s)"]
-    rows = []
-    for r in records:
-        s = r.summary
-        row = [r.spec.run_id, "yes" if s.get("success") else "no", _fmt(_num(s.get("d_ab")), 5),
-               _fmt(_num(s.get("n_ab")), 0), _fmt(_num(s.get("final_end_effector_error_m")), 5),
-               _fmt(_num(s.get("final_base_attitude_error_deg")), 4)]
-        if uncorr:
-            row += [_fmt(_num(s.get(_UNCORR_EE)), 5), _fmt(_num(s.get(_UNCORR_ATT)), 4)]
-        row += [_fmt(_num(s.get("planning_time_s")), 1), _fmt(_num(s.get("total_time_s")), 1)]
-        rows.append(row)
-    return "## All runs\n\n" + _table(header, rows)
-
-
-def figure_points(records: Sequence[RunRecord]) -> list[dict[str, float]]:
-    """The bi-RRT runs as plain points for Figs 14–15."""
-    out = []
-    for r in records:
-        if r.spec.planner != "birrt":
-            continue
-        s = r.summary
-        point = {k: _num(s.get(k)) for k in ("n_vertices", "d_ab", "n_ab",
-                                             "final_end_effector_error_m",
-                                             "final_base_attitude_error_deg", _UNCORR_EE,
-                                             _UNCORR_ATT)}
-        if point["d_ab"] is not None:
-            out.append({k: v for k, v in point.items() if v is not None})
-    return out
-
-
-def render_report(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict[str, str],
-                  figures: Sequence[Path], figure_note: str = "") -> str:
-    """report.md as text."""
-    total_s = sum(_num(r.summary.get("total_time_s")) or 0.0 for r in records)
-    parts = [
-        f"# Campaign {spec.name}",
+def overview(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict[str, str]) -> str:
+    """The report's first paragraph (Markdown: paths in backticks)."""
+    total_s = sum(as_float(r.summary.get("total_time_s")) or 0.0 for r in records)
+    return (
         f"Campaign file `{spec.path}`, scenario `{spec.scenario_path}`. "
         f"{len(records)} of {len(spec.runs)} runs finished"
         f"{f', {len(errors)} failed' if errors else ''}; "
@@ -252,17 +35,20 @@ def render_report(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict
         + (f"; grid: {', '.join(f'{k} = {v}' for k, v in spec.grid.items())}" if spec.grid
            else "")
         + (f"; overrides: {', '.join(f'{k} = {v}' for k, v in spec.overrides.items())}"
-           if spec.overrides else "") + ".",
-    ]
-    for table in (table_iii(records, spec.planners), table_iv(records), table_v(records, spec)):
-        if table:
-            parts.append(table)
-    if figures:
-        parts.append("## Figs 14–15\n\n" + "\n\n".join(
-            f"![{f.stem}](figures/{f.name})" for f in figures))
-    elif figure_note:
-        parts.append(f"## Figs 14–15\n\n{figure_note}")
-    parts.append(runs_table(records))
+           if spec.overrides else "") + ".")
+
+
+def render_report(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict[str, str],
+                  figures: Sequence[FigureSet]) -> str:
+    """report.md as text."""
+    parts = [f"# Campaign {spec.name}", overview(spec, records, errors)]
+    parts += [t.markdown() for t in paper_tables(spec, records)]
+    for fs in figures:
+        runs = f" Runs: {', '.join(f'`{r}`' for r in fs.runs)}." if fs.runs else ""
+        table = [fs.table.markdown_body()] if fs.table is not None else []
+        parts.append("\n\n".join([f"## {fs.title}", fs.note + runs, *table,
+                                   *(f"![{f.stem}](figures/{f.name})" for f in fs.paths)]))
+    parts.append(runs_table(records).markdown())
     if errors:
         parts.append("## Failed runs (retried on the next start)\n\n" + "\n".join(
             f"- `{rid}`: {msg.splitlines()[0]}" for rid, msg in errors.items()))
@@ -271,24 +57,17 @@ def render_report(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict
 
 def write_reports(spec: CampaignSpec, store: CampaignStore,
                   ompl_log: Path | None = None) -> list[Path]:
-    """Rewrite results.csv, report.md and the figures (and an OMPL log if asked)."""
+    """Rewrite results.csv, the figures, report.md and report.html (and an OMPL log if asked)."""
+    from ffplan.campaign.report_html import render_html
+
     records = collect(spec, store)
+    errors = store.errors()
     written = [store.write_text("results.csv", results_csv(records))]
-    figures: list[Path] = []
-    note = ""
-    points = figure_points(records)
-    if points:
-        try:
-            from ffplan.viz.campaign_figures import write_campaign_figures
-        except ImportError as err:
-            note = f"Figures skipped: {err} (pip install 'ffplan[viz]')."
-        else:
-            figures = write_campaign_figures(points, store.root / "figures")
-    else:
-        note = "No bi-directional RRT runs: no figures."
-    written += figures
-    written.append(store.write_text("report.md",
-                                    render_report(spec, records, store.errors(), figures, note)))
+    figures = write_report_figures(spec, store, records)
+    written += [p for fs in figures for p in fs.paths]
+    written.append(store.write_text("report.md", render_report(spec, records, errors, figures)))
+    written.append(store.write_text("report.html",
+                                    render_html(spec, store, records, errors, figures)))
     if ompl_log is not None:
         from ffplan.campaign.ompl_log import write_ompl_log
 

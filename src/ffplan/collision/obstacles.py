@@ -10,9 +10,13 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
+from ffplan._quiet import quiet_stderr
 from ffplan._types import FloatArray
 
 SHAPES = ("box", "sphere", "cylinder", "capsule", "mesh")
+
+#: mesh obstacle formats: what coal (assimp) parses and the replay (meshcat) draws
+MESH_SUFFIXES = (".stl", ".obj", ".dae")
 
 #: extent (m) across the plane of the prism that stands for a planar obstacle
 PLANAR_PRISM_HEIGHT = 1.0
@@ -73,7 +77,26 @@ class Obstacle:
             return coal.Capsule(float(self.radius), float(self.length))
         if self.shape == "mesh":
             assert self.file is not None
-            loader = coal.MeshLoader()
-            scale = np.ones(3) if self.scale is None else np.asarray(self.scale, dtype=float)
-            return loader.load(str(self.file), scale)
+            return load_mesh(self.file, self.scale)
         raise ValueError(f"unknown obstacle shape '{self.shape}'; valid: {', '.join(SHAPES)}")
+
+
+def load_mesh(file: Path, scale: FloatArray | None = None) -> coal.CollisionGeometry:
+    """A mesh obstacle's coal geometry; only a mesh coal parses is accepted.
+
+    Raises:
+        ValueError: not an STL/OBJ/DAE file, unreadable, not a mesh, or no triangle in it.
+    """
+    if file.suffix.lower() not in MESH_SUFFIXES:
+        raise ValueError(f"{file} is not an STL, OBJ or DAE mesh (by its name)")
+    if not file.is_file():
+        raise ValueError(f"mesh file not found: {file}")
+    factors = np.ones(3) if scale is None else np.asarray(scale, dtype=float)
+    with quiet_stderr():
+        try:
+            mesh = coal.MeshLoader().load(str(file), factors)
+        except Exception as err:  # noqa: BLE001 - assimp's errors come as long C++ text
+            raise ValueError(f"{file} is not a mesh coal can read") from err
+    if mesh.num_tris < 1 or not np.all(np.isfinite(np.asarray(mesh.vertices()))):
+        raise ValueError(f"{file} holds no usable triangle")
+    return mesh

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,6 +10,7 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from ffplan._quiet import quiet_stderr
 from ffplan._types import FloatArray
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import BUNDLED_MODELS, models_dir, package_dirs
@@ -113,7 +112,8 @@ class ChaserModel:
         return q
 
 
-def _root_joint(base: BaseKind) -> pin.JointModel:
+def root_joint(base: BaseKind) -> pin.JointModel:
+    """Pinocchio's root joint of a base kind (planar or free flyer)."""
     return pin.JointModelPlanar() if base == "planar" else pin.JointModelFreeFlyer()
 
 
@@ -131,12 +131,19 @@ def resolve_model(name_or_path: str | os.PathLike[str]) -> tuple[Path, BaseKind 
             raise ModelError(f"bundled model '{text}' is missing its URDF {path}")
         return path, entry.base, entry.end_effector  # type: ignore[return-value]
     path = Path(text).expanduser()
-    if path.suffix.lower() != ".urdf" and not path.exists():
+    try:
+        exists, is_dir = path.exists(), path.is_dir()
+    except OSError as err:  # a name longer than the file system allows, ...
+        raise ModelError(f"URDF path {text[:80]}{'...' if len(text) > 80 else ''}: "
+                         f"{err.strerror or err}") from err
+    if path.suffix.lower() != ".urdf" and not exists:
         raise ModelError(
             f"unknown model '{text}'; bundled models are: {', '.join(sorted(BUNDLED_MODELS))}"
             " (or give the path of a URDF file)"
         )
-    if not path.is_file():
+    if is_dir:
+        raise ModelError(f"URDF path {path} is a directory, not a file")
+    if not exists:
         raise ModelError(f"URDF file not found: {path}")
     return path.resolve(), None, None
 
@@ -154,8 +161,8 @@ def load_chaser(
 
     Args:
         name_or_path: bundled model name (``paper_planar_2dof``, ...) or URDF path.
-        base: root joint kind; default: the bundled model's, else ``"planar"`` when the file
-            name contains "planar" and ``"free-flyer"`` otherwise.
+        base: root joint kind; default: the bundled model's, else the one the URDF's structure
+            gives (:func:`detect_base`).
         end_effector: end-effector frame; default: the bundled model's, else the last frame.
         base_mass: replaces the satellite mass (kg), keeping its centre of mass (Table V).
         base_inertia: replaces the satellite inertia about its CoM (kg·m²): a scalar about z
@@ -167,26 +174,23 @@ def load_chaser(
             unsupported joint types.
     """
     path, default_base, default_ee = resolve_model(name_or_path)
-    kind: BaseKind = base or default_base or ("planar" if "planar" in path.name else "free-flyer")
+    kind: BaseKind = base or default_base or detect_base(path)
     if kind not in ("planar", "free-flyer"):
         raise ModelError(f"unknown base kind '{kind}'; valid: planar, free-flyer")
     dirs = [str(path.parent), *package_dirs()]
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            model = pin.buildModelFromUrdf(str(path), _root_joint(kind))
-    except Exception as err:  # pinocchio raises ValueError/RuntimeError with long C++ text
-        raise ModelError(f"cannot parse URDF {path}: {str(err).splitlines()[0]}") from err
+    model = _build_model(path, root_joint(kind))
     _check_floating(model, path, kind)
     model.gravity.setZero()
     try:
-        collision = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION, package_dirs=dirs)
-        visual = (
-            pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
-            if load_visuals
-            else pin.GeometryModel()
-        )
+        with quiet_stderr():
+            collision = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION, package_dirs=dirs)
+            visual = (
+                pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
+                if load_visuals
+                else pin.GeometryModel()
+            )
     except Exception as err:
-        raise ModelError(f"cannot load the geometry of {path}: {str(err).splitlines()[0]}") from err
+        raise ModelError(f"cannot load the geometry of {path}: {_first_line(err)}") from err
 
     frame = end_effector or default_ee or model.frames[len(model.frames) - 1].name
     if not model.existFrame(frame):
@@ -210,13 +214,63 @@ def load_chaser(
     return chaser
 
 
+def _first_line(err: BaseException) -> str:
+    lines = [line for line in str(err).splitlines() if line.strip()]
+    return lines[0] if lines else type(err).__name__
+
+
+def _build_model(path: Path, root: pin.JointModel | None = None) -> pin.Model:
+    """Parse a URDF with urdfdom, its own stderr output silenced."""
+    with quiet_stderr() as cpp:
+        try:
+            return (pin.buildModelFromUrdf(str(path)) if root is None
+                    else pin.buildModelFromUrdf(str(path), root))
+        except Exception as err:  # pinocchio raises ValueError/RuntimeError, long C++ text
+            failure = err
+    why = cpp.first_error() or _first_line(failure)
+    raise ModelError(f"cannot parse URDF {path}: {why}") from failure
+
+
+def _revolute_about_z(model: pin.Model, data: pin.Data, j: int) -> bool:
+    """Whether joint ``j`` turns about the root frame's z axis (at the neutral pose)."""
+    joint = model.joints[j]
+    short = joint.shortname()
+    local = {"JointModelRX": np.array([1.0, 0.0, 0.0]), "JointModelRY": np.array([0.0, 1.0, 0.0]),
+             "JointModelRZ": np.array([0.0, 0.0, 1.0])}.get(short)
+    if local is None and short == "JointModelRevoluteUnaligned":
+        local = np.asarray(joint.extract().axis, dtype=float)
+    if local is None:
+        return False
+    axis = np.asarray(data.oMi[j].rotation, dtype=float) @ local
+    return abs(abs(float(axis[2])) - 1.0) < 1e-9
+
+
+def detect_base(path: Path) -> BaseKind:
+    """The root kind a URDF's structure calls for.
+
+    ``"planar"`` when every movable joint is revolute about the root link's z axis (the arm
+    moves in a plane, as the paper's), ``"free-flyer"`` otherwise.
+
+    Raises:
+        ModelError: the URDF cannot be parsed.
+    """
+    model = _build_model(path)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joints = range(1, model.njoints)
+    planar = len(joints) > 0 and all(_revolute_about_z(model, data, j) for j in joints)
+    return "planar" if planar else "free-flyer"
+
+
 def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
     if model.njoints < 3:
         raise ModelError(f"{path} has no arm joint: a chaser needs at least one actuated joint")
-    if model.inertias[1].mass <= 0.0:
+    mass = float(model.inertias[1].mass)
+    if not mass > 0.0:
+        what = "has no mass" if mass == 0.0 else f"has a negative mass ({mass:g} kg)"
         raise ModelError(
-            f"the root link of {path} ('{model.frames[2].name}') has no mass: its root must be"
-            " the satellite body (a link with inertial mass) so that it can float"
+            f"the root link of {path} ('{model.frames[2].name}') {what}: its root must be"
+            " the satellite body (a link with a positive inertial mass) so that it can float"
         )
     for j in range(2, model.njoints):
         short = model.joints[j].shortname()
@@ -226,19 +280,29 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
                 " revolute and prismatic (continuous joints: give them limits)"
             )
     if kind == "planar":
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
         for j in range(2, model.njoints):
-            if model.joints[j].shortname() != "JointModelRZ":
+            if not _revolute_about_z(model, data, j):
                 raise ModelError(
                     f"joint '{model.names[j]}' of {path} does not turn about z; a planar base"
-                    " needs every arm joint to be revolute about z"
+                    " needs every arm joint to be revolute about the satellite's z axis"
                 )
 
 
 def _check_limits(chaser: ChaserModel, nqb: int, path: Path) -> None:
     lo, hi = chaser.lower_limits, chaser.upper_limits
-    bad = [n for n, a, b in zip(chaser.joint_names, lo, hi, strict=True) if not a < b]
-    if bad or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-        raise ModelError(f"joints {bad or chaser.joint_names} of {path} need finite limits")
+    names = chaser.joint_names
+    infinite = [n for n, a, b in zip(names, lo, hi, strict=True)
+                if not (np.isfinite(a) and np.isfinite(b))]
+    if infinite:
+        raise ModelError(f"joints {', '.join(infinite)} of {path} need finite limits "
+                         "(continuous joints: give them <limit lower upper>)")
+    crossed = [f"{n} ({a:g} ≥ {b:g})" for n, a, b in zip(names, lo, hi, strict=True)
+               if not a < b]
+    if crossed:
+        raise ModelError(f"joints of {path} whose lower limit is not below the upper one: "
+                         f"{', '.join(crossed)}")
 
 
 def set_base_inertia(
@@ -273,3 +337,21 @@ def set_base_inertia(
         if np.any(np.linalg.eigvalsh(0.5 * (rot + rot.T)) <= 0.0):
             raise ModelError("base_inertia must be positive definite")
     chaser.model.inertias[1] = pin.Inertia(new_mass, np.array(body.lever), rot)
+
+
+def apply_base_overrides(
+    chaser: ChaserModel,
+    mass: float | None = None,
+    inertia: float | FloatArray | list[float] | None = None,
+    scale: float = 1.0,
+) -> None:
+    """A scenario's ``[robot] base_mass`` / ``base_inertia`` / ``base_mass_scale``, in place.
+
+    The mass and inertia replace the satellite's first, then the scale multiplies both
+    (Table V).
+    """
+    if mass is not None or inertia is not None:
+        set_base_inertia(chaser, mass, None if inertia is None
+                         else np.asarray(inertia, dtype=float))
+    if scale != 1.0:
+        set_base_inertia(chaser, chaser.base_mass * scale, chaser.base_inertia * scale)

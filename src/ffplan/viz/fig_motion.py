@@ -43,8 +43,9 @@ class Style:
     label: str
 
 
-def _styled(runs: Sequence[RunData]) -> list[tuple[RunData, Style]]:
-    labels = [r.label for r in runs]
+def _styled(runs: Sequence[RunData],
+            labels: Sequence[str] | None = None) -> list[tuple[RunData, Style]]:
+    labels = [r.label for r in runs] if labels is None else list(labels)
     out = []
     for k, r in enumerate(runs):
         label = labels[k] if labels.count(labels[k]) == 1 else f"{labels[k]} ({r.outdir.name})"
@@ -53,45 +54,62 @@ def _styled(runs: Sequence[RunData]) -> list[tuple[RunData, Style]]:
     return out
 
 
-def joints_figure(runs: Sequence[RunData]) -> Figure:
-    """Fig. 7: joint positions over time, one panel per joint."""
+def joints_figure(runs: Sequence[RunData], labels: Sequence[str] | None = None,
+                  title: str = "Fig. 7: positions of the manipulator joints",
+                  same_system: bool = True) -> Figure:
+    """Fig. 7 (and Fig. 16): joint positions over time, one panel per joint.
+
+    Args:
+        runs: the runs; the first one's goal joints and t_AB are marked.
+        labels: legend label per run (default: the planner names).
+        title: the figure title.
+        same_system: the runs share one system; when False (other satellite masses), the
+            goal joints and the connection time, which differ between the runs, are not drawn.
+    """
     run = runs[0]
     rows, cols = _grid(run.n_joints)
     fig = new_figure(4.5 * cols, 3.6 * rows)
     for j in range(run.n_joints):
         ax = fig.add_subplot(rows, cols, j + 1)
-        for r, st in _styled(runs):
+        for r, st in _styled(runs, labels):
             ax.plot(r.t, r.theta[:, j], color=st.color, linestyle=st.linestyle, label=st.label)
-        ax.axhline(run.goal_joints[j], color="0.3", linestyle=":", linewidth=1.0,
-                   label="goal")
-        mark_time(ax, run.t_connect)
+        if same_system:
+            ax.axhline(run.goal_joints[j], color="0.3", linestyle=":", linewidth=1.0,
+                       label="goal")
+            mark_time(ax, run.t_connect)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(rf"$\theta_{{{j + 1}}}$ (rad)")
         ax.set_title(f"joint {j + 1} ({run.chaser.joint_names[j]})", fontsize="medium")
         ax.grid(True, alpha=0.3)
         if j == 0:
             ax.legend(fontsize="small")
-    fig.suptitle("Fig. 7: positions of the manipulator joints")
+    fig.suptitle(title)
     return fig
 
 
-def end_effector_figure(runs: Sequence[RunData]) -> Figure:
-    """Fig. 8: the end-effector position components over time (CS_ine)."""
+def end_effector_figure(runs: Sequence[RunData], labels: Sequence[str] | None = None,
+                        title: str = "Fig. 8: end-effector position",
+                        same_system: bool = True) -> Figure:
+    """Fig. 8 (and Fig. 17): the end-effector position components over time (CS_ine).
+
+    Arguments as for ``joints_figure``; the target is marked in either case.
+    """
     run = runs[0]
     fig = new_figure(4.5 * run.dim, 3.8)
     for a in range(run.dim):
         ax = fig.add_subplot(1, run.dim, a + 1)
-        for r, st in _styled(runs):
+        for r, st in _styled(runs, labels):
             ax.plot(r.t, r.ee_position[:, a], color=st.color, linestyle=st.linestyle,
                     label=st.label)
         ax.axhline(run.goal_ee[a], color="0.3", linestyle=":", linewidth=1.0, label="target")
-        mark_time(ax, run.t_connect)
+        if same_system:
+            mark_time(ax, run.t_connect)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(f"end effector {AXIS_NAMES[a]} (m)")
         ax.grid(True, alpha=0.3)
         if a == 0:
             ax.legend(fontsize="small")
-    fig.suptitle("Fig. 8: end-effector position")
+    fig.suptitle(title)
     return fig
 
 
@@ -103,13 +121,18 @@ def attitude_degrees(run: RunData) -> tuple[FloatArray, FloatArray, list[str]]:
             np.rad2deg(quat_to_zyx(run.goal_att)), ["yaw", "pitch", "roll"])
 
 
-def path_attitude_figure(runs: Sequence[RunData]) -> Figure:
-    """Fig. 9: the end-effector path on the XY plane (left) and the satellite attitude (right)."""
+def path_attitude_figure(runs: Sequence[RunData], labels: Sequence[str] | None = None,
+                         title: str = "Fig. 9: end-effector path and satellite attitude",
+                         same_system: bool = True) -> Figure:
+    """Fig. 9 (and Fig. 18): the end-effector path on the XY plane and the satellite attitude.
+
+    Arguments as for ``joints_figure``; start, target and goal attitude are marked in either case.
+    """
     run = runs[0]
     fig = new_figure(11.0, 4.8)
     ax = fig.add_subplot(1, 2, 1)
     draw_obstacles(ax, run.scenario.obstacles)
-    for r, st in _styled(runs):
+    for r, st in _styled(runs, labels):
         ax.plot(r.ee_position[:, 0], r.ee_position[:, 1], color=st.color, linestyle=st.linestyle,
                 label=st.label)
     ax.plot(*run.ee_position[0, :2], "ko", label="start")
@@ -120,7 +143,7 @@ def path_attitude_figure(runs: Sequence[RunData]) -> Figure:
     ax.legend(fontsize="small")
     ax = fig.add_subplot(1, 2, 2)
     component_styles = ("-", "--", ":")  # 3D: yaw, pitch, roll
-    for r, st in _styled(runs):
+    for r, st in _styled(runs, labels):
         deg, _, names = attitude_degrees(r)
         for c in range(deg.shape[1]):
             linestyle = st.linestyle if r.planar else component_styles[c]
@@ -131,13 +154,14 @@ def path_attitude_figure(runs: Sequence[RunData]) -> Figure:
         ax.axhline(value, color="0.3", linewidth=1.0, alpha=0.8,
                    linestyle=":" if run.planar else component_styles[c],
                    label="goal" if run.planar else f"goal {names[c]}")
-    mark_time(ax, run.t_connect)
+    if same_system:
+        mark_time(ax, run.t_connect)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("satellite attitude (deg)" if not run.planar else r"$\psi_s$ (deg)")
     ax.set_title("orientation of the chaser satellite", fontsize="medium")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
-    fig.suptitle("Fig. 9: end-effector path and satellite attitude")
+    fig.suptitle(title)
     return fig
 
 
