@@ -7,64 +7,16 @@ the animation plays: by itself (autoplay over virtual time) and when set to a ti
 from __future__ import annotations
 
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
+from tests.viz.browser import SKIP_NO_BROWSER, Camera, changed
 
 from ffplan.cli import main
 from ffplan.viz.static_page import SceneRecorder
 
-FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader",
-    "--use-angle=swiftshader", "--disable-background-networking", "--disable-component-update",
-    "--disable-sync", "--no-first-run", "--window-size=800,600",
-]
-
-
-def _browser() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return "/usr/bin/chromium" if Path("/usr/bin/chromium").is_file() else None
-
-
-BROWSER = _browser()
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(BROWSER is None, reason="no headless browser: chromium is not installed "
-                       "(.ci/install_browser.sh installs it)"),
-]
-
-
-class Camera:
-    """Screenshots of pages, each in a fresh browser profile."""
-
-    def __init__(self, workdir: Path) -> None:
-        self.workdir = workdir
-        self.count = 0
-
-    def shoot(self, page: Path, fragment: str = "", budget_ms: int = 3000) -> np.ndarray:
-        self.count += 1
-        out = self.workdir / f"shot{self.count:02d}.png"
-        profile = self.workdir / f"profile{self.count:02d}"
-        url = page.resolve().as_uri() + fragment
-        assert BROWSER is not None
-        res = subprocess.run([BROWSER, *FLAGS, f"--user-data-dir={profile}",
-                              f"--virtual-time-budget={budget_ms}", f"--screenshot={out}", url],
-                             capture_output=True, text=True, timeout=180)
-        assert out.is_file(), f"no screenshot of {url}: {res.stderr[-2000:]}"
-        shutil.rmtree(profile, ignore_errors=True)
-        return np.asarray(Image.open(out).convert("RGB"), dtype=int)
-
-
-def _changed(a: np.ndarray, b: np.ndarray) -> float:
-    """Fraction of pixels that differ visibly."""
-    return float((np.abs(a - b).sum(axis=2) > 40).mean())
+pytestmark = [pytest.mark.slow, SKIP_NO_BROWSER]
 
 
 def _red(img: np.ndarray) -> int:
@@ -91,14 +43,14 @@ def test_scene_is_drawn_and_changes_as_the_animation_plays(page, planar_run, tmp
     end = cam.shoot(page, f"#t={duration:.3f}")
     # drawn: far from an empty Meshcat viewer, many colours, the red obstacle visible
     assert len(np.unique(start.reshape(-1, 3), axis=0)) > 200
-    assert _changed(start, empty) > 0.03
+    assert changed(start, empty) > 0.03
     assert _red(start) > 200 and _red(empty) < 20
     # the arm and the satellite move between the first and the last frame
-    assert _changed(start, end) > 0.005
+    assert changed(start, end) > 0.005
     # autoplay: the page plays by itself as (virtual) time passes
     early = cam.shoot(page, budget_ms=300)
     later = cam.shoot(page, budget_ms=min(6000, int(800 * duration)))
-    assert _changed(early, later) > 0.002
+    assert changed(early, later) > 0.002
 
 
 def test_free_flyer_page_is_drawn(ur5_run, tmp_path):
@@ -108,5 +60,5 @@ def test_free_flyer_page_is_drawn(ur5_run, tmp_path):
     empty_page = tmp_path / "empty.html"
     empty_page.write_text(SceneRecorder().get_scene())
     shot = cam.shoot(page, "#t=0", budget_ms=5000)
-    assert _changed(shot, cam.shoot(empty_page, "#t=0")) > 0.03
+    assert changed(shot, cam.shoot(empty_page, "#t=0")) > 0.03
     assert _red(shot) > 200  # the obstacles

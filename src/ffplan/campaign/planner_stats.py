@@ -58,8 +58,8 @@ def planner_table(configs: Sequence[PlannerConfig]) -> Table:
     for c in configs:
         ok, times = c.successes, c.planning_times_s
         rows.append([c.label, str(len(ok)), str(sum(ok)), f"{100.0 * sum(ok) / len(ok):.0f} %",
-                     fmt_value(statistics.median(times) if times else None, 1),
-                     fmt_value(min(times, default=None), 1),
-                     fmt_value(max(times, default=None), 1)])
+                     fmt_value(statistics.median(times) if times else None, 2),
+                     fmt_value(min(times, default=None), 2),
+                     fmt_value(max(times, default=None), 2)])
     return Table("Planners — success rate and planning time", header, rows,
                  "One row per planner and grid point; the seeds are its runs.")
