@@ -1,8 +1,11 @@
-"""The run directory (DESIGN.md): summary.json, trajectory.csv, scenario.toml, trees.npz.
+"""The run directory (DESIGN.md): summary, trajectory, scenario, trees, model (+ meshes).
 
-A run directory is written into a temporary sibling and renamed into place at the end, so an
-interrupted or failed write never leaves a half-written OUTDIR, and an existing one is only
-replaced when asked (``overwrite``) and only once the new one is complete.
+A run directory is self-contained: ``model.urdf`` is the model planned with (base overrides
+applied), ``scenario.toml`` refers to it and to copies of its mesh obstacles by relative paths,
+so the directory verifies, replays and draws wherever it is copied. It is written into a
+temporary sibling reserved before planning (:mod:`ffplan.outdir`) and swapped into place at the
+end, so an interrupted or failed write never leaves a half-written OUTDIR, and an existing run
+directory is only replaced when asked (``overwrite``) and only once the new one is complete.
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ import copy
 import dataclasses
 import json
 import shutil
-import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -19,16 +22,9 @@ import numpy as np
 import tomli_w
 
 from ffplan.errors import OutputError
+from ffplan.outdir import OutputLocation, reserve_outdir
 from ffplan.pipeline import PlanOutcome
-
-
-def check_outdir(outdir: Path, overwrite: bool) -> None:
-    """Refuse an existing non-empty OUTDIR unless ``overwrite``."""
-    if outdir.exists() and not outdir.is_dir():
-        raise OutputError(f"output path {outdir} exists and is not a directory")
-    if outdir.is_dir() and any(outdir.iterdir()) and not overwrite:
-        raise OutputError(f"output directory {outdir} exists and is not empty; "
-                          "use --overwrite to replace it")
+from ffplan.robot.model_copy import MESH_DIR, MODEL_FILE, ModelCopy, model_copy
 
 
 def trajectory_table(outcome: PlanOutcome) -> tuple[list[str], np.ndarray]:
@@ -49,72 +45,147 @@ def trajectory_table(outcome: PlanOutcome) -> tuple[list[str], np.ndarray]:
     return header, rows
 
 
-def resolved_scenario(outcome: PlanOutcome) -> dict[str, Any]:
-    """The scenario as run: overrides applied, paths absolute."""
+_OVERRIDES = ("base_mass", "base_inertia", "base_mass_scale")
+
+
+def model_source(outcome: PlanOutcome) -> dict[str, Any]:
+    """Where model.urdf came from: the scenario's model and the base overrides it applies."""
     sc = outcome.problem.scenario
+    source: dict[str, Any] = {"model": sc.model}
+    for key in _OVERRIDES:
+        value = getattr(sc, key)
+        if value is not None and not (key == "base_mass_scale" and value == 1.0):
+            source[key] = value
+    return source
+
+
+def obstacle_copies(outcome: PlanOutcome) -> dict[Path, str]:
+    """Mesh obstacle file → its run-directory relative copy."""
+    copies: dict[Path, str] = {}
+    for k, ob in enumerate(outcome.problem.scenario.obstacles):
+        if ob.file is not None and ob.file not in copies:
+            copies[ob.file] = f"{MESH_DIR}/obstacle_{k + 1}_{ob.file.name}"
+    return copies
+
+
+def resolved_scenario(outcome: PlanOutcome) -> dict[str, Any]:
+    """The scenario as run: every planner setting, the run directory's own files.
+
+    ``[robot]`` names ``model.urdf`` (base overrides applied in it, so none is repeated here)
+    and mesh obstacles name their copies, by paths relative to the run directory.
+    """
+    sc, chaser = outcome.problem.scenario, outcome.problem.chaser
     raw = copy.deepcopy(sc.raw)
     robot = raw.setdefault("robot", {})
-    if "urdf" in robot:
-        robot["urdf"] = str(outcome.problem.chaser.urdf_path)
-        robot.setdefault("base", outcome.problem.chaser.base)
+    for key in ("model", *_OVERRIDES):
+        robot.pop(key, None)
+    robot.update({"urdf": MODEL_FILE, "base": chaser.base,
+                  "end_effector": chaser.end_effector_frame})
+    copies = obstacle_copies(outcome)
     for ob, item in zip(sc.obstacles, raw.get("obstacles", []), strict=False):
         if ob.file is not None:
-            item["file"] = str(ob.file)
-    # every planner setting and base override as run (campaign grids override any of them)
+            item["file"] = copies[ob.file]
+    goal = raw.setdefault("goal", {})
+    goal["base_attitude"] = [float(x) for x in sc.goal_attitude]  # as planned (wrapped)
+    # every planner setting as run (campaign grids override any of them)
     planner = raw.setdefault("planner", {})
     for key, value in dataclasses.asdict(sc.planner).items():
         if value is not None:
             planner[key] = list(value) if isinstance(value, tuple) else value
-    for key in ("base_mass", "base_inertia", "base_mass_scale"):
-        value = getattr(sc, key)
-        if value is not None and not (key == "base_mass_scale" and value == 1.0):
-            robot[key] = value
     return raw
 
 
-def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False) -> Path:
-    """Write the run directory atomically; returns its path."""
-    outdir = Path(outdir)
-    check_outdir(outdir, overwrite)
-    outdir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.", dir=outdir.parent))
+def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False,
+              location: OutputLocation | None = None) -> Path:
+    """Write the run directory atomically; returns its path.
+
+    Args:
+        outcome: the plan.
+        outdir: the run directory.
+        overwrite: replace an existing run directory.
+        location: OUTDIR as reserved before planning (:func:`ffplan.outdir.reserve_outdir`);
+            reserved here when not given.
+
+    Raises:
+        OutputError: OUTDIR cannot or must not be written (nothing is left behind).
+    """
+    location = location or reserve_outdir(Path(outdir), overwrite)
     try:
-        (tmp / "summary.json").write_text(json.dumps(outcome.summary, indent=2) + "\n")
-        header, rows = trajectory_table(outcome)
-        np.savetxt(tmp / "trajectory.csv", rows, delimiter=",", header=",".join(header),
-                   comments="", fmt="%.17g")
-        (tmp / "scenario.toml").write_bytes(tomli_w.dumps(resolved_scenario(outcome)).encode())
-        trees = {}
-        for name, tree in zip("ab", outcome.result.trees, strict=False):
-            for key, arr in tree.arrays().items():
-                trees[f"{name}_{key}"] = arr
-        trees["pair"] = np.asarray(outcome.result.pair)
-        trees["d_ab_history"] = np.asarray(outcome.result.d_ab_history, dtype=float)
-        # allow_pickle spelled out at numpy's default only so that mypy does not check the
-        # **trees values against that bool parameter (no array here is an object array)
-        np.savez_compressed(tmp / "trees.npz", allow_pickle=True, **trees)
-        if outdir.exists():
-            backup = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.old.", dir=outdir.parent))
-            backup.rmdir()
-            outdir.rename(backup)
-            tmp.rename(outdir)
-            shutil.rmtree(backup, ignore_errors=True)
-        else:
-            tmp.rename(outdir)
+        _write_files(outcome, location.tmp)
+        return location.install()
+    except OSError as err:
+        location.abandon()
+        raise OutputError(f"cannot write the run directory {outdir}: {err.strerror or err}"
+                          ) from err
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        location.abandon()
         raise
-    return outdir
+
+
+def _write_files(outcome: PlanOutcome, tmp: Path) -> None:
+    model: ModelCopy = model_copy(outcome.problem.chaser)
+    summary = dict(outcome.summary)
+    summary["model_urdf"] = MODEL_FILE
+    summary["model_source"] = model_source(outcome)
+    (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (tmp / MODEL_FILE).write_text(model.urdf_text, encoding="utf-8")
+    copies = {rel: src for src, rel in obstacle_copies(outcome).items()} | model.files
+    for rel, src in copies.items():
+        (tmp / rel).parent.mkdir(exist_ok=True)
+        shutil.copyfile(src, tmp / rel)
+    header, rows = trajectory_table(outcome)
+    np.savetxt(tmp / "trajectory.csv", rows, delimiter=",", header=",".join(header),
+               comments="", fmt="%.17g")
+    (tmp / "scenario.toml").write_bytes(tomli_w.dumps(resolved_scenario(outcome)).encode())
+    trees = {}
+    for name, tree in zip("ab", outcome.result.trees, strict=False):
+        for key, arr in tree.arrays().items():
+            trees[f"{name}_{key}"] = arr
+    trees["pair"] = np.asarray(outcome.result.pair)
+    trees["d_ab_history"] = np.asarray(outcome.result.d_ab_history, dtype=float)
+    # allow_pickle spelled out at numpy's default only so that mypy does not check the
+    # **trees values against that bool parameter (no array here is an object array)
+    np.savez_compressed(tmp / "trees.npz", allow_pickle=True, **trees)
 
 
 def read_run(outdir: Path) -> tuple[dict[str, Any], list[str], np.ndarray]:
-    """summary.json, trajectory header and rows of a run directory."""
+    """summary.json, trajectory header and rows of a run directory.
+
+    Raises:
+        OutputError: a file is missing or unreadable, summary.json is not an object, or
+            trajectory.csv has no samples, ragged rows or non-numbers.
+    """
     outdir = Path(outdir)
+    csv = outdir / "trajectory.csv"
     try:
-        summary = json.loads((outdir / "summary.json").read_text())
-        with open(outdir / "trajectory.csv") as fh:
+        summary = json.loads((outdir / "summary.json").read_text(encoding="utf-8"))
+        with open(csv, encoding="utf-8") as fh:
             header = fh.readline().strip().split(",")
-        rows = np.loadtxt(outdir / "trajectory.csv", delimiter=",", skiprows=1, ndmin=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # numpy warns about an empty file on stderr
+            rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     except (OSError, ValueError) as err:
         raise OutputError(f"{outdir} is not a readable run directory: {err}") from err
+    if not isinstance(summary, dict):
+        raise OutputError(f"{outdir / 'summary.json'}: expected a JSON object")
+    if rows.shape[0] < 2 or rows.shape[1] != len(header) or header[0] != "t":
+        raise OutputError(f"{csv}: not an ffplan trajectory (a header t,theta_1,... and at "
+                          f"least 2 rows of {len(header)} numbers; got {rows.shape[0]} rows)")
+    if not np.all(np.isfinite(rows)):
+        raise OutputError(f"{csv}: holds values that are not finite numbers")
     return summary, header, rows
+
+
+def trajectory_columns(csv: Path, header: list[str], rows: np.ndarray, names: list[str]
+                       ) -> np.ndarray:
+    """The named columns of trajectory.csv rows.
+
+    Raises:
+        OutputError: a column is missing (a trajectory of another robot or not ffplan's).
+    """
+    col = {h: i for i, h in enumerate(header)}
+    missing = [c for c in names if c not in col]
+    if missing:
+        raise OutputError(f"{csv}: missing columns {', '.join(missing)} (the trajectory of "
+                          "another robot?)")
+    return rows[:, [col[c] for c in names]]

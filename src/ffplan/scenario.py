@@ -20,6 +20,8 @@ from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
 PLANNERS = ("birrt", "rrt", "apf", "optimize")
+#: RK4 steps per extension beyond which a plan is refused (the paper uses 10)
+MAX_K_RK = 10_000
 COLLISION_METHODS = ("coal", "points")
 
 _SECTIONS = {
@@ -366,6 +368,7 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
     k_rk = r.number(t, "planner", "k_rk", d.k_rk, positive=True, integer=True)
     if k_rk % 2:
         raise r.fail("[planner] k_rk", f"must be even (half bang-bang, half damping), got {k_rk}")
+    _at_most(r, "k_rk", MAX_K_RK, k_rk)
     g = r.number(t, "planner", "g_rrt", d.g_rrt)
     if g >= 0:
         raise r.fail("[planner] g_rrt", f"must be < 0 (a damping gain), got {g}")
@@ -471,7 +474,7 @@ def _base_inertia(r: _Reader, value: Any, planar: bool) -> float | list[float] |
         raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
     if np.any(np.linalg.eigvalsh(matrix) <= 0.0):
         raise r.fail(key, f"must be positive definite (moments > 0), got {value!r}")
-    return float(value) if number(value) else value  # type: ignore[no-any-return]
+    return float(value) if number(value) else value
 
 
 def _clearance(r: _Reader, t: dict[str, Any], default: float) -> float:

@@ -83,10 +83,15 @@ def damping_gain_limit(chaser: ChaserModel, thetas: FloatArray, t_rk: float) -> 
     H* = M_θθ − M_θb M_bb⁻¹ M_bθ; RK4 needs |G|·t_rk·λmax(H*⁻¹) < 2.785 at every configuration
     visited (evaluated at ``thetas``, shape (K, n)).
     """
-    nb = chaser.nv_base
     lam = 0.0
     for theta in np.atleast_2d(thetas):
-        M = mass_matrix(chaser, chaser.neutral_q(theta))
-        H = M[nb:, nb:] - M[nb:, :nb] @ np.linalg.solve(M[:nb, :nb], M[:nb, nb:])
+        H = reduced_joint_inertia(chaser, theta)
         lam = max(lam, 1.0 / float(np.linalg.eigvalsh(H).min()))
     return RK4_REAL_STABILITY / (t_rk * lam)
+
+
+def reduced_joint_inertia(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
+    """H* = M_θθ − M_θb M_bb⁻¹ M_bθ (kg·m²): the joint inertia of the zero-momentum system."""
+    nb = chaser.nv_base
+    M = mass_matrix(chaser, chaser.neutral_q(theta))
+    return np.asarray(M[nb:, nb:] - M[nb:, :nb] @ np.linalg.solve(M[:nb, :nb], M[:nb, nb:]))

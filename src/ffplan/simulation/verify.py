@@ -17,9 +17,9 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan.dynamics.state import momentum_world
-from ffplan.output import read_run
+from ffplan.output import read_run, trajectory_columns
 from ffplan.pipeline import attitude_error_deg, check_trajectory, load_problem
-from ffplan.scenario import load_scenario
+from ffplan.run_reader import load_run_scenario
 from ffplan.simulation.forward import simulate_torques
 from ffplan.simulation.replay import replay_joint_path
 
@@ -36,15 +36,17 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     """Re-simulate a run directory and compare with its scenario's goal and tolerances."""
     outdir = Path(outdir)
     summary, header, rows = read_run(outdir)
-    scenario = load_scenario(outdir / "scenario.toml")
+    scenario = load_run_scenario(outdir)
     problem = load_problem(scenario, n_threads=1)
     chaser = problem.chaser
     n = chaser.n_joints
-    col = {h: i for i, h in enumerate(header)}
-    t = rows[:, col["t"]]
-    theta = rows[:, [col[f"theta_{i + 1}"] for i in range(n)]]
-    dtheta = rows[:, [col[f"dtheta_{i + 1}"] for i in range(n)]]
-    tau = rows[:, [col[f"tau_{i + 1}"] for i in range(n)]]
+
+    def cols(kind: str) -> np.ndarray:
+        return trajectory_columns(outdir / "trajectory.csv", header, rows,
+                                  [f"{kind}_{i + 1}" for i in range(n)])
+
+    t = rows[:, 0]
+    theta, dtheta, tau = cols("theta"), cols("dtheta"), cols("tau")
     planar = chaser.base == "planar"
     dim = 2 if planar else 3
     att0 = problem.start_att[0] if planar else problem.start_att

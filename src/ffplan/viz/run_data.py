@@ -12,9 +12,10 @@ from ffplan._types import FloatArray, IntArray
 from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
 from ffplan.dynamics.state import com_in_base
 from ffplan.errors import FfplanError, OutputError
-from ffplan.output import read_run
-from ffplan.robot.chaser import ChaserModel, load_chaser, set_base_inertia
-from ffplan.scenario import Scenario, load_scenario
+from ffplan.output import read_run, trajectory_columns
+from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
+from ffplan.run_reader import load_run_scenario
+from ffplan.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -125,13 +126,8 @@ def load_chaser_of(scenario: Scenario, load_visuals: bool) -> ChaserModel:
     """The scenario's chaser with its base mass and inertia overrides (as in load_problem)."""
     chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
                          end_effector=scenario.end_effector, load_visuals=load_visuals)
-    if scenario.base_mass is not None or scenario.base_inertia is not None:
-        inertia = None if scenario.base_inertia is None else np.asarray(scenario.base_inertia,
-                                                                        dtype=float)
-        set_base_inertia(chaser, scenario.base_mass, inertia)
-    if scenario.base_mass_scale != 1.0:
-        s = scenario.base_mass_scale
-        set_base_inertia(chaser, chaser.base_mass * s, chaser.base_inertia * s)
+    apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
+                         scenario.base_mass_scale)
     return chaser
 
 
@@ -148,20 +144,16 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
         if not (outdir / name).is_file():
             raise OutputError(f"{outdir} is not a run directory (no {name})")
     summary, header, rows = read_run(outdir)
+    scenario = load_run_scenario(outdir)
     try:
-        scenario = load_scenario(outdir / "scenario.toml")
         chaser = load_chaser_of(scenario, load_visuals)
     except FfplanError as err:
         raise OutputError(f"{outdir}/scenario.toml: {err}") from err
     planar = chaser.base == "planar"
     n = chaser.n_joints
-    col = {h: i for i, h in enumerate(header)}
 
     def cols(*names: str) -> FloatArray:
-        missing = [c for c in names if c not in col]
-        if missing:
-            raise OutputError(f"{outdir}/trajectory.csv: missing columns {', '.join(missing)}")
-        return rows[:, [col[c] for c in names]]
+        return trajectory_columns(outdir / "trajectory.csv", header, rows, list(names))
 
     joints = [str(i + 1) for i in range(n)]
     xyz = ("x", "y") if planar else ("x", "y", "z")
