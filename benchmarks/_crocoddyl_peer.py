@@ -70,7 +70,8 @@ class CrocSetup:
         margin_m: clearance the barriers ask beyond the link radius.
         cell_m: largest cell of the circle cover of a box obstacle.
         max_iter: solver iterations.
-        th_stop: the solver's stopping threshold (Crocoddyl's default 1e-9).
+        th_stop: the solver's stopping threshold (None: the solver's default, 1e-9 for
+            FDDP, 5e-5 for BoxFDDP).
         resim_substeps: RK4 steps per node in the re-simulation.
         weights: the cost weights.
     """
@@ -81,8 +82,8 @@ class CrocSetup:
     margin_m: float = 0.02
     cell_m: float = 0.1
     max_iter: int = 500
-    th_stop: float = 1e-9
-    resim_substeps: int = 20
+    th_stop: float | None = None
+    resim_substeps: int = 40
     weights: CrocWeights = field(default_factory=CrocWeights)
 
 
@@ -317,7 +318,9 @@ def solve(problem: Problem, solver_name: str, setup: CrocSetup, seed: int | None
     croc.shooting.nthreads = 1
     solver = {"FDDP": crocoddyl.SolverFDDP, "BoxFDDP": crocoddyl.SolverBoxFDDP}[solver_name](
         croc.shooting)
-    solver.th_stop = setup.th_stop
+    if setup.th_stop is not None:
+        solver.th_stop = setup.th_stop
+    row_th_stop = float(solver.th_stop)
     if seed is None:
         xs = [croc.x0.copy()] * (setup.nodes + 1)
         us = [np.zeros(problem.chaser.n_joints)] * setup.nodes
@@ -335,7 +338,7 @@ def solve(problem: Problem, solver_name: str, setup: CrocSetup, seed: int | None
     own_att = float(np.rad2deg(abs(np.arctan2(x_end[3], x_end[2]) - problem.goal_att[0])))
     row: dict[str, Any] = {
         "solver": f"crocoddyl {solver_name}", "init": "rest" if seed is None else "random",
-        "seed": seed, "converged": converged, "iterations": int(solver.iter),
+        "seed": seed, "th_stop": row_th_stop, "converged": converged, "iterations": int(solver.iter),
         "cpu_time_s": cpu, "wall_time_s": wall, "cost": float(solver.cost),
         "own_end_effector_error_m": own_ee, "own_base_attitude_error_deg": own_att,
         "barrier_points": croc.n_barrier_points, "obstacle_circles": croc.n_circles,

@@ -17,6 +17,12 @@ trajectory.csv; the time is summary.json's ``total_time_s`` (planning and trajec
 without interpreter start-up; the wall time of the ``plan`` process is recorded too).
 A planner that is not available (``plan`` exits 2 or 3) is recorded as n/a.
 
+Table columns: ``med t`` is Crocoddyl's solve CPU time and ffplan's ``total_time_s``;
+``med CPU`` is Crocoddyl's solve CPU time and the CPU time of the whole ``ffplan plan``
+process (all its threads, interpreter start-up and imports included); errors are the final
+end-effector (m) and base attitude (°) errors of the replays, median and worst over the runs;
+``free`` counts collision-free runs; ``conv`` counts runs Crocoddyl reported converged.
+
 Cases: ``models/scenarios/paper_planar.toml``, ``paper_planar_double_obstacle.toml`` (0.2 m
 box) and the planar tasks of ``models/scenarios/suite/`` when they exist. The peer applies to
 planar roots only: 3D suite tasks are listed with n/a (``benchmarks/suite.py`` measures
@@ -136,7 +142,8 @@ def ffplan_run(ffplan_bin: Path, scenario: Path, planner: str, seed: int, n_vert
         try:
             p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout_s)
         except subprocess.TimeoutExpired:
-            row.update(reason=f"timeout after {timeout_s:.0f} s", wall_time_s=timeout_s)
+            row.update(reason=f"timeout after {timeout_s:.0f} s", wall_time_s=timeout_s,
+                       process_cpu_s=children_cpu_s() - c0)
             return row
         row["wall_time_s"] = time.perf_counter() - w0
         row["process_cpu_s"] = children_cpu_s() - c0
@@ -225,8 +232,9 @@ def summarize(case: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
     out.update({
         "successes": sum(bool(r["success"]) for r in rows),
         "median_time_s": float(np.median(times)) if times else None,
-        "median_wall_s": float(np.median([r["wall_time_s"] for r in ok if "wall_time_s" in r]))
-        if ok else None,
+        "median_cpu_s": float(np.median([r.get("cpu_time_s", r.get("process_cpu_s"))
+                                         for r in ok])),
+        "median_wall_s": float(np.median([r["wall_time_s"] for r in ok])),
         "ee_error_median_m": float(np.median(ee)) if ee else None,
         "ee_error_worst_m": float(np.max(ee)) if ee else None,
         "att_error_median_deg": float(np.median(att)) if att else None,
@@ -240,7 +248,7 @@ def summarize(case: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 HEADER = (f"{'case':<30} {'solver':<18} {'init':<6} {'seeds':>5} {'success':>7} "
-          f"{'med t (s)':>9} {'ee med (m)':>10} {'ee worst':>9} {'att med (°)':>11} "
+          f"{'med t (s)':>9} {'med CPU':>8} {'ee med (m)':>10} {'ee worst':>9} {'att med (°)':>11} "
           f"{'att worst':>9} {'free':>5} {'conv':>5} {'iters':>6}")
 
 
@@ -249,6 +257,7 @@ def table_line(s: dict[str, Any]) -> str:
     if "n_a" in s:
         return f"{head} n/a: {s['n_a']}"
     return (f"{head} {s['successes']:>3}/{s['seeds']:<3} {fmt(s['median_time_s'], '.2f'):>9} "
+            f"{fmt(s['median_cpu_s'], '.2f'):>8} "
             f"{fmt(s['ee_error_median_m']):>10} {fmt(s['ee_error_worst_m']):>9} "
             f"{fmt(s['att_error_median_deg']):>11} {fmt(s['att_error_worst_deg']):>9} "
             f"{s['collision_free']:>5} {s.get('converged', '–'):>5} "
@@ -352,6 +361,7 @@ def main() -> None:
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({
         "command": " ".join([Path(sys.executable).name, *sys.argv]),
+        "ffplan_bin": None if args.no_ffplan else str(args.ffplan),
         "cases": [str(c) for c in cases], "seeds": args.seeds, "n_vertices": args.n_vertices,
         "crocoddyl_setup": setup_dict(setup), "versions_this_venv": env,
         "table": table, "runs": runs}, indent=2, default=str))
