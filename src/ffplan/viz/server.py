@@ -1,7 +1,9 @@
 """A Meshcat server that listens on 127.0.0.1 only, run as a child process.
 
 meshcat's own server (``meshcat-server``) reports 127.0.0.1 URLs but its web server listens
-on every interface; :class:`LocalBridge` binds it to the loopback address. Run as
+on every interface; :class:`LocalBridge` binds it to the loopback address, and answers only
+requests whose Host (and Origin, when the browser sends one) is 127.0.0.1 or localhost: a
+page elsewhere whose DNS name is rebound to 127.0.0.1 gets 403 and cannot read the scene. Run as
 ``python -m ffplan.viz.server``, it prints ``zmq_url=...`` and ``web_url=...`` like meshcat's,
 and exits when its parent process is gone (so a killed ``ffplan replay`` leaves no server).
 """
@@ -12,24 +14,69 @@ import os
 import subprocess
 import sys
 from typing import Any
+from urllib.parse import urlsplit
 
-from meshcat.servers.zmqserver import ZMQWebSocketBridge
+import tornado.web
+from meshcat.servers.zmqserver import (
+    VIEWER_HTML,
+    VIEWER_ROOT,
+    StaticFileHandlerNoCache,
+    WebSocketHandler,
+    ZMQWebSocketBridge,
+)
 
 HOST = "127.0.0.1"
+#: host names a request may carry in its Host and Origin headers
+LOCAL_NAMES = frozenset({"127.0.0.1", "localhost"})
+
+
+def _hostname(netloc: str) -> str:
+    """The host of ``host[:port]`` (IPv6 brackets kept), lower case."""
+    return (urlsplit(f"//{netloc}").hostname or "").lower()
+
+
+def is_local_request(host: str | None, origin: str | None) -> bool:
+    """Whether a request's Host header (and Origin header, if any) name this machine."""
+    if not host or _hostname(host) not in LOCAL_NAMES:
+        return False
+    return origin is None or (urlsplit(origin).hostname or "").lower() in LOCAL_NAMES
+
+
+class _LocalOnly(tornado.web.RequestHandler):
+    """Refuses (403) requests that do not come from a page on 127.0.0.1 / localhost."""
+
+    def prepare(self) -> None:
+        """Check Host and Origin before the handler runs."""
+        if not is_local_request(self.request.headers.get("Host"),
+                                self.request.headers.get("Origin")):
+            raise tornado.web.HTTPError(403, "only pages on 127.0.0.1 or localhost")
+
+
+class _LocalStatic(_LocalOnly, StaticFileHandlerNoCache):
+    pass
+
+
+class _LocalWebSocket(_LocalOnly, WebSocketHandler):
+    def check_origin(self, origin: str) -> bool:
+        return is_local_request(self.request.headers.get("Host"), origin)
 
 
 class LocalBridge(ZMQWebSocketBridge):
-    """meshcat's ZMQ ↔ WebSocket bridge with its web server bound to 127.0.0.1."""
+    """meshcat's ZMQ ↔ WebSocket bridge on 127.0.0.1, for local pages only."""
 
     def make_app(self) -> Any:
-        """The tornado application, whose ``listen`` binds to the loopback address only."""
-        app = super().make_app()
+        """The tornado application: loopback only, Host and Origin checked."""
+        app = tornado.web.Application([
+            (r"/static/(.*)", _LocalStatic, {"path": VIEWER_ROOT,
+                                             "default_filename": VIEWER_HTML}),
+            (r"/", _LocalWebSocket, {"bridge": self}),
+        ])
         listen = app.listen
 
         def listen_local(port: int, **kwargs: Any) -> Any:
             return listen(port, address=HOST, **kwargs)
 
-        app.listen = listen_local
+        app.listen = listen_local  # type: ignore[method-assign,assignment]
         return app
 
 
