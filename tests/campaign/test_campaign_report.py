@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import base64
 import csv
 import json
 import math
+import re
 import sqlite3
 from pathlib import Path
+from urllib.parse import quote, unquote
 
 import pytest
 
@@ -106,10 +109,40 @@ def test_report_tables_and_figures(campaign):
     assert "Reduced mass and inertia" in table5 and "Nominal mass and inertia" in table5
     assert "1 failed" in report and "boom" in report
     figs = [p for p in written if p.suffix == ".png"]
-    assert [p.name for p in figs] == ["fig14.png", "fig15.png"]
+    assert [p.name for p in figs] == ["planners.png", "fig14.png", "fig15.png"]
     for p in figs:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "![fig14](figures/fig14.png)" in report
+    # the grid varies the satellite, but these fake runs have no trajectories to draw
+    assert "Figs. 16–18 skipped" in report and "trajectory.csv" in report
+    planners = report.split("## Planners")[1].split("## ")[0]
+    rows = [line for line in planners.splitlines() if line.startswith("| birrt")
+            or line.startswith("| rrt") or line.startswith("| apf")]
+    assert len(rows) == 3 * 4  # planner × (n_vertices × base_mass_scale)
+    assert all(" 100 % " in r for r in rows if r.startswith("| birrt"))
+    assert all(" 0 % " in r for r in rows if not r.startswith("| birrt"))
+
+
+def test_report_html_is_self_contained(campaign):
+    spec, store = campaign
+    write_reports(spec, store)
+    page = (store.root / "report.html").read_text()
+    assert page.startswith("<!DOCTYPE html>")
+    for title in ("Table III", "Table IV", "Table V", "Planners", "Figs 14–15", "All runs"):
+        assert f">{title}" in page
+    assert page.count("<table>") == 5
+    images = re.findall(r'<img src="([^"]+)"', page)
+    assert len(images) == 3  # planners, Figs 14 and 15
+    for src in images:
+        assert src.startswith("data:image/png;base64,")
+        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not re.search(r'(src|href)="(https?:)?//', page)  # nothing from a network
+    assert "<script" not in page and "<link" not in page
+    links = set(re.findall(r'<a href="(runs/[^"]+)"', page))
+    finished = [r.run_id for r in spec.runs[:-1]]
+    assert links == {f"runs/{quote(rid)}/" for rid in finished}  # no replays yet
+    assert all((store.root / unquote(h)).is_dir() for h in links)
+    assert "RuntimeError: boom" in page  # the failed run
 
 
 def test_ompl_log_parses_with_ompls_converter(campaign, tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -60,3 +61,19 @@ def ur5_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path.write_text(UR5_SCENARIO)
     outcome = plan(load_scenario(path), n_threads=1)
     return write_run(outcome, base / "run")
+
+
+@pytest.fixture(scope="session")
+def mass_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[float, Path]:
+    """The paper's scenario with the satellite mass and inertia scaled by 0.5, 1, 1.5 (Table V).
+
+    Small trees (the plans may miss the tolerances), keyed by the scale.
+    """
+    scenario = load_scenario(models_dir() / "scenarios" / "paper_planar.toml")
+    base = tmp_path_factory.mktemp("mass")
+    runs = {}
+    for scale in (0.5, 1.0, 1.5):
+        scaled = dataclasses.replace(scenario, base_mass_scale=scale)
+        outcome = plan(scaled.with_overrides(n_vertices=300, batch_size=8), n_threads=1)
+        runs[scale] = write_run(outcome, base / f"scale{scale:g}")
+    return runs

@@ -13,7 +13,7 @@ from ffplan.output import write_run
 from ffplan.pipeline import plan
 from ffplan.scenario import load_scenario
 from ffplan.viz.fig_motion import zoom_windows
-from ffplan.viz.figures import paper_figures
+from ffplan.viz.figures import figure_numbers, paper_figures
 from ffplan.viz.run_data import load_run_data
 
 PLANAR_FIGURES = [
@@ -125,3 +125,101 @@ def test_bad_outdir_is_one_line_exit_2(make, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ffplan: error:") and str(target) in err[0]
     assert not (target / "figures").exists()
+
+
+# Figs. 16–18 (section 7): the three satellite masses and inertias of Table V
+
+PAPER_LEGEND = [  # the paper's captions of Figs. 16–18: (i), (ii), (iii)
+    "$(m_s)_{red}$ = 30 kg, $(I_s)_{red}$ = 0.9375 kg·m²",
+    "$m_s$ = 60 kg, $I_s$ = 1.875 kg·m²",
+    "$(m_s)_{inc}$ = 90 kg, $(I_s)_{inc}$ = 2.8125 kg·m²",
+]
+CASE_STEMS = ["fig16_joints", "fig17_end_effector", "fig18_path_attitude"]
+
+
+def _differ(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape != b.shape or not np.allclose(a, b)
+
+
+def _case_lines(ax) -> list:
+    return [ln for ln in ax.lines if ln.get_label() in PAPER_LEGEND]
+
+
+@pytest.mark.slow
+def test_mass_cases_one_curve_each_in_the_papers_order_and_legend(mass_runs):
+    given = [load_run_data(mass_runs[s]) for s in (1.5, 0.5, 1.0)]  # not in the paper's order
+    by_scale = {s: load_run_data(mass_runs[s]) for s in (0.5, 1.0, 1.5)}
+    figs = paper_figures(given[0], given[1:], numbers=[16, 17, 18])
+    assert list(figs) == CASE_STEMS
+    for fig in figs.values():
+        assert len(fig.legends) == 1  # one legend of the three cases, under the panels
+        assert [t.get_text() for t in fig.legends[0].get_texts()] == PAPER_LEGEND
+        for ax in fig.axes:  # the axes legends keep only the marks (target, goal, obstacle)
+            if ax.get_legend() is not None:
+                texts = [t.get_text() for t in ax.get_legend().get_texts()]
+                assert texts and not set(texts) & set(PAPER_LEGEND)
+            assert "$t_{AB}$" not in [ln.get_label() for ln in ax.lines]  # differs per case
+
+    joints = figs["fig16_joints"].axes
+    assert [ax.get_ylabel() for ax in joints] == [r"$\theta_{1}$ (rad)", r"$\theta_{2}$ (rad)"]
+    for j, ax in enumerate(joints):
+        lines = _case_lines(ax)
+        assert len(lines) == 3 == len(ax.lines)  # no goal line: the goal joints differ too
+        assert len({ln.get_color() for ln in lines}) == 3
+        for ln, scale in zip(lines, (0.5, 1.0, 1.5), strict=True):
+            assert np.array_equal(ln.get_ydata(), by_scale[scale].theta[:, j])
+        ys = [np.asarray(ln.get_ydata()) for ln in lines]
+        assert _differ(ys[0], ys[1]) and _differ(ys[1], ys[2]) and _differ(ys[0], ys[2])
+
+    for a, ax in enumerate(figs["fig17_end_effector"].axes):
+        lines = _case_lines(ax)
+        assert len(lines) == 3
+        for ln, scale in zip(lines, (0.5, 1.0, 1.5), strict=True):
+            assert np.array_equal(ln.get_ydata(), by_scale[scale].ee_position[:, a])
+        assert "target" in [ln.get_label() for ln in ax.lines]
+
+    path, attitude = figs["fig18_path_attitude"].axes
+    assert len(_case_lines(path)) == 3 and len(path.patches) == 1  # the paper's obstacle
+    assert path.get_xlabel() == "X (m)" and path.get_ylabel() == "Y (m)"
+    lines = _case_lines(attitude)
+    assert len(lines) == 3 and "goal" in [ln.get_label() for ln in attitude.lines]
+    for ln, scale in zip(lines, (0.5, 1.0, 1.5), strict=True):
+        assert np.allclose(ln.get_ydata(), np.rad2deg(by_scale[scale].att))
+
+
+@pytest.mark.slow
+def test_cli_paper_figs_16_18_with_compare(mass_runs, capsys):
+    args = ["figures", str(mass_runs[1.0]), "--compare", str(mass_runs[0.5]),
+            str(mass_runs[1.5]), "--paper-figs", "16-18"]
+    assert main(args) == 0
+    printed = [p.rsplit("/", 1)[-1] for p in capsys.readouterr().out.split()]
+    assert printed == [f"{stem}.png" for stem in CASE_STEMS]
+    written = sorted(p.stem for p in (mass_runs[1.0] / "figures").glob("*.png"))
+    assert written == CASE_STEMS  # only the figures asked for
+    for stem in written:
+        _has_content(mass_runs[1.0] / "figures" / f"{stem}.png")
+
+
+@pytest.mark.parametrize(("text", "numbers"), [
+    ("16-18", [16, 17, 18]), ("7,9", [7, 9]), (" 9, 7 ,8", [7, 8, 9]),
+    ("3-13,16-18", [*range(3, 14), 16, 17, 18]), ("17", [17]),
+])
+def test_figure_numbers(text, numbers):
+    assert figure_numbers(text) == numbers
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("14-15", "ffplan campaign"), ("16-19", "no Fig. 19"), ("18-16", "empty"),
+    ("x", "expected numbers"), ("2", "no Fig. 2"),
+])
+def test_bad_figure_numbers(text, message, tmp_path, capsys):
+    with pytest.raises(ValueError, match=message):
+        figure_numbers(text)
+    assert main(["figures", str(tmp_path), "--paper-figs", text]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ffplan: error: --paper-figs")
+
+
+def test_one_figure_only(planar_run):
+    figs = paper_figures(load_run_data(planar_run), numbers=[7])
+    assert list(figs) == ["fig07_joints"]

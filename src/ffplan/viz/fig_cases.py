@@ -19,6 +19,7 @@ import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 
+from ffplan.errors import FfplanError
 from ffplan.robot.chaser import ChaserModel, load_chaser
 from ffplan.viz.fig_motion import end_effector_figure, joints_figure, path_attitude_figure
 from ffplan.viz.run_data import RunData, load_run_data
@@ -54,24 +55,34 @@ def _number(value: float | tuple[float, ...]) -> str:
     return f"{value:.5g}"
 
 
-def mass_case_label(chaser: ChaserModel, nominal: ChaserModel) -> str:
+def mass_case_label(chaser: ChaserModel, nominal: ChaserModel | None) -> str:
     """Legend label of a satellite, e.g. ``(m_s)_red = 30 kg, (I_s)_red = 0.9375 kg·m²``.
 
     Args:
         chaser: the run's model (mass and inertia overrides applied).
-        nominal: the same model as its file gives it.
+        nominal: the same model as its file gives it; None when unknown (plain m_s, I_s).
     """
-    mass, mass0 = chaser.base_mass, nominal.base_mass
-    inertia, inertia0 = _inertia_value(chaser), _inertia_value(nominal)
-    trace, trace0 = float(np.sum(inertia)), float(np.sum(inertia0))
+    mass, inertia = chaser.base_mass, _inertia_value(chaser)
+    mass0, trace0 = mass, float(np.sum(inertia))
+    if nominal is not None:
+        mass0, trace0 = nominal.base_mass, float(np.sum(_inertia_value(nominal)))
     return (f"{_symbol('m_s', mass, mass0)} = {mass:.5g} kg, "
-            f"{_symbol('I_s', trace, trace0)} = {_number(inertia)} kg·m²")
+            f"{_symbol('I_s', float(np.sum(inertia)), trace0)} = {_number(inertia)} kg·m²")
 
 
-def _nominal_chaser(run: RunData) -> ChaserModel:
-    s = run.scenario
-    return load_chaser(s.model, base=s.base,  # type: ignore[arg-type]
-                       end_effector=s.end_effector, load_visuals=False)
+def _nominal_chaser(run: RunData) -> ChaserModel | None:
+    """The run's model without its satellite overrides, None if it cannot be loaded.
+
+    A run directory keeps the model it planned with (overrides applied) and names its source
+    in summary.json (``model_source``); older run directories name the source in scenario.toml.
+    """
+    source = run.summary.get("model_source")
+    name = source.get("model") if isinstance(source, dict) else None
+    try:
+        return load_chaser(name or run.scenario.model, base=run.chaser.base,
+                           end_effector=run.chaser.end_effector_frame, load_visuals=False)
+    except FfplanError:
+        return None
 
 
 def mass_case_figures(runs: Sequence[RunData]) -> dict[str, Figure]:

@@ -8,16 +8,22 @@ its own colour, and the runs drawn as points over the boxes (campaigns often hav
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ffplan.viz.plotting import RUN_COLORS, new_figure
 
 #: a log time axis when the times span more than this factor
 _LOG_SPAN = 30.0
+#: horizontal boxes: ``orientation`` since matplotlib 3.10, ``vert`` before (deprecated since)
+_HORIZONTAL: dict[str, Any] = (
+    {"orientation": "horizontal"} if "orientation" in inspect.signature(Axes.boxplot).parameters
+    else {"vert": False})
 
 
 class PlannerRuns(Protocol):
@@ -66,10 +72,9 @@ def planner_figure(configs: Sequence[PlannerRuns]) -> Figure:
     times = [np.asarray(c.planning_times_s, dtype=float) for c in configs]
     drawn = [k for k, t in enumerate(times) if t.size]
     if drawn:
-        boxes = right.boxplot([times[k] for k in drawn], positions=y[drawn], vert=False,
-                              widths=0.5, patch_artist=True, showfliers=False,
-                              manage_ticks=False,
-                              medianprops={"color": "black"})
+        boxes = right.boxplot([times[k] for k in drawn], positions=y[drawn], widths=0.5,
+                              patch_artist=True, showfliers=False, manage_ticks=False,
+                              medianprops={"color": "black"}, **_HORIZONTAL)
         for patch, k in zip(boxes["boxes"], drawn, strict=True):
             patch.set_facecolor(colors[k])
             patch.set_alpha(0.45)
