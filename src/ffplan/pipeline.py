@@ -24,6 +24,7 @@ from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.planning.birrt import BiRRTOptions, PlannerResult, ProgressFn, build_birrt
 from ffplan.robot.chaser import ChaserModel, load_chaser, set_base_inertia
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.optimize.steer import SteerResult
 from ffplan.scenario import Scenario
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
@@ -221,8 +222,10 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
         return _plan_rrt(problem, progress, t_total)
     if p.algorithm == "apf":
         return _plan_apf(problem, progress, t_total)
+    if p.algorithm == "optimize":
+        return _plan_optimize(problem, t_total)
     if p.algorithm != "birrt":
-        raise ScenarioError(f"unknown planner '{p.algorithm}'; use birrt, rrt or apf")
+        raise ScenarioError(f"unknown planner '{p.algorithm}'; use birrt, rrt, apf or optimize")
     opts = BiRRTOptions(n_vertices=p.n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
                         seed=p.seed)
     result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts, progress)
@@ -287,8 +290,55 @@ def _plan_apf(problem: Problem, progress: ProgressFn | None, t_total: float) -> 
     return outcome
 
 
+def _plan_optimize(problem: Problem, t_total: float) -> PlanOutcome:
+    """Seeded, constrained path optimisation (:mod:`ffplan.optimize`)."""
+    from ffplan.optimize.planner import plan_path
+    from ffplan.planning.birrt import Timings
+    from ffplan.planning.tree import Tree
+
+    t0 = time.perf_counter()
+    steered = plan_path(problem)
+    elapsed = time.perf_counter() - t0
+    tree = Tree(problem.system, problem.x_start, +1, problem.system.n)
+    result = PlannerResult(steered.success, steered.reason, [tree], (0, -1), float("nan"), 0,
+                           int(steered.report.get("iterations", 0)), Timings(total=elapsed))
+    t_path, theta = _steered_timing(problem, steered)
+    outcome = finish(problem, result, t_path, theta, None, t_total, smooth=False,
+                     steering=steered)
+    outcome.summary["d_ab"] = None
+    return outcome
+
+
+#: joint rate (rad/s) of an optimised path when the scenario sets no duration or torque limits
+DEFAULT_PEAK_JOINT_RATE = 0.1
+
+
+def _steered_timing(problem: Problem, steered: SteerResult) -> tuple[FloatArray, FloatArray]:
+    """(nominal sample times, path) of a steered path: the output samples at sample_dt."""
+    dt = problem.scenario.sample_dt_s
+    t_path = steered.u * (dt * (steered.u.size - 1))
+    return t_path, steered.theta
+
+
+def _duration(problem: Problem, t_path: FloatArray, theta: FloatArray,
+              default_rate: float | None) -> float | None:
+    """Duration (s) honouring the scenario, the URDF velocity limits and a default peak rate."""
+    peak = np.max(np.abs(np.gradient(theta, t_path, axis=0)), axis=0)  # rad/s at nominal
+    T0 = float(t_path[-1])
+    wanted = problem.scenario.duration_s
+    vel = np.asarray(problem.chaser.model.velocityLimit[problem.chaser.nv_base :], dtype=float)
+    need = [T0 * float(np.max(peak / vel))] if np.all(vel > 0) and np.all(np.isfinite(vel)) \
+        else []
+    if wanted is None and problem.scenario.torque_limits is None and default_rate is not None:
+        need.append(T0 * float(np.max(peak)) / default_rate)
+    if wanted is not None:
+        need.append(wanted)
+    return max(need) if need else None
+
+
 def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_path: FloatArray,
-           t_connect: float | None, t_total: float, smooth: bool = True) -> PlanOutcome:
+           t_connect: float | None, t_total: float, smooth: bool = True,
+           steering: SteerResult | None = None) -> PlanOutcome:
     """Smooth, re-check, time-scale, compute torques, replay and summarise a joint path.
 
     ``smooth=False`` skips the moving average, for paths that are already integrated
@@ -299,10 +349,24 @@ def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_pa
     p = scenario.planner
     theta_s = moving_average(theta_path, p.smoothing_window) if smooth else theta_path
     arrival = None
+    duration = scenario.duration_s
     if p.exact_arrival and t_connect is not None:  # closes the connection gap of T_AB
         arrival = correct_arrival(problem, t_path, theta_s, t_connect)
         theta_s = arrival.theta_path
-    traj = time_parametrize(chaser, t_path, theta_s, duration=scenario.duration_s,
+        if not arrival.converged:  # the optimiser steers what the trees leave
+            from ffplan.optimize.planner import steer_arrival
+
+            steering = steer_arrival(problem, theta_s)
+            if steering.success:
+                t_new, theta_s = _steered_timing(problem, steering)
+                t_connect = None
+                duration = duration if duration is not None else float(t_path[-1])
+                t_path = t_new
+    if steering is not None and steering.success:
+        duration = _duration(problem, t_path, theta_s,
+                             DEFAULT_PEAK_JOINT_RATE if scenario.planner.algorithm == "optimize"
+                             else None) if duration is None else duration
+    traj = time_parametrize(chaser, t_path, theta_s, duration=duration,
                             torque_limits=scenario.torque_limits,
                             sample_dt=scenario.sample_dt_s,
                             t_connect=t_connect)
@@ -310,7 +374,35 @@ def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_pa
     replay = replay_joint_path(chaser, traj.theta, att0, problem.r_cm)
     summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total)
     _add_arrival_summary(summary, arrival)
+    _add_steering_summary(problem, summary, steering)
     return PlanOutcome(problem, result, traj, replay, summary)
+
+
+def _add_steering_summary(problem: Problem, summary: dict[str, Any],
+                          steering: SteerResult | None) -> None:
+    """``straight_path_gap_deg`` and the ``steering`` block of summary.json."""
+    from ffplan.optimize.gap import straight_path_gap_deg
+
+    summary["straight_path_gap_deg"] = straight_path_gap_deg(
+        problem.chaser, problem.start_joints, problem.goal_joints, problem.start_att,
+        problem.goal_att)
+    if steering is None:
+        summary["steering"] = {"enabled": False}
+        return
+    summary["steering"] = {"enabled": True, "success": steering.success,
+                           "reason": steering.reason, **steering.report}
+    summary["timings_s"]["steering"] = steering.report.get("time_s")
+    if steering.success:
+        summary["goal_joints"] = [float(x) for x in steering.goal_joints]
+        if summary["reason"].startswith("exact arrival did not converge") or (
+                "exact arrival did not converge" in summary["reason"]):
+            # the arrival stage took over: its failure no longer applies
+            summary["reason"] = "; ".join(
+                r for r in summary["reason"].split("; ")
+                if not r.startswith("exact arrival did not converge"))
+            summary["success"] = not summary["reason"]
+    elif steering.reason and steering.reason not in summary["reason"]:
+        summary["reason"] = "; ".join(r for r in (summary["reason"], steering.reason) if r)
 
 
 def correct_arrival(problem: Problem, t_path: FloatArray, theta_path: FloatArray,

@@ -15,6 +15,7 @@ the member of the self-motion family reached from the start pose.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -105,7 +106,8 @@ def solve_goal_joints(
     seed: int = 0,
     tol: float = 1e-10,
     iterations: int = 200,
-) -> FloatArray:
+    all_branches: bool = False,
+) -> Any:
     """Joints that put the end effector at the goal with the base at R_base (eq. 18).
 
     Args:
@@ -120,6 +122,8 @@ def solve_goal_joints(
         seed: seed of the generator for the random seeds.
         tol: residual (m, rad) accepted as a solution.
         iterations: DLS iterations per seed.
+        all_branches: return every distinct valid solution (a list, the documented choice
+            first) instead of the one nearest the start.
 
     Raises:
         UnreachableGoalError: no seed converges to a valid solution.
@@ -150,8 +154,23 @@ def solve_goal_joints(
             f"goal end effector {_fmt(target_position)} m is out of reach"
             f" at the goal attitude (best residual {best_residual:.3g} within joint limits)"
         )
-    dist = [float(np.linalg.norm(s - start_joints)) for s in solutions]
-    return solutions[int(np.argmin(dist))]
+    branches = goal_joint_branches(solutions, start_joints)
+    return branches if all_branches else branches[0]
+
+
+def goal_joint_branches(solutions: list[FloatArray], start_joints: FloatArray,
+                        min_separation_rad: float = 0.2) -> list[FloatArray]:
+    """Distinct inverse-kinematics solutions, nearest to the start joints first.
+
+    Solutions closer than ``min_separation_rad`` (∞-norm) to an earlier one count as the same
+    branch; the first is the documented choice of :func:`solve_goal_joints`.
+    """
+    order = np.argsort([float(np.linalg.norm(s - start_joints)) for s in solutions])
+    out: list[FloatArray] = []
+    for i in order:
+        if all(np.max(np.abs(solutions[i] - b)) > min_separation_rad for b in out):
+            out.append(solutions[i])
+    return out
 
 
 def _nearest_turn(theta: FloatArray, ref: FloatArray, lo: FloatArray, hi: FloatArray

@@ -1,0 +1,140 @@
+"""The optimiser's variables: a clamped cubic B-spline joint path from the start joints to the goal.
+
+θ(u) = Σ_m N_m(u)·P_m on u ∈ [0, 1]. The first three control points are the start joints and
+the last three the goal joints plus a shift Δg, so the path is at rest with zero acceleration at
+both ends whatever the variables are. The variables are X (K, n): the K − 1 free control points
+and, as the last row, Δg (which lets a redundant arm slide along its inverse-kinematics
+manifold; it is held at zero when the goal joints are fixed). The path is linear in X:
+θ(u) = θ₀(u) + Φ(u)·X with one scalar basis Φ (N, K) shared by every joint.
+
+By the convex-hull property of B-splines, control points within the joint limits keep the whole
+path within them: the limits are box constraints on X, exact at every u.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import BSpline
+
+from ffplan._types import FloatArray
+
+DEGREE = 3
+
+
+def _knots(n_ctrl: int) -> FloatArray:
+    inner = np.linspace(0.0, 1.0, n_ctrl - DEGREE + 1)
+    return np.concatenate([np.zeros(DEGREE), inner, np.ones(DEGREE)])
+
+
+def _design(knots: FloatArray, n_ctrl: int, u: FloatArray, order: int) -> FloatArray:
+    """(N, n_ctrl) values of the basis functions' ``order``-th derivative at u."""
+    spline = BSpline(knots, np.eye(n_ctrl), DEGREE, extrapolate=False)
+    if order:
+        spline = spline.derivative(order)
+    out = np.nan_to_num(np.asarray(spline(np.clip(u, 0.0, 1.0))))
+    return out
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """The basis at a set of path parameters.
+
+    Attributes:
+        u: (N,) path parameters.
+        phi, dphi: (N, K) basis values and their derivatives d/du.
+        theta0, dtheta0: (N, n) the fixed part (start and goal control points) and d/du.
+    """
+
+    u: FloatArray
+    phi: FloatArray
+    dphi: FloatArray
+    theta0: FloatArray
+    dtheta0: FloatArray
+
+    def theta(self, X: FloatArray) -> FloatArray:
+        """(N, n) joints of the path with variables X."""
+        return self.theta0 + self.phi @ X
+
+    def dtheta(self, X: FloatArray) -> FloatArray:
+        """(N, n) joint derivatives d/du."""
+        return self.dtheta0 + self.dphi @ X
+
+
+class SplinePath:
+    """Clamped cubic B-spline paths from ``theta_start`` to ``theta_goal`` (+ Δg).
+
+    Args:
+        theta_start, theta_goal: (n,) end joints, rad.
+        n_free: free interior control points (K − 1).
+    """
+
+    def __init__(self, theta_start: FloatArray, theta_goal: FloatArray, n_free: int) -> None:
+        if n_free < 1:
+            raise ValueError(f"n_free must be ≥ 1, got {n_free}")
+        self.theta_start = np.asarray(theta_start, dtype=float)
+        self.theta_goal = np.asarray(theta_goal, dtype=float)
+        self.n_joints = self.theta_start.size
+        self.n_free = n_free
+        self.n_ctrl = n_free + 6
+        self.knots = _knots(self.n_ctrl)
+        self.K = n_free + 1
+
+    def _split(self, B: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(start part, free columns + goal-shift column, goal part) of a design matrix."""
+        start = B[:, :3].sum(axis=1)
+        goal = B[:, -3:].sum(axis=1)
+        phi = np.concatenate([B[:, 3:-3], goal[:, None]], axis=1)
+        return start, phi, goal
+
+    def sample(self, u: FloatArray) -> Sampled:
+        """The basis and fixed part at path parameters u."""
+        u = np.asarray(u, dtype=float)
+        s0, phi, g0 = self._split(_design(self.knots, self.n_ctrl, u, 0))
+        s1, dphi, g1 = self._split(_design(self.knots, self.n_ctrl, u, 1))
+        theta0 = s0[:, None] * self.theta_start + g0[:, None] * self.theta_goal
+        dtheta0 = s1[:, None] * self.theta_start + g1[:, None] * self.theta_goal
+        return Sampled(u, phi, dphi, theta0, dtheta0)
+
+    def control_points(self, X: FloatArray) -> FloatArray:
+        """(n_ctrl, n) all control points of the path with variables X."""
+        g = self.theta_goal + X[-1]
+        return np.vstack([np.tile(self.theta_start, (3, 1)), X[:-1], np.tile(g, (3, 1))])
+
+    def energy_matrices(self, smoothing: float = 1e-3, n_quad: int = 400
+                        ) -> tuple[FloatArray, FloatArray]:
+        """Q (K, K) and B (K, n) with ∫‖θ'‖² + s·∫‖θ''‖² du = Σ_j X_jᵀQX_j + 2·Σ_j B_jᵀX_j + c.
+
+        The path energy ∫‖θ'‖² du is smallest for the straight joint path (at uniform speed):
+        the optimiser leaves it only as far as the constraints demand. The small curvature term
+        keeps Q well conditioned where control points crowd.
+        """
+        u, w = np.polynomial.legendre.leggauss(n_quad)
+        u, w = 0.5 * (u + 1.0), 0.5 * w
+        Q = np.zeros((self.K, self.K))
+        B = np.zeros((self.K, self.n_joints))
+        for order, weight in ((1, 1.0), (2, smoothing)):
+            s, phi, g = self._split(_design(self.knots, self.n_ctrl, u, order))
+            fixed = s[:, None] * self.theta_start + g[:, None] * self.theta_goal
+            Q += weight * phi.T @ (w[:, None] * phi)
+            B += weight * phi.T @ (w[:, None] * fixed)
+        return Q, B
+
+    def fit(self, u: FloatArray, theta: FloatArray, regularisation: float = 1e-6) -> FloatArray:
+        """Variables X (goal shift 0) whose path is the least-squares fit of samples θ(u)."""
+        smp = self.sample(u)
+        A = smp.phi[:, :-1]
+        rhs = np.asarray(theta, dtype=float) - smp.theta0
+        G = A.T @ A + regularisation * np.eye(A.shape[1])
+        X = np.zeros((self.K, self.n_joints))
+        X[:-1] = np.linalg.solve(G, A.T @ rhs)
+        return X
+
+    def straight(self) -> FloatArray:
+        """Variables of the straight joint path (control points evenly on the segment)."""
+        # Greville abscissae: control points there reproduce a linear function exactly
+        gre = np.array([self.knots[m + 1 : m + 1 + DEGREE].mean() for m in range(self.n_ctrl)])
+        X = np.zeros((self.K, self.n_joints))
+        X[:-1] = self.theta_start + gre[3:-3, None] * (self.theta_goal - self.theta_start)
+        return X

@@ -1,0 +1,120 @@
+"""The ``optimize`` planner: seeds → constrained path optimisation, for any chaser.
+
+Seeds, in order (each built only if the earlier ones failed):
+
+1. the straight joint path to the goal joints, when it is collision-free;
+2. kinematic RRT-Connect paths in joint space (coal edge checks), several random seeds: other
+   ways around the obstacles;
+3. the same for the other inverse-kinematics branches of the goal (end-effector goals only).
+
+The bi-RRT of the paper reaches the same optimiser through its arrival stage
+(:func:`steer_arrival`): its connected, smoothed path is the seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.optimize.problem import SteerTarget
+from ffplan.optimize.seeds import RRTConnectOptions, _EdgeChecker, rrt_connect
+from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
+
+if TYPE_CHECKING:
+    from ffplan.pipeline import Problem
+
+#: RRT-Connect seeds per goal branch
+RRT_SEEDS = 3
+#: inverse-kinematics branches tried (the documented choice first)
+MAX_BRANCHES = 3
+
+
+def steer_target(problem: Problem) -> SteerTarget:
+    """Start and goal of a loaded problem for the optimiser."""
+    sc = problem.scenario
+    rot = None
+    if sc.goal_joints is None and sc.goal_end_effector_attitude is not None:
+        a = sc.goal_end_effector_attitude
+        rot = yaw_to_matrix(a[0]) if problem.chaser.base == "planar" else \
+            quat_to_matrix(zyx_to_quat(a))
+    goal_ee = None if sc.goal_joints is not None else problem.goal_ee
+    return SteerTarget(problem.start_joints, problem.goal_joints, problem.start_att,
+                       problem.goal_att, problem.r_cm, goal_ee, rot)
+
+
+def steer_options(problem: Problem) -> SteerOptions:
+    """Optimiser settings from the scenario."""
+    return SteerOptions(margin_m=problem.scenario.planner.clearance)
+
+
+def _branches(problem: Problem) -> list[FloatArray]:
+    """Goal joints: the IK solution of the problem, then the other branches."""
+    sc = problem.scenario
+    if sc.goal_joints is not None or sc.goal_end_effector is None:
+        return [problem.goal_joints]
+    from ffplan.pipeline import _configuration
+    from ffplan.robot.ik import solve_goal_joints
+
+    chaser = problem.chaser
+    target = np.zeros(3)
+    target[: sc.goal_end_effector.size] = sc.goal_end_effector
+    planar = chaser.base == "planar"
+    Rf = yaw_to_matrix(problem.goal_att[0]) if planar else quat_to_matrix(problem.goal_att)
+    rot = steer_target(problem).goal_ee_rotation
+
+    def is_free(theta: FloatArray) -> bool:
+        q = _configuration(chaser, theta, problem.goal_att, problem.r_cm)
+        return not bool(problem.scene.collides(q[None, :], with_margin=True)[0])
+
+    try:
+        found = solve_goal_joints(chaser, target, Rf, problem.r_cm, problem.start_joints,
+                                  target_rotation=rot, is_free=is_free, all_branches=True,
+                                  n_seeds=48, seed=1)
+    except Exception:  # noqa: BLE001 - the first branch is known to exist
+        found = []
+    out = [problem.goal_joints]
+    out += [b for b in found if np.max(np.abs(b - problem.goal_joints)) > 0.2]
+    return out[:MAX_BRANCHES]
+
+
+def seeds(problem: Problem) -> Iterator[Seed]:
+    """The seed paths of :mod:`ffplan.optimize.planner`, lazily."""
+    p = problem.scenario.planner
+    chaser, scene = problem.chaser, problem.scene
+    start = problem.start_joints
+    rrt_opts = RRTConnectOptions()
+    branches: list[FloatArray] = [problem.goal_joints]
+    k = 0
+    while k < len(branches):
+        goal = branches[k]
+        check = _EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
+        free, _ = check.edge(start, goal, np.atleast_1d(problem.start_att))
+        tag = "" if k == 0 else f", IK branch {k + 1}"
+        if free:
+            yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
+        for i in range(RRT_SEEDS):
+            rng = np.random.default_rng([p.seed, k, i])
+            path = rrt_connect(chaser, scene, problem.r_cm, start, problem.start_att, goal,
+                               problem.goal_att, rng, rrt_opts)
+            if path is not None and path.shape[0] > 2:
+                yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
+        if k == 0:
+            branches = _branches(problem)
+        k += 1
+
+
+def plan_path(problem: Problem) -> SteerResult:
+    """Steer from the seeds of :func:`seeds` (the ``optimize`` planner's path)."""
+    return steer(problem.chaser, problem.scene, steer_target(problem), seeds(problem),
+                 sample_dt=problem.scenario.sample_dt_s, options=steer_options(problem))
+
+
+def steer_arrival(problem: Problem, theta_path: FloatArray) -> SteerResult:
+    """The arrival stage of the tree planners: steer their smoothed path to the goal."""
+    seed = Seed("bi-rrt path", np.asarray(theta_path, dtype=float), problem.goal_joints)
+    return steer(problem.chaser, problem.scene, steer_target(problem), [seed],
+                 sample_dt=problem.scenario.sample_dt_s, options=steer_options(problem))

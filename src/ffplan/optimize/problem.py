@@ -1,0 +1,179 @@
+"""The steering problem: constraints of a spline joint path, evaluated and linearised.
+
+Constraints (all on the path θ(u) = θ₀ + Φ·X of :class:`SplinePath`):
+
+* final base attitude = goal: the residual of :func:`attitude_residual` (d = 1 or 3);
+* final end effector = goal (when the goal is an end-effector pose rather than joints): the
+  position, and the rotation when one is given, at the goal attitude (eq. 18), as a function of
+  the goal shift Δg;
+* clearance ≥ a margin at the samples, for every pair the scene checks (links vs obstacles and,
+  in 3D, self pairs), through coal distances (:mod:`.clearance`);
+* joint limits: box constraints on the control points (exact along the whole path).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import FloatArray
+from ffplan.collision.scene import CollisionScene
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.optimize.attitude import (
+    PathAttitude,
+    attitude_residual,
+    attitude_variation,
+    path_attitude,
+    residual_jacobian,
+)
+from ffplan.optimize.clearance import ClearanceModel, Proximity
+from ffplan.optimize.path import Sampled, SplinePath
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.ik import end_effector_pose
+from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.replay import place_along
+
+
+@dataclass(frozen=True)
+class SteerTarget:
+    """Start and goal of the steering problem.
+
+    Attributes:
+        start_joints, goal_joints: (n,) rad (goal: the inverse-kinematics solution used).
+        start_att, goal_att: yaw (1,) or quaternion (4,) (x, y, z, w).
+        r_cm: fixed system CoM in CS_ine (3,), m.
+        goal_ee: goal end-effector position in CS_ine (3,), m, or None when the goal is
+            given as joints (then the goal joints are fixed).
+        goal_ee_rotation: goal end-effector rotation (3, 3) in CS_ine, or None.
+    """
+
+    start_joints: FloatArray
+    goal_joints: FloatArray
+    start_att: FloatArray
+    goal_att: FloatArray
+    r_cm: FloatArray
+    goal_ee: FloatArray | None = None
+    goal_ee_rotation: FloatArray | None = None
+
+
+@dataclass
+class Evaluation:
+    """Everything the constraints need at one point X."""
+
+    X: FloatArray
+    smp: Sampled
+    theta: FloatArray
+    attitude: PathAttitude
+    base: FloatArray
+    q: FloatArray
+    r_att: FloatArray
+    r_ee: FloatArray
+    prox: Proximity
+
+
+class SteerProblem:
+    """Evaluation and linearisation of the constraints on a sample grid.
+
+    Args:
+        chaser, scene: the system and its collision scene.
+        target: start and goal.
+        path: the spline basis.
+        u: path parameters of the constraint samples, increasing from 0 to 1.
+        active_m: pairs closer than this at a sample become constraint rows (m).
+    """
+
+    def __init__(self, chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
+                 path: SplinePath, u: FloatArray, active_m: float = 0.05) -> None:
+        self.chaser, self.scene, self.target, self.path = chaser, scene, target, path
+        self.kin = BatchKinematics(chaser.model)
+        self.planar = self.kin.planar
+        self.att0 = float(target.start_att[0]) if self.planar else np.asarray(target.start_att)
+        self.clearance = (ClearanceModel(scene, self.kin)
+                          if scene is not None and scene.n_pairs else None)
+        self.active_m = active_m
+        self.set_samples(u)
+        g = np.asarray(target.goal_att, dtype=float)
+        self.R_goal = yaw_to_matrix(g[0]) if self.planar else quat_to_matrix(g)
+        self.free_goal = target.goal_ee is not None
+        self.att_target = np.asarray(target.goal_att, dtype=float)
+
+    def set_attitude_target(self, att: FloatArray) -> None:
+        """Aim the attitude constraint at ``att`` (continuation; the EE goal stays put)."""
+        self.att_target = np.asarray(att, dtype=float)
+
+    def set_samples(self, u: FloatArray) -> None:
+        """Use the constraint samples u (the basis is re-evaluated there)."""
+        self.u = np.asarray(u, dtype=float)
+        self.smp = self.path.sample(self.u)
+        self.smp_mid = self.path.sample(0.5 * (self.u[1:] + self.u[:-1]))
+
+    @property
+    def d_att(self) -> int:
+        """Dimension of the attitude residual."""
+        return 1 if self.planar else 3
+
+    def evaluate(self, X: FloatArray, *, proximity: bool = True) -> Evaluation:
+        """The path, its attitudes and placements, the residuals and the close pairs at X."""
+        theta = self.smp.theta(X)
+        pa = path_attitude(self.kin, theta, self.att0)
+        placed = place_along(self.chaser, self.kin, theta, pa.att, self.target.r_cm)
+        r_att = attitude_residual(self.planar, pa.att[-1], self.att_target)
+        r_ee = self.ee_residual(X)
+        if proximity and self.clearance is not None:
+            prox = self.clearance.proximity(placed.q, self.active_m)
+        else:
+            prox = _no_proximity(theta.shape[0])
+        return Evaluation(X, self.smp, theta, pa, placed.base_position, placed.q, r_att, r_ee,
+                          prox)
+
+    def ee_residual(self, X: FloatArray) -> FloatArray:
+        """End-effector residual at the goal joints + Δg with the base at the goal attitude."""
+        if not self.free_goal:
+            return np.zeros(0)
+        return self._ee(self.target.goal_joints + X[-1])[0]
+
+    def _ee(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        t = self.target
+        assert t.goal_ee is not None
+        pos, rot, J = end_effector_pose(self.chaser, theta, self.R_goal, t.r_cm)
+        rows = [pos - t.goal_ee]
+        jac = [J[:3]]
+        if t.goal_ee_rotation is not None:
+            e = pin.log3(t.goal_ee_rotation.T @ rot)
+            rows.append(np.asarray(e))
+            jac.append(np.asarray(pin.Jlog3(t.goal_ee_rotation.T @ rot)) @ rot.T @ J[3:])
+        r, Jm = np.concatenate(rows), np.vstack(jac)
+        if self.planar:
+            keep = [0, 1] + ([5] if t.goal_ee_rotation is not None else [])
+            r, Jm = r[keep], Jm[keep]
+        return r, Jm
+
+    def linearise(self, ev: Evaluation) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Jacobians wrt X (flattened K·n, row-major) of the attitude, EE and clearance rows."""
+        K, n = self.path.K, self.chaser.n_joints
+        smp = ev.smp
+        xi = attitude_variation(self.kin, smp, ev.X, self.smp_mid, ev.attitude.R)
+        J_att = residual_jacobian(self.planar, ev.r_att, ev.attitude.R[-1], xi[-1])
+        J_att = J_att.reshape(self.d_att, K * n)
+        if self.free_goal:
+            Jg = self._ee(self.target.goal_joints + ev.X[-1])[1]
+            J_ee = np.zeros((Jg.shape[0], K, n))
+            J_ee[:, -1, :] = Jg
+            J_ee = J_ee.reshape(-1, K * n)
+        else:
+            J_ee = np.zeros((0, K * n))
+        if self.clearance is not None and ev.prox.distance.size:
+            G = self.clearance.gradients(ev.prox, ev.theta, ev.attitude.R, ev.base,
+                                         self.target.r_cm, smp.phi, xi)
+            J_d = G.reshape(-1, K * n)
+        else:
+            J_d = np.zeros((0, K * n))
+        return J_att, J_ee, J_d
+
+
+def _no_proximity(N: int) -> Proximity:
+    e3 = np.zeros((0, 3))
+    return Proximity(np.zeros(0, int), np.zeros(0, int), np.zeros(0), e3, e3, e3,
+                     np.full(N, np.inf))

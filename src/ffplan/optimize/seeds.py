@@ -1,0 +1,191 @@
+"""Seeds of the steering optimiser: the straight joint path, and a kinematic RRT-Connect.
+
+When the straight joint path start → goal collides, a collision-free joint path around the
+obstacles is found by a bi-directional RRT in joint space (RRT-Connect: one tree grows towards a
+random sample, the other greedily towards the new vertex). With zero momentum the base attitude
+along a path depends on the path, so every vertex carries the attitude its tree path leads to
+(tree A from the start attitude; tree B from the goal attitude, which a path reversed exactly
+undoes) and every edge is checked with coal at the base pose it implies, on joint steps no
+larger than ``edge_step_rad``. The attitudes of the two trees do not match where they connect:
+that mismatch, like the rest of the attitude goal, is what the optimiser then steers. The path
+is shortened by random shortcuts (re-checked along the whole path with its own attitudes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.collision.scene import CollisionScene
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.replay import attitude_along, place_along
+
+
+@dataclass(frozen=True)
+class RRTConnectOptions:
+    """Settings of :func:`rrt_connect`.
+
+    Attributes:
+        step_rad: largest extension (Euclidean norm in joint space, rad).
+        edge_step_rad: largest joint change between checked configurations (rad).
+        max_vertices: give up after this many vertices in both trees.
+        shortcut_rounds: random shortcut attempts on the found path.
+        sample_span_rad: continuous joints are sampled within this of the start/goal range.
+    """
+
+    step_rad: float = 0.3
+    edge_step_rad: float = 0.02
+    max_vertices: int = 4000
+    shortcut_rounds: int = 60
+    sample_span_rad: float = np.pi
+
+
+class _Tree:
+    def __init__(self, theta: FloatArray, att: FloatArray) -> None:
+        self.theta = [np.asarray(theta, dtype=float)]
+        self.att = [np.asarray(att, dtype=float)]
+        self.parent = [-1]
+
+    def nearest(self, q: FloatArray) -> int:
+        return int(np.argmin(np.linalg.norm(np.asarray(self.theta) - q, axis=1)))
+
+    def path(self, i: int) -> list[FloatArray]:
+        out = []
+        while i >= 0:
+            out.append(self.theta[i])
+            i = self.parent[i]
+        return out
+
+
+class _EdgeChecker:
+    """Collision of straight joint edges at the base poses their attitudes imply."""
+
+    def __init__(self, chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
+                 edge_step: float) -> None:
+        self.chaser, self.scene, self.r_cm = chaser, scene, r_cm
+        self.kin = BatchKinematics(chaser.model)
+        self.edge_step = edge_step
+        self.lo, self.hi = chaser.lower_limits, chaser.upper_limits
+        self.checks = 0
+
+    def _att0(self, att: FloatArray) -> FloatArray | float:
+        return float(att.reshape(-1)[0]) if self.kin.planar else att
+
+    def edge(self, a: FloatArray, b: FloatArray, att_a: FloatArray
+             ) -> tuple[bool, FloatArray]:
+        """(free, attitude at b) of the straight edge a → b starting at attitude att_a."""
+        m = max(2, int(np.ceil(np.max(np.abs(b - a)) / self.edge_step)) + 1)
+        s = np.linspace(0.0, 1.0, m)[:, None]
+        pts = a + s * (b - a)
+        return self.path(pts, att_a)
+
+    def path(self, pts: FloatArray, att0: FloatArray) -> tuple[bool, FloatArray]:
+        """(free, final attitude) of a piecewise-linear joint path from attitude att0."""
+        if np.any(pts < self.lo) or np.any(pts > self.hi):
+            return False, att0
+        att = attitude_along(self.kin, pts, self._att0(att0))
+        q = place_along(self.chaser, self.kin, pts, att, self.r_cm).q
+        self.checks += pts.shape[0]
+        free = not bool(np.any(self.scene.collides(q, with_margin=True)))
+        return free, np.atleast_1d(np.asarray(att[-1], dtype=float))
+
+
+def _densify(path: FloatArray, step: float) -> FloatArray:
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        m = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        s = np.linspace(0.0, 1.0, m + 1)[1:, None]
+        out.append(a + s * (b - a))
+    return np.vstack(out)
+
+
+def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
+                theta_start: FloatArray, att_start: FloatArray, theta_goal: FloatArray,
+                att_goal: FloatArray, rng: np.random.Generator,
+                options: RRTConnectOptions | None = None) -> FloatArray | None:
+    """A collision-free joint path (waypoints (m, n)) start → goal, or None.
+
+    Args:
+        chaser, scene: the system and its collision scene (checked with its planning margin).
+        r_cm: fixed system CoM in CS_ine.
+        theta_start, att_start: start joints and attitude (yaw (1,) or quaternion (4,)).
+        theta_goal, att_goal: goal joints and attitude.
+        rng: random generator (same seed, same path).
+        options: settings.
+    """
+    o = options or RRTConnectOptions()
+    check = _EdgeChecker(chaser, scene, r_cm, o.edge_step_rad)
+    lo = np.maximum(chaser.lower_limits, np.minimum(theta_start, theta_goal) - o.sample_span_rad)
+    hi = np.minimum(chaser.upper_limits, np.maximum(theta_start, theta_goal) + o.sample_span_rad)
+    ta, tb = _Tree(theta_start, att_start), _Tree(theta_goal, att_goal)
+    free, _ = check.edge(theta_start, theta_goal, np.atleast_1d(att_start))
+    if free:
+        return np.vstack([theta_start, theta_goal])
+    trees = [ta, tb]
+    while len(ta.theta) + len(tb.theta) < o.max_vertices:
+        target = rng.uniform(lo, hi)
+        grow, other = trees
+        new = _extend(grow, target, o.step_rad, check)
+        if new is not None:
+            reached = _connect(other, grow.theta[new], o.step_rad, check)
+            if reached is not None:
+                pa = grow.path(new)[::-1]
+                pb = other.path(reached)
+                path = np.vstack(pa + pb) if grow is ta else np.vstack(pb[::-1] + pa[::-1])
+                return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
+        trees.reverse()
+    return None
+
+
+def _extend(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:
+    i = tree.nearest(target)
+    a = tree.theta[i]
+    d = target - a
+    dist = float(np.linalg.norm(d))
+    b = target if dist <= step else a + d * (step / dist)
+    free, att_b = check.edge(a, b, tree.att[i])
+    if not free:
+        return None
+    tree.theta.append(b)
+    tree.att.append(att_b)
+    tree.parent.append(i)
+    return len(tree.theta) - 1
+
+
+def _connect(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:
+    """Extend greedily towards target; the vertex index that reaches it, or None."""
+    while True:
+        new = _extend(tree, target, step, check)
+        if new is None:
+            return None
+        if np.allclose(tree.theta[new], target):
+            return new
+
+
+def _shortcut(path: FloatArray, att0: FloatArray, check: _EdgeChecker,
+              rng: np.random.Generator, o: RRTConnectOptions) -> FloatArray:
+    """Random shortcuts between waypoints, each kept if the whole path stays free."""
+    for _ in range(o.shortcut_rounds):
+        if path.shape[0] <= 2:
+            break
+        i, j = sorted(rng.choice(path.shape[0], size=2, replace=False))
+        if j - i < 2:
+            continue
+        trial = np.vstack([path[: i + 1], path[j:]])
+        free, _ = check.path(_densify(trial, o.edge_step_rad), att0)
+        if free:
+            path = trial
+    return path
+
+
+def resample(path: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
+    """(u, samples) of a waypoint path at ``count`` points uniform in arc length."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    u = s / s[-1] if s[-1] > 0 else np.linspace(0.0, 1.0, path.shape[0])
+    uu = np.linspace(0.0, 1.0, count)
+    out = np.column_stack([np.interp(uu, u, path[:, j]) for j in range(path.shape[1])])
+    return uu, out

@@ -1,0 +1,316 @@
+"""Steer a joint path to the goal attitude: seeds → constrained optimisation → exact polish.
+
+For each seed path (in order) and each spline resolution:
+
+1. fit the seed with a clamped B-spline (:class:`SplinePath`);
+2. minimise the path energy subject to the final attitude, the end-effector goal, the
+   clearance at the samples and the joint limits (:func:`solve_sqp`);
+3. if that stalls, continuation: aim the attitude constraint at rotations between what the
+   seed reaches and the goal (geodesic fractions), each solve starting from the last;
+4. polish on the output samples: minimum-norm Newton steps on the final attitude (the replay's
+   own integration scheme on exactly the samples trajectory.csv will hold), to ~1e-12;
+5. check every output sample with coal at the planning clearance; samples that dip below it
+   (between the optimiser's samples) join the constraint samples and the solve is repeated.
+
+The first path that passes is returned; otherwise the best attempt and why it failed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from ffplan._types import FloatArray
+from ffplan.collision.scene import CollisionScene
+from ffplan.optimize.attitude import attitude_residual
+from ffplan.optimize.path import SplinePath
+from ffplan.optimize.problem import SteerProblem, SteerTarget
+from ffplan.optimize.seeds import resample
+from ffplan.optimize.sqp import SQPOptions, SQPResult, solve_sqp
+from ffplan.robot.chaser import ChaserModel
+from ffplan.simulation.replay import attitude_along, final_attitude, place_along
+
+
+@dataclass(frozen=True)
+class SteerOptions:
+    """Settings of :func:`steer`.
+
+    Attributes:
+        n_free: free control points per joint, tried in order for every seed.
+        n_samples: constraint samples along the path.
+        margin_m: clearance every output sample keeps (m): the planning clearance.
+        margin_factor: the optimiser aims at ``margin_factor × margin_m`` at its samples.
+        active_m: pairs closer than this become constraint rows (m).
+        continuation: fractions of the attitude gap aimed at when the direct solve stalls.
+        max_refinements: rounds of adding output samples that dip below the margin.
+        tol_rad: final attitude residual of the polish (rad).
+        time_limit_s: budget of one call (s).
+    """
+
+    n_free: tuple[int, ...] = (12, 20)
+    n_samples: int = 121
+    margin_m: float = 0.005
+    margin_factor: float = 1.25
+    active_m: float = 0.05
+    continuation: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
+    max_refinements: int = 3
+    tol_rad: float = 1e-12
+    time_limit_s: float = 120.0
+
+
+@dataclass(frozen=True)
+class Seed:
+    """A seed path: joint waypoints (m, n) from the start to the goal joints."""
+
+    name: str
+    waypoints: FloatArray
+    goal_joints: FloatArray
+
+
+@dataclass
+class SteerResult:
+    """Outcome of :func:`steer`.
+
+    Attributes:
+        success: a path met every constraint on every output sample.
+        reason: why not.
+        u: (N,) output path parameters; theta: (N, n) the path there.
+        goal_joints: the goal joints the path ends at (may differ from the IK solution for
+            redundant arms: the goal slides along the IK manifold).
+        report: the summary's ``steering`` block.
+    """
+
+    success: bool
+    reason: str
+    u: FloatArray
+    theta: FloatArray
+    goal_joints: FloatArray
+    report: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class _Best:
+    residual_deg: float = np.inf
+    limiter: str = ""
+    seed: str = ""
+
+
+def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
+                      ) -> tuple[FloatArray, float]:
+    """(u of the output samples, nominal duration T0) for a path given on a fine grid.
+
+    The output spacing keeps every joint's change between rows below ``max_joint_step_rad``
+    (so linear interpolation between rows stays near the path), with at least 1,001 rows.
+    """
+    from ffplan.trajectory.timing import sample_times
+
+    rate = np.max(np.abs(np.diff(theta_path, axis=0))) * (theta_path.shape[0] - 1)  # per u
+    n = int(np.clip(np.ceil(rate / max_joint_step_rad), 1000, 40000))
+    T0 = n * sample_dt
+    s = sample_times(np.array([0.0, T0]), sample_dt)
+    return s / s[-1], T0
+
+
+def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
+          seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
+          max_joint_step_rad: float = 1e-3) -> SteerResult:
+    """Find a joint path that reaches the goal attitude and end effector, collision-free.
+
+    Args:
+        chaser, scene: the system and its collision scene.
+        target: start and goal (the goal joints of the target are the first IK solution;
+            each seed names its own).
+        seeds: seed paths in the order to try (a generator: later seeds are only built when
+            the earlier ones fail).
+        sample_dt: output sample spacing in the nominal timing (s).
+        options: settings.
+        max_joint_step_rad: largest joint change between output samples (rad).
+    """
+    o = options or SteerOptions()
+    t0 = time.perf_counter()
+    best = _Best()
+    tried: list[str] = []
+    iterations = 0
+    for seed in seeds:
+        tried.append(seed.name)
+        tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
+                          target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
+        for n_free in o.n_free:
+            if time.perf_counter() - t0 > o.time_limit_s:
+                break
+            res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
+                                     max_joint_step_rad, t0)
+            iterations += its
+            if res is not None:
+                res.report.update({"seed": seed.name, "seeds_tried": tried,
+                                   "iterations": iterations, "n_free": n_free,
+                                   "time_s": time.perf_counter() - t0})
+                return res
+            if why[0] < best.residual_deg:
+                best = _Best(why[0], why[1], seed.name)
+        if time.perf_counter() - t0 > o.time_limit_s:
+            break
+    u = np.linspace(0.0, 1.0, 2)
+    theta = np.vstack([target.start_joints, target.goal_joints])
+    if not tried:
+        reason = "no seed path: every seed collides or leaves the joint limits"
+    else:
+        left = f"best: {best.residual_deg:.3g}° left" if np.isfinite(best.residual_deg) else ""
+        what = best.limiter or "the attitude goal could not be met"
+        reason = (f"{what} ({left} after {len(tried)} seed{'s' if len(tried) > 1 else ''}"
+                  f": {', '.join(tried)})")
+    return SteerResult(False, reason, u, theta, target.goal_joints,
+                       {"seed": None, "seeds_tried": tried, "iterations": iterations,
+                        "time_s": time.perf_counter() - t0,
+                        "best_attitude_residual_deg": best.residual_deg})
+
+
+def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget, seed: Seed,
+             n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
+             t0: float) -> tuple[SteerResult | None, int, tuple[float, str]]:
+    """One seed at one resolution: (result or None, iterations, (residual °, limiter))."""
+    path = SplinePath(target.start_joints, target.goal_joints, n_free)
+    if seed.waypoints.shape[0] == 2:
+        X0 = path.straight()
+    else:
+        u_s, th_s = resample(seed.waypoints, 400)
+        X0 = path.fit(u_s, th_s)
+    X0 = _clip_to_limits(chaser, X0, target)
+    u = np.linspace(0.0, 1.0, o.n_samples)
+    prob = SteerProblem(chaser, scene, target, path, u, o.active_m)
+    sqp_opts = SQPOptions(margin_m=o.margin_factor * o.margin_m,
+                          time_limit_s=max(1.0, o.time_limit_s - (time.perf_counter() - t0)))
+    seed_theta = prob.smp.theta(X0)
+    its = 0
+    res = solve_sqp(prob, X0, sqp_opts)
+    its += res.iterations
+    if not res.feasible:
+        res, more = _continuation(prob, X0, sqp_opts, o)
+        its += more
+    for _ in range(o.max_refinements + 1):
+        if not res.feasible:
+            return None, its, (np.rad2deg(res.attitude_residual_rad), _limiter(prob, res, o))
+        u_out, T0 = output_parameters(prob.smp.theta(res.X), sample_dt, max_joint_step_rad)
+        X, ok_polish = _polish(prob, res.X, u_out, o.tol_rad)
+        if not ok_polish:
+            return None, its, (np.rad2deg(res.attitude_residual_rad),
+                               "the polish on the output samples did not converge")
+        fine = path.sample(u_out)
+        theta_f = fine.theta(X)
+        dips = _below_margin(chaser, scene, prob, theta_f, o.margin_m)
+        if not dips.size:
+            dev = float(np.max(np.abs(prob.smp.theta(X) - seed_theta)))
+            goal = target.goal_joints + X[-1]
+            report = {"largest_joint_deviation_rad": dev,
+                      "min_clearance_m": float(res.min_clearance_m),
+                      "sqp_penalty": res.penalty,
+                      "constraint_samples": int(prob.u.size),
+                      "output_samples": int(u_out.size),
+                      "goal_joints": [float(x) for x in goal]}
+            return SteerResult(True, "", u_out, theta_f, goal, report), its, (0.0, "")
+        # samples between the optimiser's that dip below the margin join the constraints
+        prob.set_samples(np.unique(np.concatenate([prob.u, u_out[dips]])))
+        res = solve_sqp(prob, X, sqp_opts)
+        its += res.iterations
+    return None, its, (np.rad2deg(res.attitude_residual_rad),
+                       "output samples keep dipping below the clearance")
+
+
+def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:
+    lo = chaser.lower_limits + 2e-3
+    hi = chaser.upper_limits - 2e-3
+    X = X.copy()
+    X[:-1] = np.clip(X[:-1], lo, hi)
+    return X
+
+
+def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: SteerOptions
+                  ) -> tuple[SQPResult, int]:
+    """Aim at fractions of the gap between the seed's final attitude and the goal."""
+    goal = np.asarray(prob.target.goal_att, dtype=float)
+    ev0 = prob.evaluate(X0, proximity=False)
+    start = np.atleast_1d(np.asarray(ev0.attitude.att[-1], dtype=float))
+    X = X0
+    its = 0
+    res = None
+    for alpha in o.continuation:
+        if prob.planar:
+            aim = start + alpha * (goal - start)
+        else:
+            rots = Rotation.from_quat(np.vstack([start, goal]))
+            aim = Slerp([0.0, 1.0], rots)([alpha]).as_quat()[0]
+        prob.set_attitude_target(aim)
+        res = solve_sqp(prob, X, sqp_opts)
+        its += res.iterations
+        if not res.feasible:
+            break
+        X = res.X
+    prob.set_attitude_target(goal)
+    if res is None or not res.feasible or o.continuation[-1] != 1.0:
+        res = solve_sqp(prob, X, sqp_opts) if res is not None and res.feasible else res
+    assert res is not None
+    return res, its
+
+
+def _polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
+            ) -> tuple[FloatArray, bool]:
+    """Newton steps (minimum norm in the energy metric) on the output samples' residual."""
+    fine = prob.path.sample(u_out)
+    J_att, J_ee, _ = prob.linearise(prob.evaluate(X, proximity=False))
+    Q, _ = prob.path.energy_matrices()
+    K, n = X.shape
+    free = np.ones((K, n), dtype=bool)
+    if not prob.free_goal:
+        free[-1] = False
+    idx = np.flatnonzero(free.reshape(-1))
+    H = np.kron(Q, np.eye(n))[np.ix_(idx, idx)]
+    J = np.vstack([J_att, J_ee])[:, idx]
+    HiJt = np.linalg.solve(H, J.T)
+    S = J @ HiJt
+    X = X.copy()
+    for _ in range(10):
+        att = final_attitude(prob.kin, fine.theta(X)[None], prob.att0)
+        r = np.concatenate([attitude_residual(prob.planar, np.asarray(att).reshape(-1),
+                                              prob.att_target), prob.ee_residual(X)])
+        if np.max(np.abs(r)) < tol:
+            return X, True
+        step = np.zeros(K * n)
+        step[idx] = -HiJt @ np.linalg.solve(S, r)
+        X = X + step.reshape(K, n)
+    return X, bool(np.max(np.abs(r)) < 1e3 * tol)
+
+
+def _below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
+                  theta: FloatArray, margin_m: float) -> FloatArray:
+    """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
+    if scene is None or scene.n_pairs == 0:
+        return np.zeros(0, dtype=int)
+    att = attitude_along(prob.kin, theta, prob.att0)
+    q = place_along(chaser, prob.kin, theta, att, prob.target.r_cm).q
+    hit = np.asarray(scene.collides(q), dtype=bool)
+    if scene.options.margin_m > 0.0:
+        hit |= np.asarray(scene.collides(q, with_margin=True), dtype=bool)
+    del margin_m
+    return np.flatnonzero(hit)
+
+
+def _limiter(prob: SteerProblem, res: SQPResult, o: SteerOptions) -> str:
+    """What held the attitude back: the closest pair at the margin, or the joint limits."""
+    ev = res.evaluation
+    tight = o.margin_factor * o.margin_m + 1e-4
+    if prob.clearance is not None and ev.prox.distance.size and ev.prox.distance.min() < tight:
+        pair = int(ev.prox.pair[int(np.argmin(ev.prox.distance))])
+        return (f"the attitude goal needs joint excursions that collide "
+                f"({prob.clearance.pair_label(pair)})")
+    P = prob.path.control_points(res.X)
+    lo, hi = prob.chaser.lower_limits, prob.chaser.upper_limits
+    at = np.flatnonzero(np.any((P <= lo + 2e-3) | (P >= hi - 2e-3), axis=0))
+    if at.size:
+        names = ", ".join(prob.chaser.joint_names[j] for j in at)
+        return f"the attitude goal needs joint excursions past the joint limits ({names})"
+    return "the attitude goal could not be met within the iteration budget"
