@@ -89,13 +89,23 @@ def run_campaign(
     """
     spec = campaign if isinstance(campaign, CampaignSpec) else load_campaign(campaign)
     store = CampaignStore(Path(outdir))
+    with store.lock():
+        return _run_locked(spec, store, workers, scheduler, progress, ompl_log, on_payload,
+                           connect_timeout_s)
+
+
+def _run_locked(spec: CampaignSpec, store: CampaignStore, workers: int | None,
+                scheduler: str | None, progress: bool | None, ompl_log: Path | None,
+                on_payload: PayloadFn | None, connect_timeout_s: float) -> CampaignResult:
     client = _dask_client(scheduler, connect_timeout_s) if scheduler else None
     try:
-        store.prepare(spec)
+        notes = store.prepare(spec)
     except BaseException:
         if client is not None:
             client.close()
         raise
+    for note in notes:
+        print(f"ffplan: {note}", file=sys.stderr)
     t0 = time.perf_counter()
     result = CampaignResult(spec, store.root, len(spec.runs))
     pending = [r for r in spec.runs if not store.is_finished(r.run_id)]

@@ -1,25 +1,34 @@
 """The campaign directory: DIR/runs/<run-id>/ (normal run directories), the manifest, errors.
 
-A run is finished exactly when DIR/runs/<run-id>/summary.json exists. Runs are installed
-atomically: written into a hidden temporary sibling, then renamed into place, so a campaign
-killed at any moment leaves finished runs and at most some hidden temporary folders (removed
-on the next start). DIR/campaign.json maps every run ever planned here to the fingerprint of
-its resolved scenario, so a rerun with a changed scenario refuses to mix old and new results.
+A run is finished exactly when DIR/runs/<run-id>/summary.json is an ffplan summary (a JSON
+object with the ffplan version). Runs are installed atomically: written into a hidden temporary
+sibling, then renamed into place, so a campaign killed at any moment leaves finished runs and
+at most some hidden temporary folders (removed on the next start). A run directory whose
+summary.json is not a summary (truncated, edited, ``[]``) is moved to DIR/corrupt/ on the next
+start, said so, and planned again. DIR/campaign.json maps every run ever planned here to the
+fingerprint of its resolved scenario, so a rerun with a changed scenario refuses to mix old and
+new results. DIR/.lock keeps a second campaign from running in the same DIR at the same time.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import shutil
 import tempfile
+import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from ffplan.campaign.spec import CampaignSpec
 from ffplan.errors import OutputError, ScenarioError
+from ffplan.outdir import honour_umask, is_run_directory
 
 MANIFEST = "campaign.json"
+LOCK = ".lock"
 
 
 class CampaignStore:
@@ -35,21 +44,59 @@ class CampaignStore:
             raise OutputError(f"campaign output {self.root} exists and is not a directory")
         self.runs_dir = self.root / "runs"
         self.errors_dir = self.root / "errors"
+        self.corrupt_dir = self.root / "corrupt"
 
-    def prepare(self, spec: CampaignSpec) -> None:
-        """Create the folders, drop stale temporaries, check and update the manifest.
+    @contextlib.contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold DIR/.lock (created with DIR) while a campaign runs in DIR.
+
+        Raises:
+            OutputError: another campaign holds it, or DIR cannot be created.
+        """
+        created = not self.root.exists()
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            fh = open(self.root / LOCK, "a+", encoding="utf-8")
+        except OSError as err:
+            raise OutputError(f"cannot create the campaign directory {self.root}: "
+                              f"{err.strerror or err}") from err
+        try:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as err:
+                fh.seek(0)
+                holder = fh.read().strip() or "?"
+                raise OutputError(f"another campaign (pid {holder}) is running in {self.root}; "
+                                  "wait for it or use another directory") from err
+            fh.seek(0)
+            fh.truncate()
+            fh.write(f"{os.getpid()}\n")
+            fh.flush()
+            yield
+        finally:
+            if created and [p.name for p in self.root.iterdir()] == [LOCK]:
+                shutil.rmtree(self.root, ignore_errors=True)  # nothing came of it: no DIR
+            fh.close()  # releases the lock
+
+    def prepare(self, spec: CampaignSpec) -> list[str]:
+        """Create the folders, drop stale temporaries, set corrupt runs aside, check the manifest.
+
+        Returns:
+            One message per run directory that was set aside to be planned again.
 
         Raises:
             ScenarioError: a finished run in DIR was planned from a different scenario.
             OutputError: DIR holds something that is not a campaign.
         """
-        if self.root.is_dir() and any(self.root.iterdir()) and not (
+        entries = [p.name for p in self.root.iterdir()] if self.root.is_dir() else []
+        if set(entries) - {LOCK} and not (
             (self.root / MANIFEST).is_file() or self.runs_dir.is_dir()
         ):
             raise OutputError(f"{self.root} exists, is not empty and is not a campaign directory")
         self.runs_dir.mkdir(parents=True, exist_ok=True)
         for stale in self.runs_dir.glob(".*"):
             shutil.rmtree(stale, ignore_errors=True)
+        notes = self._set_aside_corrupt(spec)
         manifest = self.read_manifest()
         known: dict[str, str] = manifest.get("runs", {})
         for run in spec.runs:
@@ -62,6 +109,23 @@ class CampaignStore:
         manifest.update({"name": spec.name, "campaign_file": str(spec.path),
                          "scenario": str(spec.scenario_path), "runs": known})
         self._write_json(self.root / MANIFEST, manifest)
+        return notes
+
+    def _set_aside_corrupt(self, spec: CampaignSpec) -> list[str]:
+        """Move run directories whose summary.json is not a summary to DIR/corrupt/."""
+        notes = []
+        for run in spec.runs:
+            path = self.run_dir(run.run_id)
+            if not path.exists() or self.is_finished(run.run_id):
+                continue
+            if not (path / "summary.json").exists():
+                continue  # an incomplete directory from elsewhere: install() replaces it
+            self.corrupt_dir.mkdir(exist_ok=True)
+            aside = self.corrupt_dir / f"{run.run_id}-{time.strftime('%Y%m%d-%H%M%S')}"
+            path.rename(aside)
+            notes.append(f"run {run.run_id}: summary.json is not an ffplan summary (truncated "
+                         f"or edited); moved to {aside} and planned again")
+        return notes
 
     def read_manifest(self) -> dict[str, Any]:
         """DIR/campaign.json, or an empty dict."""
@@ -79,8 +143,8 @@ class CampaignStore:
         return self.runs_dir / run_id
 
     def is_finished(self, run_id: str) -> bool:
-        """Whether the run's directory is in place."""
-        return (self.run_dir(run_id) / "summary.json").is_file()
+        """Whether the run's directory is in place with a readable ffplan summary."""
+        return is_run_directory(self.run_dir(run_id))
 
     def summary(self, run_id: str) -> dict[str, Any]:
         """summary.json of a finished run."""
@@ -98,6 +162,7 @@ class CampaignStore:
             return dest
         tmp = Path(tempfile.mkdtemp(prefix=f".{run_id}.", dir=self.runs_dir))
         try:
+            honour_umask(tmp)
             for rel, content in files.items():
                 target = tmp / rel
                 target.parent.mkdir(parents=True, exist_ok=True)

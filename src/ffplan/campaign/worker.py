@@ -4,6 +4,11 @@ The worker plans, writes the run directory with :func:`ffplan.output.write_run` 
 temporary folder and sends the files back as bytes, so the client alone writes into the
 campaign directory (a Dask worker need not share its filesystem). Every failure comes back as
 a message, never as an exception that would stop the other runs.
+
+The private folder (``ffplan-<pid>-<run-id>-*`` in the temporary directory) is removed when the
+run ends, when a local worker is terminated (SIGTERM, as on Ctrl-C) and when the client it
+serves is gone; a worker killed outright leaves it, and the next run on that machine removes
+the folders of processes that no longer exist.
 """
 
 from __future__ import annotations
@@ -20,6 +25,10 @@ from pathlib import Path
 from typing import Any
 
 from ffplan.campaign.spec import RunSpec
+
+_PREFIX = "ffplan-"
+#: the private folder of the run in progress in this process (removed by the watchdog too)
+_current_tmp: list[Path] = []
 
 
 @dataclass(frozen=True)
@@ -61,12 +70,17 @@ def execute_run(task: RunTask) -> RunPayload:
     from ffplan.errors import FfplanError
     from ffplan.output import write_run
     from ffplan.pipeline import plan
+    from ffplan.preflight import preflight
 
     t0 = time.perf_counter()
     spec = task.spec
-    tmp = Path(tempfile.mkdtemp(prefix=f"ffplan-{spec.run_id}-"))
+    remove_stale_folders()
+    tmp = Path(tempfile.mkdtemp(prefix=f"{_PREFIX}{os.getpid()}-{spec.run_id}-"))
+    _current_tmp.append(tmp)
     try:
-        outcome = plan(spec.scenario(), n_threads=task.n_threads)
+        scenario = spec.scenario()
+        preflight(scenario)
+        outcome = plan(scenario, n_threads=task.n_threads)
         outdir = write_run(outcome, tmp / spec.run_id)
         files = {str(f.relative_to(outdir)): f.read_bytes()
                  for f in sorted(outdir.rglob("*")) if f.is_file()}
@@ -79,21 +93,49 @@ def execute_run(task: RunTask) -> RunPayload:
         return RunPayload(spec.run_id, error=f"{type(err).__name__}: {err}\n{tb}",
                           wall_s=time.perf_counter() - t0)
     finally:
+        _current_tmp.remove(tmp)
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def remove_stale_folders() -> None:
+    """Remove the private folders of runs whose process no longer exists."""
+    for folder in Path(tempfile.gettempdir()).glob(f"{_PREFIX}*-*"):
+        pid = folder.name[len(_PREFIX):].split("-", 1)[0]
+        if not pid.isdigit() or int(pid) == os.getpid() or not folder.is_dir():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(folder, ignore_errors=True)
+        except PermissionError:  # another user's process
+            continue
+
+
+def _remove_current() -> None:
+    for folder in list(_current_tmp):
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def init_local_worker(parent_pid: int) -> None:
     """Initializer of a local pool worker: leave Ctrl-C to the client; die with the client.
 
-    The client terminates the pool on Ctrl-C. If the client is killed outright, a watchdog
-    thread notices the orphaning within a second and exits, so no run keeps computing.
+    The client terminates the pool on Ctrl-C (SIGTERM: the run's folder is removed on the way
+    out). If the client is killed outright, a watchdog thread notices the orphaning within a
+    second, removes the folder and exits, so no run keeps computing.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def terminate(signum: int, frame: object) -> None:
+        _remove_current()
+        os._exit(128 + signum)
+
+    signal.signal(signal.SIGTERM, terminate)
 
     def watch() -> None:
         while True:
             time.sleep(1.0)
             if os.getppid() != parent_pid:
+                _remove_current()
                 os._exit(1)
 
     threading.Thread(target=watch, daemon=True, name="ffplan-orphan-watch").start()
