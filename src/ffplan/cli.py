@@ -137,9 +137,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from ffplan.preflight import preflight
     from ffplan.scenario import load_scenario
 
-    for name, value in (("--seed", args.seed), ("--n-vertices", args.n_vertices)):
-        if value is not None and value < (0 if name == "--seed" else 1):
-            return _fail(f"{name} must be {'≥ 0' if name == '--seed' else '≥ 1'}, got {value}")
+    for name, value, least in (("--seed", args.seed, 0), ("--n-vertices", args.n_vertices, 2)):
+        if value is not None and value < least:
+            return _fail(f"{name} must be ≥ {least}, got {value}")
     scenario = load_scenario(args.scenario)
     scenario = scenario.with_overrides(seed=args.seed, n_vertices=args.n_vertices,
                                        algorithm=args.planner)

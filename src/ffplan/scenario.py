@@ -392,7 +392,8 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
     rrt_n = t.get("rrt_n_vertices")
     return PlannerSettings(
         algorithm=algo,
-        n_vertices=r.number(t, "planner", "n_vertices", d.n_vertices, positive=True, integer=True),
+        n_vertices=_at_least(r, "n_vertices", 2, r.number(t, "planner", "n_vertices",
+                                                          d.n_vertices, integer=True)),
         k_rk=k_rk,
         t_rk=r.number(t, "planner", "t_rk", d.t_rk, positive=True),
         k_bi=k_bi,
@@ -412,8 +413,8 @@ def _planner(r: _Reader, t: dict[str, Any]) -> PlannerSettings:
         control_subset=subset,
         exact_arrival=bool(t.get("exact_arrival", d.exact_arrival)),
         clearance=_clearance(r, t, d.clearance),
-        rrt_n_vertices=None if rrt_n is None else r.number(t, "planner", "rrt_n_vertices", None,
-                                                           positive=True, integer=True),
+        rrt_n_vertices=None if rrt_n is None else _at_least(r, "rrt_n_vertices", 2, r.number(
+            t, "planner", "rrt_n_vertices", None, integer=True)),
     )
 
 
@@ -481,6 +482,13 @@ def _clearance(r: _Reader, t: dict[str, Any], default: float) -> float:
     value: float = r.number(t, "planner", "clearance", default)
     if value < 0:
         raise r.fail("[planner] clearance", f"must be ≥ 0 (m), got {value!r}")
+    return value
+
+
+def _at_least(r: _Reader, key: str, bound: int, value: int) -> int:
+    if value < bound:
+        raise r.fail(f"[planner] {key}", f"must be ≥ {bound} (a tree of one vertex is only its "
+                     f"root), got {value!r}")
     return value
 
 
