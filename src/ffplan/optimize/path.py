@@ -14,6 +14,7 @@ path within them: the limits are box constraints on X, exact at every u.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import BSpline
@@ -21,6 +22,13 @@ from scipy.interpolate import BSpline
 from ffplan._types import FloatArray
 
 DEGREE = 3
+
+
+@lru_cache(maxsize=4)
+def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss–Legendre nodes and weights on [0, 1]."""
+    u, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (u + 1.0), 0.5 * w
 
 
 def _knots(n_ctrl: int) -> FloatArray:
@@ -110,8 +118,7 @@ class SplinePath:
         the optimiser leaves it only as far as the constraints demand. The small curvature term
         keeps Q well conditioned where control points crowd.
         """
-        u, w = np.polynomial.legendre.leggauss(n_quad)
-        u, w = 0.5 * (u + 1.0), 0.5 * w
+        u, w = _gauss_legendre(n_quad)
         Q = np.zeros((self.K, self.K))
         B = np.zeros((self.K, self.n_joints))
         for order, weight in ((1, 1.0), (2, smoothing)):

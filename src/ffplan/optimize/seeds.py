@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
@@ -71,6 +72,18 @@ class _EdgeChecker:
         self.lo, self.hi = chaser.lower_limits, chaser.upper_limits
         self.checks = 0
 
+    def collides(self, q: FloatArray) -> FloatArray:
+        """Collision (with the planning margin) of a few configurations, on one thread.
+
+        Edges are short batches: a thread pool costs more than it saves on them.
+        """
+        scene = self.scene
+        if scene.options.method != "coal" or scene.n_pairs == 0:
+            return np.asarray(scene.collides(q, with_margin=True), dtype=bool)
+        pool = scene.margin_pool if scene.margin_pool is not None else scene.pool
+        q = np.ascontiguousarray(q, dtype=float)
+        return np.asarray(pin.computeCollisionsInParallel(1, pool, q.T, True), dtype=bool)
+
     def _att0(self, att: FloatArray) -> FloatArray | float:
         return float(att.reshape(-1)[0]) if self.kin.planar else att
 
@@ -89,7 +102,7 @@ class _EdgeChecker:
         att = attitude_along(self.kin, pts, self._att0(att0))
         q = place_along(self.chaser, self.kin, pts, att, self.r_cm).q
         self.checks += pts.shape[0]
-        free = not bool(np.any(self.scene.collides(q, with_margin=True)))
+        free = not bool(np.any(self.collides(q)))
         return free, np.atleast_1d(np.asarray(att[-1], dtype=float))
 
 

@@ -218,7 +218,12 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
                 # left at the trial point by a minimum-norm step in the energy's metric
                 soc = _second_order_correction(ev_new, J_att, J_ee, H_x, free_idx, nx)
                 if soc is not None:
-                    ev_soc = p.evaluate(X_new + soc.reshape(K, n))
+                    X_soc = X_new + soc.reshape(K, n)
+                    X_soc[:-1] = np.clip(X_soc[:-1], lo, hi)  # the correction keeps the limits
+                    X_soc[-1] = np.clip(p.target.goal_joints + X_soc[-1], lo, hi) \
+                        - p.target.goal_joints if p.free_goal else 0.0
+                    soc = (X_soc - X_new).reshape(-1)
+                    ev_soc = p.evaluate(X_soc)
                     ratio_soc = (merit(ev, mu) - merit(ev_soc, mu)) / model_drop
                     if ratio_soc > ratio:
                         step, X_new, ev_new, ratio = step + soc, ev_soc.X, ev_soc, ratio_soc

@@ -105,12 +105,12 @@ def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_r
     """(u of the output samples, nominal duration T0) for a path given on a fine grid.
 
     The output spacing keeps every joint's change between rows below ``max_joint_step_rad``
-    (so linear interpolation between rows stays near the path), with at least 1,001 rows.
+    (so linear interpolation between rows stays near the path), with at least 501 rows.
     """
     from ffplan.trajectory.timing import sample_times
 
     rate = np.max(np.abs(np.diff(theta_path, axis=0))) * (theta_path.shape[0] - 1)  # per u
-    n = int(np.clip(np.ceil(rate / max_joint_step_rad), 1000, 40000))
+    n = int(np.clip(np.ceil(rate / max_joint_step_rad), 500, 40000))
     T0 = n * sample_dt
     s = sample_times(np.array([0.0, T0]), sample_dt)
     return s / s[-1], T0
@@ -118,7 +118,7 @@ def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_r
 
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
           seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
-          max_joint_step_rad: float = 1e-3) -> SteerResult:
+          max_joint_step_rad: float = 2e-3) -> SteerResult:
     """Find a joint path that reaches the goal attitude and end effector, collision-free.
 
     Args:
