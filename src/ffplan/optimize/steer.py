@@ -98,6 +98,8 @@ class _Best:
     residual_deg: float = np.inf
     limiter: str = ""
     seed: str = ""
+    u: FloatArray | None = None
+    theta: FloatArray | None = None
 
 
 def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
@@ -152,11 +154,12 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
                                    "time_s": time.perf_counter() - t0})
                 return res
             if why[0] < best.residual_deg:
-                best = _Best(why[0], why[1], seed.name)
+                best = _Best(why[0], why[1], seed.name, why[2], why[3])
         if time.perf_counter() - t0 > o.time_limit_s:
             break
-    u = np.linspace(0.0, 1.0, 2)
-    theta = np.vstack([target.start_joints, target.goal_joints])
+    u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
+    theta = np.vstack([target.start_joints, target.goal_joints]) if best.theta is None \
+        else best.theta  # the closest attempt, so that the run shows what was reached
     if not tried:
         reason = "no seed path: every seed collides or leaves the joint limits"
     else:
@@ -172,8 +175,8 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
 
 def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget, seed: Seed,
              n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
-             t0: float) -> tuple[SteerResult | None, int, tuple[float, str]]:
-    """One seed at one resolution: (result or None, iterations, (residual °, limiter))."""
+             t0: float) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
+    """One seed at one resolution: (result or None, iterations, (residual °, limiter, u, θ))."""
     path = SplinePath(target.start_joints, target.goal_joints, n_free)
     if seed.waypoints.shape[0] == 2:
         X0 = path.straight()
@@ -194,12 +197,14 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
         its += more
     for _ in range(o.max_refinements + 1):
         if not res.feasible:
-            return None, its, (np.rad2deg(res.attitude_residual_rad), _limiter(prob, res, o))
+            ev = prob.evaluate(res.X, proximity=False)  # against the goal, not an aim
+            return None, its, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
+                               _limiter(prob, res, o), prob.u, ev.theta)
         u_out, T0 = output_parameters(prob.smp.theta(res.X), sample_dt, max_joint_step_rad)
         X, ok_polish = _polish(prob, res.X, u_out, o.tol_rad)
         if not ok_polish:
             return None, its, (np.rad2deg(res.attitude_residual_rad),
-                               "the polish on the output samples did not converge")
+                               "the polish on the output samples did not converge", None, None)
         fine = path.sample(u_out)
         theta_f = fine.theta(X)
         dips = _below_margin(chaser, scene, prob, theta_f, o.margin_m)
@@ -212,13 +217,13 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
                       "constraint_samples": int(prob.u.size),
                       "output_samples": int(u_out.size),
                       "goal_joints": [float(x) for x in goal]}
-            return SteerResult(True, "", u_out, theta_f, goal, report), its, (0.0, "")
+            return SteerResult(True, "", u_out, theta_f, goal, report), its, (0.0, "", None, None)
         # samples between the optimiser's that dip below the margin join the constraints
         prob.set_samples(np.unique(np.concatenate([prob.u, u_out[dips]])))
         res = solve_sqp(prob, X, sqp_opts)
         its += res.iterations
     return None, its, (np.rad2deg(res.attitude_residual_rad),
-                       "output samples keep dipping below the clearance")
+                       "output samples keep dipping below the clearance", None, None)
 
 
 def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:
