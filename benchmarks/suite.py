@@ -1,0 +1,149 @@
+"""The steering suite: every task × seeds × planners, to a verified plan.
+
+    python benchmarks/suite.py                       # models/scenarios/suite/*.toml, 5 seeds
+    python benchmarks/suite.py --seeds 2 --planners optimize
+    python benchmarks/suite.py models/scenarios/paper_planar.toml --seeds 5
+
+Each run is planned in this process (``ffplan.pipeline.plan``), written as a run directory and
+checked by ``ffplan verify``'s replay of trajectory.csv (no forward simulation: that is the
+replay test of the contract). "Time" is plan + write + verify wall time. A run counts as a
+success when the plan says so *and* the replay is within the scenario's tolerances,
+collision-free and within the joint limits. Prints a table and writes
+benchmarks/results/suite.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> dict[str, Any]:
+    from ffplan.errors import FfplanError
+    from ffplan.output import write_run
+    from ffplan.pipeline import plan
+    from ffplan.scenario import load_scenario
+    from ffplan.simulation.verify import verify_run
+
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"task": scenario.stem, "planner": planner, "seed": seed}
+    try:
+        sc = load_scenario(scenario).with_overrides(algorithm=planner, seed=seed,
+                                                    n_vertices=n_vertices)
+        out = plan(sc)
+        with tempfile.TemporaryDirectory() as tmp:
+            run = write_run(out, Path(tmp) / "run")
+            v = verify_run(run, forward=False)
+    except FfplanError as err:
+        row.update(success=False, reason=f"{type(err).__name__}: {err}",
+                   time_s=time.perf_counter() - t0)
+        return row
+    s = out.summary
+    steering = s.get("steering", {})
+    row.update(
+        success=bool(s["success"] and v.ok),
+        reason=s["reason"],
+        time_s=time.perf_counter() - t0,
+        planning_time_s=s["planning_time_s"],
+        gap_deg=s["straight_path_gap_deg"],
+        ee_error_m=v.report["replay_end_effector_error_m"],
+        attitude_error_deg=v.report["replay_base_attitude_error_deg"],
+        collision_free=v.report["collision_free"],
+        within_limits=v.report["within_joint_limits"],
+        min_clearance_m=steering.get("min_clearance_m"),
+        largest_joint_deviation_rad=steering.get("largest_joint_deviation_rad"),
+        seed_path=steering.get("seed"),
+    )
+    return row
+
+
+def _fmt(x: float | None, spec: str) -> str:
+    return "–" if x is None else format(x, spec)
+
+
+def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["task"], r["planner"]), []).append(r)
+    out = []
+    for (task, planner), rs in groups.items():
+        ok = [r for r in rs if r["success"]]
+        times = [r["time_s"] for r in ok]
+        gaps = [r["gap_deg"] for r in rs if "gap_deg" in r]
+        out.append({
+            "task": task, "planner": planner,
+            "gap_deg": gaps[0] if gaps else None,
+            "runs": len(rs), "successes": len(ok),
+            "median_time_s": statistics.median(times) if times else None,
+            "worst_time_s": max(times) if times else None,
+            "worst_ee_error_m": max((r["ee_error_m"] for r in ok), default=None),
+            "worst_attitude_error_deg": max((r["attitude_error_deg"] for r in ok), default=None),
+            "min_clearance_m": min((r["min_clearance_m"] for r in ok
+                                    if r.get("min_clearance_m") is not None), default=None),
+            "largest_joint_deviation_rad": max((r["largest_joint_deviation_rad"] for r in ok
+                                                if r.get("largest_joint_deviation_rad")
+                                                is not None), default=None),
+        })
+    return out
+
+
+def print_table(summary: list[dict[str, Any]]) -> None:
+    print(f"| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
+          f"worst ee error (m) | worst attitude error (°) | min clearance (m) | "
+          f"largest joint deviation (rad) |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    for g in summary:
+        print(f"| {g['task']} | {_fmt(g['gap_deg'], '.2f')} | {g['planner']} | "
+              f"{g['successes']}/{g['runs']} | {_fmt(g['median_time_s'], '.2f')} | "
+              f"{_fmt(g['worst_time_s'], '.2f')} | {_fmt(g['worst_ee_error_m'], '.1e')} | "
+              f"{_fmt(g['worst_attitude_error_deg'], '.1e')} | "
+              f"{_fmt(g['min_clearance_m'], '.4f')} | "
+              f"{_fmt(g['largest_joint_deviation_rad'], '.2f')} |")
+    runs = sum(g["runs"] for g in summary if g["planner"] == "optimize")
+    ok = sum(g["successes"] for g in summary if g["planner"] == "optimize")
+    if runs:
+        print(f"\noptimize: {ok}/{runs} task × seed runs succeed ({100 * ok / runs:.0f} %)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenarios", nargs="*", type=Path,
+                    help="scenario files (default: models/scenarios/suite/*.toml)")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--planners", nargs="+", default=["optimize", "birrt"])
+    ap.add_argument("--n-vertices", type=int, default=None,
+                    help="birrt vertices per tree (default: the scenario's)")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "suite.json")
+    args = ap.parse_args(argv)
+    files = args.scenarios or sorted((ROOT / "models" / "scenarios" / "suite").glob("*.toml"))
+    if not files:
+        print("no scenarios", file=sys.stderr)
+        return 2
+    rows = []
+    for f in files:
+        for planner in args.planners:
+            for seed in range(1, args.seeds + 1):
+                r = run_one(f, planner, seed, args.n_vertices if planner != "optimize" else None)
+                rows.append(r)
+                print(f"  {r['task']:<28} {planner:<9} seed {seed}: "
+                      f"{'ok ' if r['success'] else 'FAIL'} {r['time_s']:6.2f} s "
+                      f"{'' if r['success'] else r['reason'][:110]}", flush=True)
+    summary = table(rows)
+    print()
+    print_table(summary)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"rows": rows, "summary": summary}, indent=2, default=str))
+    print(f"\nwrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
