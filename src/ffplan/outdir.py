@@ -122,10 +122,10 @@ def reserve_outdir(outdir: Path | str, overwrite: bool = False) -> OutputLocatio
     if resolved == cwd or cwd.is_relative_to(resolved):
         raise OutputError(f"output directory {given} is the current directory or holds it; "
                           "give a new or run directory below it (e.g. -o runs/x)")
-    replace = _check_existing(given, target, overwrite)
     parent, created = _make_parents(given, target.parent)
     try:
-        _clean_stale(parent, target.name)
+        _clean_stale(parent, target.name)  # may bring back a run lost by an earlier kill
+        replace = _check_existing(given, target, overwrite)
         try:
             tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.{_NEW}-{os.getpid()}-",
                                         dir=parent))
