@@ -1,4 +1,4 @@
-"""(Re)build the bundled 3D chasers: models/ur5_chaser.urdf and models/panda_chaser.urdf.
+"""(Re)build the bundled 3D chasers: models/ur5_chaser.urdf, panda_chaser.urdf, xarm7_chaser.urdf.
 
 Run from anywhere:  python models/build_chasers.py
 
@@ -32,6 +32,7 @@ MOUNT_RPY = (0.0, math.pi / 2.0, 0.0)  # arm base z-axis along satellite +x (rad
 CHASERS = {
     "ur5_chaser": ("ur5", "tool0", 6, (0.0, -1.57, 1.57, 0.0, 0.0, 0.0)),
     "panda_chaser": ("panda", "panda_hand_tcp", 7, (0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.0)),
+    "xarm7_chaser": ("xarm7", "link_eef", 7, (0.0, 0.0, 0.0, 1.57, 0.0, 1.57, 0.0)),
 }
 
 
@@ -73,6 +74,8 @@ def main() -> None:
         ratio = arm_mass / body.mass
         print(f"  arm/satellite mass ratio {ratio:.4f}, system mass {chaser.total_mass:.4f} kg")
         print(f"  mount xyz {MOUNT_XYZ} m, rpy (0, pi/2, 0) rad")
+        effort = ", ".join(f"{e:g}" for e in chaser.model.effortLimit[chaser.nv_base:])
+        print(f"  effort limits ({effort}) N m")
         turn = ", ".join(f"{t:.3f}" for t in satellite_turn(chaser, theta))
         print(f"  satellite turn per joint at theta={theta}: ({turn}) rad/rad")
 

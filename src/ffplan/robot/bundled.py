@@ -27,6 +27,7 @@ BUNDLED_MODELS: dict[str, BundledModel] = {
     "paper_planar_2dof": BundledModel("paper_planar_2dof.urdf", "planar", "end_effector"),
     "ur5_chaser": BundledModel("ur5_chaser.urdf", "free-flyer", "tool0"),
     "panda_chaser": BundledModel("panda_chaser.urdf", "free-flyer", "panda_hand_tcp"),
+    "xarm7_chaser": BundledModel("xarm7_chaser.urdf", "free-flyer", "link_eef"),
 }
 
 
