@@ -66,7 +66,8 @@ def changed(a: np.ndarray, b: np.ndarray) -> float:
 
 def colours(img: np.ndarray) -> int:
     """Distinct colours of a screenshot."""
-    return len(np.unique(img.reshape(-1, 3), axis=0))
+    packed = (img[..., 0].astype(np.int64) << 16) | (img[..., 1] << 8) | img[..., 2]
+    return int(np.unique(packed).size)  # one integer per pixel: fast on tall pages
 
 
 def near(img: np.ndarray, rgb: tuple[int, int, int], tol: int = 12) -> int:

@@ -74,6 +74,7 @@ def mass_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[float, Path]:
     runs = {}
     for scale in (0.5, 1.0, 1.5):
         scaled = dataclasses.replace(scenario, base_mass_scale=scale)
-        outcome = plan(scaled.with_overrides(n_vertices=300, batch_size=8), n_threads=1)
+        outcome = plan(scaled.with_overrides(n_vertices=300, batch_size=8, exact_arrival=False),
+                       n_threads=1)
         runs[scale] = write_run(outcome, base / f"scale{scale:g}")
     return runs

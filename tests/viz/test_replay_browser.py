@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.viz.browser import SKIP_NO_BROWSER, Camera, changed
+from tests.viz.browser import SKIP_NO_BROWSER, Camera, changed, colours
 
 from ffplan.cli import main
 from ffplan.viz.static_page import SceneRecorder
@@ -42,7 +42,7 @@ def test_scene_is_drawn_and_changes_as_the_animation_plays(page, planar_run, tmp
     start = cam.shoot(page, "#t=0")
     end = cam.shoot(page, f"#t={duration:.3f}")
     # drawn: far from an empty Meshcat viewer, many colours, the red obstacle visible
-    assert len(np.unique(start.reshape(-1, 3), axis=0)) > 200
+    assert colours(start) > 200
     assert changed(start, empty) > 0.03
     assert _red(start) > 200 and _red(empty) < 20
     # the arm and the satellite move between the first and the last frame
