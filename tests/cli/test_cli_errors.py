@@ -1,0 +1,57 @@
+"""Exit codes 2 and 3 beyond scenarios: compose arguments, internal errors, --help."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ffplan.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "models" / "scenarios" / "paper_planar.toml"
+
+
+@pytest.mark.parametrize("args, key", [
+    (["--mount", "nan", "0", "0", "0", "0", "0"], "--mount"),
+    (["--mount", "0", "0", "inf", "0", "0", "0"], "--mount"),
+    (["--satellite-mass", "-3"], "--satellite-mass"),
+    (["--satellite-mass", "nan"], "--satellite-mass"),
+    (["--satellite-size", "1", "0", "1"], "--satellite-size"),
+])
+def test_compose_refuses_non_finite_numbers(args: list[str], key: str, tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "chaser.urdf"
+    assert main(["compose", "--arm", "ur5", "-o", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0]
+    assert not out.exists()
+
+
+def test_an_internal_error_is_exit_3_with_a_short_report(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    def broken(*args: object, **kwargs: object) -> None:
+        raise ValueError("`x` must contain at least 2 elements.")
+
+    monkeypatch.setattr("ffplan.pipeline.plan", broken)
+    out = tmp_path / "out"
+    code = main(["plan", str(PAPER), "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 3
+    (line,) = err.strip().splitlines()
+    assert line.startswith("ffplan: internal error: ValueError") and "report" in line
+    assert "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_help_names_the_exit_codes_not_design_md(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--help"]) == 0
+    text = capsys.readouterr().out
+    assert "DESIGN" not in text
+    assert "3 internal error" in " ".join(text.split())
+
+
+def test_a_usage_error_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan"]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
