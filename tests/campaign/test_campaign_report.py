@@ -178,3 +178,39 @@ def test_stale_temporaries_are_removed_and_changed_scenarios_refused(campaign, t
 
     with pytest.raises(ScenarioError, match="different scenario"):
         store.prepare(load_campaign(other))
+
+
+def test_figs_16_18_take_one_bi_rrt_run_per_mass_first_seed_and_grid_values(campaign):
+    from ffplan.campaign.report_figures import mass_case_records, mass_keys
+    from ffplan.campaign.results import collect
+
+    spec, store = campaign
+    assert mass_keys(spec) == ["base_mass_scale"]
+    records = collect(spec, store)
+    picked = [r.spec.run_id for r in mass_case_records(spec, records)]
+    assert picked == ["birrt-seed001-n_vertices=100-base_mass_scale=0.5",
+                      "birrt-seed001-n_vertices=100-base_mass_scale=1"]
+    # without the first seed's run of a case, that case takes its first finished run
+    later = [r for r in records if r.spec.run_id != picked[1]]
+    assert [r.spec.run_id for r in mass_case_records(spec, later)] == [
+        picked[0], "birrt-seed001-n_vertices=200-base_mass_scale=1"]
+    assert mass_case_records(spec, [r for r in records if r.spec.planner != "birrt"]) == []
+
+
+def test_figs_16_18_only_when_the_grid_varies_the_satellite(tmp_path):
+    from ffplan.campaign.report_figures import mass_keys
+
+    varied = tmp_path / "m.toml"
+    varied.write_text(f'scenario = "{PAPER}"\n[grid]\nn_vertices = [100]\n'
+                      '"robot.base_mass" = [30.0, 60.0]\n')
+    assert mass_keys(load_campaign(varied)) == ["robot.base_mass"]
+    plain = tmp_path / "p.toml"
+    plain.write_text(f'scenario = "{PAPER}"\n[grid]\nn_vertices = [100, 200]\n')
+    spec = load_campaign(plain)
+    assert mass_keys(spec) == []
+    store = CampaignStore(tmp_path / "out")
+    store.prepare(spec)  # no run finished yet: the reports are still written
+    write_reports(spec, store)
+    assert "Figs 16–18" not in (store.root / "report.md").read_text()
+    page = (store.root / "report.html").read_text()
+    assert "Figs 16–18" not in page and "0 of 2 runs finished" in page

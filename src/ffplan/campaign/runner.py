@@ -3,8 +3,9 @@
 Runs already finished in DIR are skipped, the rest are handed to the workers, and each run is
 installed into DIR/runs/<run-id>/ the moment it comes back, so an interrupted campaign loses
 only the runs in flight. Ctrl-C terminates the local workers (or cancels the Dask futures) and
-returns; the next start with the same DIR resumes. results.csv and report.md are rewritten at
-the end from every finished run of the campaign.
+returns; the next start with the same DIR resumes. results.csv, the figures, report.md and
+report.html are rewritten at the end of every start that is not interrupted (a start that
+finds every run finished only rewrites them) from every finished run of the campaign.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ class CampaignResult:
         failed: run id → error message of runs that raised (retried on the next start).
         interrupted: stopped by Ctrl-C before the end.
         wall_s: wall time, s.
-        reports: report files written (results.csv, report.md, figures).
+        reports: report files written (results.csv, figures, report.md, report.html).
     """
 
     spec: CampaignSpec

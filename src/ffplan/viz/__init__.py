@@ -12,6 +12,7 @@ from typing import Any
 _EXPORTS = {
     "RunData": "ffplan.viz.run_data",
     "load_run_data": "ffplan.viz.run_data",
+    "mass_case_figures": "ffplan.viz.fig_cases",
     "paper_figures": "ffplan.viz.figures",
     "replay_html": "ffplan.viz.replay",
     "serve_replay": "ffplan.viz.replay",
