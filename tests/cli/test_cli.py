@@ -91,7 +91,7 @@ def test_small_plan_verify_and_reproducible(tmp_path, capsys):
                 "model_urdf", "joint_names", "end_effector_frame", "versions"):
         assert key in summary
     assert summary["success"] == (c1 == 0)
-    assert Path(summary["model_urdf"]).is_file()
+    assert summary["model_urdf"] == "model.urdf" and (out1 / "model.urdf").is_file()
     # the trajectory starts at the start joints at rest and the attitude starts at 0
     rows = np.loadtxt(out1 / "trajectory.csv", delimiter=",", skiprows=1)
     header = (out1 / "trajectory.csv").read_text().splitlines()[0].split(",")
