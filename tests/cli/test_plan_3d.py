@@ -67,7 +67,9 @@ def test_ur5_capture_small(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     summary = _plan_and_verify(UR5, out, capsys, "--n-vertices", "400")
     assert summary["end_effector_frame"] == "tool0"
     assert summary["joint_names"][0] == "shoulder_pan_joint" and len(summary["joint_names"]) == 6
-    assert Path(summary["model_urdf"]).name == "ur5_chaser.urdf"
+    assert summary["model_urdf"] == "model.urdf"
+    assert summary["model_source"] == {"model": "ur5_chaser", "base_mass": 100.0,
+                                       "base_inertia": [16.67, 16.67, 16.67]}
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[-7:] == ["base_qx", "base_qy", "base_qz", "base_qw", "ee_x", "ee_y", "ee_z"]
     rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
