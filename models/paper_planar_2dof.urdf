@@ -4,7 +4,7 @@
   0.5 m x 0.5 m) carrying a 2-DoF arm whose first joint sits at (0.4, 0) m from the satellite
   centre of mass. Links are 0.6 m long, 4.5 / 1.5 kg, CoM at 0.3 m along the link,
   0.135 / 0.045 kg m^2 about their CoM. The root link's origin is the satellite CoM; load it with
-  a planar root joint (pin.JointModelPlanar), which the "planar" in the file name selects.
+  a planar root joint (pin.JointModelPlanar): every joint turns about z, which ffplan detects.
   Only the z inertias act in planar motion; the x/y entries are those of a thin plate/rod and
   exist only so the file describes a physical 3D body.
 -->
