@@ -55,3 +55,32 @@ def test_help_names_the_exit_codes_not_design_md(capsys: pytest.CaptureFixture[s
 def test_a_usage_error_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
+
+
+@pytest.mark.parametrize("text, expect", [
+    (URDF[:700], "cannot parse URDF"),
+    (URDF.replace('upper="2.6179938779914944"', 'upper="nan"', 1), "not a valid float"),
+    ("not xml at all", "cannot parse URDF"),
+    (URDF.replace('<mass value="60.0"/>', '<mass value="-60.0"/>', 1), "negative mass"),
+    (URDF.replace('lower="-2.6179938779914944" upper="2.6179938779914944"',
+                  'lower="1" upper="-1"', 1), "lower limit is not below"),
+])
+def test_info_on_a_broken_urdf_is_one_line_without_urdfdom_output(
+        text: str, expect: str, tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    assert main(["info", str(path)]) == 2
+    out, err = capfd.readouterr()
+    (line,) = err.strip().splitlines()  # urdfdom's own "Error: ... at line N" lines are gone
+    assert expect in line and str(path) in line and out == ""
+
+
+def test_a_scenario_with_a_byte_order_mark_loads(tmp_path: Path) -> None:
+    from ffplan.scenario import load_scenario
+
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + PAPER.read_bytes())
+    assert load_scenario(path).name == "paper_planar"
