@@ -54,22 +54,31 @@ def joint_torques(
     Returns:
         (N, n) torques (N·m).
     """
+    from ffplan.robot.kinematics import BatchKinematics
+
     model = chaser.model
     data = model.createData()
     nvb = chaser.nv_base
     theta = np.atleast_2d(theta)
     dtheta = np.atleast_2d(dtheta)
     ddtheta = np.atleast_2d(ddtheta)
+    # the zero-momentum base twist of every sample in one batched call (base frame)
+    V = BatchKinematics(model).momentum_map(theta)
+    V = V[:, [0, 1, 5]] if chaser.base == "planar" else V
+    v_base = np.einsum("bij,bj->bi", V, dtheta)
     out = np.empty_like(theta)
+    a = np.zeros(model.nv)
+    v = np.zeros(model.nv)
+    q = chaser.neutral_q(theta[0])
     for k in range(theta.shape[0]):
-        q = chaser.neutral_q(theta[k])
-        v = np.concatenate([momentum_map(chaser, theta[k]) @ dtheta[k], dtheta[k]])
-        a = np.concatenate([np.zeros(nvb), ddtheta[k]])
-        f = np.array(pin.rnea(model, data, q, v, a))
-        M = np.array(pin.crba(model, data, q))
-        M = np.triu(M) + np.triu(M, 1).T
-        a_b = -np.linalg.solve(M[:nvb, :nvb], f[:nvb])
-        out[k] = f[nvb:] + M[nvb:, :nvb] @ a_b
+        q[chaser.nq_base :] = theta[k]
+        v[:nvb], v[nvb:] = v_base[k], dtheta[k]
+        a[nvb:] = ddtheta[k]
+        f = pin.rnea(model, data, q, v, a)
+        M = pin.crba(model, data, q)  # upper triangle filled
+        M_bb = np.triu(M[:nvb, :nvb]) + np.triu(M[:nvb, :nvb], 1).T
+        a_b = -np.linalg.solve(M_bb, f[:nvb])
+        out[k] = f[nvb:] + M[:nvb, nvb:].T @ a_b
     return out
 
 

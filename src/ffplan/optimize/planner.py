@@ -5,7 +5,9 @@ Seeds, in order (each built only if the earlier ones failed):
 1. the straight joint path to the goal joints, when it is collision-free;
 2. kinematic RRT-Connect paths in joint space (coal edge checks), several random seeds: other
    ways around the obstacles;
-3. the same for the other inverse-kinematics branches of the goal (end-effector goals only).
+3. the same for the other inverse-kinematics branches of the goal (end-effector goals only);
+4. the connected, smoothed path of the paper's bi-RRT (at most ``BIRRT_SEED_VERTICES`` per
+   tree): kinodynamic trees that also explore the attitude.
 
 The bi-RRT of the paper reaches the same optimiser through its arrival stage
 (:func:`steer_arrival`): its connected, smoothed path is the seed.
@@ -31,6 +33,8 @@ if TYPE_CHECKING:
 RRT_SEEDS = 3
 #: inverse-kinematics branches tried (the documented choice first)
 MAX_BRANCHES = 3
+#: largest tree of the bi-RRT seed (vertices per tree)
+BIRRT_SEED_VERTICES = 3000
 
 
 def steer_target(problem: Problem) -> SteerTarget:
@@ -105,6 +109,29 @@ def seeds(problem: Problem) -> Iterator[Seed]:
         if k == 0:
             branches = _branches(problem)
         k += 1
+    birrt = _birrt_seed(problem)
+    if birrt is not None:
+        yield birrt
+
+
+def _birrt_seed(problem: Problem) -> Seed | None:
+    """The paper planner's connected and smoothed path, as a seed."""
+    from ffplan.planning.birrt import BiRRTOptions, build_birrt
+    from ffplan.trajectory import joint_path_from_trees, moving_average
+
+    p = problem.scenario.planner
+    opts = BiRRTOptions(n_vertices=min(p.n_vertices, BIRRT_SEED_VERTICES), k_bi=p.k_bi,
+                        batch_size=p.batch_size, seed=p.seed)
+    try:
+        result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts)
+        ia, ib = result.pair
+        path = joint_path_from_trees(problem.system, result.trees[0], result.trees[1], ia, ib)
+    except (ValueError, IndexError):
+        return None
+    theta = moving_average(path.theta, p.smoothing_window)
+    if theta.shape[0] < 3:
+        return None
+    return Seed("bi-rrt path", theta, problem.goal_joints)
 
 
 def plan_path(problem: Problem) -> SteerResult:

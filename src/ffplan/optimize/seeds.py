@@ -37,7 +37,7 @@ class RRTConnectOptions:
         sample_span_rad: continuous joints are sampled within this of the start/goal range.
     """
 
-    step_rad: float = 0.3
+    step_rad: float = 0.6
     edge_step_rad: float = 0.02
     max_vertices: int = 4000
     shortcut_rounds: int = 60
