@@ -117,9 +117,12 @@ def reserve_outdir(outdir: Path | str, overwrite: bool = False) -> OutputLocatio
     target = Path(os.path.abspath(given))
     if target.is_symlink():
         raise OutputError(f"output path {given} is a symbolic link; give the directory itself")
-    cwd = Path.cwd().resolve()
+    try:
+        cwd: Path | None = Path.cwd().resolve()
+    except OSError:  # the current directory was removed: nothing of it can be emptied
+        cwd = None
     resolved = target.resolve()
-    if resolved == cwd or cwd.is_relative_to(resolved):
+    if cwd is not None and (resolved == cwd or cwd.is_relative_to(resolved)):
         raise OutputError(f"output directory {given} is the current directory or holds it; "
                           "give a new or run directory below it (e.g. -o runs/x)")
     parent, created = _make_parents(given, target.parent)

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import io
+import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -84,3 +87,19 @@ def test_a_scenario_with_a_byte_order_mark_loads(tmp_path: Path) -> None:
     path = tmp_path / "bom.toml"
     path.write_bytes(b"\xef\xbb\xbf" + PAPER.read_bytes())
     assert load_scenario(path).name == "paper_planar"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_the_progress_bar_shows_the_time_and_memory_estimates(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    text = PAPER.read_text().replace("n_vertices = 50000", "n_vertices = 30\nbatch_size = 8")
+    (tmp_path / "s.toml").write_text(text)
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    assert main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "out")]) in (0, 1)
+    bar = terminal.getvalue()
+    assert re.search(r"growing trees \(≈ [\d.]+ s, [\d.]+ MB\)", bar), bar
