@@ -1,0 +1,241 @@
+"""Reading the fields of a scenario file: each check names the file, the section and the key.
+
+The primitives of :mod:`ffplan.scenario` (numbers, vectors, the TOML file itself) and the parts
+of a scenario whose checks need more than a type: the robot model (its URDF, its base kind,
+the base inertia) and the obstacles (a mesh must be one coal parses).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
+from ffplan.errors import ModelError, ScenarioError
+from ffplan.robot.bundled import BUNDLED_MODELS
+
+OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
+                 "name"}
+
+
+class FieldReader:
+    """Typed access to a parsed scenario; errors name the file and the key."""
+
+    def __init__(self, path: Path | None, data: dict[str, Any]) -> None:
+        self.path = path
+        self.data = data
+        self.where = str(path) if path else "<scenario>"
+
+    def fail(self, key: str, message: str) -> ScenarioError:
+        """The error of ``key`` (``[section] key``), naming the file."""
+        return ScenarioError(f"{self.where}: {key}: {message}")
+
+    def table(self, name: str) -> dict[str, Any]:
+        """A section (an empty one when absent)."""
+        value = self.data.get(name, {})
+        if not isinstance(value, dict):
+            raise self.fail(f"[{name}]", "expected a table")
+        return value
+
+    def number(self, table: dict[str, Any], sect: str, key: str, default: Any = None,
+               *, positive: bool = False, integer: bool = False) -> Any:
+        """A finite number (``default`` when absent; ``...`` makes it required)."""
+        if key not in table:
+            if default is ...:
+                raise self.fail(f"[{sect}] {key}", "missing (required)")
+            return default
+        v = table[key]
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise self.fail(f"[{sect}] {key}", f"expected a number, got {v!r}")
+        if integer and (not float(v).is_integer()):
+            raise self.fail(f"[{sect}] {key}", f"expected an integer, got {v!r}")
+        if not math.isfinite(float(v)):
+            raise self.fail(f"[{sect}] {key}", f"expected a finite number, got {v!r}")
+        if positive and v <= 0:
+            raise self.fail(f"[{sect}] {key}", f"must be > 0, got {v!r}")
+        return int(v) if integer else float(v)
+
+    def vector(self, table: dict[str, Any], sect: str, key: str, length: int | None = None,
+               *, required: bool = False) -> FloatArray | None:
+        """A list of finite numbers (a scalar for length 1), of ``length`` if given."""
+        if key not in table:
+            if required:
+                raise self.fail(f"[{sect}] {key}", "missing (required)")
+            return None
+        v = table[key]
+        if isinstance(v, int | float) and not isinstance(v, bool) and length in (None, 1):
+            v = [v]
+        if not isinstance(v, list) or not all(
+            isinstance(x, int | float) and not isinstance(x, bool) for x in v
+        ):
+            raise self.fail(f"[{sect}] {key}", f"expected a list of numbers, got {v!r}")
+        arr = np.asarray(v, dtype=float)
+        if length is not None and arr.shape != (length,):
+            raise self.fail(f"[{sect}] {key}", f"expected {length} values, got {len(v)}")
+        if not np.all(np.isfinite(arr)):
+            raise self.fail(f"[{sect}] {key}", "values must be finite")
+        return arr
+
+
+def read_toml(p: Path, kind: str) -> dict[str, Any]:
+    """The table of a TOML file; a missing, malformed or binary file is a ScenarioError.
+
+    A UTF-8 byte-order mark is accepted (editors on Windows write one).
+    """
+    try:
+        if p.is_dir():
+            raise ScenarioError(f"{kind} file {p} is a directory, not a file")
+        if not p.is_file():
+            raise ScenarioError(f"{kind} file not found: {p}")
+        data = p.read_bytes()
+    except OSError as err:  # unreadable, a name too long for the file system, ...
+        raise ScenarioError(f"{kind} file {short(str(p))}: {err.strerror or err}") from err
+    if b"\0" in data:
+        raise ScenarioError(f"{p}: a binary file, not a TOML {kind} file")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(f"{p}: not UTF-8 text (byte {err.start}); TOML files are UTF-8, "
+                            "save it as UTF-8") from err
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{p}: malformed TOML: {err}") from err
+
+
+def short(text: str, n: int = 80) -> str:
+    """``text`` cut to ``n`` characters (a path too long to print)."""
+    return text if len(text) <= n else f"{text[:n]}..."
+
+
+def read_obstacles(r: FieldReader, items: Any, planar: bool, base_dir: Path) -> list[Obstacle]:
+    """``[[obstacles]]``: shapes, sizes, poses; a mesh must be one coal parses."""
+    if not isinstance(items, list):
+        raise r.fail("[[obstacles]]", "expected an array of tables")
+    out = []
+    dim = 2 if planar else 3
+    for k, item in enumerate(items):
+        sect = f"obstacles #{k + 1}"
+        if not isinstance(item, dict):
+            raise r.fail(f"[[{sect}]]", "expected a table")
+        for key in item:
+            if key not in OBSTACLE_KEYS:
+                raise r.fail(f"[{sect}] {key}",
+                             f"unknown key; valid: {', '.join(sorted(OBSTACLE_KEYS))}")
+        shape = item.get("shape", "box")
+        if shape not in SHAPES:
+            raise r.fail(f"[{sect}] shape", f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}")
+        center = r.vector(item, sect, "center", dim, required=True)
+        assert center is not None
+        rot = r.vector(item, sect, "rotation", 1 if planar else 3)
+        rot_zyx = np.zeros(3) if rot is None else (
+            np.array([rot[0], 0.0, 0.0]) if planar else rot)
+        c3 = np.append(center, 0.0) if planar else center
+        size = radius = length = None
+        file = None
+        scale = None
+        if shape == "box":
+            s = r.vector(item, sect, "size", dim, required=True)
+            assert s is not None
+            if np.any(s <= 0):
+                raise r.fail(f"[{sect}] size", "edge lengths must be > 0")
+            size = np.append(s, PLANAR_PRISM_HEIGHT) if planar else s
+        if shape in ("sphere", "cylinder", "capsule"):
+            radius = r.number(item, sect, "radius", ..., positive=True)
+        if shape in ("cylinder", "capsule"):
+            default_len = PLANAR_PRISM_HEIGHT if planar and shape == "cylinder" else ...
+            length = r.number(item, sect, "length", default_len, positive=True)
+            if planar and shape == "capsule":
+                # a capsule lies in the plane: its axis along the obstacle's x (yaw = rotation)
+                rot_zyx = np.array([rot_zyx[0], np.pi / 2, 0.0])
+        if shape == "mesh":
+            f = item.get("file")
+            if not isinstance(f, str) or not f:
+                raise r.fail(f"[{sect}] file", "expected the path of an STL/OBJ/DAE mesh")
+            scale = r.vector(item, sect, "scale", 3)
+            if scale is not None and np.any(scale <= 0):
+                raise r.fail(f"[{sect}] scale", f"factors must be > 0, got {scale.tolist()}")
+            try:
+                file = (base_dir / f).resolve()
+                load_mesh(file, scale)
+            except (OSError, ValueError) as err:
+                raise r.fail(f"[{sect}] file", str(err)) from err
+        for key in ("size", "radius", "length", "file", "scale"):
+            used = {"box": ("size",), "sphere": ("radius",), "cylinder": ("radius", "length"),
+                    "capsule": ("radius", "length"), "mesh": ("file", "scale")}[shape]
+            if key in item and key not in used:
+                raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
+                             f"{', '.join(used)}, center, rotation, name)")
+        name = item.get("name", f"obstacle_{k + 1}")
+        if not isinstance(name, str):
+            raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
+        out.append(Obstacle(shape=shape, center=c3, rotation_zyx=rot_zyx, size=size,
+                            radius=radius, length=length, file=file, scale=scale, planar=planar,
+                            name=str(name)))
+    return out
+
+
+def read_urdf_path(r: FieldReader, base_dir: Path, text: str) -> str:
+    """``[robot] urdf``: an existing file (absolute path)."""
+    try:
+        path = (base_dir / text).resolve()
+        if path.is_dir():
+            raise r.fail("[robot] urdf", f"{path} is a directory, not a URDF file")
+        if not path.is_file():
+            raise r.fail("[robot] urdf", f"URDF file not found: {path}")
+    except OSError as err:  # a name longer than the file system allows, ...
+        raise r.fail("[robot] urdf", f"{short(text)}: {err.strerror or err}") from err
+    return str(path)
+
+
+def read_base_kind(r: FieldReader, model: str, base: str | None) -> str:
+    """``[robot] base``, the bundled model's, or what the URDF's joints call for."""
+    if base is not None:
+        return base
+    if model in BUNDLED_MODELS:
+        return BUNDLED_MODELS[model].base
+    from ffplan.robot.chaser import detect_base
+
+    try:
+        return detect_base(Path(model))
+    except ModelError as err:
+        raise r.fail("[robot] urdf", str(err)) from err
+
+
+def read_base_inertia(r: FieldReader, value: Any, planar: bool) -> float | list[float] | None:
+    """``[robot] base_inertia``: planar a scalar about z; 3 moments or a 3×3 matrix."""
+    if value is None:
+        return None
+    key = "[robot] base_inertia"
+    shapes = "a number (planar, about z), 3 numbers or a 3×3 list" if planar else \
+        "3 numbers [Ixx, Iyy, Izz] or a 3×3 list (a 3D base)"
+
+    def number(x: Any) -> bool:
+        return isinstance(x, int | float) and not isinstance(x, bool)
+
+    rows = value if isinstance(value, list) else [value]
+    flat = [x for row in rows for x in (row if isinstance(row, list) else [row])]
+    if not flat or not all(number(x) for x in flat):
+        raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
+    if not all(math.isfinite(float(x)) for x in flat):
+        raise r.fail(key, "values must be finite")
+    arr = np.asarray(flat, dtype=float)
+    if number(value) and planar:
+        matrix = np.diag([1.0, 1.0, float(value)])
+    elif isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):
+        matrix = np.diag(arr)
+    elif isinstance(value, list) and len(value) == 3 and all(
+            isinstance(row, list) and len(row) == 3 for row in value):
+        matrix = arr.reshape(3, 3)
+        if not np.allclose(matrix, matrix.T, rtol=1e-9, atol=1e-12):
+            raise r.fail(key, "a 3×3 inertia must be symmetric")
+    else:
+        raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
+    if np.any(np.linalg.eigvalsh(matrix) <= 0.0):
+        raise r.fail(key, f"must be positive definite (moments > 0), got {value!r}")
+    return float(value) if number(value) else value
