@@ -4,27 +4,31 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
-import os
 import signal
 import sys
 import time
-import traceback
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffplan.errors import FfplanError, ModelError, UnreachableGoalError
+from ffplan.cli_support import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERRUPTED,
+    EXIT_MISSED,
+    EXIT_OK,
+    OneLineParser,
+    finite,
+    in_scenario,
+    internal_error,
+    positive,
+    sigterm_as_interrupt,
+)
+from ffplan.errors import FfplanError
 
 if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
     from ffplan.pipeline import PlanOutcome
     from ffplan.scenario import Scenario
-
-EXIT_OK, EXIT_MISSED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
-EXIT_INTERRUPTED = 130  # 128 + SIGINT; SIGTERM gives 128 + 15
 
 _DESCRIPTION = """Motion planning for an arm on a free-floating satellite: plan a scenario
 into a run directory, verify it, replay it in the browser, draw the paper's figures, run
@@ -36,36 +40,8 @@ section and key; nothing written); 3 internal error (a short report: please repo
 130 / 143 interrupted by Ctrl-C / SIGTERM (nothing half-written is left)."""
 
 
-class _Parser(argparse.ArgumentParser):
-    """Usage errors as one line (exit 2), like every other bad input."""
-
-    def error(self, message: str) -> NoReturn:
-        print(f"ffplan: error: {self.prog}: {message} (see {self.prog} --help)",
-              file=sys.stderr)
-        raise SystemExit(EXIT_BAD_INPUT)
-
-
-def _finite(text: str) -> float:
-    """An argparse type: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
-
-
-def _positive(text: str) -> float:
-    """An argparse type: a finite number > 0."""
-    value = _finite(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return value
-
-
 def _parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="ffplan", description=_DESCRIPTION, epilog=_EPILOG)
+    ap = OneLineParser(prog="ffplan", description=_DESCRIPTION, epilog=_EPILOG)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("plan", help="plan a scenario and write a run directory")
     p.add_argument("scenario", type=Path)
@@ -87,10 +63,10 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("--end-effector", default=None)
     c = sub.add_parser("compose", help="mount an arm on a satellite body (writes a URDF)")
     c.add_argument("--arm", required=True, help="example-robot-data arm name or URDF path")
-    c.add_argument("--satellite-mass", type=_positive, default=None, help="kg")
-    c.add_argument("--satellite-size", type=_positive, nargs=3, default=None,
+    c.add_argument("--satellite-mass", type=positive, default=None, help="kg")
+    c.add_argument("--satellite-size", type=positive, nargs=3, default=None,
                    help="box edges, m")
-    c.add_argument("--mount", type=_finite, nargs=6, default=None,
+    c.add_argument("--mount", type=finite, nargs=6, default=None,
                    metavar=("X", "Y", "Z", "R", "P", "Yaw"),
                    help="arm base pose on the satellite: position (m), roll pitch yaw (rad)")
     c.add_argument("-o", "--output", type=Path, required=True)
@@ -143,12 +119,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     scenario = scenario.with_overrides(seed=args.seed, n_vertices=args.n_vertices,
                                        algorithm=args.planner)
-    with _in_scenario(scenario.path, scenario.model):
+    with in_scenario(scenario.path, scenario.model):
         est = preflight(scenario)
     outdir = args.outdir or Path("runs") / f"{args.scenario.stem}-{time.strftime('%Y%m%d-%H%M%S')}"
     location = reserve_outdir(outdir, args.overwrite)
     try:
-        with _in_scenario(scenario.path, scenario.model):
+        with in_scenario(scenario.path, scenario.model):
             outcome = _plan_with_progress(scenario, est.text(), args.quiet)
         write_run(outcome, outdir, location=location)
     except BaseException:
@@ -164,25 +140,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if s["reason"]:
             print(f"reason: {s['reason']}")
     return EXIT_OK if s["success"] else EXIT_MISSED
-
-
-@contextmanager
-def _in_scenario(path: Path | None, model: str) -> Iterator[None]:
-    """Errors of the model and the goal name the scenario file and the key they come from."""
-    try:
-        yield
-    except (ModelError, UnreachableGoalError) as err:
-        where = str(path) if path else "<scenario>"
-        text = str(err)
-        if text.startswith(where):
-            raise
-        if isinstance(err, UnreachableGoalError):
-            key = "[goal] end_effector"
-        elif "unknown frame" in text:
-            key = "[robot] end_effector"
-        else:
-            key = "[robot] urdf" if Path(model).suffix.lower() == ".urdf" else "[robot] model"
-        raise type(err)(f"{where}: {key}: {text}") from err
 
 
 def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanOutcome:
@@ -367,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
     commands = {"plan": cmd_plan, "verify": cmd_verify, "info": cmd_info,
                 "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
                 "campaign": cmd_campaign}
-    with _sigterm_as_interrupt() as received:
+    with sigterm_as_interrupt() as received:
         try:
             return commands[args.command](args)
         except FfplanError as err:
@@ -378,43 +335,7 @@ def main(argv: list[str] | None = None) -> int:
                   file=sys.stderr)
             return 128 + signal.SIGTERM if received else EXIT_INTERRUPTED
         except Exception as err:  # noqa: BLE001 - exit 3 with a short report, no traceback
-            return _internal_error(err)
-
-
-def _internal_error(err: Exception) -> int:
-    """One line about an unexpected exception (where it was raised); exit 3."""
-    frames = traceback.extract_tb(err.__traceback__)
-    ours = [f for f in frames if f"{os.sep}ffplan{os.sep}" in f.filename]
-    at = ours[-1] if ours else (frames[-1] if frames else None)
-    where = f" at {Path(at.filename).name}:{at.lineno} ({at.name})" if at else ""
-    what = str(err).strip().splitlines()[0] if str(err).strip() else ""
-    kind = "out of memory" if isinstance(err, MemoryError) else "internal error"
-    print(f"ffplan: {kind}: {type(err).__name__}{': ' + what if what else ''}{where}; "
-          "this is a bug in ffplan, please report it with the command line "
-          "(FFPLAN_TRACEBACK=1 prints the traceback)", file=sys.stderr)
-    if os.environ.get("FFPLAN_TRACEBACK"):
-        traceback.print_exception(err, file=sys.stderr)
-    return EXIT_INTERNAL
-
-
-@contextmanager
-def _sigterm_as_interrupt() -> Iterator[list[int]]:
-    """SIGTERM stops a command the way Ctrl-C does (the list records that it came)."""
-    received: list[int] = []
-
-    def interrupt(signum: int, frame: object) -> None:
-        received.append(signum)
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
-        yield received
-        return
-    try:
-        yield received
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+            return internal_error(err)
 
 
 if __name__ == "__main__":  # pragma: no cover
