@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
 
 from ffplan.cli import main
 from ffplan.output import write_run
@@ -23,12 +24,6 @@ from ffplan.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
-TRIANGLE_OBJ = "v 0 0 -0.05\nv 0.2 0 0.05\nv 0 0.2 0.05\nf 1 2 3\n"
-CUBE_OBJ = """v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5
-v -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv 0.5 0.5 0.5\nv -0.5 0.5 0.5
-f 1 2 3\nf 1 3 4\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7
-f 4 1 5\nf 4 5 8
-"""
 SCENARIO = """
 name = "custom_planar"
 [robot]

@@ -8,34 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.meshes import CUBE_OBJ
 
 from ffplan.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 UR5 = ROOT / "models" / "scenarios" / "ur5_capture.toml"
 
-CUBE_OBJ = """\
-v -0.5 -0.5 -0.5
-v 0.5 -0.5 -0.5
-v 0.5 0.5 -0.5
-v -0.5 0.5 -0.5
-v -0.5 -0.5 0.5
-v 0.5 -0.5 0.5
-v 0.5 0.5 0.5
-v -0.5 0.5 0.5
-f 1 3 2
-f 1 4 3
-f 5 6 7
-f 5 7 8
-f 1 2 6
-f 1 6 5
-f 2 3 7
-f 2 7 6
-f 3 4 8
-f 3 8 7
-f 4 1 5
-f 4 5 8
-"""
 
 
 def _values(text: str) -> dict[str, str]:
