@@ -214,7 +214,9 @@ def _info_gap(path: Path) -> int:
     from ffplan.pipeline import load_problem
     from ffplan.scenario import load_scenario
 
-    problem = load_problem(load_scenario(path))
+    scenario = load_scenario(path)
+    with in_scenario(scenario.path, scenario.model):
+        problem = load_problem(scenario)
     print(json.dumps(straight_path_report(problem), indent=2))
     return EXIT_OK
 
