@@ -338,7 +338,8 @@ def solve(problem: Problem, solver_name: str, setup: CrocSetup, seed: int | None
     own_att = float(np.rad2deg(abs(np.arctan2(x_end[3], x_end[2]) - problem.goal_att[0])))
     row: dict[str, Any] = {
         "solver": f"crocoddyl {solver_name}", "init": "rest" if seed is None else "random",
-        "seed": seed, "th_stop": row_th_stop, "converged": converged, "iterations": int(solver.iter),
+        "seed": seed, "nodes": setup.nodes, "dt_s": setup.dt_s, "th_stop": row_th_stop,
+        "converged": converged, "iterations": int(solver.iter),
         "cpu_time_s": cpu, "wall_time_s": wall, "cost": float(solver.cost),
         "own_end_effector_error_m": own_ee, "own_base_attitude_error_deg": own_att,
         "barrier_points": croc.n_barrier_points, "obstacle_circles": croc.n_circles,

@@ -179,7 +179,12 @@ def ffplan_run(ffplan_bin: Path, scenario: Path, planner: str, seed: int, n_vert
 def crocoddyl_rows(scenario: Path, solvers: list[str], seeds: list[int], setup: CrocSetup
                    ) -> list[dict[str, Any]]:
     """Crocoddyl from rest, then from a random guess per seed, for every solver."""
-    problem = load_problem(load_scenario(scenario), n_threads=1)
+    sc = load_scenario(scenario)
+    problem = load_problem(sc, n_threads=1)
+    if sc.duration_s and setup.dt_s <= 0.0:  # the scenario's duration, over the same nodes
+        setup = replace(setup, dt_s=sc.duration_s / setup.nodes)
+    elif setup.dt_s <= 0.0:
+        setup = replace(setup, dt_s=CrocSetup.dt_s)
     rows = []
     for name in solvers:
         for seed in [None, *seeds]:
@@ -280,7 +285,9 @@ def main() -> None:
     ap.add_argument("--no-ffplan", action="store_true", help="Crocoddyl only")
     ap.add_argument("--no-crocoddyl", action="store_true", help="ffplan only")
     ap.add_argument("--nodes", type=int, default=CrocSetup.nodes)
-    ap.add_argument("--dt", type=float, default=CrocSetup.dt_s, help="node interval (s)")
+    ap.add_argument("--dt", type=float, default=0.0,
+                    help="node interval (s); default: the scenario's [trajectory] duration / "
+                         f"nodes, else {CrocSetup.dt_s} s")
     ap.add_argument("--max-iter", type=int, default=CrocSetup.max_iter)
     ap.add_argument("--th-stop", type=float, default=CrocSetup.th_stop)
     ap.add_argument("--weights", type=float, nargs=4, default=None,
@@ -348,9 +355,9 @@ def main() -> None:
     print(HEADER)
     for s in table:
         print(table_line(s))
-    from ffplan.versions import versions
-
     import importlib.metadata as md
+
+    from ffplan.versions import versions
 
     env = versions()
     for dist in ("crocoddyl",):
@@ -363,7 +370,8 @@ def main() -> None:
         "command": " ".join([Path(sys.executable).name, *sys.argv]),
         "ffplan_bin": None if args.no_ffplan else str(args.ffplan),
         "cases": [str(c) for c in cases], "seeds": args.seeds, "n_vertices": args.n_vertices,
-        "crocoddyl_setup": setup_dict(setup), "versions_this_venv": env,
+        "crocoddyl_setup": {**setup_dict(setup), "dt_s": args.dt or "per case (rows' dt_s)"},
+        "versions_this_venv": env,
         "table": table, "runs": runs}, indent=2, default=str))
     print(f"wrote {args.json}")
 
