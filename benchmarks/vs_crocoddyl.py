@@ -315,27 +315,25 @@ def main() -> None:
     table: list[dict[str, Any]] = []
     for scenario in cases:
         case = scenario.stem
-        planar = is_planar(scenario)
         groups: list[list[dict[str, Any]]] = []
-        if not planar:
+        try:
+            planar = is_planar(scenario)
+            skip = None if planar else ("3D root: the Crocoddyl peer here is planar only; "
+                                        "ffplan on it: benchmarks/suite.py")
+        except Exception as err:  # noqa: BLE001 - a case that does not load here is reported
+            planar, skip = False, f"does not load here: {err}"
+        if skip is None and croc_reason is None:
+            skip = not_applicable(load_problem(load_scenario(scenario), n_threads=1))
+        if skip or croc_reason:
             groups.append([{"solver": "crocoddyl", "init": "-", "seed": None,
                             "not_applicable": True, "success": False,
-                            "reason": "3D root: the Crocoddyl peer here is planar only; "
-                                      "ffplan on it: benchmarks/suite.py"}])
-        elif croc_reason:
-            groups.append([{"solver": "crocoddyl", "init": "-", "seed": None,
-                            "not_applicable": True, "success": False, "reason": croc_reason}])
+                            "reason": skip or croc_reason}])
         else:
-            reason = not_applicable(load_problem(load_scenario(scenario), n_threads=1))
-            if reason:
-                groups.append([{"solver": "crocoddyl", "init": "-", "seed": None,
-                                "not_applicable": True, "success": False, "reason": reason}])
-            else:
-                rows = crocoddyl_rows(scenario, args.solvers, args.seeds, setup)
-                for name in args.solvers:
-                    for init in ("rest", "random"):
-                        groups.append([r for r in rows if r["solver"] == f"crocoddyl {name}"
-                                       and r["init"] == init])
+            rows = crocoddyl_rows(scenario, args.solvers, args.seeds, setup)
+            for name in args.solvers:
+                for init in ("rest", "random"):
+                    groups.append([r for r in rows if r["solver"] == f"crocoddyl {name}"
+                                   and r["init"] == init])
         if planar and not args.no_ffplan:
             for planner in args.planners:
                 rows = []
