@@ -77,6 +77,8 @@ class ClearanceModel:
         self.gdata = gm.createData()
         for req in self.gdata.distanceRequests:
             req.enable_signed_distance = True
+        self._far: np.ndarray | None = None
+        self._calls = 0
 
     @property
     def n_pairs(self) -> int:
@@ -87,35 +89,66 @@ class ClearanceModel:
         """Names of the two geometries of a pair, without coal's ``_k`` suffixes."""
         return "–".join(part.rsplit("_", 1)[0] for part in self.names[pair].split("–"))
 
-    def proximity(self, q: FloatArray, active_m: float) -> Proximity:
-        """Every pair closer than ``active_m`` at each configuration q (N, nq)."""
+    def proximity(self, q: FloatArray, active_m: float, *, refresh_every: int = 5,
+                  band_m: float = 0.2) -> Proximity:
+        """Every pair closer than ``active_m`` at each configuration q (N, nq).
+
+        Pairs that were farther than ``active_m + band_m`` at every sample of the last full
+        evaluation are skipped until the next one (every ``refresh_every`` calls): most pairs
+        of a 7-DoF arm are far apart, and the optimiser's steps are small compared with the
+        band. The output samples are always checked on every pair (:mod:`.steer`).
+        """
         gm, gd = self.scene.geometry_model, self.gdata
-        rows: list[tuple[int, int, float, FloatArray, FloatArray, FloatArray]] = []
+        full = self._calls % refresh_every == 0 or self._far is None
+        self._calls += 1
+        if full:
+            for k in range(self.n_pairs):
+                gd.activateCollisionPair(k)
+        else:
+            for k in np.flatnonzero(self._far):
+                gd.deactivateCollisionPair(int(k))
+        active = np.ones(self.n_pairs, dtype=bool) if full else ~self._far
+        idx = np.flatnonzero(active)
+        rows_i, rows_k, rows_d, pa_, pb_, n_ = [], [], [], [], [], []
         mins = np.full(q.shape[0], np.inf)
+        closest = np.full(self.n_pairs, np.inf)
+        results = gd.distanceResults
         for i, qi in enumerate(q):
             pin.updateGeometryPlacements(self.model, self.data, gm, gd, qi)
             pin.computeDistances(gm, gd)
-            for k, res in enumerate(gd.distanceResults):
-                d = float(res.min_distance)
-                if not np.isfinite(d) or d < -PENETRATION_CAP:
-                    d = -PENETRATION_CAP
-                mins[i] = min(mins[i], d)
-                if d < active_m:
-                    pa = np.array(res.getNearestPoint1())
-                    pb = np.array(res.getNearestPoint2())
-                    gap = pb - pa
-                    dist = float(np.linalg.norm(gap))
-                    nrm = gap / dist if d > 1e-9 and dist > 1e-12 else np.array(res.normal)
-                    nn = float(np.linalg.norm(nrm))
-                    if not nn > 0.5:
-                        continue
-                    rows.append((i, k, d, pa, pb, nrm / nn))
-        if not rows:
+            d = np.fromiter((results[int(k)].min_distance for k in idx), float, idx.size)
+            d = np.where(np.isfinite(d) & (d > -PENETRATION_CAP), d, -PENETRATION_CAP)
+            closest[idx] = np.minimum(closest[idx], d)
+            if d.size:
+                mins[i] = d.min()
+            for j in np.flatnonzero(d < active_m):
+                res = results[int(idx[j])]
+                pa = np.array(res.getNearestPoint1())
+                pb = np.array(res.getNearestPoint2())
+                gap = pb - pa
+                dist = float(np.linalg.norm(gap))
+                nrm = gap / dist if d[j] > 1e-9 and dist > 1e-12 else np.array(res.normal)
+                nn = float(np.linalg.norm(nrm))
+                if not nn > 0.5:
+                    continue
+                rows_i.append(i)
+                rows_k.append(int(idx[j]))
+                rows_d.append(float(d[j]))
+                pa_.append(pa)
+                pb_.append(pb)
+                n_.append(nrm / nn)
+        if full:
+            self._far = closest > active_m + band_m
+        if not rows_i:
             e3 = np.zeros((0, 3))
             return Proximity(np.zeros(0, int), np.zeros(0, int), np.zeros(0), e3, e3, e3, mins)
-        i_, k_, d_, pa_, pb_, n_ = zip(*rows, strict=True)
-        return Proximity(np.array(i_), np.array(k_), np.array(d_), np.array(pa_),
+        return Proximity(np.array(rows_i), np.array(rows_k), np.array(rows_d), np.array(pa_),
                          np.array(pb_), np.array(n_), mins)
+
+    def reset(self) -> None:
+        """Evaluate every pair at the next call."""
+        self._far = None
+        self._calls = 0
 
     def gradients(self, prox: Proximity, theta: FloatArray, R: FloatArray, base: FloatArray,
                   r_cm: FloatArray, phi: FloatArray, xi: FloatArray) -> FloatArray:

@@ -41,7 +41,9 @@ class SQPOptions:
     """Settings of :func:`solve_sqp`.
 
     Attributes:
-        margin_m: clearance every sample must keep from obstacles and between bodies (m).
+        margin_m: clearance the clearance rows aim at (m), from obstacles and between bodies.
+        accept_margin_m: clearance that counts as met at the samples (m; default margin_m):
+            a little less than the aim, so that the solve ends once it is safely clear.
         max_iterations: QP solves in all.
         trust_radius_rad: initial trust region (∞-norm of the control-point step, rad).
         min_trust_radius_rad: the solve stops when the trust region shrinks below this.
@@ -58,6 +60,7 @@ class SQPOptions:
     """
 
     margin_m: float = 0.005
+    accept_margin_m: float | None = None
     max_iterations: int = 80
     trust_radius_rad: float = 0.3
     min_trust_radius_rad: float = 1e-6
@@ -179,15 +182,20 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
     nf = free_idx.size
     H_full = 2.0 * np.kron(merit.Q, np.eye(n))
     H_x = H_full[np.ix_(free_idx, free_idx)]
+    H_inv = np.linalg.inv(H_x)  # constant: the second-order corrections reuse it
 
     X = np.array(X0, dtype=float)
+    if p.clearance is not None:
+        p.clearance.reset()  # every pair at the first evaluation
     ev = p.evaluate(X)
     mu = o.penalty
     rho = o.trust_radius_rad
     it = 0
 
+    accept = o.margin_m if o.accept_margin_m is None else o.accept_margin_m
+
     def ok(e: Evaluation) -> bool:
-        dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= o.margin_m - 1e-9)
+        dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept - 1e-9)
         ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= o.tol_ee
         return bool(np.max(np.abs(e.r_att)) <= o.tol_att_rad and ee_ok and dist_ok)
 
@@ -216,7 +224,7 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
             if ratio <= 0.25:
                 # second-order correction (Maratos effect): cancel the equality residuals
                 # left at the trial point by a minimum-norm step in the energy's metric
-                soc = _second_order_correction(ev_new, J_att, J_ee, H_x, free_idx, nx)
+                soc = _second_order_correction(ev_new, J_att, J_ee, H_inv, free_idx, nx)
                 if soc is not None:
                     X_soc = X_new + soc.reshape(K, n)
                     X_soc[:-1] = np.clip(X_soc[:-1], lo, hi)  # the correction keeps the limits
@@ -253,14 +261,14 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
 
 
 def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray,
-                             H_x: FloatArray, free_idx: FloatArray, nx: int
+                             H_inv: FloatArray, free_idx: FloatArray, nx: int
                              ) -> FloatArray | None:
     """δ = −H⁻¹Jᵀ(JH⁻¹Jᵀ)⁻¹·r at a trial point: its equality residuals r to first order."""
     J = np.vstack([J_att, J_ee])[:, free_idx]
     r = np.concatenate([ev.r_att, ev.r_ee])
     if not r.size:
         return None
-    HiJt = np.linalg.solve(H_x, J.T)
+    HiJt = H_inv @ J.T
     try:
         lam = np.linalg.solve(J @ HiJt, r)
     except np.linalg.LinAlgError:

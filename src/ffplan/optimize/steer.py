@@ -187,6 +187,7 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
     u = np.linspace(0.0, 1.0, o.n_samples)
     prob = SteerProblem(chaser, scene, target, path, u, o.active_m)
     sqp_opts = SQPOptions(margin_m=o.margin_factor * o.margin_m,
+                          accept_margin_m=0.5 * (1.0 + o.margin_factor) * o.margin_m,
                           time_limit_s=max(1.0, o.time_limit_s - (time.perf_counter() - t0)))
     seed_theta = prob.smp.theta(X0)
     its = 0
