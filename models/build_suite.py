@@ -97,6 +97,9 @@ class Task:
     u_rrt: float = 2.0
     control_subset: int = 0
     blocked: bool = False  # the straight joint path is meant to collide
+    start_joints: Vec | None = None  # given directly (a stowed pose) instead of start_pose
+    base_inertia: float | None = None  # planar: I_zz (kg m^2) instead of the box's
+    g_rrt: float | None = None  # None: half the damping-stability bound
     notes: tuple[str, ...] = field(default_factory=tuple)
 
     @property
@@ -168,6 +171,9 @@ DOWN_X = (0.0, PI / 2, 0.0)  # ZYX of a tool frame whose z axis points along +x
 UP_X = (0.0, -PI / 2, 0.0)  # ZYX of a tool frame whose z axis points along -x
 YAW25_X = (math.radians(25.0), PI / 2, 0.0)  # tool z along +x turned 25 deg about z
 PITCH15_X = (0.0, math.radians(75.0), 0.0)  # tool z along +x tilted 15 deg up (towards +z)
+#: bang-bang torque of birrt for the xArm7: its flange link (joint 7) is very light (the same
+#: reason |g_rrt| must stay below 0.038, printed in each file), so keep u_rrt small
+XARM_U = 0.5
 
 TASKS: list[Task] = [
     Task(
@@ -368,7 +374,81 @@ TASKS: list[Task] = [
         gap_deg=3.0, axis=(0.0, 0.0, 1.0), axes="yaw",
         obstacles=target_satellite(along((1.05, -0.10, -0.25), PITCH15_X, 0.30),
                                    pitch_deg=-15.0, fixture=(-0.10, -0.12)),
-        duration=40.0, n_vertices=5000, control_subset=16, u_rrt=1.0,
+        duration=40.0, n_vertices=5000, control_subset=16, u_rrt=XARM_U,
+    ),
+    Task(
+        name="xarm7_thruster_pod",
+        robot="xarm7_chaser",
+        story="""Past a thruster pod: the xArm7's flange moves 0.45 m from a pre-grasp hold at the
+        upper left of the target's -x face (tool axis along +x) to a capture point at its lower
+        right, 0.20 m in front of the face; a thruster pod (0.20 m deep, 0.10 m square) stands on
+        the face between them, and the straight joint path drives the wrist through it.
+        Position-only goal (four redundant joint directions). The goal base attitude is 7 degrees
+        from what the straight path leaves, about a horizontal axis (pitch and roll).""",
+        base_mass=120.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""a 120 kg satellite instead of the bundled 90.9 kg root body (satellite +
+        link_base); inertia of a uniform 1 m cube, m/6. Arm/base mass ratio 0.09.""",
+        start_pose=(1.20, 0.20, -0.05), start_rotation=DOWN_X,
+        start_seed=(-0.212, -1.373, 0.501, 0.855, -2.557, 1.024, -0.226),
+        goal_ee=(1.20, -0.20, -0.25), goal_ee_attitude=None,
+        gap_deg=7.0, axis=unit(-1.0, 1.0, 0.0), axes="pitch+roll",
+        obstacles=target_satellite((1.40, 0.0, -0.15), size=(0.6, 0.8, 0.6)) + (
+            Box("thruster_pod", (1.30, 0.07, -0.18), (0.20, 0.10, 0.10),
+                note="the thruster pod on the face, between the start and the goal"),),
+        duration=60.0, n_vertices=5000, control_subset=16, u_rrt=XARM_U, blocked=True,
+    ),
+    Task(
+        name="xarm7_stowed_reach",
+        robot="xarm7_chaser",
+        story="""Unstow and reach on a light chaser: the xArm7 starts stowed, folded in front of the
+        chaser's +x face with its flange tucked in and pointing back at the chaser, and reaches a
+        capture point 0.15 m in front of the target's face, 0.62 m away. Position-only goal
+        (four redundant joint directions). The goal base attitude is 10 degrees from what the
+        straight path leaves, about an axis with yaw, pitch and roll components.""",
+        base_mass=60.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""a 60 kg microsatellite-class bus instead of the bundled 90.9 kg root body
+        (satellite + link_base); inertia of a uniform 1 m cube, m/6. Arm/base mass ratio 0.17.""",
+        start_pose=(0.0, 0.0, 0.0), start_rotation=None, start_seed=(),
+        start_joints=(0.0, -0.5, 0.0, 0.2, 0.0, 0.8, 0.0),
+        goal_ee=(1.25, 0.15, 0.05), goal_ee_attitude=None,
+        gap_deg=10.0, axis=unit(1.0, -1.5, -1.0), axes="yaw+pitch+roll",
+        obstacles=target_satellite((1.40, 0.15, 0.05)),
+        duration=90.0, n_vertices=5000, control_subset=16, u_rrt=XARM_U,
+    ),
+    Task(
+        name="planar_turn_40",
+        robot="paper_planar_2dof",
+        story="""The paper's section 5 task with twice the turn: the planar chaser of Rybus et al.
+        (Tables I-II) moves its end effector from (0.7, -0.1) m to (1.2, -0.1) m past the paper's
+        obstacle while the satellite turns 40 degrees (the paper: 20). The straight joint path
+        (which cuts through the obstacle) turns it much less, so the rest has to be steered.""",
+        base_mass=60.0, base_size=(0.5, 0.5, 0.1), base_inertia=1.875,
+        mass_note="""the paper's satellite (Table I): 60 kg, 1.875 kg m^2 about z (the bundled
+        values, written out).""",
+        start_pose=(0.7, -0.1), start_rotation=None, start_seed=(),
+        start_joints=(0.982, -2.608),
+        goal_ee=(1.2, -0.1), goal_ee_attitude=None, turn_deg=40.0,
+        obstacles=(Box("obstacle", (0.895, 0.025), (0.1, 0.1),
+                       note="the paper's obstacle (sides parallel to the CS_ine axes)"),),
+        duration=60.0, n_vertices=5000, u_rrt=0.5, g_rrt=-5.0, blocked=True,
+    ),
+    Task(
+        name="planar_turn_90",
+        robot="paper_planar_2dof",
+        story="""A quarter turn with the paper's planar chaser: the end effector moves from the
+        paper's start (0.7, -0.1) m to (0.9, 0.3) m past the paper's obstacle while the
+        satellite turns 90 degrees, on a lighter satellite than the paper's. A two-link arm
+        turns its base only by closed loops in joint space: the straight joint path (which cuts
+        through the obstacle) leaves more than half of the turn to steer.""",
+        base_mass=40.0, base_size=(0.5, 0.5, 0.1), base_inertia=1.25,
+        mass_note="""a 40 kg satellite, 1.25 kg m^2 about z: the paper's body (Table I) scaled by
+        2/3 in mass and inertia.""",
+        start_pose=(0.7, -0.1), start_rotation=None, start_seed=(),
+        start_joints=(0.982, -2.608),
+        goal_ee=(0.9, 0.3), goal_ee_attitude=None, turn_deg=90.0,
+        obstacles=(Box("obstacle", (0.895, 0.025), (0.1, 0.1),
+                       note="the paper's obstacle (sides parallel to the CS_ine axes)"),),
+        duration=90.0, n_vertices=5000, u_rrt=0.5, g_rrt=-5.0, blocked=True,
     ),
 ]
 
@@ -443,13 +523,14 @@ def _vec(values: Any, digits: int = 12) -> str:
     return "[" + ", ".join(_num(v, digits) for v in np.ravel(values)) + "]"
 
 
-def scenario_data(task: Task, start: np.ndarray, goal_att: np.ndarray, g_rrt: float
-                  ) -> dict[str, Any]:
+def scenario_data(task: Task, start: np.ndarray, goal_att: np.ndarray, g_rrt: float,
+                  att_range: float = 60.0) -> dict[str, Any]:
     """The task as the dict ``parse_scenario`` takes (what the TOML file holds)."""
     chaser = load_chaser(task.robot, load_visuals=False)
     robot: dict[str, Any] = {"model": task.robot, "base_mass": task.base_mass}
     if task.planar:
-        robot["base_inertia"] = box_inertia(task.base_mass, task.base_size)[2]
+        robot["base_inertia"] = (task.base_inertia if task.base_inertia is not None
+                                 else box_inertia(task.base_mass, task.base_size)[2])
     else:
         robot["base_inertia"] = box_inertia(task.base_mass, task.base_size)
     goal: dict[str, Any] = {"end_effector": list(task.goal_ee),
@@ -460,7 +541,7 @@ def scenario_data(task: Task, start: np.ndarray, goal_att: np.ndarray, g_rrt: fl
     planner: dict[str, Any] = {
         "algorithm": "optimize", "n_vertices": task.n_vertices, "k_rk": 10, "t_rk": T_RK,
         "k_bi": 2, "u_rrt": task.u_rrt, "g_rrt": g_rrt, "zeta": [0.0, 0.0, 1.0, 1.0],
-        "attitude_range_deg": attitude_range(task), "seed": 1,
+        "attitude_range_deg": att_range, "seed": 1,
     }
     if task.control_subset:
         planner["control_subset"] = task.control_subset
@@ -486,9 +567,11 @@ def scenario_data(task: Task, start: np.ndarray, goal_att: np.ndarray, g_rrt: fl
     }
 
 
-def attitude_range(task: Task) -> float:
-    gap = task.turn_deg if task.planar else task.gap_deg
-    return float(5 * math.ceil((2.0 * gap + 10.0) / 5.0))
+def attitude_range(gap_deg: float, turn_deg: float) -> float:
+    """birrt's random-attitude range: about 2 x the gap + 10 deg, and at least half the start ->
+    goal turn + 10 deg (the ball is centred on the mid attitude), rounded up to 5 deg."""
+    need = max(2.0 * gap_deg + 10.0, 0.5 * turn_deg + 10.0)
+    return float(min(180.0, 5 * math.ceil(need / 5.0)))
 
 
 def expq(rotvec: np.ndarray) -> np.ndarray:
@@ -510,35 +593,42 @@ def damping_limit(problem: Problem) -> float:
     return damping_gain_limit(chaser, thetas, T_RK)
 
 
+def start_joints(task: Task) -> np.ndarray:
+    if task.start_joints is not None:
+        return np.array(task.start_joints, dtype=float)
+    return fixed_base_ik(task.robot, task.start_pose, task.start_rotation, task.start_seed)
+
+
 def solve(task: Task) -> tuple[dict[str, Any], Problem]:
     """The task's scenario with the goal attitude at its fixed point, and the loaded problem."""
-    start = fixed_base_ik(task.robot, task.start_pose, task.start_rotation, task.start_seed)
+    start = start_joints(task)
     if task.planar:
         goal_att = np.array([math.radians(task.turn_deg)])
         data = scenario_data(task, start, goal_att, -1e-3)
         problem = load_problem(parse_scenario(data, task.path))
     else:
         goal_att = np.zeros(3)
-        step = zyx_step = np.inf
+        axis = np.asarray(task.axis, dtype=float)
+        turn = expq(math.radians(task.gap_deg) * axis / np.linalg.norm(axis))
+        zyx_step = np.inf
         for _ in range(100):
             data = scenario_data(task, start, goal_att, -1e-3)
             problem = load_problem(parse_scenario(data, task.path))
             end = straight_path_attitude(problem.chaser, problem.start_joints,
                                          problem.goal_joints, problem.start_att)
-            axis = np.asarray(task.axis, dtype=float)
-            goal_q = quat_multiply(end, expq(math.radians(task.gap_deg) * axis / np.linalg.norm(axis)))
-            new = quat_to_zyx(goal_q)
+            new = quat_to_zyx(quat_multiply(end, turn))
             zyx_step = float(np.max(np.abs(new - goal_att)))
             goal_att = new
             if zyx_step < 1e-11:
                 break
         if zyx_step > 1e-10:
             raise SystemExit(f"{task.name}: the goal attitude did not settle ({zyx_step:.2g})")
-        step = zyx_step
-        del step
     limit = damping_limit(problem)
-    g_rrt = -float(f"{0.5 * limit:.2g}")
-    data = scenario_data(task, start, goal_att, g_rrt)
+    g_rrt = task.g_rrt if task.g_rrt is not None else -float(f"{0.5 * limit:.2g}")
+    report = straight_path_report(problem)
+    att_range = attitude_range(float(report["straight_path_gap_deg"]),  # type: ignore[arg-type]
+                               float(report["start_goal_attitude_deg"]))  # type: ignore[arg-type]
+    data = scenario_data(task, start, goal_att, g_rrt, att_range)
     problem = load_problem(parse_scenario(data, task.path))
     return data, problem
 
@@ -566,11 +656,12 @@ class Measure:
     damping_limit: float
     straight_att: list[float]
     axes_deg: np.ndarray  # rotation vector straight → goal in the base frame, deg
+    ik_margin_rad: float  # second-nearest minus nearest IK solution's distance to the start
+    ik_seed: int  # the IK seed that found the goal joints (0: the start joints)
 
 
 def _clearances(problem: Problem, q: np.ndarray) -> tuple[dict[str, float], float]:
     scene = problem.scene
-    objs = scene.geometry_model.geometryObjects
     obstacle_ids = set(scene.obstacle_ids)
     per: dict[str, float] = {ob.name: np.inf for ob in problem.scenario.obstacles}
     self_d = np.inf
@@ -581,14 +672,55 @@ def _clearances(problem: Problem, q: np.ndarray) -> tuple[dict[str, float], floa
             per[name] = min(per[name], d)
         else:
             self_d = min(self_d, d)
-    del objs
     return per, self_d
 
 
+def ik_solutions(problem: Problem) -> list[tuple[float, np.ndarray, int]]:
+    """The goal solutions ffplan's IK finds (its seeds: the start joints, then 24 random), as
+    (distance to the start joints, joints, seed index), valid ones only, nearest first."""
+    from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+    from ffplan.pipeline import _configuration
+    from ffplan.robot.ik import _nearest_turn, _solve_from
+
+    chaser, sc = problem.chaser, problem.scenario
+    planar = chaser.base == "planar"
+    rot = None
+    if sc.goal_end_effector_attitude is not None:
+        rot = (yaw_to_matrix(sc.goal_end_effector_attitude[0]) if planar
+               else quat_to_matrix(zyx_to_quat(sc.goal_end_effector_attitude)))
+    R = yaw_to_matrix(problem.goal_att[0]) if planar else quat_to_matrix(problem.goal_att)
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    rng = np.random.default_rng(0)
+    seeds = [problem.start_joints, *rng.uniform(lo, hi, size=(24, chaser.n_joints))]
+    out: list[tuple[float, np.ndarray, int]] = []
+    for k, seed in enumerate(seeds):
+        theta, res = _solve_from(chaser, np.asarray(seed, dtype=float), problem.goal_ee, rot, R,
+                                 problem.r_cm, 200, 1e-10)
+        theta = _nearest_turn(theta, problem.start_joints, lo, hi)
+        if res >= 1e-10 or not (np.all(theta > lo) and np.all(theta < hi)):
+            continue
+        q = _configuration(chaser, theta, problem.goal_att, problem.r_cm)
+        if bool(problem.scene.collides(q[None, :])[0]):
+            continue
+        if all(np.max(np.abs(theta - t)) > 1e-6 for _, t, _ in out):
+            out.append((float(np.linalg.norm(theta - problem.start_joints)), theta, k))
+    return sorted(out, key=lambda r: r[0])
+
+
+def ik_margin(problem: Problem) -> tuple[float, int]:
+    """How clearly the goal joints are ffplan's pick: the joint distance (rad) from the start
+    to the second-nearest valid IK solution minus that to the nearest, and the seed index
+    (0: the start joints) that found the nearest."""
+    sols = ik_solutions(problem)
+    if len(sols) < 2:
+        return math.inf, sols[0][2]
+    return sols[1][0] - sols[0][0], sols[0][2]
+
+
 def measure(problem: Problem) -> Measure:
+    from ffplan.optimize.gap import STRAIGHT_SAMPLES
     from ffplan.pipeline import _configuration  # the configuration ffplan checks
     from ffplan.simulation.replay import replay_joint_path
-    from ffplan.optimize.gap import STRAIGHT_SAMPLES
 
     report = straight_path_report(problem)
     chaser = problem.chaser
@@ -624,6 +756,7 @@ def measure(problem: Problem) -> Measure:
     dim = 2 if planar else 3
     travel = float(np.linalg.norm(problem.goal_ee[:dim] - start_ee[:dim]))
     clear = report["straight_path_min_clearance_m"]
+    margin_ik, seed_ik = ik_margin(problem)
     return Measure(
         gap_deg=float(report["straight_path_gap_deg"]),  # type: ignore[arg-type]
         turn_deg=float(report["start_goal_attitude_deg"]),  # type: ignore[arg-type]
@@ -638,6 +771,7 @@ def measure(problem: Problem) -> Measure:
         damping_limit=damping_limit(problem),
         straight_att=list(report["straight_path_final_base_attitude"]),  # type: ignore[arg-type]
         axes_deg=axes,
+        ik_margin_rad=margin_ik, ik_seed=seed_ik,
     )
 
 
@@ -660,10 +794,10 @@ def blocked_text(task: Task, m: Measure) -> str:
     if hits:
         parts = [f"{k} ({100 * d:+.1f} cm)" for d, k in hits]
         verb = "collides with" if hits[0][0] < 0 else "comes closer than the 5 mm clearance to"
-        return f"the straight joint path {verb} " + ", ".join(parts)
+        return f"blocked, it {verb} " + ", ".join(parts)
     if m.obstacle_clearance:
         d, k = min((d, k) for k, d in m.obstacle_clearance.items())
-        return f"the straight joint path is free: closest obstacle {k} at {100 * d:.1f} cm"
+        return f"free, closest obstacle {k} at {100 * d:.1f} cm"
     return "no obstacles"
 
 
@@ -684,8 +818,9 @@ def header(task: Task, data: dict[str, Any], m: Measure) -> list[str]:
     lines += _wrap(gap)
     lines += _wrap(f"end-effector travel: {m.travel_m:.3f} m (start pose to goal target); "
                    f"{dof} joints; goal {goal}.")
-    lines += _wrap(f"straight path: {blocked_text(task, m)}; smallest clearance of any checked "
-                   f"pair {100 * m.clearance_m:+.1f} cm ({m.closest_pair}).")
+    lines += _wrap(f"straight joint path: {blocked_text(task, m)}; smallest clearance of any "
+                   f"checked pair (ffplan info --gap) {100 * m.clearance_m:+.1f} cm "
+                   f"({m.closest_pair}).")
     lines += _wrap(f"goal joints (ffplan solves them): {_fmt(m.goal_joints, 3)} rad.")
     dim = 2 if task.planar else 3
     lines += _wrap(f"start end effector {_fmt(m.start_ee[:dim], 3)} m; start / goal obstacle "
@@ -748,7 +883,7 @@ def write(task: Task, data: dict[str, Any], m: Measure) -> None:
         out.append(_kv("control_subset", str(p["control_subset"]),
                        f"random {p['control_subset']} of the 2^{n} bang-bang sign vectors"))
     out += [_kv("attitude_range_deg", _num(p["attitude_range_deg"], 1),
-                "about 2 x the gap + 10 (birrt's random attitudes)"),
+                "birrt: ~2 x gap + 10, >= half the turn + 10"),
             "seed = 1",
             "", "[trajectory]",
             _kv("duration", _num(data["trajectory"]["duration"], 1), "s"),
@@ -785,32 +920,39 @@ def problems(task: Task, problem: Problem, m: Measure) -> list[str]:
         out.append(f"blocked is {blocked}, meant {task.blocked}")
     if not task.planar and abs(m.gap_deg - task.gap_deg) > 1e-6:
         out.append(f"gap {m.gap_deg:.6f} deg, meant {task.gap_deg}")
+    if m.ik_seed != 0 or m.ik_margin_rad < 0.3:
+        out.append(f"goal joints not clearly the start branch's (IK seed {m.ik_seed}, margin "
+                   f"{m.ik_margin_rad:.2f} rad)")
     if not 0.15 - 1e-9 <= m.travel_m <= 0.8 + 1e-9:
         out.append(f"travel {m.travel_m:.3f} m outside 0.15-0.8 m")
     return out
 
 
 def table(rows: list[tuple[Task, Measure, Problem]], markdown: bool) -> str:
-    head = ["task", "robot", "DoF", "gap (deg)", "axes", "travel (m)", "clearance (m)",
-            "blocked", "base mass (kg)", "goal"]
-    lines = []
+    """The suite table: one row per task, every number from the loaded file."""
+    head = ["task", "robot", "DoF", "gap (deg)", "axes", "start-goal turn (deg)", "travel (m)",
+            "straight-path clearance (m)", "blocked", "base mass (kg)", "goal"]
+    if not markdown:
+        head.append("IK margin (rad), seed")
+    numeric = {"DoF", "gap (deg)", "start-goal turn (deg)", "travel (m)",
+               "straight-path clearance (m)", "base mass (kg)"}
     body = []
     for task, m, problem in rows:
         blocked = any(d < CLEARANCE for d in m.obstacle_clearance.values())
-        axes = "yaw (planar)" if task.planar else task.axes
         body.append([task.name, task.robot, str(problem.chaser.n_joints), f"{m.gap_deg:.2f}",
-                     axes, f"{m.travel_m:.3f}", f"{m.clearance_m:+.4f}",
+                     "yaw (planar)" if task.planar else task.axes, f"{m.turn_deg:.2f}",
+                     f"{m.travel_m:.3f}", f"{m.clearance_m:+.4f}",
                      "yes" if blocked else "no", f"{task.base_mass:g}",
                      "pose" if task.goal_ee_attitude is not None else "position"])
+        if not markdown:
+            body[-1].append(f"{m.ik_margin_rad:.2f}, {m.ik_seed}")
     if markdown:
-        lines.append("| " + " | ".join(head) + " |")
-        lines.append("|" + "|".join("---:" if h[0] in "Dgtcb" and h != "task" else "---"
-                                    for h in head) + "|")
-        lines += ["| " + " | ".join(r) + " |" for r in body]
-    else:
-        widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(head)]
-        lines.append("  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)))
-        lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in body]
+        lines = ["| " + " | ".join(head) + " |",
+                 "|" + "|".join("---:" if h in numeric else "---" for h in head) + "|"]
+        return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in body])
+    widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(head)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in body]
     return "\n".join(lines)
 
 
