@@ -21,7 +21,9 @@ Table columns: ``med t`` is Crocoddyl's solve CPU time and ffplan's ``total_time
 ``med CPU`` is Crocoddyl's solve CPU time and the CPU time of the whole ``ffplan plan``
 process (all its threads, interpreter start-up and imports included); errors are the final
 end-effector (m) and base attitude (°) errors of the replays, median and worst over the runs;
-``free`` counts collision-free runs; ``conv`` counts runs Crocoddyl reported converged.
+``free`` counts collision-free runs; ``conv`` counts runs Crocoddyl reported converged;
+``n/a`` counts runs whose planner was not available or stopped with an internal error (exit 2
+or 3: no run directory), which count as failures.
 
 Cases: ``models/scenarios/paper_planar.toml``, ``paper_planar_double_obstacle.toml`` (0.2 m
 box) and the planar tasks of ``models/scenarios/suite/`` when they exist. The peer applies to
@@ -236,6 +238,7 @@ def summarize(case: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
            if r.get("final_base_attitude_error_deg") is not None]
     out.update({
         "successes": sum(bool(r["success"]) for r in rows),
+        "unavailable": len(rows) - len(ok),
         "median_time_s": float(np.median(times)) if times else None,
         "median_cpu_s": float(np.median([r.get("cpu_time_s", r.get("process_cpu_s"))
                                          for r in ok])),
@@ -253,15 +256,16 @@ def summarize(case: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 HEADER = (f"{'case':<30} {'solver':<18} {'init':<6} {'seeds':>5} {'success':>7} "
-          f"{'med t (s)':>9} {'med CPU':>8} {'ee med (m)':>10} {'ee worst':>9} {'att med (°)':>11} "
-          f"{'att worst':>9} {'free':>5} {'conv':>5} {'iters':>6}")
+          f"{'n/a':>3} {'med t (s)':>9} {'med CPU':>8} {'ee med (m)':>10} {'ee worst':>9} "
+          f"{'att med (°)':>11} {'att worst':>9} {'free':>5} {'conv':>5} {'iters':>6}")
 
 
 def table_line(s: dict[str, Any]) -> str:
     head = f"{s['case']:<30} {s['solver']:<18} {s['init']:<6} {s['seeds']:>5}"
     if "n_a" in s:
         return f"{head} n/a: {s['n_a']}"
-    return (f"{head} {s['successes']:>3}/{s['seeds']:<3} {fmt(s['median_time_s'], '.2f'):>9} "
+    return (f"{head} {s['successes']:>3}/{s['seeds']:<3} {s.get('unavailable', 0):>3} "
+            f"{fmt(s['median_time_s'], '.2f'):>9} "
             f"{fmt(s['median_cpu_s'], '.2f'):>8} "
             f"{fmt(s['ee_error_median_m']):>10} {fmt(s['ee_error_worst_m']):>9} "
             f"{fmt(s['att_error_median_deg']):>11} {fmt(s['att_error_worst_deg']):>9} "
@@ -296,7 +300,18 @@ def main() -> None:
     ap.add_argument("--runs-dir", type=Path, default=None,
                     help="keep ffplan's run directories here (default: temporary)")
     ap.add_argument("--json", type=Path, default=ROOT / "benchmarks/results/vs_crocoddyl.json")
+    ap.add_argument("--reprint", type=Path, default=None, metavar="JSON",
+                    help="print the table of an earlier run's JSON and exit")
     args = ap.parse_args()
+    if args.reprint:
+        saved = json.loads(args.reprint.read_text())
+        runs = saved["runs"]
+        print(saved.get("command", ""))
+        print(HEADER)
+        for key in dict.fromkeys((r["case"], r["solver"], r.get("init", "-")) for r in runs):
+            group = [r for r in runs if (r["case"], r["solver"], r.get("init", "-")) == key]
+            print(table_line(summarize(key[0], group)))
+        return
 
     setup = CrocSetup(nodes=args.nodes, dt_s=args.dt, max_iter=args.max_iter,
                       th_stop=args.th_stop)
