@@ -12,15 +12,18 @@ put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move. The Jacobia
 :class:`BatchKinematics` (revolute: a_k × (p − o_k); prismatic: a_k), for every constraint row
 at once.
 
-coal 3.0.3's penetration depth is unreliable for cylinders (DESIGN.md), so distances below
-``-PENETRATION_CAP`` are capped there: the optimiser is seeded collision-free and only needs
-penetration values to back out of small violations.
+coal 3.0.3's penetration depth is unreliable for cylinders (DESIGN.md): the optimiser sees
+every cylinder as the circumscribed 24-sided prism (a convex hull: GJK/EPA give reliable depths
+and normals; it contains the cylinder, so its distances are a little conservative), and
+distances below ``-PENETRATION_CAP`` are capped there. The output samples are checked on the
+scene's own geometry.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -30,6 +33,23 @@ from ffplan.robot.kinematics import BatchKinematics
 
 #: deepest penetration (m) taken at face value
 PENETRATION_CAP = 0.05
+#: sides of the prism that stands for a cylinder
+PRISM_SIDES = 24
+
+
+def circumscribed_prism(cylinder: coal.Cylinder) -> coal.Convex:
+    """The convex ``PRISM_SIDES``-gon prism that contains a coal cylinder (same axis, z)."""
+    r = float(cylinder.radius) / np.cos(np.pi / PRISM_SIDES)
+    half = float(cylinder.halfLength)
+    ang = 2.0 * np.pi * np.arange(PRISM_SIDES) / PRISM_SIDES
+    ring = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+    pts = np.vstack([np.column_stack([ring, np.full(PRISM_SIDES, z)]) for z in (-half, half)])
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(0, pts.shape[0])
+    mesh.addVertices(pts)
+    mesh.endModel()
+    mesh.buildConvexHull(True, "Qt")
+    return mesh.convex
 
 
 @dataclass(frozen=True)
@@ -65,7 +85,11 @@ class ClearanceModel:
     def __init__(self, scene: CollisionScene, kin: BatchKinematics) -> None:
         self.scene = scene
         self.kin = kin
-        gm = scene.geometry_model
+        gm = scene.geometry_model.copy()
+        for go in gm.geometryObjects:
+            if isinstance(go.geometry, coal.Cylinder):
+                go.geometry = circumscribed_prism(go.geometry)
+        self.geometry_model = gm
         objs = gm.geometryObjects
         self.joint_a = np.array([objs[p.first].parentJoint for p in gm.collisionPairs], dtype=int)
         self.joint_b = np.array([objs[p.second].parentJoint for p in gm.collisionPairs],
@@ -98,7 +122,7 @@ class ClearanceModel:
         of a 7-DoF arm are far apart, and the optimiser's steps are small compared with the
         band. The output samples are always checked on every pair (:mod:`.steer`).
         """
-        gm, gd = self.scene.geometry_model, self.gdata
+        gm, gd = self.geometry_model, self.gdata
         full = self._calls % refresh_every == 0 or self._far is None
         self._calls += 1
         if full:

@@ -7,8 +7,10 @@ along a path depends on the path, so every vertex carries the attitude its tree 
 (tree A from the start attitude; tree B from the goal attitude, which a path reversed exactly
 undoes) and every edge is checked with coal at the base pose it implies, on joint steps no
 larger than ``edge_step_rad``. The attitudes of the two trees do not match where they connect:
-that mismatch, like the rest of the attitude goal, is what the optimiser then steers. The path
-is shortened by random shortcuts (re-checked along the whole path with its own attitudes).
+that mismatch, like the rest of the attitude goal, is what the optimiser then steers; a
+connection is kept only if the whole path, followed from the start with the attitudes it
+produces itself, is collision-free (otherwise the trees grow on; the first connection is the
+fallback). The path is shortened by random shortcuts (re-checked the same way).
 """
 
 from __future__ import annotations
@@ -138,6 +140,7 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
     if free:
         return np.vstack([theta_start, theta_goal])
     trees = [ta, tb]
+    fallback = None
     while len(ta.theta) + len(tb.theta) < o.max_vertices:
         target = rng.uniform(lo, hi)
         grow, other = trees
@@ -148,9 +151,16 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                 pa = grow.path(new)[::-1]
                 pb = other.path(reached)
                 path = np.vstack(pa + pb) if grow is ta else np.vstack(pb[::-1] + pa[::-1])
-                return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
+                # tree B's vertices carry attitudes from the goal; followed from the start the
+                # base arrives elsewhere: keep the path only if it is free with its own attitudes
+                free, _ = check.path(_densify(path, o.edge_step_rad), np.atleast_1d(att_start))
+                if free:
+                    return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
+                if fallback is None:
+                    fallback = path
         trees.reverse()
-    return None
+    return None if fallback is None else _shortcut(fallback, np.atleast_1d(att_start), check,
+                                                   rng, o)
 
 
 def _extend(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:

@@ -53,7 +53,14 @@ class SQPOptions:
             polish on the output samples takes it the rest of the way.
         energy_rtol: the solve ends once the constraints are met and an accepted step lowers
             the path energy by less than this fraction.
-        tol_ee: end-effector residual that counts as met (m, rad).
+        restore_att_rad: below this attitude residual (clearance met), steps only cancel the
+            violations (restoration), and the solve ends as soon as they are met.
+        max_sample_step_rad: when the path grows so that a joint moves more than this between
+            two constraint samples, the uniform sample grid is made finer (up to
+            ``max_samples``), so that no link passes through an obstacle between samples
+            (0: off; the output samples are checked after the solve in any case).
+        tol_ee: end-effector residual that counts as met (m, rad); the polish on the output
+            samples takes both residuals to ~1e-12.
         limit_margin_rad: control points stay this far inside the joint limits (rad).
         max_rows_per_pair: clearance rows per pair (the closest minima first).
         time_limit_s: wall-time budget of one solve (s).
@@ -66,9 +73,12 @@ class SQPOptions:
     min_trust_radius_rad: float = 1e-6
     penalty: float = 100.0
     max_penalty: float = 1e6
-    tol_att_rad: float = 1e-8
+    tol_att_rad: float = 1e-6
     energy_rtol: float = 1e-3
-    tol_ee: float = 1e-9
+    restore_att_rad: float = 2e-5
+    max_sample_step_rad: float = 0.0
+    max_samples: int = 481
+    tol_ee: float = 1e-6
     limit_margin_rad: float = 1e-3
     max_rows_per_pair: int = 12
     time_limit_s: float = 60.0
@@ -108,6 +118,7 @@ class _Merit:
     def __init__(self, problem: SteerProblem, opts: SQPOptions) -> None:
         self.p, self.o = problem, opts
         self.Q, self.B = problem.path.energy_matrices()
+        self.margin_m = opts.margin_m  # the clearance the penalty measures against
 
     def energy(self, X: FloatArray) -> float:
         return float(np.sum(X * (self.Q @ X)) + 2.0 * np.sum(self.B * X))
@@ -123,13 +134,13 @@ class _Merit:
         prox = ev.prox
         if not prox.distance.size:
             return 0.0
-        short = np.maximum(0.0, self.o.margin_m - prox.distance)
+        short = np.maximum(0.0, self.margin_m - prox.distance)
         worst = np.zeros(self.p.clearance.n_pairs if self.p.clearance else 0)
         np.maximum.at(worst, prox.pair, short)
         return float(worst.sum() / DIST_SCALE_M)
 
-    def __call__(self, ev: Evaluation, mu: float) -> float:
-        return self.energy(ev.X) + mu * self.violation(ev)
+    def __call__(self, ev: Evaluation, mu: float, w: float = 1.0) -> float:
+        return w * self.energy(ev.X) + mu * self.violation(ev)
 
 
 def _select_rows(ev: Evaluation, max_rows: int) -> FloatArray:
@@ -199,10 +210,24 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
         ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= o.tol_ee
         return bool(np.max(np.abs(e.r_att)) <= o.tol_att_rad and ee_ok and dist_ok)
 
+    def restoring(e: Evaluation) -> bool:
+        dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept - 1e-9)
+        ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= 10.0 * o.tol_ee
+        return bool(np.max(np.abs(e.r_att)) <= o.restore_att_rad and ee_ok and dist_ok)
+
     last_drop = np.inf
     while it < o.max_iterations and time.perf_counter() - t0 < o.time_limit_s:
-        if ok(ev) and last_drop < o.energy_rtol:
+        if ok(ev) and (last_drop < o.energy_rtol or restoring(ev)):
             break
+        # near feasibility, restoration: steps that only cancel the violations (minimum norm in
+        # the energy's metric), so that the last digits converge like Newton's method instead
+        # of trading energy against curvature the QP does not see
+        if o.max_sample_step_rad > 0 and _refine_grid(p, ev, o):
+            ev = p.evaluate(X)
+        # (in restoration the clearance only has to stay above the accepted margin: measured
+        # against the aim, GJK's last digits would be noise in the merit)
+        w = 0.0 if restoring(ev) else 1.0
+        merit.margin_m = accept - 1e-9 if w == 0.0 else o.margin_m
         J_att, J_ee, J_d = p.linearise(ev)
         rows = _select_rows(ev, o.max_rows_per_pair) if ev.prox.distance.size else np.zeros(0, int)
         J_d, d_rows = J_d[rows], ev.prox.distance[rows]
@@ -212,15 +237,15 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
         while it < o.max_iterations and rho >= o.min_trust_radius_rad:
             it += 1
             step, model_drop = _qp_step(merit, ev, mu, rho, H_x, free_idx, nx, lo, hi, p,
-                                        J_att, J_ee, J_d, d_rows, pair_index, pairs.size, o)
+                                        J_att, J_ee, J_d, d_rows, pair_index, pairs.size, o, w)
             if step is None:
                 rho *= 0.5
                 continue
-            if model_drop <= 1e-12 * max(1.0, abs(merit(ev, mu))):
+            if model_drop <= 1e-12 * max(1.0, abs(merit(ev, mu, w))):
                 break  # the model sees no progress at this μ
             X_new = X + step.reshape(K, n)
             ev_new = p.evaluate(X_new)
-            ratio = (merit(ev, mu) - merit(ev_new, mu)) / model_drop
+            ratio = (merit(ev, mu, w) - merit(ev_new, mu, w)) / model_drop
             if ratio <= 0.25:
                 # second-order correction (Maratos effect): cancel the equality residuals
                 # left at the trial point by a minimum-norm step in the energy's metric
@@ -232,7 +257,7 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
                         - p.target.goal_joints if p.free_goal else 0.0
                     soc = (X_soc - X_new).reshape(-1)
                     ev_soc = p.evaluate(X_soc)
-                    ratio_soc = (merit(ev, mu) - merit(ev_soc, mu)) / model_drop
+                    ratio_soc = (merit(ev, mu, w) - merit(ev_soc, mu, w)) / model_drop
                     if ratio_soc > ratio:
                         step, X_new, ev_new, ratio = step + soc, ev_soc.X, ev_soc, ratio_soc
             if DEBUG: print(f"    qp it {it} rho {rho:.3g} mu {mu:g} model {model_drop:.4g} ratio {ratio:.3g} step {np.abs(step).max():.3g}")
@@ -260,6 +285,17 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
                      time.perf_counter() - t0)
 
 
+def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
+    """Add uniform samples where the joints move more than allowed between samples."""
+    step = float(np.max(np.abs(np.diff(ev.theta, axis=0))))
+    if step <= o.max_sample_step_rad or p.u.size >= o.max_samples:
+        return False
+    rate = step * (p.u.size - 1)
+    n = int(min(o.max_samples, np.ceil(2.0 * rate / o.max_sample_step_rad) + 1))
+    p.set_samples(np.unique(np.concatenate([p.u, np.linspace(0.0, 1.0, n)])))
+    return True
+
+
 def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray,
                              H_inv: FloatArray, free_idx: FloatArray, nx: int
                              ) -> FloatArray | None:
@@ -281,9 +317,12 @@ def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray
 def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArray,
              free_idx: FloatArray, nx: int, lo: FloatArray, hi: FloatArray,
              p: SteerProblem, J_att: FloatArray, J_ee: FloatArray, J_d: FloatArray,
-             d_rows: FloatArray, pair_index: FloatArray, n_pairs: int, o: SQPOptions
-             ) -> tuple[FloatArray | None, float]:
-    """One trust-region QP: the step (flattened K·n) and the drop of the model merit."""
+             d_rows: FloatArray, pair_index: FloatArray, n_pairs: int, o: SQPOptions,
+             w: float = 1.0) -> tuple[FloatArray | None, float]:
+    """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
+
+    ``w`` weighs the energy in the merit (0: restoration, the energy is only the metric).
+    """
     nf = free_idx.size
     da, de = J_att.shape[0], J_ee.shape[0]
     ns = da + de + n_pairs  # slacks: |r_att|, |r_ee| per component, one per close pair
@@ -292,7 +331,7 @@ def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArr
     H[:nf, :nf] = H_x
     H[nf:, nf:] = 1e-8 * np.eye(ns)  # DAQP needs H ≻ 0; slacks are in mrad / mm
     g = np.zeros(nz)
-    g[:nf] = merit.energy_gradient(ev.X).reshape(-1)[free_idx]
+    g[:nf] = w * merit.energy_gradient(ev.X).reshape(-1)[free_idx]
     scale = np.r_[np.full(da, ATT_SCALE_RAD), np.full(de, EE_SCALE), np.full(n_pairs,
                                                                               DIST_SCALE_M)]
     g[nf:] = mu  # slacks in units of their scales (mrad, mm)
@@ -316,7 +355,7 @@ def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArr
         k = Jd.shape[0]
         C[r : r + k, :nf] = -Jd
         C[r + np.arange(k), nf + da + de + pair_index] = -DIST_SCALE_M
-        u[r : r + k] = d_rows - o.margin_m
+        u[r : r + k] = d_rows - merit.margin_m
         r += k
     # boxes: the trust region, the joint limits on the control points, slacks ≥ 0
     P = p.path.control_points(ev.X)
@@ -337,12 +376,13 @@ def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArr
     dx = np.zeros(nx)
     dx[free_idx] = z[:nf]
     # model merit drop: energy (exact quadratic) and the linearised violations
-    lin_e = float(g[:nf] @ z[:nf] + 0.5 * z[:nf] @ H_x @ z[:nf])
+    e_grad = merit.energy_gradient(ev.X).reshape(-1)[free_idx]
+    lin_e = w * float(e_grad @ z[:nf] + 0.5 * z[:nf] @ H_x @ z[:nf])
     viol_now = merit.violation(ev)
     viol_lin = (np.sum(np.abs(ev.r_att + Ja @ z[:nf])) / ATT_SCALE_RAD
                 + (np.sum(np.abs(ev.r_ee + Je @ z[:nf])) / EE_SCALE if de else 0.0))
     if Jd.shape[0]:
-        short = np.maximum(0.0, o.margin_m - (d_rows + Jd @ z[:nf]))
+        short = np.maximum(0.0, merit.margin_m - (d_rows + Jd @ z[:nf]))
         worst = np.zeros(n_pairs)
         np.maximum.at(worst, pair_index, short)
         viol_lin += float(worst.sum() / DIST_SCALE_M)

@@ -177,19 +177,14 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
              n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
              t0: float) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
     """One seed at one resolution: (result or None, iterations, (residual °, limiter, u, θ))."""
-    path = SplinePath(target.start_joints, target.goal_joints, n_free)
-    if seed.waypoints.shape[0] == 2:
-        X0 = path.straight()
-    else:
-        u_s, th_s = resample(seed.waypoints, 400)
-        X0 = path.fit(u_s, th_s)
-    X0 = _clip_to_limits(chaser, X0, target)
     u = np.linspace(0.0, 1.0, o.n_samples)
-    prob = SteerProblem(chaser, scene, target, path, u, o.active_m)
+    prob, X0 = _fitted_seed(chaser, scene, target, seed, n_free, u, o)
+    n_u = _sample_count(prob.smp.theta(X0), o)
+    if n_u > u.size:
+        prob.set_samples(np.linspace(0.0, 1.0, n_u))
     sqp_opts = SQPOptions(margin_m=o.margin_factor * o.margin_m,
                           accept_margin_m=0.5 * (1.0 + o.margin_factor) * o.margin_m,
                           time_limit_s=max(1.0, o.time_limit_s - (time.perf_counter() - t0)))
-    seed_theta = prob.smp.theta(X0)
     its = 0
     res = solve_sqp(prob, X0, sqp_opts)
     its += res.iterations
@@ -206,11 +201,11 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
         if not ok_polish:
             return None, its, (np.rad2deg(res.attitude_residual_rad),
                                "the polish on the output samples did not converge", None, None)
-        fine = path.sample(u_out)
+        fine = prob.path.sample(u_out)
         theta_f = fine.theta(X)
         dips = _below_margin(chaser, scene, prob, theta_f, o.margin_m)
         if not dips.size:
-            dev = float(np.max(np.abs(prob.smp.theta(X) - seed_theta)))
+            dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
             goal = target.goal_joints + X[-1]
             report = {"largest_joint_deviation_rad": dev,
                       "min_clearance_m": float(res.min_clearance_m),
@@ -219,12 +214,54 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
                       "output_samples": int(u_out.size),
                       "goal_joints": [float(x) for x in goal]}
             return SteerResult(True, "", u_out, theta_f, goal, report), its, (0.0, "", None, None)
-        # samples between the optimiser's that dip below the margin join the constraints
-        prob.set_samples(np.unique(np.concatenate([prob.u, u_out[dips]])))
+        # samples between the optimiser's that dip below the margin join the constraints, and
+        # the uniform grid is made finer where the path has grown (up to MAX_SAMPLES)
+        grid = np.linspace(0.0, 1.0, _sample_count(prob.smp.theta(X), o))
+        prob.set_samples(np.unique(np.concatenate([prob.u, grid, u_out[dips]])))
         res = solve_sqp(prob, X, sqp_opts)
         its += res.iterations
     return None, its, (np.rad2deg(res.attitude_residual_rad),
                        "output samples keep dipping below the clearance", None, None)
+
+
+#: most free control points a seed fit may use
+MAX_FREE = 48
+#: most uniform constraint samples
+MAX_SAMPLES = 481
+#: largest joint change between uniform constraint samples (rad)
+SAMPLE_STEP_RAD = 0.04
+
+
+def _sample_count(theta: FloatArray, o: SteerOptions) -> int:
+    """Uniform constraint samples for a path: joint steps ≤ SAMPLE_STEP_RAD between them."""
+    rate = float(np.max(np.abs(np.diff(theta, axis=0)))) * (theta.shape[0] - 1)
+    return int(np.clip(np.ceil(rate / SAMPLE_STEP_RAD) + 1, o.n_samples, MAX_SAMPLES))
+
+
+def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
+                 seed: Seed, n_free: int, u: FloatArray, o: SteerOptions
+                 ) -> tuple[SteerProblem, FloatArray]:
+    """The problem and the seed's spline fit, with control points added until the fit is clear.
+
+    A collision-free waypoint path can lose its clearance where a few control points cut its
+    corners; more control points follow it closer (the optimiser does not need to push out of
+    penetrations it cannot measure well).
+    """
+    while True:
+        path = SplinePath(target.start_joints, target.goal_joints, n_free)
+        if seed.waypoints.shape[0] == 2:
+            X0 = path.straight()
+        else:
+            u_s, th_s = resample(seed.waypoints, max(400, 8 * n_free))
+            X0 = path.fit(u_s, th_s)
+        X0 = _clip_to_limits(chaser, X0, target)
+        prob = SteerProblem(chaser, scene, target, path, u, o.active_m)
+        if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= MAX_FREE:
+            return prob, X0
+        dmin = prob.evaluate(X0).prox.min_per_sample.min()
+        if dmin >= 0.5 * o.margin_m:
+            return prob, X0
+        n_free = min(MAX_FREE, int(np.ceil(1.5 * n_free)))
 
 
 def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:
