@@ -22,7 +22,7 @@ from ffplan.dynamics.state import attitude_to_quat, com_in_base
 from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.planning.birrt import BiRRTOptions, PlannerResult, ProgressFn, build_birrt
-from ffplan.robot.chaser import ChaserModel, load_chaser, set_base_inertia
+from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
 from ffplan.optimize.steer import SteerResult
 from ffplan.scenario import Scenario
@@ -76,13 +76,8 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     where = str(scenario.path) if scenario.path else "<scenario>"
     chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
                          end_effector=scenario.end_effector, load_visuals=False)
-    if scenario.base_mass is not None or scenario.base_inertia is not None:
-        inertia = (None if scenario.base_inertia is None
-                   else np.asarray(scenario.base_inertia, dtype=float))
-        set_base_inertia(chaser, scenario.base_mass, inertia)
-    if scenario.base_mass_scale != 1.0:
-        s = scenario.base_mass_scale
-        set_base_inertia(chaser, chaser.base_mass * s, chaser.base_inertia * s)
+    apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
+                         scenario.base_mass_scale)
     n = chaser.n_joints
     if scenario.start_joints.size != n:
         raise ScenarioError(f"{where}: [start] joints: expected {n} values (joints "
@@ -347,6 +342,16 @@ def finish(problem: Problem, result: PlannerResult, t_path: FloatArray, theta_pa
     """
     scenario, chaser = problem.scenario, problem.chaser
     p = scenario.planner
+    if np.asarray(t_path).size < 2 or float(np.ptp(t_path)) <= 0.0:
+        # the trees never grew: a path of one state (every candidate collided or left the
+        # limits); written as a failed plan that stays at the start
+        t_path = np.array([0.0, scenario.sample_dt_s])
+        theta_path = np.vstack([np.asarray(theta_path, dtype=float).reshape(-1, chaser.n_joints)
+                                [:1]] * 2)
+        result = PlannerResult(False, "the trees did not grow: every candidate left the joint "
+                               "limits or collided", result.trees, result.pair, result.d_ab,
+                               result.n_ab, result.iterations, result.timings)
+        t_connect, smooth = None, False
     theta_s = moving_average(theta_path, p.smoothing_window) if smooth else theta_path
     arrival = None
     duration = scenario.duration_s
@@ -481,7 +486,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
         "duration_s": traj.duration,
         "collision_free": free,
         "within_joint_limits": within,
-        "model_urdf": str(chaser.urdf_path),
+        "model_urdf": "model.urdf",  # the run directory's copy (output.write_run)
         "joint_names": list(chaser.joint_names),
         "end_effector_frame": chaser.end_effector_frame,
         "goal_end_effector": [float(x) for x in problem.goal_ee[:dim]],

@@ -1,0 +1,29 @@
+"""A planner whose trees never grew gives a failed plan (exit 1 material), not a crash."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ffplan.pipeline import finish, load_problem
+from ffplan.planning.birrt import PlannerResult, Timings
+from ffplan.planning.tree import Tree
+from ffplan.scenario import load_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "models" / "scenarios"
+
+
+def test_a_path_of_one_state_is_a_failed_plan_that_stays_at_the_start():
+    sc = load_scenario(SCENARIOS / "paper_planar.toml").with_overrides(n_vertices=10)
+    problem = load_problem(sc)
+    tree = Tree(problem.system, problem.x_start, +1, problem.system.n)
+    result = PlannerResult(True, "", [tree, tree], (0, 0), 0.0, 1, 0, Timings())
+    out = finish(problem, result, np.array([0.0]), problem.start_joints[None, :], 0.0,
+                 time.perf_counter())
+    s = out.summary
+    assert not s["success"]
+    assert "the trees did not grow" in s["reason"]
+    assert np.allclose(out.trajectory.theta, problem.start_joints)
+    assert s["final_end_effector_error_m"] > 0.4  # still at the start, 0.5 m from the goal
