@@ -36,6 +36,8 @@ class RRTConnectOptions:
         edge_step_rad: largest joint change between checked configurations (rad).
         max_vertices: give up after this many vertices in both trees.
         shortcut_rounds: random shortcut attempts on the found path.
+        max_rejections: connections whose path collides with its own attitudes before the
+            first of them is returned anyway (the optimiser then has to clear it).
         sample_span_rad: continuous joints are sampled within this of the start/goal range.
     """
 
@@ -43,6 +45,7 @@ class RRTConnectOptions:
     edge_step_rad: float = 0.02
     max_vertices: int = 4000
     shortcut_rounds: int = 60
+    max_rejections: int = 4
     sample_span_rad: float = np.pi
 
 
@@ -141,6 +144,7 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
         return np.vstack([theta_start, theta_goal])
     trees = [ta, tb]
     fallback = None
+    rejections = 0
     while len(ta.theta) + len(tb.theta) < o.max_vertices:
         target = rng.uniform(lo, hi)
         grow, other = trees
@@ -158,6 +162,9 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                     return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
                 if fallback is None:
                     fallback = path
+                rejections += 1
+                if rejections >= o.max_rejections:
+                    break
         trees.reverse()
     return None if fallback is None else _shortcut(fallback, np.atleast_1d(att_start), check,
                                                    rng, o)

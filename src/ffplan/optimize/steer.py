@@ -142,15 +142,18 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
         tried.append(seed.name)
         tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
                           target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
+        used: set[int] = set()  # control-point counts tried (fits may add some)
         for n_free in o.n_free:
             if time.perf_counter() - t0 > o.time_limit_s:
                 break
             res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
-                                     max_joint_step_rad, t0)
+                                     max_joint_step_rad, t0, used)
+            if why[1] == _SKIPPED:
+                continue
             iterations += its
             if res is not None:
                 res.report.update({"seed": seed.name, "seeds_tried": tried,
-                                   "iterations": iterations, "n_free": n_free,
+                                   "iterations": iterations,
                                    "time_s": time.perf_counter() - t0})
                 return res
             if why[0] < best.residual_deg:
@@ -175,10 +178,13 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
 
 def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget, seed: Seed,
              n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
-             t0: float) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
+             t0: float, used: set[int]) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
     """One seed at one resolution: (result or None, iterations, (residual °, limiter, u, θ))."""
     u = np.linspace(0.0, 1.0, o.n_samples)
     prob, X0 = _fitted_seed(chaser, scene, target, seed, n_free, u, o)
+    if prob.path.n_free in used:
+        return None, 0, (np.inf, _SKIPPED, None, None)
+    used.add(prob.path.n_free)
     n_u = _sample_count(prob.smp.theta(X0), o)
     if n_u > u.size:
         prob.set_samples(np.linspace(0.0, 1.0, n_u))
@@ -207,7 +213,7 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
         if not dips.size:
             dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
             goal = target.goal_joints + X[-1]
-            report = {"largest_joint_deviation_rad": dev,
+            report = {"largest_joint_deviation_rad": dev, "n_free": prob.path.n_free,
                       "min_clearance_m": float(res.min_clearance_m),
                       "sqp_penalty": res.penalty,
                       "constraint_samples": int(prob.u.size),
@@ -225,7 +231,8 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
 
 
 #: most free control points a seed fit may use
-MAX_FREE = 48
+MAX_FREE = 30
+_SKIPPED = "the same fit was tried"
 #: most uniform constraint samples
 MAX_SAMPLES = 481
 #: largest joint change between uniform constraint samples (rad)
