@@ -313,7 +313,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"{args.outdir}: {res.finished} of {res.total} runs finished ({res.skipped} "
               f"earlier, {res.completed} now, {len(res.failed)} failed) in {res.wall_s:.0f} s; "
-              f"report: {args.outdir / 'report.md'}")
+              f"report: {args.outdir / 'report.html'} ({args.outdir / 'report.md'})")
     return EXIT_OK if not res.failed else EXIT_MISSED
 
 
