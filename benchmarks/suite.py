@@ -96,9 +96,9 @@ def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def print_table(summary: list[dict[str, Any]]) -> None:
-    print(f"| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
-          f"worst ee error (m) | worst attitude error (°) | min clearance (m) | "
-          f"largest joint deviation (rad) |")
+    print("| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
+          "worst ee error (m) | worst attitude error (°) | min clearance (m) | "
+          "largest joint deviation (rad) |")
     print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for g in summary:
         print(f"| {g['task']} | {_fmt(g['gap_deg'], '.2f')} | {g['planner']} | "

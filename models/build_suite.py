@@ -43,7 +43,7 @@ from scipy.spatial.transform import Rotation
 
 from ffplan.dynamics.attitude import quat_multiply, quat_to_zyx, zyx_to_quat
 from ffplan.dynamics.inverse import damping_gain_limit
-from ffplan.optimize.gap import straight_path, straight_path_attitude, straight_path_report
+from ffplan.optimize.gap import straight_path_attitude, straight_path_report
 from ffplan.pipeline import Problem, load_problem
 from ffplan.robot import load_chaser
 from ffplan.robot.ik import end_effector_pose
@@ -718,17 +718,13 @@ def ik_margin(problem: Problem) -> tuple[float, int]:
 
 
 def measure(problem: Problem) -> Measure:
-    from ffplan.optimize.gap import STRAIGHT_SAMPLES
+    from ffplan.optimize.gap import STRAIGHT_SAMPLES, straight_path_replay
     from ffplan.pipeline import _configuration  # the configuration ffplan checks
-    from ffplan.simulation.replay import replay_joint_path
 
     report = straight_path_report(problem)
     chaser = problem.chaser
     planar = chaser.base == "planar"
-    u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
-    path = straight_path(problem.start_joints, problem.goal_joints, u)
-    att0 = problem.start_att[0] if planar else problem.start_att
-    rep = replay_joint_path(chaser, path, att0, problem.r_cm)
+    rep = straight_path_replay(problem)
     per: dict[str, float] = {ob.name: np.inf for ob in problem.scenario.obstacles}
     self_d = np.inf
     for q in rep.q[:: max(1, STRAIGHT_SAMPLES // 400)]:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tests.optimize.conftest import with_gap
 
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.planner import steer_target
 from ffplan.optimize.problem import SteerProblem
-from tests.optimize.conftest import with_gap
 
 
 @pytest.fixture(scope="module")

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.optimize.conftest import SCENARIOS, with_gap
 
 from ffplan.cli import main
 from ffplan.output import write_run
 from ffplan.pipeline import plan
 from ffplan.scenario import load_scenario
 from ffplan.simulation.verify import verify_run
-from tests.optimize.conftest import SCENARIOS, with_gap
 
 MODELS = SCENARIOS.parent
 

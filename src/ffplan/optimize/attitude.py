@@ -98,7 +98,7 @@ def attitude_residual(planar: bool, att: FloatArray, goal: FloatArray) -> FloatA
 
 def residual_jacobian(planar: bool, r: FloatArray, R_final: FloatArray, xi_final: FloatArray
                       ) -> FloatArray:
-    """d residual / dX (d, K, n) from the world-frame variation ξ at the final sample."""
+    """D residual / dX (d, K, n) from the world-frame variation ξ at the final sample."""
     if planar:
         return xi_final
     body = np.einsum("ba,bkj->akj", R_final, xi_final)

@@ -8,9 +8,9 @@ moves by δθ and the base turns by the world-frame rotation ξ (see :mod:`.atti
     dp = ξ × (p − r_CM) + R·(J_p(θ) − J_c(θ))·δθ
 
 (base frame point and CoM Jacobians J_p, J_c: the base shifts so that the system CoM r_CM stays
-put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move. The Jacobians come from the joint frames of
-:class:`BatchKinematics` (revolute: a_k × (p − o_k); prismatic: a_k), for every constraint row
-at once.
+put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move. The Jacobians come from the
+joint frames of :class:`BatchKinematics` (revolute: a_k × (p − o_k); prismatic: a_k), for every
+constraint row at once.
 
 coal 3.0.3's penetration depth is unreliable for cylinders (DESIGN.md): the optimiser sees
 every cylinder as the circumscribed 24-sided prism (a convex hull: GJK/EPA give reliable depths
@@ -123,15 +123,17 @@ class ClearanceModel:
         band. The output samples are always checked on every pair (:mod:`.steer`).
         """
         gm, gd = self.geometry_model, self.gdata
-        full = self._calls % refresh_every == 0 or self._far is None
+        far = self._far
+        full = self._calls % refresh_every == 0 or far is None
         self._calls += 1
-        if full:
-            for k in range(self.n_pairs):
-                gd.activateCollisionPair(k)
+        if far is None or full:
+            for pair in range(self.n_pairs):
+                gd.activateCollisionPair(pair)
+            active = np.ones(self.n_pairs, dtype=bool)
         else:
-            for k in np.flatnonzero(self._far):
-                gd.deactivateCollisionPair(int(k))
-        active = np.ones(self.n_pairs, dtype=bool) if full else ~self._far
+            for far_pair in np.flatnonzero(far).tolist():
+                gd.deactivateCollisionPair(far_pair)
+            active = ~far
         idx = np.flatnonzero(active)
         rows_i, rows_k, rows_d, pa_, pb_, n_ = [], [], [], [], [], []
         mins = np.full(q.shape[0], np.inf)
@@ -176,12 +178,13 @@ class ClearanceModel:
 
     def gradients(self, prox: Proximity, theta: FloatArray, R: FloatArray, base: FloatArray,
                   r_cm: FloatArray, phi: FloatArray, xi: FloatArray) -> FloatArray:
-        """d distance / dX of every row, shape (m, K, n).
+        """D distance / dX of every row, shape (m, K, n).
 
         Args:
             prox: the rows.
             theta: (N, n) joints at the samples.
-            R: (N, 3, 3) base rotations; base: (N, 3) base positions in CS_ine.
+            R: (N, 3, 3) base rotations.
+            base: (N, 3) base positions in CS_ine.
             r_cm: (3,) the fixed system CoM in CS_ine.
             phi: (N, K) basis at the samples.
             xi: (N, d, K, n) attitude variation at the samples (:func:`attitude_variation`).

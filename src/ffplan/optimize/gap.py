@@ -21,6 +21,7 @@ from ffplan.simulation.replay import final_attitude
 
 if TYPE_CHECKING:
     from ffplan.pipeline import Problem
+    from ffplan.simulation.replay import ReplayResult
 
 #: samples of the straight path used for the gap (RK4 per segment: converged far below 1e-9°)
 STRAIGHT_SAMPLES = 2001
@@ -70,6 +71,16 @@ def straight_path_gap_deg(chaser: ChaserModel, theta_start: FloatArray, theta_go
     return attitude_distance_deg(planar, end, np.asarray(goal_att, dtype=float).reshape(-1))
 
 
+def straight_path_replay(problem: Problem) -> ReplayResult:
+    """Base and end-effector motion along the straight joint path of a loaded problem."""
+    from ffplan.simulation.replay import replay_joint_path
+
+    u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
+    path = straight_path(problem.start_joints, problem.goal_joints, u)
+    att0 = problem.start_att[0] if problem.chaser.base == "planar" else problem.start_att
+    return replay_joint_path(problem.chaser, path, att0, problem.r_cm)
+
+
 def straight_path_report(problem: Problem) -> dict[str, object]:
     """What the straight joint path of a loaded problem does (``ffplan info --gap``).
 
@@ -78,14 +89,10 @@ def straight_path_report(problem: Problem) -> dict[str, object]:
     it collides) with the pair that comes closest.
     """
     from ffplan.dynamics.attitude import quat_to_zyx
-    from ffplan.simulation.replay import replay_joint_path
 
     chaser = problem.chaser
     planar = chaser.base == "planar"
-    u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
-    path = straight_path(problem.start_joints, problem.goal_joints, u)
-    att0 = problem.start_att[0] if planar else problem.start_att
-    rep = replay_joint_path(chaser, path, att0, problem.r_cm)
+    rep = straight_path_replay(problem)
     end = np.atleast_1d(rep.att[-1])
     gap = attitude_distance_deg(planar, end, problem.goal_att)
     to_iface = (lambda a: [float(a[0])]) if planar else (lambda a: quat_to_zyx(a).tolist())

@@ -159,9 +159,9 @@ class SteerProblem:
         J_att = J_att.reshape(self.d_att, K * n)
         if self.free_goal:
             Jg = self._ee(self.target.goal_joints + ev.X[-1])[1]
-            J_ee = np.zeros((Jg.shape[0], K, n))
-            J_ee[:, -1, :] = Jg
-            J_ee = J_ee.reshape(-1, K * n)
+            J_ee3 = np.zeros((Jg.shape[0], K, n))
+            J_ee3[:, -1, :] = Jg
+            J_ee = J_ee3.reshape(-1, K * n)
         else:
             J_ee = np.zeros((0, K * n))
         if self.clearance is not None and ev.prox.distance.size:

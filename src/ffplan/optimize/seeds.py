@@ -127,10 +127,13 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
     """A collision-free joint path (waypoints (m, n)) start → goal, or None.
 
     Args:
-        chaser, scene: the system and its collision scene (checked with its planning margin).
+        chaser: the system.
+        scene: its collision scene (checked with its planning margin).
         r_cm: fixed system CoM in CS_ine.
-        theta_start, att_start: start joints and attitude (yaw (1,) or quaternion (4,)).
-        theta_goal, att_goal: goal joints and attitude.
+        theta_start: start joints (rad).
+        att_start: start attitude (yaw (1,) or quaternion (4,)).
+        theta_goal: goal joints (rad).
+        att_goal: goal attitude.
         rng: random generator (same seed, same path).
         options: settings.
     """

@@ -25,14 +25,13 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
 import daqp
+import numpy as np
 
-from ffplan._types import FloatArray
+from ffplan._types import FloatArray, IntArray
 from ffplan.optimize.problem import Evaluation, SteerProblem
 
 #: residual scales of the penalty: 1 mrad, 1 mm, 1 mm
-DEBUG = False
 ATT_SCALE_RAD, EE_SCALE, DIST_SCALE_M = 1e-3, 1e-3, 1e-3
 
 
@@ -143,7 +142,7 @@ class _Merit:
         return w * self.energy(ev.X) + mu * self.violation(ev)
 
 
-def _select_rows(ev: Evaluation, max_rows: int) -> FloatArray:
+def _select_rows(ev: Evaluation, max_rows: int) -> IntArray:
     """Indices of the clearance rows: local minima along the path per pair, and neighbours."""
     prox = ev.prox
     keep: list[int] = []
@@ -184,16 +183,16 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
     merit = _Merit(p, o)
     K, n = p.path.K, p.chaser.n_joints
     nx = K * n
-    lo = p.chaser.lower_limits + o.limit_margin_rad
-    hi = p.chaser.upper_limits - o.limit_margin_rad
+    lo = np.asarray(p.chaser.lower_limits + o.limit_margin_rad, dtype=float)
+    hi = np.asarray(p.chaser.upper_limits - o.limit_margin_rad, dtype=float)
     free = np.ones((K, n), dtype=bool)
     if not p.free_goal:
         free[-1] = False
     free_idx = np.flatnonzero(free.reshape(-1))
-    nf = free_idx.size
     H_full = 2.0 * np.kron(merit.Q, np.eye(n))
-    H_x = H_full[np.ix_(free_idx, free_idx)]
-    H_inv = np.linalg.inv(H_x)  # constant: the second-order corrections reuse it
+    H_x = np.asarray(H_full[np.ix_(free_idx, free_idx)], dtype=np.float64)
+    # constant: the second-order corrections reuse it
+    H_inv = np.asarray(np.linalg.inv(H_x), dtype=np.float64)
 
     X = np.array(X0, dtype=float)
     if p.clearance is not None:
@@ -260,7 +259,6 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
                     ratio_soc = (merit(ev, mu, w) - merit(ev_soc, mu, w)) / model_drop
                     if ratio_soc > ratio:
                         step, X_new, ev_new, ratio = step + soc, ev_soc.X, ev_soc, ratio_soc
-            if DEBUG: print(f"    qp it {it} rho {rho:.3g} mu {mu:g} model {model_drop:.4g} ratio {ratio:.3g} step {np.abs(step).max():.3g}")
             if ratio > 0.25:
                 e_old = merit.energy(X)
                 X, ev = X_new, ev_new
@@ -297,7 +295,7 @@ def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
 
 
 def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray,
-                             H_inv: FloatArray, free_idx: FloatArray, nx: int
+                             H_inv: FloatArray, free_idx: IntArray, nx: int
                              ) -> FloatArray | None:
     """δ = −H⁻¹Jᵀ(JH⁻¹Jᵀ)⁻¹·r at a trial point: its equality residuals r to first order."""
     J = np.vstack([J_att, J_ee])[:, free_idx]
@@ -315,9 +313,9 @@ def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray
 
 
 def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArray,
-             free_idx: FloatArray, nx: int, lo: FloatArray, hi: FloatArray,
+             free_idx: IntArray, nx: int, lo: FloatArray, hi: FloatArray,
              p: SteerProblem, J_att: FloatArray, J_ee: FloatArray, J_d: FloatArray,
-             d_rows: FloatArray, pair_index: FloatArray, n_pairs: int, o: SQPOptions,
+             d_rows: FloatArray, pair_index: IntArray, n_pairs: int, o: SQPOptions,
              w: float = 1.0) -> tuple[FloatArray | None, float]:
     """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
 

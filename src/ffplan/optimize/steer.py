@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from ffplan._types import FloatArray
+from ffplan._types import FloatArray, IntArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.attitude import attitude_residual
 from ffplan.optimize.path import SplinePath
@@ -124,7 +124,8 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     """Find a joint path that reaches the goal attitude and end effector, collision-free.
 
     Args:
-        chaser, scene: the system and its collision scene.
+        chaser: the system.
+        scene: its collision scene.
         target: start and goal (the goal joints of the target are the first IK solution;
             each seed names its own).
         seeds: seed paths in the order to try (a generator: later seeds are only built when
@@ -336,7 +337,7 @@ def _polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
 
 
 def _below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
-                  theta: FloatArray, margin_m: float) -> FloatArray:
+                  theta: FloatArray, margin_m: float) -> IntArray:
     """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
     if scene is None or scene.n_pairs == 0:
         return np.zeros(0, dtype=int)
