@@ -120,7 +120,7 @@ def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_r
 
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
           seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
-          max_joint_step_rad: float = 2e-3) -> SteerResult:
+          max_joint_step_rad: float = 4e-3) -> SteerResult:
     """Find a joint path that reaches the goal attitude and end effector, collision-free.
 
     Args:

@@ -25,6 +25,19 @@ from ffplan.errors import UnreachableGoalError
 from ffplan.robot.chaser import ChaserModel
 
 
+_DATA: dict[int, tuple[pin.Model, pin.Data]] = {}
+
+
+def _data(chaser: ChaserModel) -> pin.Data:
+    """A Pinocchio Data of the chaser's model, made once per model (IK calls this often)."""
+    key = id(chaser.model)
+    entry = _DATA.get(key)
+    if entry is None or entry[0] is not chaser.model:
+        entry = (chaser.model, chaser.model.createData())
+        _DATA[key] = entry
+    return entry[1]
+
+
 def end_effector_pose(
     chaser: ChaserModel, theta: FloatArray, R_base: FloatArray, r_cm: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -40,7 +53,7 @@ def end_effector_pose(
         position (3,), rotation (3, 3), Jacobian (6, n) [linear; angular] in CS_ine.
     """
     model = chaser.model
-    data = model.createData()
+    data = _data(chaser)
     q = chaser.neutral_q(theta)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
