@@ -6,7 +6,8 @@
 
 Each run is planned in this process (``ffplan.pipeline.plan``), written as a run directory and
 checked by ``ffplan verify``'s replay of trajectory.csv (no forward simulation: that is the
-replay test of the contract). "Time" is plan + write + verify wall time. A run counts as a
+replay test of the contract). "Time" is plan + write + verify wall time; "plan" is the
+summary's ``total_time_s`` (``ffplan.pipeline.plan`` alone). A run counts as a
 success when the plan says so *and* the replay is within the scenario's tolerances,
 collision-free and within the joint limits. Prints a table and writes
 benchmarks/results/suite.json.
@@ -53,6 +54,7 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> 
         reason=s["reason"],
         time_s=time.perf_counter() - t0,
         planning_time_s=s["planning_time_s"],
+        plan_total_s=s["total_time_s"],
         gap_deg=s["straight_path_gap_deg"],
         ee_error_m=v.report["replay_end_effector_error_m"],
         attitude_error_deg=v.report["replay_base_attitude_error_deg"],
@@ -84,6 +86,8 @@ def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "runs": len(rs), "successes": len(ok),
             "median_time_s": statistics.median(times) if times else None,
             "worst_time_s": max(times) if times else None,
+            "median_plan_s": statistics.median([r["plan_total_s"] for r in ok
+                                                if "plan_total_s" in r]) if ok else None,
             "worst_ee_error_m": max((r["ee_error_m"] for r in ok), default=None),
             "worst_attitude_error_deg": max((r["attitude_error_deg"] for r in ok), default=None),
             "min_clearance_m": min((r["min_clearance_m"] for r in ok
@@ -99,11 +103,12 @@ def print_table(summary: list[dict[str, Any]]) -> None:
     print("| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
           "worst ee error (m) | worst attitude error (°) | min clearance (m) | "
           "largest joint deviation (rad) |")
-    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for g in summary:
         print(f"| {g['task']} | {_fmt(g['gap_deg'], '.2f')} | {g['planner']} | "
               f"{g['successes']}/{g['runs']} | {_fmt(g['median_time_s'], '.2f')} | "
-              f"{_fmt(g['worst_time_s'], '.2f')} | {_fmt(g['worst_ee_error_m'], '.1e')} | "
+              f"{_fmt(g['worst_time_s'], '.2f')} | {_fmt(g.get('median_plan_s'), '.2f')} | "
+              f"{_fmt(g['worst_ee_error_m'], '.1e')} | "
               f"{_fmt(g['worst_attitude_error_deg'], '.1e')} | "
               f"{_fmt(g['min_clearance_m'], '.4f')} | "
               f"{_fmt(g['largest_joint_deviation_rad'], '.2f')} |")
