@@ -101,7 +101,7 @@ def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def print_table(summary: list[dict[str, Any]]) -> None:
     print("| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
-          "worst ee error (m) | worst attitude error (°) | min clearance (m) | "
+          "median plan (s) | worst ee error (m) | worst attitude error (°) | min clearance (m) | "
           "largest joint deviation (rad) |")
     print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for g in summary:
