@@ -21,10 +21,10 @@ from ffplan.dynamics.propagation import default_threads
 from ffplan.dynamics.state import attitude_to_quat, com_in_base
 from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
 from ffplan.errors import InfeasibleStartError, ScenarioError
+from ffplan.optimize.steer import SteerResult
 from ffplan.planning.birrt import BiRRTOptions, PlannerResult, ProgressFn, build_birrt
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
-from ffplan.optimize.steer import SteerResult
 from ffplan.scenario import Scenario
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
