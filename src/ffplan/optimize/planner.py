@@ -22,6 +22,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.errors import FfplanError
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import RRTConnectOptions, _EdgeChecker, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
@@ -78,7 +79,7 @@ def _branches(problem: Problem) -> list[FloatArray]:
         found = solve_goal_joints(chaser, target, Rf, problem.r_cm, problem.start_joints,
                                   target_rotation=rot, is_free=is_free, all_branches=True,
                                   n_seeds=48, seed=1)
-    except Exception:  # noqa: BLE001 - the first branch is known to exist
+    except FfplanError:  # no further branch: the first is known to exist
         found = []
     out = [problem.goal_joints]
     out += [b for b in found if np.max(np.abs(b - problem.goal_joints)) > 0.2]

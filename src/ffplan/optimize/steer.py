@@ -210,7 +210,7 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
                                "the polish on the output samples did not converge", None, None)
         fine = prob.path.sample(u_out)
         theta_f = fine.theta(X)
-        dips = _below_margin(chaser, scene, prob, theta_f, o.margin_m)
+        dips = _below_margin(chaser, scene, prob, theta_f)
         if not dips.size:
             dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
             goal = target.goal_joints + X[-1]
@@ -302,9 +302,7 @@ def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: S
             break
         X = res.X
     prob.set_attitude_target(goal)
-    if res is None or not res.feasible or o.continuation[-1] != 1.0:
-        res = solve_sqp(prob, X, sqp_opts) if res is not None and res.feasible else res
-    assert res is not None
+    assert res is not None  # continuation has at least one fraction
     return res, its
 
 
@@ -337,7 +335,7 @@ def _polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
 
 
 def _below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
-                  theta: FloatArray, margin_m: float) -> IntArray:
+                  theta: FloatArray) -> IntArray:
     """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
     if scene is None or scene.n_pairs == 0:
         return np.zeros(0, dtype=int)
@@ -346,7 +344,6 @@ def _below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: Steer
     hit = np.asarray(scene.collides(q), dtype=bool)
     if scene.options.margin_m > 0.0:
         hit |= np.asarray(scene.collides(q, with_margin=True), dtype=bool)
-    del margin_m
     return np.flatnonzero(hit)
 
 
