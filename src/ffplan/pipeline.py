@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,7 +24,8 @@ from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning.birrt import BiRRTOptions, PlannerResult, ProgressFn, build_birrt
-from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
+from ffplan.preflight import scenario_chaser
+from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
 from ffplan.scenario import Scenario
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
@@ -74,10 +76,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
         ModelError, ScenarioError, InfeasibleStartError, UnreachableGoalError.
     """
     where = str(scenario.path) if scenario.path else "<scenario>"
-    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
-                         end_effector=scenario.end_effector, load_visuals=False)
-    apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
-                         scenario.base_mass_scale)
+    chaser = scenario_chaser(scenario)
     n = chaser.n_joints
     if scenario.start_joints.size != n:
         raise ScenarioError(f"{where}: [start] joints: expected {n} values (joints "
@@ -105,21 +104,10 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
             raise ScenarioError(f"{where}: [goal] joints: expected {n} values")
         goal_joints = scenario.goal_joints
     else:
-        assert scenario.goal_end_effector is not None
-        target = np.zeros(3)
-        target[: scenario.goal_end_effector.size] = scenario.goal_end_effector
-        target_rot = None
-        if scenario.goal_end_effector_attitude is not None and not planar:
-            target_rot = quat_to_matrix(zyx_to_quat(scenario.goal_end_effector_attitude))
-        elif scenario.goal_end_effector_attitude is not None:
-            target_rot = yaw_to_matrix(scenario.goal_end_effector_attitude[0])
-
-        def is_free(theta: FloatArray) -> bool:
-            q = _configuration(chaser, theta, goal_att, r_cm)
-            return not bool(scene.collides(q[None, :])[0])
-
-        goal_joints = solve_goal_joints(chaser, target, Rf, r_cm, scenario.start_joints,
-                                        target_rotation=target_rot, is_free=is_free)
+        target, target_rot = goal_end_effector_target(scenario, planar)
+        goal_joints = solve_goal_joints(
+            chaser, target, Rf, r_cm, scenario.start_joints, target_rotation=target_rot,
+            is_free=goal_checker(scene, chaser, goal_att, r_cm))
     _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
     _check_damping(chaser, scenario, goal_joints, where)
     goal_ee = end_effector_pose(chaser, goal_joints, Rf, r_cm)[0]
@@ -143,6 +131,27 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
                    goal_ee, x_start, x_goal)
+
+
+def goal_end_effector_target(scenario: Scenario, planar: bool
+                             ) -> tuple[FloatArray, FloatArray | None]:
+    """The ``[goal]`` end-effector position (3,) in CS_ine and rotation (3, 3) or None."""
+    assert scenario.goal_end_effector is not None
+    target = np.zeros(3)
+    target[: scenario.goal_end_effector.size] = scenario.goal_end_effector
+    att = scenario.goal_end_effector_attitude
+    if att is None:
+        return target, None
+    return target, yaw_to_matrix(att[0]) if planar else quat_to_matrix(zyx_to_quat(att))
+
+
+def goal_checker(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArray,
+                 r_cm: FloatArray, with_margin: bool = False) -> Callable[[FloatArray], bool]:
+    """Whether joints are collision-free at the goal attitude (for the goal's IK)."""
+    def is_free(theta: FloatArray) -> bool:
+        q = _configuration(chaser, theta, goal_att, r_cm)
+        return not bool(scene.collides(q[None, :], with_margin=with_margin)[0])
+    return is_free
 
 
 def _check_damping(chaser: ChaserModel, scenario: Scenario, goal_joints: FloatArray,
@@ -399,13 +408,11 @@ def _add_steering_summary(problem: Problem, summary: dict[str, Any],
     summary["timings_s"]["steering"] = steering.report.get("time_s")
     if steering.success:
         summary["goal_joints"] = [float(x) for x in steering.goal_joints]
-        if summary["reason"].startswith("exact arrival did not converge") or (
-                "exact arrival did not converge" in summary["reason"]):
-            # the arrival stage took over: its failure no longer applies
-            summary["reason"] = "; ".join(
-                r for r in summary["reason"].split("; ")
-                if not r.startswith("exact arrival did not converge"))
-            summary["success"] = not summary["reason"]
+        # the arrival stage took over: a failed exact arrival no longer applies
+        kept = [r for r in summary["reason"].split("; ")
+                if r and not r.startswith("exact arrival did not converge")]
+        summary["reason"] = "; ".join(kept)
+        summary["success"] = not kept
     elif steering.reason and steering.reason not in summary["reason"]:
         summary["reason"] = "; ".join(r for r in (summary["reason"], steering.reason) if r)
 

@@ -122,6 +122,15 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
     return Estimate(int(total), {k: int(v) for k, v in parts.items()}, float(growth))
 
 
+def scenario_chaser(scenario: Scenario) -> ChaserModel:
+    """The scenario's chaser with its ``[robot]`` base overrides applied (no visuals)."""
+    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
+                         end_effector=scenario.end_effector, load_visuals=False)
+    apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
+                         scenario.base_mass_scale)
+    return chaser
+
+
 def preflight(scenario: Scenario) -> Estimate:
     """Check a scenario against its model before planning; returns the estimate.
 
@@ -132,10 +141,7 @@ def preflight(scenario: Scenario) -> Estimate:
         ModelError: the model does not load.
     """
     where = str(scenario.path) if scenario.path else "<scenario>"
-    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
-                         end_effector=scenario.end_effector, load_visuals=False)
-    apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
-                         scenario.base_mass_scale)
+    chaser = scenario_chaser(scenario)
     p = scenario.planner
     n = chaser.n_joints
     if scenario.start_joints.size == n:  # else load_problem names the wrong length

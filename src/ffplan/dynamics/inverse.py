@@ -6,7 +6,6 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.state import momentum_map
 from ffplan.robot.chaser import ChaserModel
 
 

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
 from ffplan.errors import FfplanError
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import RRTConnectOptions, _EdgeChecker, rrt_connect
@@ -40,13 +40,13 @@ BIRRT_SEED_VERTICES = 3000
 
 def steer_target(problem: Problem) -> SteerTarget:
     """Start and goal of a loaded problem for the optimiser."""
+    from ffplan.pipeline import goal_end_effector_target
+
     sc = problem.scenario
-    rot = None
-    if sc.goal_joints is None and sc.goal_end_effector_attitude is not None:
-        a = sc.goal_end_effector_attitude
-        rot = yaw_to_matrix(a[0]) if problem.chaser.base == "planar" else \
-            quat_to_matrix(zyx_to_quat(a))
-    goal_ee = None if sc.goal_joints is not None else problem.goal_ee
+    goal_ee, rot = None, None
+    if sc.goal_joints is None:
+        goal_ee = problem.goal_ee
+        rot = goal_end_effector_target(sc, problem.chaser.base == "planar")[1]
     return SteerTarget(problem.start_joints, problem.goal_joints, problem.start_att,
                        problem.goal_att, problem.r_cm, goal_ee, rot)
 
@@ -61,20 +61,15 @@ def _branches(problem: Problem) -> list[FloatArray]:
     sc = problem.scenario
     if sc.goal_joints is not None or sc.goal_end_effector is None:
         return [problem.goal_joints]
-    from ffplan.pipeline import _configuration
+    from ffplan.pipeline import goal_checker, goal_end_effector_target
     from ffplan.robot.ik import solve_goal_joints
 
     chaser = problem.chaser
-    target = np.zeros(3)
-    target[: sc.goal_end_effector.size] = sc.goal_end_effector
     planar = chaser.base == "planar"
+    target, rot = goal_end_effector_target(sc, planar)
     Rf = yaw_to_matrix(problem.goal_att[0]) if planar else quat_to_matrix(problem.goal_att)
-    rot = steer_target(problem).goal_ee_rotation
-
-    def is_free(theta: FloatArray) -> bool:
-        q = _configuration(chaser, theta, problem.goal_att, problem.r_cm)
-        return not bool(problem.scene.collides(q[None, :], with_margin=True)[0])
-
+    is_free = goal_checker(problem.scene, chaser, problem.goal_att, problem.r_cm,
+                           with_margin=True)
     try:
         found = solve_goal_joints(chaser, target, Rf, problem.r_cm, problem.start_joints,
                                   target_rotation=rot, is_free=is_free, all_branches=True,

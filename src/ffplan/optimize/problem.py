@@ -73,6 +73,14 @@ class Evaluation:
     prox: Proximity
 
 
+def clearance_model(chaser: ChaserModel, scene: CollisionScene | None
+                    ) -> ClearanceModel | None:
+    """The clearance model of a scene, or None when it checks no pairs."""
+    if scene is None or not scene.n_pairs:
+        return None
+    return ClearanceModel(scene, BatchKinematics(chaser.model))
+
+
 class SteerProblem:
     """Evaluation and linearisation of the constraints on a sample grid.
 
@@ -82,16 +90,19 @@ class SteerProblem:
         path: the spline basis.
         u: path parameters of the constraint samples, increasing from 0 to 1.
         active_m: pairs closer than this at a sample become constraint rows (m).
+        clearance: a :func:`clearance_model` to share between problems (its geometry copy
+            and prisms are built once); made here when not given.
     """
 
     def __init__(self, chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-                 path: SplinePath, u: FloatArray, active_m: float = 0.05) -> None:
+                 path: SplinePath, u: FloatArray, active_m: float = 0.05,
+                 clearance: ClearanceModel | None = None) -> None:
         self.chaser, self.scene, self.target, self.path = chaser, scene, target, path
-        self.kin = BatchKinematics(chaser.model)
+        self.clearance = clearance or clearance_model(chaser, scene)
+        self.kin = self.clearance.kin if self.clearance is not None else \
+            BatchKinematics(chaser.model)
         self.planar = self.kin.planar
         self.att0 = float(target.start_att[0]) if self.planar else np.asarray(target.start_att)
-        self.clearance = (ClearanceModel(scene, self.kin)
-                          if scene is not None and scene.n_pairs else None)
         self.active_m = active_m
         self.set_samples(u)
         g = np.asarray(target.goal_att, dtype=float)

@@ -28,8 +28,9 @@ from scipy.spatial.transform import Rotation, Slerp
 from ffplan._types import FloatArray, IntArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.attitude import attitude_residual
+from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.path import SplinePath
-from ffplan.optimize.problem import SteerProblem, SteerTarget
+from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
 from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, SQPResult, solve_sqp
 from ffplan.robot.chaser import ChaserModel
@@ -137,6 +138,7 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     o = options or SteerOptions()
     t0 = time.perf_counter()
     best = _Best()
+    shared = clearance_model(chaser, scene)  # one geometry copy for every attempt
     tried: list[str] = []
     iterations = 0
     for seed in seeds:
@@ -148,7 +150,7 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
             if time.perf_counter() - t0 > o.time_limit_s:
                 break
             res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
-                                     max_joint_step_rad, t0, used)
+                                     max_joint_step_rad, t0, used, shared)
             if why[1] == _SKIPPED:
                 continue
             iterations += its
@@ -179,10 +181,11 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
 
 def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget, seed: Seed,
              n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
-             t0: float, used: set[int]) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
+             t0: float, used: set[int], shared: ClearanceModel | None
+             ) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
     """One seed at one resolution: (result or None, iterations, (residual °, limiter, u, θ))."""
     u = np.linspace(0.0, 1.0, o.n_samples)
-    prob, X0 = _fitted_seed(chaser, scene, target, seed, n_free, u, o)
+    prob, X0 = _fitted_seed(chaser, scene, target, seed, n_free, u, o, shared)
     if prob.path.n_free in used:
         return None, 0, (np.inf, _SKIPPED, None, None)
     used.add(prob.path.n_free)
@@ -247,8 +250,8 @@ def _sample_count(theta: FloatArray, o: SteerOptions) -> int:
 
 
 def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-                 seed: Seed, n_free: int, u: FloatArray, o: SteerOptions
-                 ) -> tuple[SteerProblem, FloatArray]:
+                 seed: Seed, n_free: int, u: FloatArray, o: SteerOptions,
+                 shared: ClearanceModel | None) -> tuple[SteerProblem, FloatArray]:
     """The problem and the seed's spline fit, with control points added until the fit is clear.
 
     A collision-free waypoint path can lose its clearance where a few control points cut its
@@ -263,7 +266,7 @@ def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: Stee
             u_s, th_s = resample(seed.waypoints, max(400, 8 * n_free))
             X0 = path.fit(u_s, th_s)
         X0 = _clip_to_limits(chaser, X0, target)
-        prob = SteerProblem(chaser, scene, target, path, u, o.active_m)
+        prob = SteerProblem(chaser, scene, target, path, u, o.active_m, shared)
         if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= MAX_FREE:
             return prob, X0
         dmin = prob.evaluate(X0).prox.min_per_sample.min()

@@ -24,18 +24,17 @@ from ffplan._types import FloatArray
 from ffplan.errors import UnreachableGoalError
 from ffplan.robot.chaser import ChaserModel
 
-
-_DATA: dict[int, tuple[pin.Model, pin.Data]] = {}
+_LAST_DATA: list[tuple[pin.Model, pin.Data]] = []
 
 
 def _data(chaser: ChaserModel) -> pin.Data:
-    """A Pinocchio Data of the chaser's model, made once per model (IK calls this often)."""
-    key = id(chaser.model)
-    entry = _DATA.get(key)
-    if entry is None or entry[0] is not chaser.model:
-        entry = (chaser.model, chaser.model.createData())
-        _DATA[key] = entry
-    return entry[1]
+    """A Pinocchio Data of the chaser's model, kept for the last model used.
+
+    IK calls this hundreds of times per goal; one entry, so no model is kept alive for long.
+    """
+    if not _LAST_DATA or _LAST_DATA[0][0] is not chaser.model:
+        _LAST_DATA[:] = [(chaser.model, chaser.model.createData())]
+    return _LAST_DATA[0][1]
 
 
 def end_effector_pose(
