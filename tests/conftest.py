@@ -1,11 +1,22 @@
-"""Shared fixtures: the bundled chasers, loaded once per session (no visual geometry)."""
+"""Shared fixtures: the bundled chasers, loaded once per session (no visual geometry).
+
+Hypothesis runs derandomized, so CI runs the same examples every time and a failure reproduces;
+``HYPOTHESIS_PROFILE=explore pytest`` draws fresh random examples (what a fuzzing session wants).
+"""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
 
 from ffplan.robot import load_chaser
 from ffplan.robot.chaser import ChaserModel
+
+settings.register_profile("ci", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture(scope="session")

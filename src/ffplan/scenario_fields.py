@@ -19,6 +19,8 @@ from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, lo
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
+MAX_INTEGER = 2**53  # integer settings beyond this overflow numpy's int64 arithmetic somewhere
+
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
                  "name"}
 
@@ -58,6 +60,8 @@ class FieldReader:
             raise self.fail(f"[{sect}] {key}", f"expected a finite number, got {v!r}")
         if positive and v <= 0:
             raise self.fail(f"[{sect}] {key}", f"must be > 0, got {v!r}")
+        if integer and abs(v) > MAX_INTEGER:
+            raise self.fail(f"[{sect}] {key}", f"must be at most 2**53 in size, got {v!r}")
         return int(v) if integer else float(v)
 
     def vector(self, table: dict[str, Any], sect: str, key: str, length: int | None = None,

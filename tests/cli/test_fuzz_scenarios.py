@@ -81,3 +81,25 @@ def test_fuzzed_scenario_values_never_crash(changes: list[tuple[tuple[str, str],
     if code == 2:
         assert len(err.strip().splitlines()) == 1, err
         assert not (case / "out").exists()
+
+
+INTEGER_KEYS = ["n_vertices", "k_rk", "k_bi", "seed", "h_rrt", "batch_size", "control_subset",
+                "rrt_n_vertices", "smoothing_window"]
+
+
+@pytest.mark.parametrize("key", INTEGER_KEYS)
+@pytest.mark.parametrize("value", [2**53, 2**63 - 1, -(2**63)])
+def test_integer_settings_at_the_toml_extremes_never_crash(key: str, value: int, tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]
+                                                           ) -> None:
+    """TOML integers reach ±2**63: each is refused with one line or planned, never an overflow."""
+    data = tomllib.loads(tomli_w.dumps(BASE))
+    data["planner"][key] = value
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(tomli_w.dumps(data))
+    code = main(["plan", str(scenario), "-o", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code in (0, 1, 2), err
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1, err
+        assert key in err
