@@ -4,7 +4,9 @@ Seeds, in order (each built only if the earlier ones failed):
 
 1. the straight joint path to the goal joints, when it is collision-free;
 2. kinematic RRT-Connect paths in joint space (coal edge checks), several random seeds: other
-   ways around the obstacles;
+   ways around the obstacles; after each, a cyclic seed (:mod:`.loops`): legs to a station
+   where repeated joint loops turn the base by what the straight path leaves undone (large
+   reorientations, which no loop-free path reaches);
 3. the same for the other inverse-kinematics branches of the goal (end-effector goals only);
 4. the connected, smoothed path of the paper's bi-RRT (at most ``BIRRT_SEED_VERTICES`` per
    tree): kinodynamic trees that also explore the attitude.
@@ -23,6 +25,7 @@ import numpy as np
 from ffplan._types import FloatArray
 from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
 from ffplan.errors import FfplanError
+from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import RRTConnectOptions, _EdgeChecker, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
@@ -36,6 +39,8 @@ RRT_SEEDS = 3
 MAX_BRANCHES = 3
 #: largest tree of the bi-RRT seed (vertices per tree)
 BIRRT_SEED_VERTICES = 3000
+#: free spline control points per joint a seed needs for each of its circles
+LOOP_CONTROL_POINTS = 7
 
 
 def steer_target(problem: Problem) -> SteerTarget:
@@ -89,6 +94,11 @@ def seeds(problem: Problem) -> Iterator[Seed]:
     rrt_opts = RRTConnectOptions()
     branches: list[FloatArray] = [problem.goal_joints]
     k = 0
+
+    def need(goal: FloatArray) -> FloatArray:
+        """The rotation the straight joint path to ``goal`` leaves undone."""
+        return straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
+
     while k < len(branches):
         goal = branches[k]
         check = _EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
@@ -102,6 +112,11 @@ def seeds(problem: Problem) -> Iterator[Seed]:
                                problem.goal_att, rng, rrt_opts)
             if path is not None and path.shape[0] > 2:
                 yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
+            cyclic = loop_seed(check, start, problem.start_att, goal, problem.goal_att,
+                               need(goal), np.random.default_rng([p.seed, k, i, 1]))
+            if cyclic is not None:
+                yield Seed(f"loops {i + 1} ({cyclic.loops} circles){tag}", cyclic.waypoints,
+                           goal, LOOP_CONTROL_POINTS * cyclic.loops + 8)
         if k == 0:
             branches = _branches(problem)
         k += 1

@@ -66,11 +66,15 @@ class SteerOptions:
 
 @dataclass(frozen=True)
 class Seed:
-    """A seed path: joint waypoints (m, n) from the start to the goal joints."""
+    """A seed path: joint waypoints (m, n) from the start to the goal joints.
+
+    ``min_free``: fewest free control points per joint that follow it (loops need ~7 each).
+    """
 
     name: str
     waypoints: FloatArray
     goal_joints: FloatArray
+    min_free: int = 0
 
 
 @dataclass
@@ -146,7 +150,7 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
         tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
                           target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
         used: set[int] = set()  # control-point counts tried (fits may add some)
-        for n_free in o.n_free:
+        for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
             if time.perf_counter() - t0 > o.time_limit_s:
                 break
             res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
@@ -267,12 +271,13 @@ def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: Stee
             X0 = path.fit(u_s, th_s)
         X0 = _clip_to_limits(chaser, X0, target)
         prob = SteerProblem(chaser, scene, target, path, u, o.active_m, shared)
-        if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= MAX_FREE:
+        if seed.waypoints.shape[0] == 2 or prob.clearance is None or \
+                n_free >= max(MAX_FREE, seed.min_free):
             return prob, X0
         dmin = prob.evaluate(X0).prox.min_per_sample.min()
         if dmin >= 0.5 * o.margin_m:
             return prob, X0
-        n_free = min(MAX_FREE, int(np.ceil(1.5 * n_free)))
+        n_free = min(max(MAX_FREE, seed.min_free), int(np.ceil(1.5 * n_free)))
 
 
 def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:

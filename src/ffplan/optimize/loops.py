@@ -1,0 +1,236 @@
+"""Cyclic seeds: closed joint loops that turn the base, at a station between start and goal.
+
+With zero momentum a closed loop in joint space turns the base by a rotation that depends only
+on the loop (the holonomy of the momentum map: Vafa & Dubowsky 1990, Nakamura & Mukherjee
+1991), and repeated loops add up to large reorientations. A two-link planar arm turns its
+satellite only this way; a large turn (90°) needs loops well away from the straight or tree
+paths, where the swept arm clears the obstacles at every attitude the loops pass through.
+
+:func:`loop_seed` builds the path start → station → loops → station → goal:
+
+1. stations z (drawn within the joint limits) and radii ρ: for every joint pair a circle
+   through z in that pair's plane; their base rotations (integrated exactly, batched, from the
+   identity) are combined by non-negative least squares into the rotation still needed (both
+   orientations of each pair: a reversed circle turns the base back), so each used pair runs
+   ⌈c⌉ circles of its area scaled by c/⌈c⌉;
+2. the stations that need the shortest loops, whose circles clear the obstacles at attitudes
+   spread over start → goal, get two RRT-Connect legs (:func:`.seeds.rrt_connect`): start → z
+   from the start attitude, and goal → z from the goal attitude (followed backwards, that leg
+   arrives exactly at the goal attitude from the attitude it reaches at z);
+3. the loops are then solved for the rotation between the two legs' attitudes at z, and the
+   whole path, followed from the start with the attitudes it produces, is checked with coal.
+
+The optimiser polishes the remaining residual: loop rotations add up only to first order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+from scipy.optimize import nnls
+from scipy.spatial.transform import Rotation, Slerp
+
+from ffplan._types import FloatArray
+from ffplan.optimize.seeds import RRTConnectOptions, _densify, _EdgeChecker, rrt_to
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.replay import attitude_along, segment_rates, segment_steps
+
+
+@dataclass(frozen=True)
+class LoopOptions:
+    """Settings of :func:`loop_seed`.
+
+    Attributes:
+        n_stations: loop stations drawn uniformly within the joint limits.
+        radii: loop radii tried (rad).
+        points_per_loop: polygon corners of one circle.
+        max_loops: most circles in one seed.
+        max_stations: stations that get RRT-Connect legs before giving up.
+        screen_attitudes: attitudes (spread over start → goal) the circles are screened at.
+        min_rotation_rad: circles that turn the base less than this are not used.
+        fit_tolerance: largest residual of the loop combination, relative to the rotation.
+    """
+
+    n_stations: int = 128
+    radii: tuple[float, ...] = (0.4, 0.8, 1.2)
+    points_per_loop: int = 48
+    max_loops: int = 8
+    max_stations: int = 4
+    screen_attitudes: int = 5
+    min_rotation_rad: float = 2e-3
+    fit_tolerance: float = 0.25
+
+
+@dataclass(frozen=True)
+class LoopSeed:
+    """A cyclic seed: waypoints (m, n) start → goal and the number of circles in it."""
+
+    waypoints: FloatArray
+    loops: int
+    station: FloatArray
+
+
+@dataclass(frozen=True)
+class _Station:
+    cost: float
+    z: FloatArray
+    rho: float
+    loops: FloatArray  # the circles' waypoints, from z to z
+
+
+def loop_seed(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
+              goal: FloatArray, att_goal: FloatArray, need: FloatArray,
+              rng: np.random.Generator, options: LoopOptions | None = None,
+              rrt_options: RRTConnectOptions | None = None) -> LoopSeed | None:
+    """A collision-free path start → goal with loops that turn the base, or None.
+
+    Args:
+        check: edge checker of the scene (with the planning margin).
+        start: start joints (rad).
+        att_start: start attitude, yaw (1,) or quaternion (4,).
+        goal: goal joints (rad).
+        att_goal: goal attitude.
+        need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or yaw
+            (1,)): it ranks the stations; the loops are solved for what the legs leave.
+        rng: draws the stations and the legs.
+        options: settings.
+        rrt_options: settings of the legs.
+    """
+    o = options or LoopOptions()
+    n = start.size
+    if n < 2 or float(np.linalg.norm(need)) < o.min_rotation_rad:
+        return None
+    pairs = list(combinations(range(n), 2))
+    lo, hi = check.lo + 0.02, check.hi - 0.02
+    stations = []
+    for z in rng.uniform(lo, hi, size=(o.n_stations, n)):
+        for rho in o.radii:
+            loops = _solve_loops(check, z, rho, pairs, need, o)
+            if loops is not None:
+                cost = (float(np.sum(np.linalg.norm(np.diff(loops, axis=0), axis=1)))
+                        + float(np.linalg.norm(z - start) + np.linalg.norm(z - goal)))
+                stations.append(_Station(cost, z, rho, loops))
+    stations.sort(key=lambda s: s.cost)
+    screen = _screen_attitudes(check.kin.planar, att_start, att_goal, o.screen_attitudes)
+    tried = 0
+    for st in stations:
+        if tried >= o.max_stations:
+            break
+        if not all(check.path(_densify(st.loops, check.edge_step), a)[0] for a in screen):
+            continue
+        tried += 1
+        seed = _via_station(check, start, att_start, goal, att_goal, st, pairs, rng, o,
+                            rrt_options)
+        if seed is not None:
+            return seed
+    return None
+
+
+def _via_station(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
+                 goal: FloatArray, att_goal: FloatArray, st: _Station,
+                 pairs: list[tuple[int, int]], rng: np.random.Generator, o: LoopOptions,
+                 rrt_options: RRTConnectOptions | None) -> LoopSeed | None:
+    """Legs start → z and z → goal, loops solved for the rotation between them, checked."""
+    leg1 = rrt_to(check, start, att_start, st.z, rng, rrt_options)
+    back = rrt_to(check, goal, att_goal, st.z, rng, rrt_options)
+    if leg1 is None or back is None:
+        return None
+    a1 = check.path(_densify(leg1, check.edge_step), np.atleast_1d(att_start))[1]
+    a2 = check.path(_densify(back, check.edge_step), np.atleast_1d(att_goal))[1]
+    need = _between(check.kin.planar, a1, a2)
+    loops = _solve_loops(check, st.z, st.rho, pairs, need, o)
+    if loops is None:
+        return None
+    path = np.vstack([leg1, loops[1:], back[::-1][1:]])
+    free, _ = check.path(_densify(path, check.edge_step), np.atleast_1d(att_start))
+    if not free:
+        return None
+    count = int(round(float(np.sum(np.linalg.norm(np.diff(loops, axis=0), axis=1)))
+                      / (2.0 * np.pi * st.rho))) or 1
+    return LoopSeed(path, count, st.z)
+
+
+def _between(planar: bool, a1: FloatArray, a2: FloatArray) -> FloatArray:
+    """Body-frame rotation from attitude a1 to a2 (yaw difference in the plane)."""
+    if planar:
+        return np.array([float(a2[0]) - float(a1[0])])
+    return np.asarray((Rotation.from_quat(a1).inv() * Rotation.from_quat(a2)).as_rotvec())
+
+
+def _screen_attitudes(planar: bool, att_start: FloatArray, att_goal: FloatArray, k: int
+                      ) -> list[FloatArray]:
+    s = np.linspace(0.0, 1.0, k)
+    if planar:
+        a, b = float(att_start[0]), float(att_goal[0])
+        return [np.array([a + x * (b - a)]) for x in s]
+    rots = Slerp([0.0, 1.0], Rotation.from_quat(np.vstack([att_start, att_goal])))(s)
+    return list(rots.as_quat())
+
+
+def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m: int,
+             orientation: FloatArray | None = None) -> FloatArray:
+    """(P, m + 1, n): per pair (i, j) a circle through z in the (θi, θj) plane, from z to z."""
+    s = 2.0 * np.pi * np.linspace(0.0, 1.0, m + 1)
+    sign = np.ones(len(pairs)) if orientation is None else orientation
+    out = np.tile(z, (len(pairs), m + 1, 1))
+    for p, (i, j) in enumerate(pairs):
+        out[p, :, i] += radius[p] * (np.cos(s) - 1.0)
+        out[p, :, j] += sign[p] * radius[p] * np.sin(s)
+    return out
+
+
+def _rotations(check: _EdgeChecker, paths: FloatArray) -> FloatArray:
+    """Rotation vectors (B, d) of batched joint paths (B, m, n) followed from the identity."""
+    w0, wh, w1 = segment_rates(check.kin, paths)
+    if check.kin.planar:
+        return np.asarray(np.sum((w0 + 4.0 * wh + w1) / 6.0, axis=1))
+    A = segment_steps(w0, wh, w1)
+    q = np.tile(np.array([0.0, 0.0, 0.0, 1.0]), (paths.shape[0], 1))
+    for k in range(A.shape[1]):
+        q = np.einsum("bij,bj->bi", A[:, k], q)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return np.asarray(Rotation.from_quat(q).as_rotvec())
+
+
+def _solve_loops(check: _EdgeChecker, z: FloatArray, rho: float,
+                 pairs: list[tuple[int, int]], need: FloatArray, o: LoopOptions
+                 ) -> FloatArray | None:
+    """Waypoints z → circles → z whose rotations add up to ``need`` (first order), or None."""
+    lo, hi = check.lo + 0.02, check.hi - 0.02
+    m = o.points_per_loop
+    circles = _circles(z, np.full(len(pairs), rho), pairs, m)
+    inside = np.all((circles >= lo) & (circles <= hi), axis=(1, 2))
+    if not np.any(inside):
+        return None
+    use = np.flatnonzero(inside)
+    rot = _rotations(check, circles[use])
+    rot[np.linalg.norm(rot, axis=1) < o.min_rotation_rad] = 0.0
+    A = np.hstack([rot.T, -rot.T])
+    c, res = nnls(A, np.asarray(need, dtype=float))
+    if res > o.fit_tolerance * float(np.linalg.norm(need)):
+        return None
+    P = use.size
+    signed = c[:P] - c[P:]
+    counts = np.ceil(np.abs(signed) - 1e-9)
+    if counts.sum() == 0 or counts.sum() > o.max_loops:
+        return None
+    parts = [z[None]]
+    for p in np.flatnonzero(counts):
+        radius = rho * np.sqrt(abs(signed[p]) / counts[p])
+        circle = _circles(z, np.array([radius]), [pairs[use[p]]], m,
+                          np.array([np.sign(signed[p])]))[0]
+        parts += [circle[1:]] * int(counts[p])
+    return np.vstack(parts)
+
+
+def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatArray,
+                       goal: FloatArray, att_goal: FloatArray) -> FloatArray:
+    """Rotation (body frame at the goal joints) the straight joint path leaves undone."""
+    kin = BatchKinematics(chaser.model)
+    path = _densify(np.vstack([start, goal]), 0.02)
+    att0: FloatArray | float = float(att_start[0]) if kin.planar else att_start
+    end = np.atleast_1d(np.asarray(attitude_along(kin, path, att0)[-1], dtype=float))
+    return _between(kin.planar, end, np.asarray(att_goal, dtype=float))
