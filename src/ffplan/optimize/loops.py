@@ -8,17 +8,20 @@ paths, where the swept arm clears the obstacles at every attitude the loops pass
 
 :func:`loop_seed` builds the path start → station → loops → station → goal:
 
-1. stations z (drawn within the joint limits) and radii ρ: for every joint pair a circle
-   through z in that pair's plane; their base rotations (integrated exactly, batched, from the
-   identity) are combined by non-negative least squares into the rotation still needed (both
-   orientations of each pair: a reversed circle turns the base back), so each used pair runs
-   ⌈c⌉ circles of its area scaled by c/⌈c⌉;
-2. the stations that need the shortest loops, whose circles clear the obstacles at attitudes
-   spread over start → goal, get two RRT-Connect legs (:func:`.seeds.rrt_connect`): start → z
-   from the start attitude, and goal → z from the goal attitude (followed backwards, that leg
-   arrives exactly at the goal attitude from the attitude it reaches at z);
-3. the loops are then solved for the rotation between the two legs' attitudes at z, and the
-   whole path, followed from the start with the attitudes it produces, is checked with coal.
+1. stations z (vertices of the trees of step 2, and draws within the joint limits) and radii
+   ρ: for every joint pair a circle through z in that pair's plane; their base rotations
+   (integrated exactly, batched, from the identity) are combined into the rotation still
+   needed with the fewest circles (a linear programme over both orientations of each pair: a
+   reversed circle turns the base back), so each used pair runs ⌈c⌉ circles of its area
+   scaled by c/⌈c⌉;
+2. two exploration trees in joint space (attitude-consistent, as in :mod:`.seeds`): tree A
+   from the start attitude, tree B from the goal attitude (a path of B followed backwards
+   arrives exactly at the goal attitude from the attitude its vertex carries);
+3. in order of loop length plus distance, each station is joined to both trees (a free edge
+   from one of the nearest vertices, or a greedy extension towards it); the loops are then
+   solved for the rotation between the attitudes the two legs carry at z, checked from the
+   first leg's attitude, and the whole path, followed from the start with the attitudes it
+   produces, is checked with coal.
 
 The optimiser polishes the remaining residual: loop rotations add up only to first order.
 """
@@ -29,11 +32,18 @@ from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
-from scipy.optimize import nnls
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.optimize import linprog, nnls
+from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
-from ffplan.optimize.seeds import RRTConnectOptions, _densify, _EdgeChecker, rrt_to
+from ffplan.optimize.seeds import (
+    RRTConnectOptions,
+    _connect,
+    _densify,
+    _EdgeChecker,
+    _extend,
+    _Tree,
+)
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import attitude_along, segment_rates, segment_steps
@@ -44,22 +54,25 @@ class LoopOptions:
     """Settings of :func:`loop_seed`.
 
     Attributes:
-        n_stations: loop stations drawn uniformly within the joint limits.
+        n_stations: loop stations: half drawn from the exploration trees' vertices, half
+            uniformly within the joint limits.
         radii: loop radii tried (rad).
         points_per_loop: polygon corners of one circle.
         max_loops: most circles in one seed.
-        max_stations: stations that get RRT-Connect legs before giving up.
-        screen_attitudes: attitudes (spread over start → goal) the circles are screened at.
+        max_stations: stations joined to the trees before giving up.
+        tree_vertices: vertices each exploration tree grows to before the stations are tried.
+        nearest: nearest vertices of a tree tried for a direct edge to a station.
         min_rotation_rad: circles that turn the base less than this are not used.
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
     """
 
     n_stations: int = 128
-    radii: tuple[float, ...] = (0.4, 0.8, 1.2)
+    radii: tuple[float, ...] = (0.3, 0.6, 0.9, 1.2)
     points_per_loop: int = 48
     max_loops: int = 8
-    max_stations: int = 4
-    screen_attitudes: int = 5
+    max_stations: int = 16
+    tree_vertices: int = 300
+    nearest: int = 6
     min_rotation_rad: float = 2e-3
     fit_tolerance: float = 0.25
 
@@ -104,9 +117,16 @@ def loop_seed(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
     if n < 2 or float(np.linalg.norm(need)) < o.min_rotation_rad:
         return None
     pairs = list(combinations(range(n), 2))
-    lo, hi = check.lo + 0.02, check.hi - 0.02
+    ro = rrt_options or RRTConnectOptions()
+    trees = (_explore(check, start, att_start, rng, o.tree_vertices, ro),
+             _explore(check, goal, att_goal, rng, o.tree_vertices, ro))
+    # stations: the trees' vertices (reachable, free) and uniform draws within the limits
+    grown = np.vstack([np.asarray(t.theta) for t in trees])
+    pick = rng.choice(grown.shape[0], size=min(grown.shape[0], o.n_stations // 2),
+                      replace=False)
+    drawn = rng.uniform(check.lo + 0.02, check.hi - 0.02, size=(o.n_stations // 2, n))
     stations = []
-    for z in rng.uniform(lo, hi, size=(o.n_stations, n)):
+    for z in np.vstack([grown[pick], drawn]):
         for rho in o.radii:
             loops = _solve_loops(check, z, rho, pairs, need, o)
             if loops is not None:
@@ -114,37 +134,54 @@ def loop_seed(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
                         + float(np.linalg.norm(z - start) + np.linalg.norm(z - goal)))
                 stations.append(_Station(cost, z, rho, loops))
     stations.sort(key=lambda s: s.cost)
-    screen = _screen_attitudes(check.kin.planar, att_start, att_goal, o.screen_attitudes)
-    tried = 0
-    for st in stations:
-        if tried >= o.max_stations:
-            break
-        if not all(check.path(_densify(st.loops, check.edge_step), a)[0] for a in screen):
-            continue
-        tried += 1
-        seed = _via_station(check, start, att_start, goal, att_goal, st, pairs, rng, o,
-                            rrt_options)
+    for st in stations[: o.max_stations]:
+        seed = _via_station(check, trees, att_start, st, pairs, o, ro)
         if seed is not None:
             return seed
     return None
 
 
-def _via_station(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
-                 goal: FloatArray, att_goal: FloatArray, st: _Station,
-                 pairs: list[tuple[int, int]], rng: np.random.Generator, o: LoopOptions,
-                 rrt_options: RRTConnectOptions | None) -> LoopSeed | None:
-    """Legs start → z and z → goal, loops solved for the rotation between them, checked."""
-    leg1 = rrt_to(check, start, att_start, st.z, rng, rrt_options)
-    back = rrt_to(check, goal, att_goal, st.z, rng, rrt_options)
-    if leg1 is None or back is None:
+def _explore(check: _EdgeChecker, root: FloatArray, att: FloatArray, rng: np.random.Generator,
+             count: int, o: RRTConnectOptions) -> _Tree:
+    """A tree grown towards uniform samples (every vertex with the attitude it leads to)."""
+    tree = _Tree(root, np.atleast_1d(att))
+    for _ in range(4 * count):
+        if len(tree.theta) >= count:
+            break
+        _extend(tree, rng.uniform(check.lo, check.hi), o.step_rad, check)
+    return tree
+
+
+def _join(check: _EdgeChecker, tree: _Tree, z: FloatArray, o: LoopOptions,
+          ro: RRTConnectOptions) -> int | None:
+    """Index of a vertex of ``tree`` at z (added: a free edge from a near vertex, or greedy)."""
+    d = np.linalg.norm(np.asarray(tree.theta) - z, axis=1)
+    for i in np.argsort(d)[: o.nearest]:
+        free, att = check.edge(tree.theta[i], z, tree.att[i])
+        if free:
+            tree.theta.append(np.asarray(z, dtype=float))
+            tree.att.append(att)
+            tree.parent.append(int(i))
+            return len(tree.theta) - 1
+    return _connect(tree, z, ro.step_rad, check)
+
+
+def _via_station(check: _EdgeChecker, trees: tuple[_Tree, _Tree], att_start: FloatArray,
+                 st: _Station, pairs: list[tuple[int, int]], o: LoopOptions,
+                 ro: RRTConnectOptions) -> LoopSeed | None:
+    """Legs start → z (tree A) and z → goal (tree B reversed), loops between them, checked."""
+    ta, tb = trees
+    ia = _join(check, ta, st.z, o, ro)
+    ib = _join(check, tb, st.z, o, ro) if ia is not None else None
+    if ia is None or ib is None:
         return None
-    a1 = check.path(_densify(leg1, check.edge_step), np.atleast_1d(att_start))[1]
-    a2 = check.path(_densify(back, check.edge_step), np.atleast_1d(att_goal))[1]
-    need = _between(check.kin.planar, a1, a2)
-    loops = _solve_loops(check, st.z, st.rho, pairs, need, o)
-    if loops is None:
+    a1, a2 = ta.att[ia], tb.att[ib]
+    loops = _solve_loops(check, st.z, st.rho, pairs, _between(check.kin.planar, a1, a2), o)
+    if loops is None or not check.path(_densify(loops, check.edge_step), a1)[0]:
         return None
-    path = np.vstack([leg1, loops[1:], back[::-1][1:]])
+    leg1 = np.vstack(ta.path(ia)[::-1])
+    leg2 = np.vstack(tb.path(ib))
+    path = np.vstack([leg1, loops[1:], leg2[1:]])
     free, _ = check.path(_densify(path, check.edge_step), np.atleast_1d(att_start))
     if not free:
         return None
@@ -158,16 +195,6 @@ def _between(planar: bool, a1: FloatArray, a2: FloatArray) -> FloatArray:
     if planar:
         return np.array([float(a2[0]) - float(a1[0])])
     return np.asarray((Rotation.from_quat(a1).inv() * Rotation.from_quat(a2)).as_rotvec())
-
-
-def _screen_attitudes(planar: bool, att_start: FloatArray, att_goal: FloatArray, k: int
-                      ) -> list[FloatArray]:
-    s = np.linspace(0.0, 1.0, k)
-    if planar:
-        a, b = float(att_start[0]), float(att_goal[0])
-        return [np.array([a + x * (b - a)]) for x in s]
-    rots = Slerp([0.0, 1.0], Rotation.from_quat(np.vstack([att_start, att_goal])))(s)
-    return list(rots.as_quat())
 
 
 def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m: int,
@@ -209,8 +236,8 @@ def _solve_loops(check: _EdgeChecker, z: FloatArray, rho: float,
     rot = _rotations(check, circles[use])
     rot[np.linalg.norm(rot, axis=1) < o.min_rotation_rad] = 0.0
     A = np.hstack([rot.T, -rot.T])
-    c, res = nnls(A, np.asarray(need, dtype=float))
-    if res > o.fit_tolerance * float(np.linalg.norm(need)):
+    c = _fewest_circles(A, np.asarray(need, dtype=float), o.fit_tolerance)
+    if c is None:
         return None
     P = use.size
     signed = c[:P] - c[P:]
@@ -234,3 +261,25 @@ def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatA
     att0: FloatArray | float = float(att_start[0]) if kin.planar else att_start
     end = np.atleast_1d(np.asarray(attitude_along(kin, path, att0)[-1], dtype=float))
     return _between(kin.planar, end, np.asarray(att_goal, dtype=float))
+
+
+def _fewest_circles(A: FloatArray, need: FloatArray, tolerance: float) -> FloatArray | None:
+    """Circle counts c ≥ 0 with A·c = need and the fewest circles Σc, else NNLS.
+
+    The programme prefers the pairs that turn the base most per circle; when ``need`` is out
+    of reach of the columns, the least-squares fit is used if its residual is within
+    ``tolerance`` of |need|.
+    """
+    if A.shape[0] == 1:  # the plane: the one column that turns the right way most
+        gain = A[0] * np.sign(need[0])
+        c = np.zeros(A.shape[1])
+        k = int(np.argmax(gain))
+        if gain[k] > 0.0:
+            c[k] = abs(float(need[0])) / gain[k]
+            return c
+        return None
+    lp = linprog(np.ones(A.shape[1]), A_eq=A, b_eq=need, bounds=(0.0, None), method="highs")
+    if lp.status == 0:
+        return np.asarray(lp.x)
+    c, res = nnls(A, need)
+    return c if res <= tolerance * float(np.linalg.norm(need)) else None

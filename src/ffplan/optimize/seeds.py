@@ -173,37 +173,6 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                                                    rng, o)
 
 
-def rrt_to(check: _EdgeChecker, theta_start: FloatArray, att_start: FloatArray,
-           target: FloatArray, rng: np.random.Generator,
-           options: RRTConnectOptions | None = None, goal_bias: float = 0.2
-           ) -> FloatArray | None:
-    """A collision-free joint path start → target where the target's attitude is free.
-
-    One tree from the start (goal-biased), so every vertex carries the attitude its path
-    really leads to and the path found is free as followed: what a leg to a loop station
-    needs (an RRT-Connect tree from the target would have to guess its attitude).
-    """
-    o = options or RRTConnectOptions()
-    att_start = np.atleast_1d(att_start)
-    free, _ = check.edge(theta_start, target, att_start)
-    if free:
-        return np.vstack([theta_start, target])
-    lo = np.maximum(check.lo, np.minimum(theta_start, target) - o.sample_span_rad)
-    hi = np.minimum(check.hi, np.maximum(theta_start, target) + o.sample_span_rad)
-    tree = _Tree(theta_start, att_start)
-    while len(tree.theta) < o.max_vertices:
-        aim = target if rng.random() < goal_bias else rng.uniform(lo, hi)
-        new = _extend(tree, aim, o.step_rad, check)
-        if new is None:
-            continue
-        if np.linalg.norm(tree.theta[new] - target) <= o.step_rad:
-            free, _ = check.edge(tree.theta[new], target, tree.att[new])
-            if free:
-                path = np.vstack(tree.path(new)[::-1] + [target])
-                return _shortcut(path, att_start, check, rng, o)
-    return None
-
-
 def _extend(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:
     i = tree.nearest(target)
     a = tree.theta[i]

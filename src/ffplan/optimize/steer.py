@@ -68,7 +68,8 @@ class SteerOptions:
 class Seed:
     """A seed path: joint waypoints (m, n) from the start to the goal joints.
 
-    ``min_free``: fewest free control points per joint that follow it (loops need ~7 each).
+    ``min_free``: fewest free control points per joint that follow it (loops need ~7 each);
+    fits that cut into the obstacles get more, up to twice that (or ``MAX_FREE``).
     """
 
     name: str
@@ -144,7 +145,9 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     best = _Best()
     shared = clearance_model(chaser, scene)  # one geometry copy for every attempt
     tried: list[str] = []
+    seed_times: list[float] = []  # per seed: building it and steering it (s)
     iterations = 0
+    t_seed = t0
     for seed in seeds:
         tried.append(seed.name)
         tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
@@ -159,12 +162,16 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
                 continue
             iterations += its
             if res is not None:
+                seed_times.append(time.perf_counter() - t_seed)
                 res.report.update({"seed": seed.name, "seeds_tried": tried,
+                                   "seed_times_s": seed_times,
                                    "iterations": iterations,
                                    "time_s": time.perf_counter() - t0})
                 return res
             if why[0] < best.residual_deg:
                 best = _Best(why[0], why[1], seed.name, why[2], why[3])
+        seed_times.append(time.perf_counter() - t_seed)
+        t_seed = time.perf_counter()
         if time.perf_counter() - t0 > o.time_limit_s:
             break
     u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
@@ -178,7 +185,8 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
         reason = (f"{what} ({left} after {len(tried)} seed{'s' if len(tried) > 1 else ''}"
                   f": {', '.join(tried)})")
     return SteerResult(False, reason, u, theta, target.goal_joints,
-                       {"seed": None, "seeds_tried": tried, "iterations": iterations,
+                       {"seed": None, "seeds_tried": tried, "seed_times_s": seed_times,
+                        "iterations": iterations,
                         "time_s": time.perf_counter() - t0,
                         "best_attitude_residual_deg": best.residual_deg})
 
@@ -271,13 +279,13 @@ def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: Stee
             X0 = path.fit(u_s, th_s)
         X0 = _clip_to_limits(chaser, X0, target)
         prob = SteerProblem(chaser, scene, target, path, u, o.active_m, shared)
-        if seed.waypoints.shape[0] == 2 or prob.clearance is None or \
-                n_free >= max(MAX_FREE, seed.min_free):
+        cap = max(MAX_FREE, 2 * seed.min_free)
+        if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= cap:
             return prob, X0
         dmin = prob.evaluate(X0).prox.min_per_sample.min()
         if dmin >= 0.5 * o.margin_m:
             return prob, X0
-        n_free = min(max(MAX_FREE, seed.min_free), int(np.ceil(1.5 * n_free)))
+        n_free = min(cap, int(np.ceil(1.5 * n_free)))
 
 
 def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:

@@ -1,0 +1,96 @@
+"""Cyclic seeds: closed joint loops turn the base, and a 90° planar turn is planned with them."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+from tests.optimize.conftest import SCENARIOS
+
+from ffplan.optimize import loops
+from ffplan.optimize.seeds import _densify, _EdgeChecker
+from ffplan.pipeline import load_problem, plan
+from ffplan.scenario import load_scenario
+from ffplan.simulation.replay import attitude_along
+
+
+def _checker(name: str) -> tuple[_EdgeChecker, object]:
+    p = load_problem(load_scenario(SCENARIOS / f"{name}.toml"))
+    return _EdgeChecker(p.chaser, p.scene, p.r_cm, 0.02), p
+
+
+def test_a_closed_joint_loop_turns_the_base_the_same_from_any_attitude():
+    """Holonomy: the body-frame rotation of a loop is left-invariant; reversed, it undoes it."""
+    check, p = _checker("ur5_capture")
+    z = p.start_joints
+    circle = loops._circles(z, np.array([0.5]), [(1, 2)], 64)[0]
+    turned = []
+    for q0 in Rotation.random(3, random_state=4).as_quat():
+        att = attitude_along(check.kin, circle, q0)
+        turned.append((Rotation.from_quat(q0).inv() * Rotation.from_quat(att[-1])).as_rotvec())
+    assert np.linalg.norm(turned[0]) > np.deg2rad(0.5)  # the loop does turn the base
+    np.testing.assert_allclose(turned[1], turned[0], atol=1e-12)
+    np.testing.assert_allclose(turned[2], turned[0], atol=1e-12)
+    back = loops._rotations(check, circle[::-1][None])[0]
+    assert np.linalg.norm(back + turned[0]) < 1e-6 * np.linalg.norm(turned[0])
+
+
+def test_loops_are_combined_into_a_3d_rotation_they_then_produce():
+    """NNLS over every joint pair's circle: the loops found turn the base by about the need."""
+    check, p = _checker("ur5_capture")
+    pairs = list(itertools.combinations(range(p.chaser.n_joints), 2))
+    need = np.deg2rad(12.0) * np.array([0.6, 0.0, 0.8])
+    z = 0.5 * (p.start_joints + p.goal_joints)
+    path = loops._solve_loops(check, z, 1.2, pairs, need, loops.LoopOptions())
+    assert path is not None
+    np.testing.assert_allclose(path[0], z)
+    np.testing.assert_allclose(path[-1], z, atol=1e-12)
+    done = loops._rotations(check, path[None])[0]
+    # first order: the circles of different pairs do not commute, but the sum is close
+    assert np.linalg.norm(done - need) < 0.3 * np.linalg.norm(need)
+
+
+def test_a_planar_loop_seed_is_collision_free_and_nearly_reaches_a_90_degree_turn():
+    """The seed of planar_turn_90 (straight-path gap 51.6°) followed with its own attitudes."""
+    check, p = _checker("suite/planar_turn_90")
+    need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
+                                    p.goal_att)
+    seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+                           np.random.default_rng(0))
+    assert seed is not None and seed.loops >= 2
+    free, end = check.path(_densify(seed.waypoints, 0.02), p.start_att)
+    assert free
+    np.testing.assert_allclose(seed.waypoints[0], p.start_joints)
+    np.testing.assert_allclose(seed.waypoints[-1], p.goal_joints)
+    # what a loop-free path leaves is 51.6°; the seed leaves a few degrees for the optimiser
+    assert abs(np.rad2deg(float(end[0] - p.goal_att[0]))) < 10.0
+
+
+@pytest.mark.slow
+def test_a_90_degree_planar_turn_is_planned_through_loops():
+    """planar_turn_90: no loop-free seed reaches it; the cyclic seed does, exactly."""
+    sc = load_scenario(SCENARIOS / "suite" / "planar_turn_90.toml")
+    out = plan(sc)
+    s = out.summary
+    assert s["success"], s["reason"]
+    assert s["straight_path_gap_deg"] > 50.0
+    assert s["steering"]["seed"].startswith("loops")
+    assert s["final_base_attitude_error_deg"] < 1e-6
+    assert s["final_end_effector_error_m"] < 1e-6
+    assert not np.any(out.problem.scene.collides(out.replay.q, with_margin=True))
+
+
+@pytest.mark.slow
+def test_a_quarter_turn_the_other_way_is_planned_through_loops(tmp_path):
+    """planar_turn_90 with the goal at -90° (gap 55.7°): stations the goal tree reaches."""
+    text = (SCENARIOS / "suite" / "planar_turn_90.toml").read_text()
+    old = "base_attitude = [1.5707963267948966]"
+    assert old in text
+    scenario = tmp_path / "turn_minus_90.toml"
+    scenario.write_text(text.replace(old, "base_attitude = [-1.5707963267948966]"))
+    s = plan(load_scenario(scenario)).summary
+    assert s["success"], s["reason"]
+    assert s["straight_path_gap_deg"] > 50.0
+    assert s["final_base_attitude_error_deg"] < 1e-6
