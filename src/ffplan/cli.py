@@ -298,7 +298,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
-    """``ffplan campaign``: exit 0 when every run finished, 1 when some raised, 130 on Ctrl-C."""
+    """``ffplan campaign``: exit 0 all finished, 1 some raised, 130 Ctrl-C, 143 SIGTERM."""
     from ffplan.campaign import load_campaign, run_campaign
 
     if args.workers is not None and args.workers < 1:
@@ -309,7 +309,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     if res.interrupted:
         print(f"ffplan: interrupted; {res.finished} of {res.total} runs are in "
               f"{args.outdir / 'runs'} (run again to resume)", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return 128 + signal.SIGTERM if getattr(args, "sigterm", None) else EXIT_INTERRUPTED
     if not args.quiet:
         print(f"{args.outdir}: {res.finished} of {res.total} runs finished ({res.skipped} "
               f"earlier, {res.completed} now, {len(res.failed)} failed) in {res.wall_s:.0f} s; "
@@ -327,6 +327,7 @@ def main(argv: list[str] | None = None) -> int:
                 "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
                 "campaign": cmd_campaign}
     with sigterm_as_interrupt() as received:
+        args.sigterm = received  # a command that handles its own interrupt reads it
         try:
             return commands[args.command](args)
         except FfplanError as err:

@@ -56,7 +56,9 @@ def _check_run_dir(run: Path, planner: str) -> dict:
 
 
 @pytest.mark.slow
-def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130),
+                                              (signal.SIGTERM, 128 + signal.SIGTERM)])
+def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path, signum, code):
     # six runs one after another: after the first lands, at least five are still to go
     campaign = _campaign(tmp_path, '["rrt", "apf"]', "[1, 2, 3]", 400)
     out = tmp_path / "out"
@@ -70,9 +72,9 @@ def test_killed_midway_and_resumed_gives_one_result_per_run(tmp_path):
     while not _finished(out / "runs") and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)
     assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGINT)  # Ctrl-C while the second run is in flight
+    proc.send_signal(signum)  # Ctrl-C (or a kill) while the second run is in flight
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    assert proc.returncode == code, err
     assert "interrupted" in err and "run again to resume" in err and "Traceback" not in err
     first = _finished(out / "runs")
     assert 1 <= len(first) < 6, (first, err)
