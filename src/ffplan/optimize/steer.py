@@ -59,7 +59,7 @@ class SteerOptions:
     margin_factor: float = 1.25
     active_m: float = 0.05
     continuation: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
-    max_refinements: int = 3
+    max_refinements: int = 5
     tol_rad: float = 1e-12
     time_limit_s: float = 120.0
 
@@ -250,7 +250,7 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
 MAX_FREE = 30
 _SKIPPED = "the same fit was tried"
 #: most uniform constraint samples
-MAX_SAMPLES = 481
+MAX_SAMPLES = 1201
 #: largest joint change between uniform constraint samples (rad)
 SAMPLE_STEP_RAD = 0.04
 
