@@ -4,9 +4,10 @@ Seeds, in order (each built only if the earlier ones failed):
 
 1. the straight joint path to the goal joints, when it is collision-free;
 2. kinematic RRT-Connect paths in joint space (coal edge checks), several random seeds: other
-   ways around the obstacles; after each, a cyclic seed (:mod:`.loops`): legs to a station
-   where repeated joint loops turn the base by what the straight path leaves undone (large
-   reorientations, which no loop-free path reaches);
+   ways around the obstacles; and cyclic seeds (:mod:`.loops`): legs to a station where
+   repeated joint loops turn the base by what the straight path leaves undone (large
+   reorientations, which no loop-free path reaches), in the plane after each RRT-Connect
+   seed, in 3D after all of them (:func:`_branch_seeds`);
 3. the same for the other inverse-kinematics branches of the goal (end-effector goals only);
 4. the connected, smoothed path of the paper's bi-RRT (at most ``BIRRT_SEED_VERTICES`` per
    tree): kinodynamic trees that also explore the attitude.
@@ -88,41 +89,55 @@ def _branches(problem: Problem) -> list[FloatArray]:
 
 def seeds(problem: Problem) -> Iterator[Seed]:
     """The seed paths of :mod:`ffplan.optimize.planner`, lazily."""
-    p = problem.scenario.planner
-    chaser, scene = problem.chaser, problem.scene
-    start = problem.start_joints
-    rrt_opts = RRTConnectOptions()
     branches: list[FloatArray] = [problem.goal_joints]
     k = 0
-
-    def need(goal: FloatArray) -> FloatArray:
-        """The rotation the straight joint path to ``goal`` leaves undone."""
-        return straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
-
     while k < len(branches):
-        goal = branches[k]
-        check = _EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
-        free, _ = check.edge(start, goal, np.atleast_1d(problem.start_att))
-        tag = "" if k == 0 else f", IK branch {k + 1}"
-        if free:
-            yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
-        for i in range(RRT_SEEDS):
-            rng = np.random.default_rng([p.seed, k, i])
-            path = rrt_connect(chaser, scene, problem.r_cm, start, problem.start_att, goal,
-                               problem.goal_att, rng, rrt_opts)
-            if path is not None and path.shape[0] > 2:
-                yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
-            cyclic = loop_seed(check, start, problem.start_att, goal, problem.goal_att,
-                               need(goal), np.random.default_rng([p.seed, k, i, 1]))
-            if cyclic is not None:
-                yield Seed(f"loops {i + 1} ({cyclic.loops} circles){tag}", cyclic.waypoints,
-                           goal, LOOP_CONTROL_POINTS * cyclic.loops + 8)
+        yield from _branch_seeds(problem, branches[k], k)
         if k == 0:
             branches = _branches(problem)
         k += 1
     birrt = _birrt_seed(problem)
     if birrt is not None:
         yield birrt
+
+
+def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
+    """Straight, RRT-Connect and cyclic seeds to one goal branch (k: its index).
+
+    In the plane each RRT-Connect seed is followed by a cyclic one: a two-joint path reaches
+    only the yaws of the area it can sweep, and large turns need loops. A 3D arm's loop-free
+    deformations already turn the base about every axis (the optimiser steers 15° from the
+    straight seed), so there the cyclic seeds come after the RRT-Connect ones.
+    """
+    p = problem.scenario.planner
+    chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
+    rrt_opts = RRTConnectOptions()
+    check = _EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
+    tag = "" if k == 0 else f", IK branch {k + 1}"
+    need = straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
+
+    def cyclic(i: int) -> Iterator[Seed]:
+        found = loop_seed(check, start, problem.start_att, goal, problem.goal_att, need,
+                          np.random.default_rng([p.seed, k, i, 1]))
+        if found is not None:
+            yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
+                       LOOP_CONTROL_POINTS * found.loops + 8)
+
+    free, _ = check.edge(start, goal, np.atleast_1d(problem.start_att))
+    if free:
+        yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
+    planar = chaser.base == "planar"
+    for i in range(RRT_SEEDS):
+        rng = np.random.default_rng([p.seed, k, i])
+        path = rrt_connect(chaser, scene, problem.r_cm, start, problem.start_att, goal,
+                           problem.goal_att, rng, rrt_opts)
+        if path is not None and path.shape[0] > 2:
+            yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
+        if planar:
+            yield from cyclic(i)
+    if not planar:
+        for i in range(RRT_SEEDS):
+            yield from cyclic(i)
 
 
 def _birrt_seed(problem: Problem) -> Seed | None:
