@@ -65,20 +65,25 @@ def joint_torques(
     V = BatchKinematics(model).momentum_map(theta)
     V = V[:, [0, 1, 5]] if chaser.base == "planar" else V
     v_base = np.einsum("bij,bj->bi", V, dtheta)
-    out = np.empty_like(theta)
+    N = theta.shape[0]
+    f = np.empty((N, model.nv))
+    M_bb = np.empty((N, nvb, nvb))
+    M_bj = np.empty((N, nvb, model.nv - nvb))
     a = np.zeros(model.nv)
     v = np.zeros(model.nv)
     q = chaser.neutral_q(theta[0])
-    for k in range(theta.shape[0]):
+    for k in range(N):
         q[chaser.nq_base :] = theta[k]
         v[:nvb], v[nvb:] = v_base[k], dtheta[k]
         a[nvb:] = ddtheta[k]
-        f = pin.rnea(model, data, q, v, a)
+        f[k] = pin.rnea(model, data, q, v, a)
         M = pin.crba(model, data, q)  # upper triangle filled
-        M_bb = np.triu(M[:nvb, :nvb]) + np.triu(M[:nvb, :nvb], 1).T
-        a_b = -np.linalg.solve(M_bb, f[:nvb])
-        out[k] = f[nvb:] + M[:nvb, nvb:].T @ a_b
-    return out
+        M_bb[k] = M[:nvb, :nvb]
+        M_bj[k] = M[:nvb, nvb:]
+    upper = np.triu(np.ones((nvb, nvb), dtype=bool), 1)
+    M_bb.transpose(0, 2, 1)[:, upper] = M_bb[:, upper]  # mirror the upper triangle
+    a_b = -np.linalg.solve(M_bb, f[:, :nvb, None])[..., 0]
+    return np.asarray(f[:, nvb:] + np.einsum("kbj,kb->kj", M_bj, a_b))
 
 
 RK4_REAL_STABILITY = 2.785  # RK4 is stable for h·λ in (−2.785, 0] on the real axis

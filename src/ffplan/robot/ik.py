@@ -69,6 +69,10 @@ def end_effector_pose(
     return position, rotation, J
 
 
+#: DLS iterations without progress after which a seed is given up
+STALL_WINDOW = 10
+
+
 def _solve_from(
     chaser: ChaserModel,
     seed: FloatArray,
@@ -84,6 +88,7 @@ def _solve_from(
     theta = np.clip(seed.astype(float), lo, hi)
     damping = 1e-3
     err_norm = np.inf
+    history: list[float] = []
     for _ in range(iterations):
         pos, rot, J = end_effector_pose(chaser, theta, R_base, r_cm)
         e = [target_position - pos]
@@ -99,6 +104,9 @@ def _solve_from(
         err_norm = float(np.linalg.norm(err))
         if err_norm < tol:
             break
+        history.append(err_norm)
+        if len(history) > STALL_WINDOW and err_norm > (1.0 - 1e-6) * history[-STALL_WINDOW - 1]:
+            break  # no progress over the window: this seed ends at a limit or a local minimum
         JJt = Jm @ Jm.T + damping**2 * np.eye(Jm.shape[0])
         step = Jm.T @ np.linalg.solve(JJt, err)
         theta = np.clip(theta + step, lo, hi)
