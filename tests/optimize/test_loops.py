@@ -10,15 +10,15 @@ from scipy.spatial.transform import Rotation
 from tests.optimize.conftest import SCENARIOS
 
 from ffplan.optimize import loops
-from ffplan.optimize.seeds import _densify, _EdgeChecker
+from ffplan.optimize.seeds import EdgeChecker, densify
 from ffplan.pipeline import load_problem, plan
 from ffplan.scenario import load_scenario
 from ffplan.simulation.replay import attitude_along
 
 
-def _checker(name: str) -> tuple[_EdgeChecker, object]:
+def _checker(name: str) -> tuple[EdgeChecker, object]:
     p = load_problem(load_scenario(SCENARIOS / f"{name}.toml"))
-    return _EdgeChecker(p.chaser, p.scene, p.r_cm, 0.02), p
+    return EdgeChecker(p.chaser, p.scene, p.r_cm, 0.02), p
 
 
 def test_a_closed_joint_loop_turns_the_base_the_same_from_any_attitude():
@@ -60,7 +60,7 @@ def test_a_planar_loop_seed_is_collision_free_and_nearly_reaches_a_90_degree_tur
     seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
                            np.random.default_rng(0))
     assert seed is not None and seed.loops >= 2
-    free, end = check.path(_densify(seed.waypoints, 0.02), p.start_att)
+    free, end = check.path(densify(seed.waypoints, 0.02), p.start_att)
     assert free
     np.testing.assert_allclose(seed.waypoints[0], p.start_joints)
     np.testing.assert_allclose(seed.waypoints[-1], p.goal_joints)

@@ -37,12 +37,12 @@ from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
 from ffplan.optimize.seeds import (
+    EdgeChecker,
+    JointTree,
     RRTConnectOptions,
-    _connect,
-    _densify,
-    _EdgeChecker,
-    _extend,
-    _Tree,
+    connect,
+    densify,
+    extend,
 )
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
@@ -94,7 +94,7 @@ class _Station:
     loops: FloatArray  # the circles' waypoints, from z to z
 
 
-def loop_seed(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
+def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
               goal: FloatArray, att_goal: FloatArray, need: FloatArray,
               rng: np.random.Generator, options: LoopOptions | None = None,
               rrt_options: RRTConnectOptions | None = None) -> LoopSeed | None:
@@ -141,18 +141,18 @@ def loop_seed(check: _EdgeChecker, start: FloatArray, att_start: FloatArray,
     return None
 
 
-def _explore(check: _EdgeChecker, root: FloatArray, att: FloatArray, rng: np.random.Generator,
-             count: int, o: RRTConnectOptions) -> _Tree:
+def _explore(check: EdgeChecker, root: FloatArray, att: FloatArray, rng: np.random.Generator,
+             count: int, o: RRTConnectOptions) -> JointTree:
     """A tree grown towards uniform samples (every vertex with the attitude it leads to)."""
-    tree = _Tree(root, np.atleast_1d(att))
+    tree = JointTree(root, np.atleast_1d(att))
     for _ in range(4 * count):
         if len(tree.theta) >= count:
             break
-        _extend(tree, rng.uniform(check.lo, check.hi), o.step_rad, check)
+        extend(tree, rng.uniform(check.lo, check.hi), o.step_rad, check)
     return tree
 
 
-def _join(check: _EdgeChecker, tree: _Tree, z: FloatArray, o: LoopOptions,
+def _join(check: EdgeChecker, tree: JointTree, z: FloatArray, o: LoopOptions,
           ro: RRTConnectOptions) -> int | None:
     """Index of a vertex of ``tree`` at z (added: a free edge from a near vertex, or greedy)."""
     d = np.linalg.norm(np.asarray(tree.theta) - z, axis=1)
@@ -163,10 +163,10 @@ def _join(check: _EdgeChecker, tree: _Tree, z: FloatArray, o: LoopOptions,
             tree.att.append(att)
             tree.parent.append(int(i))
             return len(tree.theta) - 1
-    return _connect(tree, z, ro.step_rad, check)
+    return connect(tree, z, ro.step_rad, check)
 
 
-def _via_station(check: _EdgeChecker, trees: tuple[_Tree, _Tree], att_start: FloatArray,
+def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_start: FloatArray,
                  st: _Station, pairs: list[tuple[int, int]], o: LoopOptions,
                  ro: RRTConnectOptions) -> LoopSeed | None:
     """Legs start → z (tree A) and z → goal (tree B reversed), loops between them, checked."""
@@ -177,12 +177,12 @@ def _via_station(check: _EdgeChecker, trees: tuple[_Tree, _Tree], att_start: Flo
         return None
     a1, a2 = ta.att[ia], tb.att[ib]
     loops = _solve_loops(check, st.z, st.rho, pairs, _between(check.kin.planar, a1, a2), o)
-    if loops is None or not check.path(_densify(loops, check.edge_step), a1)[0]:
+    if loops is None or not check.path(densify(loops, check.edge_step), a1)[0]:
         return None
     leg1 = np.vstack(ta.path(ia)[::-1])
     leg2 = np.vstack(tb.path(ib))
     path = np.vstack([leg1, loops[1:], leg2[1:]])
-    free, _ = check.path(_densify(path, check.edge_step), np.atleast_1d(att_start))
+    free, _ = check.path(densify(path, check.edge_step), np.atleast_1d(att_start))
     if not free:
         return None
     count = int(round(float(np.sum(np.linalg.norm(np.diff(loops, axis=0), axis=1)))
@@ -209,7 +209,7 @@ def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m:
     return out
 
 
-def _rotations(check: _EdgeChecker, paths: FloatArray) -> FloatArray:
+def _rotations(check: EdgeChecker, paths: FloatArray) -> FloatArray:
     """Rotation vectors (B, d) of batched joint paths (B, m, n) followed from the identity."""
     w0, wh, w1 = segment_rates(check.kin, paths)
     if check.kin.planar:
@@ -222,7 +222,7 @@ def _rotations(check: _EdgeChecker, paths: FloatArray) -> FloatArray:
     return np.asarray(Rotation.from_quat(q).as_rotvec())
 
 
-def _solve_loops(check: _EdgeChecker, z: FloatArray, rho: float,
+def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
                  pairs: list[tuple[int, int]], need: FloatArray, o: LoopOptions
                  ) -> FloatArray | None:
     """Waypoints z → circles → z whose rotations add up to ``need`` (first order), or None."""
@@ -257,7 +257,7 @@ def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatA
                        goal: FloatArray, att_goal: FloatArray) -> FloatArray:
     """Rotation (body frame at the goal joints) the straight joint path leaves undone."""
     kin = BatchKinematics(chaser.model)
-    path = _densify(np.vstack([start, goal]), 0.02)
+    path = densify(np.vstack([start, goal]), 0.02)
     att0: FloatArray | float = float(att_start[0]) if kin.planar else att_start
     end = np.atleast_1d(np.asarray(attitude_along(kin, path, att0)[-1], dtype=float))
     return _between(kin.planar, end, np.asarray(att_goal, dtype=float))

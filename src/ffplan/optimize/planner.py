@@ -28,7 +28,7 @@ from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
 from ffplan.errors import FfplanError
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
-from ffplan.optimize.seeds import RRTConnectOptions, _EdgeChecker, rrt_connect
+from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
 
 if TYPE_CHECKING:
@@ -112,7 +112,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     p = problem.scenario.planner
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
     rrt_opts = RRTConnectOptions()
-    check = _EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
+    check = EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
     tag = "" if k == 0 else f", IK branch {k + 1}"
     need = straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
 

@@ -49,16 +49,20 @@ class RRTConnectOptions:
     sample_span_rad: float = np.pi
 
 
-class _Tree:
+class JointTree:
+    """A tree in joint space whose vertices carry the attitude their tree path leads to."""
+
     def __init__(self, theta: FloatArray, att: FloatArray) -> None:
         self.theta = [np.asarray(theta, dtype=float)]
         self.att = [np.asarray(att, dtype=float)]
         self.parent = [-1]
 
     def nearest(self, q: FloatArray) -> int:
+        """Index of the vertex nearest to q (Euclidean in joint space)."""
         return int(np.argmin(np.linalg.norm(np.asarray(self.theta) - q, axis=1)))
 
     def path(self, i: int) -> list[FloatArray]:
+        """Joint vectors from vertex i back to the root."""
         out = []
         while i >= 0:
             out.append(self.theta[i])
@@ -66,7 +70,7 @@ class _Tree:
         return out
 
 
-class _EdgeChecker:
+class EdgeChecker:
     """Collision of straight joint edges at the base poses their attitudes imply."""
 
     def __init__(self, chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
@@ -111,7 +115,8 @@ class _EdgeChecker:
         return free, np.atleast_1d(np.asarray(att[-1], dtype=float))
 
 
-def _densify(path: FloatArray, step: float) -> FloatArray:
+def densify(path: FloatArray, step: float) -> FloatArray:
+    """The waypoint path with joint steps of at most ``step`` (rad) between rows."""
     out = [path[:1]]
     for a, b in zip(path[:-1], path[1:], strict=True):
         m = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
@@ -138,10 +143,10 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
         options: settings.
     """
     o = options or RRTConnectOptions()
-    check = _EdgeChecker(chaser, scene, r_cm, o.edge_step_rad)
+    check = EdgeChecker(chaser, scene, r_cm, o.edge_step_rad)
     lo = np.maximum(chaser.lower_limits, np.minimum(theta_start, theta_goal) - o.sample_span_rad)
     hi = np.minimum(chaser.upper_limits, np.maximum(theta_start, theta_goal) + o.sample_span_rad)
-    ta, tb = _Tree(theta_start, att_start), _Tree(theta_goal, att_goal)
+    ta, tb = JointTree(theta_start, att_start), JointTree(theta_goal, att_goal)
     free, _ = check.edge(theta_start, theta_goal, np.atleast_1d(att_start))
     if free:
         return np.vstack([theta_start, theta_goal])
@@ -151,16 +156,16 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
     while len(ta.theta) + len(tb.theta) < o.max_vertices:
         target = rng.uniform(lo, hi)
         grow, other = trees
-        new = _extend(grow, target, o.step_rad, check)
+        new = extend(grow, target, o.step_rad, check)
         if new is not None:
-            reached = _connect(other, grow.theta[new], o.step_rad, check)
+            reached = connect(other, grow.theta[new], o.step_rad, check)
             if reached is not None:
                 pa = grow.path(new)[::-1]
                 pb = other.path(reached)
                 path = np.vstack(pa + pb) if grow is ta else np.vstack(pb[::-1] + pa[::-1])
                 # tree B's vertices carry attitudes from the goal; followed from the start the
                 # base arrives elsewhere: keep the path only if it is free with its own attitudes
-                free, _ = check.path(_densify(path, o.edge_step_rad), np.atleast_1d(att_start))
+                free, _ = check.path(densify(path, o.edge_step_rad), np.atleast_1d(att_start))
                 if free:
                     return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
                 if fallback is None:
@@ -173,7 +178,8 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                                                    rng, o)
 
 
-def _extend(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:
+def extend(tree: JointTree, target: FloatArray, step: float, check: EdgeChecker) -> int | None:
+    """One step of at most ``step`` from the nearest vertex towards target: the new index."""
     i = tree.nearest(target)
     a = tree.theta[i]
     d = target - a
@@ -188,17 +194,17 @@ def _extend(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -
     return len(tree.theta) - 1
 
 
-def _connect(tree: _Tree, target: FloatArray, step: float, check: _EdgeChecker) -> int | None:
+def connect(tree: JointTree, target: FloatArray, step: float, check: EdgeChecker) -> int | None:
     """Extend greedily towards target; the vertex index that reaches it, or None."""
     while True:
-        new = _extend(tree, target, step, check)
+        new = extend(tree, target, step, check)
         if new is None:
             return None
         if np.allclose(tree.theta[new], target):
             return new
 
 
-def _shortcut(path: FloatArray, att0: FloatArray, check: _EdgeChecker,
+def _shortcut(path: FloatArray, att0: FloatArray, check: EdgeChecker,
               rng: np.random.Generator, o: RRTConnectOptions) -> FloatArray:
     """Random shortcuts between waypoints, each kept if the whole path stays free."""
     for _ in range(o.shortcut_rounds):
@@ -208,7 +214,7 @@ def _shortcut(path: FloatArray, att0: FloatArray, check: _EdgeChecker,
         if j - i < 2:
             continue
         trial = np.vstack([path[: i + 1], path[j:]])
-        free, _ = check.path(_densify(trial, o.edge_step_rad), att0)
+        free, _ = check.path(densify(trial, o.edge_step_rad), att0)
         if free:
             path = trial
     return path
