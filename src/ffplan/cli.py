@@ -132,8 +132,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise
     s = outcome.summary
     if not args.quiet:
-        d_ab = "n/a" if s["d_ab"] is None else f"{s['d_ab']:.5g}"
-        print(f"{outdir}: success={s['success']} d_AB={d_ab} n_AB={s['n_ab']} "
+        steering = s.get("steering") or {}
+        if scenario.planner.algorithm == "optimize":
+            how = (f"seed={steering.get('seed') or 'none'} "
+                   f"gap={s['straight_path_gap_deg']:.3g} deg")
+        else:
+            d_ab = "n/a" if s["d_ab"] is None else f"{s['d_ab']:.5g}"
+            how = f"d_AB={d_ab} n_AB={s['n_ab']}"
+        print(f"{outdir}: success={s['success']} {how} "
               f"ee_error={s['final_end_effector_error_m']:.4g} m "
               f"attitude_error={s['final_base_attitude_error_deg']:.4g} deg "
               f"planning={s['planning_time_s']:.1f} s total={s['total_time_s']:.1f} s")
@@ -147,7 +153,7 @@ def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanO
 
     bar = None
     progress = None
-    if not quiet and sys.stderr.isatty():
+    if not quiet and sys.stderr.isatty() and scenario.planner.algorithm != "optimize":
         from tqdm import tqdm
 
         bar = tqdm(total=2 * scenario.planner.n_vertices, unit="vtx",

@@ -111,3 +111,15 @@ def test_birrt_steers_what_its_trees_leave_through_the_arrival_stage():
     _assert_exact(s)
     arrived = s["exact_arrival"].get("converged") or s["steering"].get("success")
     assert arrived
+
+
+def test_the_plan_line_of_optimize_names_its_seed_and_gap(tmp_path, capsys):
+    """`ffplan plan --planner optimize` reports the seed used and the straight-path gap."""
+    scenario = SCENARIOS / "suite" / "planar_turn_40.toml"
+    code = main(["plan", str(scenario), "--planner", "optimize", "-o", str(tmp_path / "r")])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert f"seed={summary['steering']['seed']} " in out
+    assert f"gap={summary['straight_path_gap_deg']:.3g} deg" in out
+    assert "d_AB" not in out
