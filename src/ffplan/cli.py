@@ -339,12 +339,29 @@ def main(argv: list[str] | None = None) -> int:
         except FfplanError as err:
             return _fail(" ".join(str(err).split("\n")))
         except KeyboardInterrupt:
-            name = "SIGTERM" if received else "Ctrl-C"
-            print(f"ffplan: interrupted ({name}); nothing half-written was left",
-                  file=sys.stderr)
-            return 128 + signal.SIGTERM if received else EXIT_INTERRUPTED
+            return _interrupted(bool(received))
         except Exception as err:  # noqa: BLE001 - exit 3 with a short report, no traceback
+            if received or _raised_by_interrupt(err):  # e.g. a SystemError from numba
+                return _interrupted(bool(received))
             return internal_error(err)
+
+
+def _interrupted(sigterm: bool) -> int:
+    name = "SIGTERM" if sigterm else "Ctrl-C"
+    print(f"ffplan: interrupted ({name}); nothing half-written was left", file=sys.stderr)
+    return 128 + signal.SIGTERM if sigterm else EXIT_INTERRUPTED
+
+
+def _raised_by_interrupt(err: BaseException) -> bool:
+    """Whether an exception wraps a KeyboardInterrupt (a signal that came inside C code)."""
+    seen: set[int] = set()
+    cause: BaseException | None = err
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover
