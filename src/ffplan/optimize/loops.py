@@ -60,7 +60,8 @@ class LoopOptions:
         points_per_loop: polygon corners of one circle.
         max_loops: most circles in one seed.
         max_stations: stations joined to the trees before giving up.
-        tree_vertices: vertices each exploration tree grows to before the stations are tried.
+        tree_vertices: vertices each exploration tree grows to before the stations are tried,
+            round by round (the next round when no station joins both trees).
         nearest: nearest vertices of a tree tried for a direct edge to a station.
         min_rotation_rad: circles that turn the base less than this are not used.
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
@@ -71,7 +72,7 @@ class LoopOptions:
     points_per_loop: int = 48
     max_loops: int = 8
     max_stations: int = 16
-    tree_vertices: int = 300
+    tree_vertices: tuple[int, ...] = (300, 1000)
     nearest: int = 6
     min_rotation_rad: float = 2e-3
     fit_tolerance: float = 0.25
@@ -118,13 +119,26 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
         return None
     pairs = list(combinations(range(n), 2))
     ro = rrt_options or RRTConnectOptions()
-    trees = (_explore(check, start, att_start, rng, o.tree_vertices, ro),
-             _explore(check, goal, att_goal, rng, o.tree_vertices, ro))
-    # stations: the trees' vertices (reachable, free) and uniform draws within the limits
+    trees = (JointTree(start, np.atleast_1d(att_start)), JointTree(goal, np.atleast_1d(att_goal)))
+    for count in o.tree_vertices:  # grown further when no station joins both
+        for tree in trees:
+            _explore(check, tree, rng, count, ro)
+        for st in _stations(check, trees, start, goal, need, pairs, rng, o):
+            seed = _via_station(check, trees, att_start, st, pairs, o, ro)
+            if seed is not None:
+                return seed
+    return None
+
+
+def _stations(check: EdgeChecker, trees: tuple[JointTree, JointTree], start: FloatArray,
+              goal: FloatArray, need: FloatArray, pairs: list[tuple[int, int]],
+              rng: np.random.Generator, o: LoopOptions) -> list[_Station]:
+    """The cheapest ``max_stations`` stations: tree vertices and uniform draws, with loops."""
     grown = np.vstack([np.asarray(t.theta) for t in trees])
     pick = rng.choice(grown.shape[0], size=min(grown.shape[0], o.n_stations // 2),
                       replace=False)
-    drawn = rng.uniform(check.lo + 0.02, check.hi - 0.02, size=(o.n_stations // 2, n))
+    drawn = rng.uniform(check.lo + 0.02, check.hi - 0.02,
+                        size=(o.n_stations // 2, start.size))
     stations = []
     for z in np.vstack([grown[pick], drawn]):
         for rho in o.radii:
@@ -134,22 +148,16 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
                         + float(np.linalg.norm(z - start) + np.linalg.norm(z - goal)))
                 stations.append(_Station(cost, z, rho, loops))
     stations.sort(key=lambda s: s.cost)
-    for st in stations[: o.max_stations]:
-        seed = _via_station(check, trees, att_start, st, pairs, o, ro)
-        if seed is not None:
-            return seed
-    return None
+    return stations[: o.max_stations]
 
 
-def _explore(check: EdgeChecker, root: FloatArray, att: FloatArray, rng: np.random.Generator,
-             count: int, o: RRTConnectOptions) -> JointTree:
-    """A tree grown towards uniform samples (every vertex with the attitude it leads to)."""
-    tree = JointTree(root, np.atleast_1d(att))
+def _explore(check: EdgeChecker, tree: JointTree, rng: np.random.Generator, count: int,
+             o: RRTConnectOptions) -> None:
+    """Grow a tree towards uniform samples to ``count`` vertices (4 × count tries at most)."""
     for _ in range(4 * count):
         if len(tree.theta) >= count:
             break
         extend(tree, rng.uniform(check.lo, check.hi), o.step_rad, check)
-    return tree
 
 
 def _join(check: EdgeChecker, tree: JointTree, z: FloatArray, o: LoopOptions,
