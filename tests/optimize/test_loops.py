@@ -43,8 +43,9 @@ def test_loops_are_combined_into_a_3d_rotation_they_then_produce():
     pairs = list(itertools.combinations(range(p.chaser.n_joints), 2))
     need = np.deg2rad(12.0) * np.array([0.6, 0.0, 0.8])
     z = 0.5 * (p.start_joints + p.goal_joints)
-    path = loops._solve_loops(check, z, 1.2, pairs, need, loops.LoopOptions())
-    assert path is not None
+    solved = loops._solve_loops(check, z, 1.2, pairs, need, loops.LoopOptions())
+    assert solved is not None
+    path, _ = solved
     np.testing.assert_allclose(path[0], z)
     np.testing.assert_allclose(path[-1], z, atol=1e-12)
     done = loops._rotations(check, path[None])[0]

@@ -36,6 +36,8 @@ from scipy.optimize import linprog, nnls
 from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
+from ffplan.optimize.attitude import attitude_residual
+from ffplan.optimize.gap import straight_path_attitude
 from ffplan.optimize.seeds import (
     EdgeChecker,
     JointTree,
@@ -45,8 +47,7 @@ from ffplan.optimize.seeds import (
     extend,
 )
 from ffplan.robot.chaser import ChaserModel
-from ffplan.robot.kinematics import BatchKinematics
-from ffplan.simulation.replay import attitude_along, segment_rates, segment_steps
+from ffplan.simulation.replay import final_attitude
 
 
 @dataclass(frozen=True)
@@ -89,10 +90,9 @@ class LoopSeed:
 
 @dataclass(frozen=True)
 class _Station:
-    cost: float
+    cost: float  # length of the loops for the straight path's need, plus |z − start| + |z − goal|
     z: FloatArray
     rho: float
-    loops: FloatArray  # the circles' waypoints, from z to z
 
 
 def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
@@ -142,11 +142,11 @@ def _stations(check: EdgeChecker, trees: tuple[JointTree, JointTree], start: Flo
     stations = []
     for z in np.vstack([grown[pick], drawn]):
         for rho in o.radii:
-            loops = _solve_loops(check, z, rho, pairs, need, o)
-            if loops is not None:
-                cost = (float(np.sum(np.linalg.norm(np.diff(loops, axis=0), axis=1)))
+            solved = _solve_loops(check, z, rho, pairs, need, o)
+            if solved is not None:
+                cost = (float(np.sum(np.linalg.norm(np.diff(solved[0], axis=0), axis=1)))
                         + float(np.linalg.norm(z - start) + np.linalg.norm(z - goal)))
-                stations.append(_Station(cost, z, rho, loops))
+                stations.append(_Station(cost, z, rho))
     stations.sort(key=lambda s: s.cost)
     return stations[: o.max_stations]
 
@@ -184,25 +184,22 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     if ia is None or ib is None:
         return None
     a1, a2 = ta.att[ia], tb.att[ib]
-    loops = _solve_loops(check, st.z, st.rho, pairs, _between(check.kin.planar, a1, a2), o)
-    if loops is None or not check.path(densify(loops, check.edge_step), a1)[0]:
+    solved = _solve_loops(check, st.z, st.rho, pairs, _between(check.kin.planar, a1, a2), o)
+    if solved is None or not check.path(densify(solved[0], check.edge_step), a1)[0]:
         return None
+    loops, count = solved
     leg1 = np.vstack(ta.path(ia)[::-1])
     leg2 = np.vstack(tb.path(ib))
     path = np.vstack([leg1, loops[1:], leg2[1:]])
     free, _ = check.path(densify(path, check.edge_step), np.atleast_1d(att_start))
     if not free:
         return None
-    count = int(round(float(np.sum(np.linalg.norm(np.diff(loops, axis=0), axis=1)))
-                      / (2.0 * np.pi * st.rho))) or 1
     return LoopSeed(path, count, st.z)
 
 
 def _between(planar: bool, a1: FloatArray, a2: FloatArray) -> FloatArray:
     """Body-frame rotation from attitude a1 to a2 (yaw difference in the plane)."""
-    if planar:
-        return np.array([float(a2[0]) - float(a1[0])])
-    return np.asarray((Rotation.from_quat(a1).inv() * Rotation.from_quat(a2)).as_rotvec())
+    return -attitude_residual(planar, a1, a2)  # the residual is log(a2⁻¹·a1)
 
 
 def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m: int,
@@ -219,21 +216,19 @@ def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m:
 
 def _rotations(check: EdgeChecker, paths: FloatArray) -> FloatArray:
     """Rotation vectors (B, d) of batched joint paths (B, m, n) followed from the identity."""
-    w0, wh, w1 = segment_rates(check.kin, paths)
     if check.kin.planar:
-        return np.asarray(np.sum((w0 + 4.0 * wh + w1) / 6.0, axis=1))
-    A = segment_steps(w0, wh, w1)
-    q = np.tile(np.array([0.0, 0.0, 0.0, 1.0]), (paths.shape[0], 1))
-    for k in range(A.shape[1]):
-        q = np.einsum("bij,bj->bi", A[:, k], q)
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
+        return np.asarray(final_attitude(check.kin, paths, 0.0)).reshape(-1, 1)
+    q = final_attitude(check.kin, paths, np.array([0.0, 0.0, 0.0, 1.0]))
     return np.asarray(Rotation.from_quat(q).as_rotvec())
 
 
 def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
                  pairs: list[tuple[int, int]], need: FloatArray, o: LoopOptions
-                 ) -> FloatArray | None:
-    """Waypoints z → circles → z whose rotations add up to ``need`` (first order), or None."""
+                 ) -> tuple[FloatArray, int] | None:
+    """Circles through z whose rotations add up to ``need`` (first order), or None.
+
+    Returns the waypoints z → circles → z and the number of circles.
+    """
     lo, hi = check.lo + 0.02, check.hi - 0.02
     m = o.points_per_loop
     circles = _circles(z, np.full(len(pairs), rho), pairs, m)
@@ -258,17 +253,14 @@ def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
         circle = _circles(z, np.array([radius]), [pairs[use[p]]], m,
                           np.array([np.sign(signed[p])]))[0]
         parts += [circle[1:]] * int(counts[p])
-    return np.vstack(parts)
+    return np.vstack(parts), int(counts.sum())
 
 
 def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatArray,
                        goal: FloatArray, att_goal: FloatArray) -> FloatArray:
     """Rotation (body frame at the goal joints) the straight joint path leaves undone."""
-    kin = BatchKinematics(chaser.model)
-    path = densify(np.vstack([start, goal]), 0.02)
-    att0: FloatArray | float = float(att_start[0]) if kin.planar else att_start
-    end = np.atleast_1d(np.asarray(attitude_along(kin, path, att0)[-1], dtype=float))
-    return _between(kin.planar, end, np.asarray(att_goal, dtype=float))
+    end = straight_path_attitude(chaser, start, goal, att_start)
+    return _between(chaser.base == "planar", end, np.asarray(att_goal, dtype=float))
 
 
 def _fewest_circles(A: FloatArray, need: FloatArray, tolerance: float) -> FloatArray | None:

@@ -129,8 +129,8 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     planar = chaser.base == "planar"
     for i in range(RRT_SEEDS):
         rng = np.random.default_rng([p.seed, k, i])
-        path = rrt_connect(chaser, scene, problem.r_cm, start, problem.start_att, goal,
-                           problem.goal_att, rng, rrt_opts)
+        path = rrt_connect(check, start, problem.start_att, goal, problem.goal_att, rng,
+                           rrt_opts)
         if path is not None and path.shape[0] > 2:
             yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
         if planar:

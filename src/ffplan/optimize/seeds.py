@@ -125,27 +125,23 @@ def densify(path: FloatArray, step: float) -> FloatArray:
     return np.vstack(out)
 
 
-def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
-                theta_start: FloatArray, att_start: FloatArray, theta_goal: FloatArray,
-                att_goal: FloatArray, rng: np.random.Generator,
+def rrt_connect(check: EdgeChecker, theta_start: FloatArray, att_start: FloatArray,
+                theta_goal: FloatArray, att_goal: FloatArray, rng: np.random.Generator,
                 options: RRTConnectOptions | None = None) -> FloatArray | None:
     """A collision-free joint path (waypoints (m, n)) start → goal, or None.
 
     Args:
-        chaser: the system.
-        scene: its collision scene (checked with its planning margin).
-        r_cm: fixed system CoM in CS_ine.
+        check: edge checker of the chaser's scene (with its planning margin).
         theta_start: start joints (rad).
         att_start: start attitude (yaw (1,) or quaternion (4,)).
         theta_goal: goal joints (rad).
         att_goal: goal attitude.
         rng: random generator (same seed, same path).
-        options: settings.
+        options: settings (``edge_step_rad`` is the checker's).
     """
     o = options or RRTConnectOptions()
-    check = EdgeChecker(chaser, scene, r_cm, o.edge_step_rad)
-    lo = np.maximum(chaser.lower_limits, np.minimum(theta_start, theta_goal) - o.sample_span_rad)
-    hi = np.minimum(chaser.upper_limits, np.maximum(theta_start, theta_goal) + o.sample_span_rad)
+    lo = np.maximum(check.lo, np.minimum(theta_start, theta_goal) - o.sample_span_rad)
+    hi = np.minimum(check.hi, np.maximum(theta_start, theta_goal) + o.sample_span_rad)
     ta, tb = JointTree(theta_start, att_start), JointTree(theta_goal, att_goal)
     free, _ = check.edge(theta_start, theta_goal, np.atleast_1d(att_start))
     if free:
@@ -165,7 +161,7 @@ def rrt_connect(chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                 path = np.vstack(pa + pb) if grow is ta else np.vstack(pb[::-1] + pa[::-1])
                 # tree B's vertices carry attitudes from the goal; followed from the start the
                 # base arrives elsewhere: keep the path only if it is free with its own attitudes
-                free, _ = check.path(densify(path, o.edge_step_rad), np.atleast_1d(att_start))
+                free, _ = check.path(densify(path, check.edge_step), np.atleast_1d(att_start))
                 if free:
                     return _shortcut(path, np.atleast_1d(att_start), check, rng, o)
                 if fallback is None:
@@ -214,7 +210,7 @@ def _shortcut(path: FloatArray, att0: FloatArray, check: EdgeChecker,
         if j - i < 2:
             continue
         trial = np.vstack([path[: i + 1], path[j:]])
-        free, _ = check.path(densify(trial, o.edge_step_rad), att0)
+        free, _ = check.path(densify(trial, check.edge_step), att0)
         if free:
             path = trial
     return path
