@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ffplan.bases import BASE_KINDS
 from ffplan.cli_support import (
     EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
@@ -59,7 +60,7 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("--gap", type=Path, default=None, metavar="SCENARIO",
                    help="instead: how far the scenario's goal attitude lies from the attitude "
                         "the straight joint path leaves (the steering it needs)")
-    i.add_argument("--base", choices=["planar", "free-flyer"], default=None)
+    i.add_argument("--base", choices=list(BASE_KINDS), default=None)
     i.add_argument("--end-effector", default=None)
     c = sub.add_parser("compose", help="mount an arm on a satellite body (writes a URDF)")
     c.add_argument("--arm", required=True, help="example-robot-data arm name or URDF path")

@@ -11,7 +11,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.collision import CollisionOptions, CollisionScene
-from ffplan.dynamics.attitude import (
+from ffplan.bases.rotations import (
     quat_geodesic,
     quat_to_matrix,
     quat_to_zyx,

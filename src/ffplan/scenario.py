@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.bases import BASE_KINDS
 from ffplan.collision.obstacles import Obstacle
 from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.scenario_fields import (
@@ -148,14 +149,16 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     else:
         raise r.fail("[robot]", "missing model (a bundled name) or urdf (a path)")
     base = robot.get("base")
-    if base is not None and base not in ("planar", "free-flyer"):
-        raise r.fail("[robot] base", f"expected 'planar' or 'free-flyer', got {base!r}")
+    if base is not None and base not in BASE_KINDS:
+        raise r.fail("[robot] base", f"expected one of {', '.join(map(repr, BASE_KINDS))}, "
+                     f"got {base!r}")
     ee = robot.get("end_effector")
     if ee is not None and not isinstance(ee, str):
         raise r.fail("[robot] end_effector", "expected a frame name")
     base_mass = r.number(robot, "robot", "base_mass", None, positive=True)
     scale = r.number(robot, "robot", "base_mass_scale", 1.0, positive=True)
-    planar = read_base_kind(r, model, base) == "planar"
+    kind = read_base_kind(r, model, base)
+    planar = kind.tangent_dim == 1
     base_inertia = read_base_inertia(r, robot.get("base_inertia"), planar)
     n_att = 1 if planar else 3
     dim = 2 if planar else 3

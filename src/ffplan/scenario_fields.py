@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.bases import BaseKind, base_kind
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
@@ -197,12 +198,12 @@ def read_urdf_path(r: FieldReader, base_dir: Path, text: str) -> str:
     return str(path)
 
 
-def read_base_kind(r: FieldReader, model: str, base: str | None) -> str:
+def read_base_kind(r: FieldReader, model: str, base: str | None) -> BaseKind:
     """``[robot] base``, the bundled model's, or what the URDF's joints call for."""
     if base is not None:
-        return base
+        return base_kind(base)
     if model in BUNDLED_MODELS:
-        return BUNDLED_MODELS[model].base
+        return BUNDLED_MODELS[model].kind
     from ffplan.robot.chaser import detect_base
 
     try:

@@ -11,7 +11,7 @@ import pinocchio as pin
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.obstacles import Obstacle
 from ffplan.collision.point_test import box_frames, link_points, points_in_boxes
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 

@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_to_matrix, quat_to_zyx, yaw_to_matrix, zyx_to_quat
+from ffplan.bases.rotations import quat_to_matrix, quat_to_zyx, yaw_to_matrix, zyx_to_quat
 from ffplan.robot.chaser import ChaserModel
 
 #: rows of the centroidal momentum [linear xyz, angular xyz] a planar root can change

@@ -15,7 +15,7 @@ import numpy as np
 
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.scene import CollisionScene
-from ffplan.dynamics.attitude import (
+from ffplan.bases.rotations import (
     quat_geodesic,
     quat_to_matrix,
     sample_rotations_in_ball,

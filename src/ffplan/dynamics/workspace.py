@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_rate
+from ffplan.bases.rotations import quat_rate
 from ffplan.dynamics.state import momentum_map
 from ffplan.dynamics.system import FreeFloatingSystem
 

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.optimize.path import Sampled
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import attitude_along

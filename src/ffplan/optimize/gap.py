@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_geodesic
+from ffplan.bases.rotations import quat_geodesic
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import final_attitude
@@ -88,7 +88,7 @@ def straight_path_report(problem: Problem) -> dict[str, object]:
     the joint and end-effector travel, and its smallest clearance to the obstacles (m; < 0:
     it collides) with the pair that comes closest.
     """
-    from ffplan.dynamics.attitude import quat_to_zyx
+    from ffplan.bases.rotations import quat_to_zyx
 
     chaser = problem.chaser
     planar = chaser.base == "planar"

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.errors import FfplanError
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget

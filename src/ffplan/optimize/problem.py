@@ -20,7 +20,7 @@ import pinocchio as pin
 
 from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.optimize.attitude import (
     PathAttitude,
     attitude_residual,

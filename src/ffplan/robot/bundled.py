@@ -7,6 +7,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from ffplan.bases import FREE_FLYER, PLANAR, BaseKind
+
 
 @dataclass(frozen=True)
 class BundledModel:
@@ -14,20 +16,20 @@ class BundledModel:
 
     Attributes:
         urdf: file name inside the models directory.
-        base: root joint kind, ``"planar"`` or ``"free-flyer"``.
+        kind: the base kind of its root joint.
         end_effector: name of the end-effector frame.
     """
 
     urdf: str
-    base: str
+    kind: BaseKind
     end_effector: str
 
 
 BUNDLED_MODELS: dict[str, BundledModel] = {
-    "paper_planar_2dof": BundledModel("paper_planar_2dof.urdf", "planar", "end_effector"),
-    "ur5_chaser": BundledModel("ur5_chaser.urdf", "free-flyer", "tool0"),
-    "panda_chaser": BundledModel("panda_chaser.urdf", "free-flyer", "panda_hand_tcp"),
-    "xarm7_chaser": BundledModel("xarm7_chaser.urdf", "free-flyer", "link_eef"),
+    "paper_planar_2dof": BundledModel("paper_planar_2dof.urdf", PLANAR, "end_effector"),
+    "ur5_chaser": BundledModel("ur5_chaser.urdf", FREE_FLYER, "tool0"),
+    "panda_chaser": BundledModel("panda_chaser.urdf", FREE_FLYER, "panda_hand_tcp"),
+    "xarm7_chaser": BundledModel("xarm7_chaser.urdf", FREE_FLYER, "link_eef"),
 }
 
 

@@ -5,17 +5,15 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 import pinocchio as pin
 
 from ffplan._quiet import quiet_stderr
 from ffplan._types import FloatArray
+from ffplan.bases import FREE_FLYER, PLANAR, BaseKind, base_kind
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import BUNDLED_MODELS, models_dir, package_dirs
-
-BaseKind = Literal["planar", "free-flyer"]
 
 #: Joint types the planner's kinematics handle (one position and one velocity coordinate).
 SUPPORTED_JOINTS = (
@@ -38,7 +36,7 @@ class ChaserModel:
         model: Pinocchio model with the floating root as joint 1 and zero gravity.
         collision_model: coal collision geometry of the links (from the URDF).
         visual_model: visual geometry (for replays).
-        base: ``"planar"`` (q = [x, y, cos ψ, sin ψ, θ]) or ``"free-flyer"``
+        kind: the base kind: planar (q = [x, y, cos ψ, sin ψ, θ]) or free-flyer
             (q = [x, y, z, qx, qy, qz, qw, θ]); base velocities are in the base frame.
         end_effector_frame: name of the end-effector frame.
         urdf_path: absolute path of the URDF that was loaded.
@@ -48,11 +46,16 @@ class ChaserModel:
     model: pin.Model
     collision_model: pin.GeometryModel
     visual_model: pin.GeometryModel
-    base: BaseKind
+    kind: BaseKind
     end_effector_frame: str
     urdf_path: Path
     joint_names: list[str]
     package_dirs: list[str] = field(default_factory=list)
+
+    @property
+    def base(self) -> str:
+        """The base kind's interface name (``planar`` or ``free-flyer``)."""
+        return self.kind.name
 
     @property
     def n_joints(self) -> int:
@@ -62,17 +65,17 @@ class ChaserModel:
     @property
     def nq_base(self) -> int:
         """Configuration coordinates of the root joint (4 planar, 7 free-flyer)."""
-        return 4 if self.base == "planar" else 7
+        return self.kind.nq
 
     @property
     def nv_base(self) -> int:
         """Velocity coordinates of the root joint (3 planar, 6 free-flyer)."""
-        return 3 if self.base == "planar" else 6
+        return self.kind.nv
 
     @property
     def n_attitude(self) -> int:
         """Attitude coordinates at the interface: planar yaw (1) or ZYX Euler (3)."""
-        return 1 if self.base == "planar" else 3
+        return self.kind.n_interface
 
     @property
     def ee_frame_id(self) -> int:
@@ -112,9 +115,9 @@ class ChaserModel:
         return q
 
 
-def root_joint(base: BaseKind) -> pin.JointModel:
+def root_joint(base: BaseKind | str) -> pin.JointModel:
     """Pinocchio's root joint of a base kind (planar or free flyer)."""
-    return pin.JointModelPlanar() if base == "planar" else pin.JointModelFreeFlyer()
+    return base_kind(base).root_joint()
 
 
 def resolve_model(name_or_path: str | os.PathLike[str]) -> tuple[Path, BaseKind | None, str | None]:
@@ -129,7 +132,7 @@ def resolve_model(name_or_path: str | os.PathLike[str]) -> tuple[Path, BaseKind 
         path = models_dir() / entry.urdf
         if not path.is_file():
             raise ModelError(f"bundled model '{text}' is missing its URDF {path}")
-        return path, entry.base, entry.end_effector  # type: ignore[return-value]
+        return path, entry.kind, entry.end_effector
     path = Path(text).expanduser()
     try:
         exists, is_dir = path.exists(), path.is_dir()
@@ -151,7 +154,7 @@ def resolve_model(name_or_path: str | os.PathLike[str]) -> tuple[Path, BaseKind 
 def load_chaser(
     name_or_path: str | os.PathLike[str],
     *,
-    base: BaseKind | None = None,
+    base: BaseKind | str | None = None,
     end_effector: str | None = None,
     base_mass: float | None = None,
     base_inertia: float | FloatArray | None = None,
@@ -174,11 +177,9 @@ def load_chaser(
             unsupported joint types.
     """
     path, default_base, default_ee = resolve_model(name_or_path)
-    kind: BaseKind = base or default_base or detect_base(path)
-    if kind not in ("planar", "free-flyer"):
-        raise ModelError(f"unknown base kind '{kind}'; valid: planar, free-flyer")
+    kind = base_kind(base or default_base or detect_base(path))
     dirs = [str(path.parent), *package_dirs()]
-    model = _build_model(path, root_joint(kind))
+    model = _build_model(path, kind.root_joint())
     _check_floating(model, path, kind)
     model.gravity.setZero()
     try:
@@ -196,19 +197,18 @@ def load_chaser(
     if not model.existFrame(frame):
         names = ", ".join(f.name for f in model.frames if f.name not in ("universe",))
         raise ModelError(f"unknown frame '{frame}' in {path}; frames are: {names}")
-    nqb = 4 if kind == "planar" else 7
     joint_names = [model.names[j] for j in range(2, model.njoints)]
     chaser = ChaserModel(
         model=model,
         collision_model=collision,
         visual_model=visual,
-        base=kind,
+        kind=kind,
         end_effector_frame=frame,
         urdf_path=path.resolve(),
         joint_names=joint_names,
         package_dirs=dirs,
     )
-    _check_limits(chaser, nqb, path)
+    _check_limits(chaser, path)
     if base_mass is not None or base_inertia is not None:
         set_base_inertia(chaser, base_mass, base_inertia)
     return chaser
@@ -248,8 +248,8 @@ def _revolute_about_z(model: pin.Model, data: pin.Data, j: int) -> bool:
 def detect_base(path: Path) -> BaseKind:
     """The root kind a URDF's structure calls for.
 
-    ``"planar"`` when every movable joint is revolute about the root link's z axis (the arm
-    moves in a plane, as the paper's), ``"free-flyer"`` otherwise.
+    Planar when every movable joint is revolute about the root link's z axis (the arm moves
+    in a plane, as the paper's), free-flyer otherwise.
 
     Raises:
         ModelError: the URDF cannot be parsed.
@@ -259,7 +259,7 @@ def detect_base(path: Path) -> BaseKind:
     pin.forwardKinematics(model, data, pin.neutral(model))
     joints = range(1, model.njoints)
     planar = len(joints) > 0 and all(_revolute_about_z(model, data, j) for j in joints)
-    return "planar" if planar else "free-flyer"
+    return PLANAR if planar else FREE_FLYER
 
 
 def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
@@ -279,7 +279,7 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
                 f"joint '{model.names[j]}' of {path} is {short}; supported arm joints are"
                 " revolute and prismatic (continuous joints: give them limits)"
             )
-    if kind == "planar":
+    if kind.tangent_dim == 1:  # a base that turns about z only
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
         for j in range(2, model.njoints):
@@ -290,7 +290,7 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
                 )
 
 
-def _check_limits(chaser: ChaserModel, nqb: int, path: Path) -> None:
+def _check_limits(chaser: ChaserModel, path: Path) -> None:
     lo, hi = chaser.lower_limits, chaser.upper_limits
     names = chaser.joint_names
     infinite = [n for n, a, b in zip(names, lo, hi, strict=True)
@@ -325,7 +325,7 @@ def set_base_inertia(
     if inertia is not None:
         arr = np.asarray(inertia, dtype=float)
         if arr.ndim == 0:
-            if chaser.base != "planar":
+            if chaser.kind.tangent_dim != 1:
                 raise ModelError("base_inertia: a 3D base needs [Ixx, Iyy, Izz] or a 3×3 matrix")
             rot[2, 2] = float(arr)
         elif arr.shape == (3,):

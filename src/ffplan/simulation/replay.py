@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.dynamics.attitude import quat_multiply, quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_multiply, quat_to_matrix, yaw_to_matrix
 from ffplan.dynamics.state import momentum_map
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics

@@ -14,7 +14,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ffplan._types import BoolArray, FloatArray
-from ffplan.dynamics.attitude import quat_to_zyx
+from ffplan.bases.rotations import quat_to_zyx
 from ffplan.viz.plotting import (
     AXIS_NAMES,
     RUN_COLORS,

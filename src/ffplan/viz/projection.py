@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix, zyx_to_quat
 from ffplan.dynamics.state import com_in_base
 from ffplan.errors import FfplanError, OutputError
 from ffplan.output import read_run, trajectory_columns

@@ -1,4 +1,4 @@
-"""Satellite attitude: ZYX Euler angles at the interface, quaternions inside, geodesic distance.
+"""Rotation arithmetic: ZYX Euler angles at the interface, quaternions inside, geodesics.
 
 Quaternions are stored (x, y, z, w) as in Pinocchio and scipy. Planar attitudes are a single
 yaw angle ψ (rad), kept unwrapped so that a trajectory's attitude is continuous.
