@@ -30,7 +30,7 @@ Re-simulation (ffplan's side of the check, not Crocoddyl's rollout): the torque 
 resim_substeps``, from the start state at rest (zero momentum); the resulting joint trajectory
 is replayed by ``ffplan.simulation.replay.replay_joint_path`` (prescribed motion, momentum
 conservation), and the replay's configurations are checked by ffplan's ``CollisionScene`` at
-zero margin (``ffplan.pipeline.check_trajectory``). Final errors are those of that replay, as
+zero margin (``ffplan.run.plan.check_trajectory``). Final errors are those of that replay, as
 ``ffplan verify`` measures a run directory.
 """
 
@@ -44,7 +44,8 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan.dynamics.state import configuration
-from ffplan.pipeline import Problem, attitude_error_deg, check_trajectory
+from ffplan.run.metrics import attitude_error_deg, check_trajectory
+from ffplan.scenario.problem import Problem
 from ffplan.simulation.replay import replay_joint_path
 
 

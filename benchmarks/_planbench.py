@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ffplan.pipeline import load_problem
-from ffplan.planning.birrt import BiRRTOptions, build_birrt
+from ffplan.planning.birrt import build_birrt
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = (f"{'scenario':<16} {'N/tree':>7} {'wall (s)':>8} {'vert/s/tree':>11} {'dyn (s)':>8} "
@@ -23,9 +23,7 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
     problem = load_problem(sc)
     p = sc.planner
     t0 = time.perf_counter()
-    r = build_birrt(problem.system, problem.x_start, problem.x_goal,
-                    BiRRTOptions(n_vertices=n_vertices, k_bi=p.k_bi, batch_size=p.batch_size,
-                                 seed=seed))
+    r = build_birrt(problem.system, problem.x_start, problem.x_goal, p.tree)
     wall = time.perf_counter() - t0
     t = r.timings
     n_total = sum(tree.size for tree in r.trees)
@@ -35,7 +33,7 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
         "nearest_s": t.nearest, "collision_s": t.collision,
         "other_s": wall - t.dynamics - t.nearest - t.collision,
         "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": r.d_ab,
-        "n_controls": problem.system.n_controls, "batch_size": p.batch_size,
+        "n_controls": problem.system.n_controls, "batch_size": p.tree.batch_size,
         "aba_evaluations": problem.system.propagator.evaluations,
         "threads": problem.system.propagator.n_threads,
     }

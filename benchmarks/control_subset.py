@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 from _planbench import ROOT
 
-from ffplan.output import write_run
-from ffplan.pipeline import plan
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
+from ffplan.run.verify import verify_run
 from ffplan.scenario import load_scenario
-from ffplan.simulation.verify import verify_run
 
 HEADER = (f"{'scenario':<16} {'controls':>8} {'seed':>4} {'d_AB':>7} {'unc ee (mm)':>11} "
           f"{'unc att (°)':>11} {'plan (s)':>8} {'verified':>8}")

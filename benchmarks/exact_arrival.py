@@ -10,7 +10,6 @@ replayed errors of the corrected plan, collisions and the correction's wall time
 from __future__ import annotations
 
 import argparse
-import copy
 import dataclasses
 import json
 import tempfile
@@ -19,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ffplan.output import write_run
-from ffplan.pipeline import plan
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
+from ffplan.run.verify import verify_run
 from ffplan.scenario import Scenario, load_scenario
-from ffplan.simulation.verify import verify_run
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = (f"{'seed':>4} {'d_AB':>8} {'unc ee (m)':>10} {'unc att (°)':>11} {'ee (m)':>9} "
@@ -30,10 +29,8 @@ HEADER = (f"{'seed':>4} {'d_AB':>8} {'unc ee (m)':>10} {'unc att (°)':>11} {'ee
 
 
 def with_mass_scale(sc: Scenario, scale: float) -> Scenario:
-    """Scale base mass and inertia, also in ``raw`` so that the written scenario.toml has it."""
-    raw = copy.deepcopy(sc.raw)
-    raw.setdefault("robot", {})["base_mass_scale"] = scale
-    return dataclasses.replace(sc, base_mass_scale=scale, raw=raw)
+    """Scale base mass and inertia (the written scenario.toml has it too)."""
+    return dataclasses.replace(sc, base_mass_scale=scale)
 
 
 def run_seed(base: Scenario, seed: int, n_vertices: int, workdir: Path) -> dict[str, Any]:

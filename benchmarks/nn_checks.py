@@ -17,10 +17,10 @@ import numpy as np
 from _planbench import ROOT
 from scipy.spatial import cKDTree
 
-from ffplan.pipeline import load_problem
-from ffplan.planning.birrt import BiRRTOptions, build_birrt
+from ffplan.planning.birrt import build_birrt
 from ffplan.planning.nearest import NearestNeighbors
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
 
 
 def main() -> None:
@@ -34,9 +34,7 @@ def main() -> None:
         n_vertices=args.n_vertices, seed=args.seed)
     problem = load_problem(sc)
     system = problem.system
-    result = build_birrt(system, problem.x_start, problem.x_goal,
-                         BiRRTOptions(n_vertices=args.n_vertices, k_bi=sc.planner.k_bi,
-                                      batch_size=sc.planner.batch_size, seed=args.seed))
+    result = build_birrt(system, problem.x_start, problem.x_goal, sc.planner.tree)
     tree_a, tree_b = result.trees
     compiled = tree_a.nn
     # the NumPy path (metric callable) over the same points, to count its exact evaluations

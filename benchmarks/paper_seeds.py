@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffplan.pipeline import plan
+from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -44,9 +44,9 @@ def variant(rng: np.random.Generator, turn_deg: float) -> dict[str, Any]:
 def accepted(path: Path) -> bool:
     """Whether ``ffplan plan`` would take the scenario (its checks before planning)."""
     from ffplan.errors import FfplanError
-    from ffplan.pipeline import load_problem
-    from ffplan.preflight import preflight
     from ffplan.scenario import load_scenario
+    from ffplan.scenario.preflight import preflight
+    from ffplan.scenario.problem import load_problem
 
     try:
         sc = load_scenario(path)

@@ -4,10 +4,10 @@
     python benchmarks/suite.py --seeds 2 --planners optimize
     python benchmarks/suite.py models/scenarios/paper_planar.toml --seeds 5
 
-Each run is planned in this process (``ffplan.pipeline.plan``), written as a run directory and
+Each run is planned in this process (``ffplan.run.plan.plan``), written as a run directory and
 checked by ``ffplan verify``'s replay of trajectory.csv (no forward simulation: that is the
 replay test of the contract). "Time" is plan + write + verify wall time; "plan" is the
-summary's ``total_time_s`` (``ffplan.pipeline.plan`` alone). A run counts as a
+summary's ``total_time_s`` (``ffplan.run.plan.plan`` alone). A run counts as a
 success when the plan says so *and* the replay is within the scenario's tolerances,
 collision-free and within the joint limits. Prints a table and writes
 benchmarks/results/suite.json.
@@ -29,10 +29,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> dict[str, Any]:
     from ffplan.errors import FfplanError
-    from ffplan.output import write_run
-    from ffplan.pipeline import plan
+    from ffplan.run.plan import plan
+    from ffplan.run.rundir import write_run
+    from ffplan.run.verify import verify_run
     from ffplan.scenario import load_scenario
-    from ffplan.simulation.verify import verify_run
 
     t0 = time.perf_counter()
     row: dict[str, Any] = {"task": scenario.stem, "planner": planner, "seed": seed}

@@ -69,8 +69,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _crocoddyl_peer import CrocSetup, CrocWeights, not_applicable, setup_dict, solve  # noqa: E402
 
-from ffplan.pipeline import load_problem  # noqa: E402
 from ffplan.scenario import load_scenario  # noqa: E402
+from ffplan.scenario.problem import load_problem  # noqa: E402
 
 DEFAULT_CASES = [ROOT / "models/scenarios/paper_planar.toml",
                  ROOT / "models/scenarios/paper_planar_double_obstacle.toml"]

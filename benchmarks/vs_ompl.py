@@ -29,8 +29,9 @@ from typing import Any
 import numpy as np
 
 from ffplan.dynamics.workspace import ChaserWorkspace
-from ffplan.pipeline import Problem, load_problem, plan
+from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import Problem, load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 

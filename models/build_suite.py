@@ -41,13 +41,13 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
-from ffplan.dynamics.attitude import quat_multiply, quat_to_zyx, zyx_to_quat
+from ffplan.bases.rotations import quat_multiply, quat_to_zyx, zyx_to_quat
 from ffplan.dynamics.inverse import damping_gain_limit
 from ffplan.optimize.gap import straight_path_attitude, straight_path_report
-from ffplan.pipeline import Problem, load_problem
 from ffplan.robot import load_chaser
 from ffplan.robot.ik import end_effector_pose
 from ffplan.scenario import load_scenario, parse_scenario
+from ffplan.scenario.problem import Problem, load_problem
 
 HERE = Path(__file__).resolve().parent
 SUITE = HERE / "scenarios" / "suite"
@@ -583,7 +583,7 @@ def expq(rotvec: np.ndarray) -> np.ndarray:
 
 
 def damping_limit(problem: Problem) -> float:
-    """The |g_rrt| bound ``ffplan plan`` checks (pipeline._check_damping, same samples)."""
+    """The |g_rrt| bound ``ffplan plan`` checks (scenario.problem._check_damping, same samples)."""
     chaser = problem.chaser
     rng = np.random.default_rng(0)
     lo = np.maximum(chaser.lower_limits, -np.pi)
@@ -678,9 +678,9 @@ def _clearances(problem: Problem, q: np.ndarray) -> tuple[dict[str, float], floa
 def ik_solutions(problem: Problem) -> list[tuple[float, np.ndarray, int]]:
     """The goal solutions ffplan's IK finds (its seeds: the start joints, then 24 random), as
     (distance to the start joints, joints, seed index), valid ones only, nearest first."""
-    from ffplan.dynamics.attitude import quat_to_matrix, yaw_to_matrix
-    from ffplan.pipeline import _configuration
+    from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
     from ffplan.robot.ik import _nearest_turn, _solve_from
+    from ffplan.scenario.problem import configuration as _configuration
 
     chaser, sc = problem.chaser, problem.scenario
     planar = chaser.base == "planar"
@@ -719,7 +719,9 @@ def ik_margin(problem: Problem) -> tuple[float, int]:
 
 def measure(problem: Problem) -> Measure:
     from ffplan.optimize.gap import STRAIGHT_SAMPLES, straight_path_replay
-    from ffplan.pipeline import _configuration  # the configuration ffplan checks
+    from ffplan.scenario.problem import (
+        configuration as _configuration,  # the configuration ffplan checks
+    )
 
     report = straight_path_report(problem)
     chaser = problem.chaser

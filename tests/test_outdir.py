@@ -19,13 +19,13 @@ from pathlib import Path
 
 import pytest
 
-import ffplan.outdir as outdir_module
+import ffplan.run.outdir as outdir_module
 from ffplan.cli import main
 from ffplan.errors import OutputError
-from ffplan.outdir import reserve_outdir
-from ffplan.output import write_run
-from ffplan.pipeline import PlanOutcome, plan
 from ffplan.robot import models_dir
+from ffplan.run.outdir import reserve_outdir
+from ffplan.run.plan import PlanOutcome, plan
+from ffplan.run.rundir import write_run
 from ffplan.scenario import load_scenario
 
 PAPER = models_dir() / "scenarios" / "paper_planar.toml"
@@ -85,8 +85,8 @@ def test_an_interrupted_write_keeps_the_old_run(outcome: PlanOutcome, tmp_path: 
         (tmp / "summary.json").write_text("{}")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("ffplan.output._write_files", interrupted)
-    monkeypatch.setattr("ffplan.pipeline.plan", lambda *a, **k: outcome)
+    monkeypatch.setattr("ffplan.run.rundir._write_files", interrupted)
+    monkeypatch.setattr("ffplan.run.plan.plan", lambda *a, **k: outcome)
     code = main(["plan", str(PAPER), "-o", str(out), "--overwrite", "--quiet"])
     assert code == 130 and "interrupted" in capsys.readouterr().err
     assert _files(out) == before and _siblings(out) == []
@@ -163,7 +163,7 @@ def test_the_location_is_checked_before_planning(where: str, tmp_path: Path,
     def not_now(*args: object, **kwargs: object) -> None:
         raise AssertionError("planned before the output location was checked")
 
-    monkeypatch.setattr("ffplan.pipeline.plan", not_now)
+    monkeypatch.setattr("ffplan.run.plan.plan", not_now)
     assert main(["plan", str(PAPER), "-o", where, "--quiet"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]

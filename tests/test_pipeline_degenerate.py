@@ -7,10 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ffplan.pipeline import finish, load_problem
 from ffplan.planning.birrt import PlannerResult, Timings
 from ffplan.planning.tree import Tree
+from ffplan.run.plan import finish
+from ffplan.run.planners import planned_path
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "models" / "scenarios"
 
@@ -20,10 +22,11 @@ def test_a_path_of_one_state_is_a_failed_plan_that_stays_at_the_start():
     problem = load_problem(sc)
     tree = Tree(problem.system, problem.x_start, +1, problem.system.n)
     result = PlannerResult(True, "", [tree, tree], (0, 0), 0.0, 1, 0, Timings())
-    out = finish(problem, result, np.array([0.0]), problem.start_joints[None, :], 0.0,
-                 time.perf_counter())
+    path = planned_path(problem, result)  # both trees are their roots: a path of one state
+    assert path.theta.shape[0] == 1
+    out = finish(problem, result, path, time.perf_counter())
     s = out.summary
-    assert not s["success"]
-    assert "the trees did not grow" in s["reason"]
+    assert not s.success
+    assert "the trees did not grow" in s.reason
     assert np.allclose(out.trajectory.theta, problem.start_joints)
-    assert s["final_end_effector_error_m"] > 0.4  # still at the start, 0.5 m from the goal
+    assert s.final_end_effector_error_m > 0.4  # still at the start, 0.5 m from the goal

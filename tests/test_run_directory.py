@@ -16,10 +16,10 @@ import pytest
 from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
 
 from ffplan.cli import main
-from ffplan.output import write_run
-from ffplan.pipeline import plan
 from ffplan.robot import load_chaser
 from ffplan.robot.chaser import root_joint
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
 from ffplan.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,7 +99,9 @@ def test_model_urdf_is_the_planned_model(run: Path, source: Path) -> None:
 def test_a_run_directory_copied_elsewhere_verifies_replays_and_draws(
         run: Path, source: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
         monkeypatch: pytest.MonkeyPatch) -> None:
-    assert main(["verify", str(run), "--no-forward"]) in (0, 1)
+    # 40 vertices without exact arrival may miss the tolerance: verify says what plan said
+    expected = 0 if json.loads((run / "summary.json").read_text())["success"] else 1
+    assert main(["verify", str(run), "--no-forward"]) == expected
     original = capsys.readouterr().out
     moved = tmp_path / "elsewhere" / "run"
     shutil.copytree(run, moved)
@@ -107,7 +109,7 @@ def test_a_run_directory_copied_elsewhere_verifies_replays_and_draws(
     source.rename(hidden)  # the scenario, URDF and meshes it was planned from are gone
     monkeypatch.chdir(tmp_path)
     try:
-        assert main(["verify", str(moved), "--no-forward"]) in (0, 1)
+        assert main(["verify", str(moved), "--no-forward"]) == expected
         assert capsys.readouterr().out == original
         assert main(["replay", str(moved), "--html"]) == 0
         page = (moved / "replay.html").read_text()

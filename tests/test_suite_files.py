@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from ffplan.optimize.gap import straight_path_report
-from ffplan.pipeline import Problem, load_problem
 from ffplan.robot import load_chaser
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import Problem, load_problem
 
 SUITE = Path(__file__).resolve().parent.parent / "models" / "scenarios" / "suite"
 FILES = sorted(SUITE.glob("*.toml"))
@@ -46,7 +46,7 @@ def test_suite_file_loads_with_valid_start_and_goal(path: Path) -> None:
     lo, hi = chaser.lower_limits, chaser.upper_limits
     for theta in (problem.start_joints, problem.goal_joints):
         assert np.all(theta - lo >= JOINT_MARGIN) and np.all(hi - theta >= JOINT_MARGIN)
-    from ffplan.pipeline import _configuration
+    from ffplan.scenario.problem import configuration as _configuration
 
     for theta, att in ((problem.start_joints, problem.start_att),
                        (problem.goal_joints, problem.goal_att)):
@@ -110,7 +110,7 @@ def test_the_bundled_xarm7_chaser() -> None:
 
 def first_ee(problem: Problem) -> np.ndarray:
     """The start end-effector position in CS_ine (the base at its start attitude)."""
-    from ffplan.dynamics.attitude import quat_to_matrix
+    from ffplan.bases.rotations import quat_to_matrix
     from ffplan.robot.ik import end_effector_pose
 
     return end_effector_pose(problem.chaser, problem.start_joints,

@@ -8,10 +8,11 @@ from ffplan.errors import (
     ScenarioError,
     UnreachableGoalError,
 )
-from ffplan.pipeline import PlanOutcome, plan
 from ffplan.planning.birrt import BiRRTOptions, PlannerResult
+from ffplan.run.plan import PlanOutcome, plan
+from ffplan.run.summary import RunSummary
+from ffplan.run.verify import Verification, verify_run
 from ffplan.scenario import Scenario, load_scenario
-from ffplan.simulation.verify import Verification, verify_run
 
 __all__ = [
     "BiRRTOptions",
@@ -21,6 +22,7 @@ __all__ = [
     "OutputError",
     "PlanOutcome",
     "PlannerResult",
+    "RunSummary",
     "Scenario",
     "ScenarioError",
     "UnreachableGoalError",

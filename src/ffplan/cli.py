@@ -3,22 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import json
 import signal
 import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ffplan.bases import BASE_KINDS
+from ffplan.cli_commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
 from ffplan.cli_support import (
-    EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
     EXIT_MISSED,
     EXIT_OK,
     OneLineParser,
+    fail,
     finite,
     in_scenario,
     internal_error,
@@ -28,7 +26,7 @@ from ffplan.cli_support import (
 from ffplan.errors import FfplanError
 
 if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
-    from ffplan.pipeline import PlanOutcome
+    from ffplan.run.plan import PlanOutcome
     from ffplan.scenario import Scenario
 
 _DESCRIPTION = """Motion planning for an arm on a free-floating satellite: plan a scenario
@@ -102,21 +100,16 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _fail(message: str) -> int:
-    print(f"ffplan: error: {message}", file=sys.stderr)
-    return EXIT_BAD_INPUT
-
-
 def cmd_plan(args: argparse.Namespace) -> int:
     """``ffplan plan``: the output location is checked and reserved before planning."""
-    from ffplan.outdir import reserve_outdir
-    from ffplan.output import write_run
-    from ffplan.preflight import preflight
+    from ffplan.run.outdir import reserve_outdir
+    from ffplan.run.rundir import write_run
     from ffplan.scenario import load_scenario
+    from ffplan.scenario.preflight import preflight
 
     for name, value, least in (("--seed", args.seed, 0), ("--n-vertices", args.n_vertices, 2)):
         if value is not None and value < least:
-            return _fail(f"{name} must be ≥ {least}, got {value}")
+            return fail(f"{name} must be ≥ {least}, got {value}")
     scenario = load_scenario(args.scenario)
     scenario = scenario.with_overrides(seed=args.seed, n_vertices=args.n_vertices,
                                        algorithm=args.planner)
@@ -133,24 +126,23 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise
     s = outcome.summary
     if not args.quiet:
-        steering = s.get("steering") or {}
         if scenario.planner.algorithm == "optimize":
-            how = (f"seed={steering.get('seed') or 'none'} "
-                   f"gap={s['straight_path_gap_deg']:.3g} deg")
+            how = (f"seed={s.steering.get('seed') or 'none'} "
+                   f"gap={s.straight_path_gap_deg:.3g} deg")
         else:
-            d_ab = "n/a" if s["d_ab"] is None else f"{s['d_ab']:.5g}"
-            how = f"d_AB={d_ab} n_AB={s['n_ab']}"
-        print(f"{outdir}: success={s['success']} {how} "
-              f"ee_error={s['final_end_effector_error_m']:.4g} m "
-              f"attitude_error={s['final_base_attitude_error_deg']:.4g} deg "
-              f"planning={s['planning_time_s']:.1f} s total={s['total_time_s']:.1f} s")
-        if s["reason"]:
-            print(f"reason: {s['reason']}")
-    return EXIT_OK if s["success"] else EXIT_MISSED
+            d_ab = "n/a" if s.d_ab is None else f"{s.d_ab:.5g}"
+            how = f"d_AB={d_ab} n_AB={s.n_ab}"
+        print(f"{outdir}: success={s.success} {how} "
+              f"ee_error={s.final_end_effector_error_m:.4g} m "
+              f"attitude_error={s.final_base_attitude_error_deg:.4g} deg "
+              f"planning={s.planning_time_s:.1f} s total={s.total_time_s:.1f} s")
+        if s.reason:
+            print(f"reason: {s.reason}")
+    return EXIT_OK if s.success else EXIT_MISSED
 
 
 def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanOutcome:
-    from ffplan.pipeline import plan
+    from ffplan.run.plan import plan
 
     bar = None
     progress = None
@@ -174,10 +166,10 @@ def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanO
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """``ffplan verify``."""
-    from ffplan.simulation.verify import verify_run
+    from ffplan.run.verify import verify_run
 
     if not (args.outdir / "summary.json").is_file():
-        return _fail(f"{args.outdir} is not a run directory (no summary.json)")
+        return fail(f"{args.outdir} is not a run directory (no summary.json)")
     result = verify_run(args.outdir, forward=not args.no_forward)
     for key, value in result.report.items():
         print(f"{key}: {value}")
@@ -185,131 +177,12 @@ def cmd_verify(args: argparse.Namespace) -> int:
     return EXIT_OK if result.ok else EXIT_MISSED
 
 
-def cmd_info(args: argparse.Namespace) -> int:
-    """``ffplan info``: mass properties of a model."""
-    from ffplan.dynamics.state import com_in_base
-    from ffplan.robot import load_chaser
-
-    if args.gap is not None:
-        return _info_gap(args.gap)
-    if args.model is None:
-        return _fail("info: give a model (bundled name or URDF path) or --gap SCENARIO")
-    c = load_chaser(args.model, base=args.base, end_effector=args.end_effector,
-                    load_visuals=False)
-    th = np.zeros(c.n_joints)
-    th = np.clip(th, c.lower_limits + 1e-9, c.upper_limits - 1e-9)
-    info = {
-        "urdf": str(c.urdf_path),
-        "base": c.base,
-        "joints": c.joint_names,
-        "end_effector_frame": c.end_effector_frame,
-        "total_mass_kg": c.total_mass,
-        "base_mass_kg": c.base_mass,
-        "arm_mass_kg": c.total_mass - c.base_mass,
-        "base_inertia_kgm2": np.round(c.base_inertia, 6).tolist(),
-        "joint_limits": [[float(a), float(b)] for a, b in zip(c.lower_limits, c.upper_limits,
-                                                              strict=True)],
-        "com_in_base_at_zero_joints_m": np.round(com_in_base(c, th), 6).tolist(),
-    }
-    print(json.dumps(info, indent=2))
-    return EXIT_OK
-
-
-def _info_gap(path: Path) -> int:
-    """``ffplan info --gap SCENARIO``: the straight-path gap and what the straight path meets."""
-    from ffplan.optimize.gap import straight_path_report
-    from ffplan.pipeline import load_problem
-    from ffplan.scenario import load_scenario
-
-    scenario = load_scenario(path)
-    with in_scenario(scenario.path, scenario.model):
-        problem = load_problem(scenario)
-    print(json.dumps(straight_path_report(problem), indent=2))
-    return EXIT_OK
-
-
-def cmd_compose(args: argparse.Namespace) -> int:
-    """``ffplan compose``."""
-    from ffplan.robot.compose import SatelliteBody, compose_chaser
-
-    if args.output.exists() and not args.overwrite:
-        return _fail(f"{args.output} exists; use --overwrite to replace it")
-    default = SatelliteBody()
-    size = default.size if args.satellite_size is None else tuple(args.satellite_size)
-    mass = default.mass if args.satellite_mass is None else args.satellite_mass
-    sat = SatelliteBody(mass=mass, size=(size[0], size[1], size[2]))
-    mount_xyz, mount_rpy = None, (0.0, 0.0, 0.0)
-    if args.mount is not None:
-        mount_xyz = (args.mount[0], args.mount[1], args.mount[2])
-        mount_rpy = (args.mount[3], args.mount[4], args.mount[5])
-    path = compose_chaser(args.arm, args.output, satellite=sat, mount_xyz=mount_xyz,
-                          mount_rpy=mount_rpy)
-    print(path)
-    return EXIT_OK
-
-
-def cmd_replay(args: argparse.Namespace) -> int:
-    """``ffplan replay``: Meshcat live on 127.0.0.1, or a static HTML page with ``--html``."""
-    import webbrowser
-
-    from ffplan.viz.replay import replay_html, serve_replay
-    from ffplan.viz.scene import ReplayOptions
-
-    options = ReplayOptions(trees=args.trees, collision_geometry=args.collision_geometry)
-    if args.html is None:
-        serve_replay(args.outdir, options, open_browser=args.open)
-        return EXIT_OK
-    page = replay_html(args.outdir, options)
-    html = args.outdir / "replay.html" if args.html == Path() else args.html
-    tmp = html.with_name(f".{html.name}.tmp")
-    try:
-        tmp.write_text(page, encoding="utf-8")
-        tmp.replace(html)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        return _fail(f"cannot write {html}: {err.strerror or err}")
-    print(html)
-    if args.open:
-        webbrowser.open(html.resolve().as_uri(), new=2)
-    return EXIT_OK
-
-
-def cmd_figures(args: argparse.Namespace) -> int:
-    """``ffplan figures``: the paper's figures of a run as PNG files in OUTDIR/figures/."""
-    from ffplan.viz.figures import figure_numbers, paper_figures
-    from ffplan.viz.run_data import load_run_data
-
-    try:
-        numbers = figure_numbers(args.paper_figs)
-    except ValueError as err:
-        return _fail(str(err))
-    run = load_run_data(args.outdir)
-    compare = [load_run_data(d) for d in args.compare]
-    for other in compare:
-        if (other.chaser.base, other.n_joints) != (run.chaser.base, run.n_joints):
-            return _fail(f"--compare {other.outdir}: a {other.chaser.base} run with "
-                         f"{other.n_joints} joints cannot be overlaid on {args.outdir} "
-                         f"({run.chaser.base}, {run.n_joints} joints)")
-    figures = paper_figures(run, compare, numbers)
-    outdir = args.outdir / "figures"
-    try:
-        outdir.mkdir(exist_ok=True)
-        for name, fig in figures.items():
-            tmp = outdir / f".{name}.png.tmp"
-            fig.savefig(tmp, format="png")
-            tmp.replace(outdir / f"{name}.png")
-            print(outdir / f"{name}.png")
-    except OSError as err:
-        return _fail(f"cannot write the figures into {outdir}: {err.strerror or err}")
-    return EXIT_OK
-
-
 def cmd_campaign(args: argparse.Namespace) -> int:
     """``ffplan campaign``: exit 0 all finished, 1 some raised, 130 Ctrl-C, 143 SIGTERM."""
     from ffplan.campaign import load_campaign, run_campaign
 
     if args.workers is not None and args.workers < 1:
-        return _fail(f"--workers must be ≥ 1, got {args.workers}")
+        return fail(f"--workers must be ≥ 1, got {args.workers}")
     spec = load_campaign(args.campaign)
     res = run_campaign(spec, args.outdir, workers=args.workers, scheduler=args.scheduler,
                        progress=False if args.quiet else None, ompl_log=args.ompl_log)
@@ -338,7 +211,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             return commands[args.command](args)
         except FfplanError as err:
-            return _fail(" ".join(str(err).split("\n")))
+            return fail(" ".join(str(err).split("\n")))
         except KeyboardInterrupt:
             return _interrupted(bool(received))
         except Exception as err:  # noqa: BLE001 - exit 3 with a short report, no traceback

@@ -105,3 +105,9 @@ def sigterm_as_interrupt() -> Iterator[list[int]]:
         yield received
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def fail(message: str) -> int:
+    """Report bad input in one line on stderr; the exit code of bad input."""
+    print(f"ffplan: error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT

@@ -39,10 +39,11 @@ def _finished(runs: Path) -> list[str]:
 
 
 def _check_run_dir(run: Path, planner: str) -> dict:
-    from ffplan.output import read_run
+    from ffplan.run.rundir import read_run
     from ffplan.scenario import load_scenario
 
-    summary, header, rows = read_run(run)
+    record, header, rows = read_run(run)
+    summary = record.to_json()
     for key in KEYS:
         assert key in summary
     assert summary["planner"] == planner
@@ -122,8 +123,8 @@ def test_dask_local_cluster_runs_match_a_local_plan(tmp_path, capsys):
     assert summary["seed"] == 3
     assert (tmp_path / "small.log").read_text().startswith("ffplan version")
 
-    from ffplan.output import write_run
-    from ffplan.pipeline import plan
+    from ffplan.run.plan import plan
+    from ffplan.run.rundir import write_run
     from ffplan.scenario import load_scenario
 
     local = plan(load_scenario(PAPER).with_overrides(algorithm="rrt", seed=3, n_vertices=300),
@@ -131,7 +132,7 @@ def test_dask_local_cluster_runs_match_a_local_plan(tmp_path, capsys):
     write_run(local, tmp_path / "local")
     assert (tmp_path / "local" / "trajectory.csv").read_bytes() == (
         run / "trajectory.csv").read_bytes()
-    assert json.loads((run / "summary.json").read_text())["d_ab"] == local.summary["d_ab"]
+    assert json.loads((run / "summary.json").read_text())["d_ab"] == local.summary.d_ab
 
 
 def test_unreachable_scheduler_is_bad_input_and_writes_nothing(tmp_path):

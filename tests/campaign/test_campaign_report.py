@@ -52,6 +52,14 @@ def _summary(planner: str, seed: int, n_ver: int, scale: float, corrected: bool)
         "timings_s": {"dynamics": 0.5, "collision": 0.2},
         "exact_arrival": {"enabled": corrected},
         "versions": {"ffplan": "0.1.0", "pin": "4.1.0"},
+        "goal_end_effector": [1.2, -0.1],
+        "goal_base_attitude": [0.349],
+        "goal_joints": [0.1366, -1.5205],
+        "start_joints": [0.982, -2.608],
+        "system_com": [0.0, 0.0, 0.0],
+        "t_connect_s": None,
+        "straight_path_gap_deg": 9.6,
+        "steering": {"enabled": False},
     }
 
 

@@ -81,7 +81,7 @@ def test_small_plan_verify_and_reproducible(tmp_path, capsys):
     out1, out2 = tmp_path / "r1", tmp_path / "r2"
     c1 = main(["plan", str(scen), "-o", str(out1), "--quiet"])
     c2 = main(["plan", str(scen), "-o", str(out2), "--quiet"])
-    assert c1 in (0, 1) and c1 == c2
+    assert c1 == 0 and c2 == 0  # 3000 vertices per tree and exact arrival: within tolerance
     assert (out1 / "trajectory.csv").read_bytes() == (out2 / "trajectory.csv").read_bytes()
     summary = json.loads((out1 / "summary.json").read_text())
     for key in ("success", "reason", "planner", "seed", "n_vertices", "d_ab", "n_ab",
@@ -90,7 +90,7 @@ def test_small_plan_verify_and_reproducible(tmp_path, capsys):
                 "max_abs_torque_nm", "duration_s", "collision_free", "within_joint_limits",
                 "model_urdf", "joint_names", "end_effector_frame", "versions"):
         assert key in summary
-    assert summary["success"] == (c1 == 0)
+    assert summary["success"] is True and summary["reason"] == ""
     assert summary["model_urdf"] == "model.urdf" and (out1 / "model.urdf").is_file()
     # the trajectory starts at the start joints at rest and the attitude starts at 0
     rows = np.loadtxt(out1 / "trajectory.csv", delimiter=",", skiprows=1)
@@ -101,7 +101,7 @@ def test_small_plan_verify_and_reproducible(tmp_path, capsys):
     capsys.readouterr()
     code = main(["verify", str(out1)])
     text = capsys.readouterr().out
-    assert code == c1 or (code == 0 and summary["reason"].startswith("trees"))
+    assert code == 0 and "verified: within tolerance" in text
     values = dict(line.split(": ", 1) for line in text.splitlines() if ": " in line)
     assert float(values["replay_end_effector_error_m"]) == pytest.approx(
         summary["final_end_effector_error_m"], abs=1e-9)

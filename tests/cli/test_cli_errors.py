@@ -37,7 +37,7 @@ def test_an_internal_error_is_exit_3_with_a_short_report(
     def broken(*args: object, **kwargs: object) -> None:
         raise ValueError("`x` must contain at least 2 elements.")
 
-    monkeypatch.setattr("ffplan.pipeline.plan", broken)
+    monkeypatch.setattr("ffplan.run.plan.plan", broken)
     out = tmp_path / "out"
     code = main(["plan", str(PAPER), "-o", str(out), "--quiet"])
     err = capsys.readouterr().err

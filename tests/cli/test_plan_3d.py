@@ -25,7 +25,7 @@ def _plan_and_verify(scenario: Path, out: Path, capsys: pytest.CaptureFixture[st
                      *extra: str) -> dict:
     code = main(["plan", str(scenario), "-o", str(out), "--quiet", *extra])
     summary = json.loads((out / "summary.json").read_text())
-    assert code == (0 if summary["success"] else 1)
+    assert code == 0 and summary["success"] is True, summary["reason"]
     capsys.readouterr()
     v_code = main(["verify", str(out)])
     values = _values(capsys.readouterr().out)
@@ -36,7 +36,7 @@ def _plan_and_verify(scenario: Path, out: Path, capsys: pytest.CaptureFixture[st
         summary["final_base_attitude_error_deg"], abs=1e-5)
     assert values["collision_free"] == "True" and summary["collision_free"]
     assert float(values["forward_max_momentum"]) < 1e-6  # zero momentum under the torques
-    assert v_code == code
+    assert v_code == 0  # verify re-simulates trajectory.csv within the tolerances
     return summary
 
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from ffplan.dynamics.attitude import (
+from ffplan.bases.rotations import (
     quat_geodesic,
     quat_multiply,
     quat_to_matrix,

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from ffplan.dynamics.system import FreeFloatingSystem
-from ffplan.pipeline import load_problem
 from ffplan.planning import _nn_kernel
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "models" / "scenarios"
 
@@ -32,8 +32,8 @@ def test_group_norms_sum_to_a_lower_bound_of_eq21(system: FreeFloatingSystem) ->
     b[:1000] = a[:1000] + rng.normal(0.0, 1e-3, size=a[:1000].shape)
     b[:1000, system.n + system.nv:] = a[:1000, system.n + system.nv:]
     ea, eb = system.embed(a), system.embed(b)
-    groups = system.embed_groups
-    assert sum(groups) == ea.shape[1]
+    groups = system.embedding.groups
+    assert groups is not None and sum(groups) == ea.shape[1]
     cuts = np.cumsum([0, *groups])
     group_sum = sum(np.linalg.norm(ea[:, s:e] - eb[:, s:e], axis=1)
                     for s, e in zip(cuts[:-1], cuts[1:], strict=True))
@@ -49,14 +49,15 @@ def test_eq21_from_the_embedding_alone_equals_the_metric(system: FreeFloatingSys
     rng = np.random.default_rng(11)
     a, b = system.sample(rng, 3000), system.sample(rng, 3000)
     b[:1000] = a[:1000] + rng.normal(0.0, 1e-6, size=a[:1000].shape)  # near pairs
-    if system.planar:
+    if system.kind.n_coords == 1:  # planar: ψ kept (exact wrap), 3D: quaternions renormalised
         b[:1000, system.n + system.nv:] = a[:1000, system.n + system.nv:]
     else:
         q = b[:1000, system.n + system.nv:]
         q /= np.linalg.norm(q, axis=1, keepdims=True)
-    groups = system.embed_groups
-    gstart = np.concatenate([[0], np.cumsum(groups)]).astype(np.int64)
-    kinds = _nn_kernel.kind_codes(system.embed_kinds)
+    spec = system.embedding
+    assert spec.groups is not None and spec.kinds is not None
+    gstart = np.concatenate([[0], np.cumsum(spec.groups)]).astype(np.int64)
+    kinds = _nn_kernel.kind_codes(list(spec.kinds))
     ea = system.embed(a)
     scales = _nn_kernel.group_scales(ea[0], gstart, kinds)
     d_emb = _nn_kernel.pair_distances(ea, system.embed(b), gstart, kinds, scales)

@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffplan.dynamics.attitude import yaw_to_matrix
+from ffplan.bases.rotations import yaw_to_matrix
 from ffplan.dynamics.inverse import mass_matrix
 from ffplan.dynamics.state import (
     com_in_base,

@@ -11,8 +11,9 @@ from tests.optimize.conftest import SCENARIOS
 
 from ffplan.optimize import loops
 from ffplan.optimize.seeds import EdgeChecker, densify
-from ffplan.pipeline import load_problem, plan
+from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
 from ffplan.simulation.replay import attitude_along
 
 
@@ -70,21 +71,39 @@ def test_a_planar_loop_seed_is_collision_free_and_nearly_reaches_a_90_degree_tur
 
 
 @pytest.mark.slow
+def test_the_one_row_programme_has_its_optimum_in_closed_form():
+    """A rotation of one degree of freedom: the closed form is the linear programme's optimum."""
+    from scipy.optimize import linprog
+
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        a = rng.normal(size=6)
+        need = float(rng.normal())
+        c = loops._fewest_circles_one_row(a, need)
+        lp = linprog(np.ones(6), A_eq=a[None], b_eq=[need], bounds=(0.0, None), method="highs")
+        if lp.status != 0:
+            assert c is None
+            continue
+        assert c is not None
+        np.testing.assert_allclose(c, lp.x, atol=1e-12)
+    assert loops._fewest_circles_one_row(np.array([1.0, 2.0]), -0.3) is None  # nothing turns back
+
+
 def test_a_90_degree_planar_turn_is_planned_through_loops():
     """planar_turn_90: no loop-free seed reaches it; the cyclic seed does, exactly."""
     sc = load_scenario(SCENARIOS / "suite" / "planar_turn_90.toml")
     out = plan(sc)
     s = out.summary
-    assert s["success"], s["reason"]
-    assert s["straight_path_gap_deg"] > 50.0
-    st = s["steering"]
+    assert s.success, s.reason
+    assert s.straight_path_gap_deg > 50.0
+    st = s.steering
     assert st["seed"].startswith("loops")
     assert st["seeds_tried"][-1] == st["seed"]
     assert len(st["seed_times_s"]) == len(st["seeds_tried"])
     assert all(t > 0 for t in st["seed_times_s"])
     assert sum(st["seed_times_s"]) == pytest.approx(st["time_s"], rel=0.05)
-    assert s["final_base_attitude_error_deg"] < 1e-6
-    assert s["final_end_effector_error_m"] < 1e-6
+    assert s.final_base_attitude_error_deg < 1e-6
+    assert s.final_end_effector_error_m < 1e-6
     assert not np.any(out.problem.scene.collides(out.replay.q, with_margin=True))
 
 
@@ -97,6 +116,6 @@ def test_a_quarter_turn_the_other_way_is_planned_through_loops(tmp_path):
     scenario = tmp_path / "turn_minus_90.toml"
     scenario.write_text(text.replace(old, "base_attitude = [-1.5707963267948966]"))
     s = plan(load_scenario(scenario)).summary
-    assert s["success"], s["reason"]
-    assert s["straight_path_gap_deg"] > 50.0
-    assert s["final_base_attitude_error_deg"] < 1e-6
+    assert s.success, s.reason
+    assert s.straight_path_gap_deg > 50.0
+    assert s.final_base_attitude_error_deg < 1e-6

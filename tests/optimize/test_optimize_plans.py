@@ -11,19 +11,20 @@ import pytest
 from tests.optimize.conftest import SCENARIOS, with_gap
 
 from ffplan.cli import main
-from ffplan.output import write_run
-from ffplan.pipeline import plan
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
+from ffplan.run.summary import RunSummary
+from ffplan.run.verify import verify_run
 from ffplan.scenario import load_scenario
-from ffplan.simulation.verify import verify_run
 
 MODELS = SCENARIOS.parent
 
 
 def _assert_exact(summary):
-    assert summary["success"], summary["reason"]
-    assert summary["final_base_attitude_error_deg"] < 1e-6
-    assert summary["final_end_effector_error_m"] < 1e-6
-    assert summary["collision_free"] and summary["within_joint_limits"]
+    assert summary.success, summary.reason
+    assert summary.final_base_attitude_error_deg < 1e-6
+    assert summary.final_end_effector_error_m < 1e-6
+    assert summary.collision_free and summary.within_joint_limits
 
 
 @pytest.mark.slow
@@ -32,11 +33,11 @@ def test_optimize_reaches_a_3d_goal_attitude_and_verifies(tmp_path):
     sc, _ = with_gap("ur5_capture", 2.5, (1.0, 0.0, 1.0), algorithm="optimize")
     out = plan(sc)
     s = out.summary
-    assert s["straight_path_gap_deg"] == pytest.approx(2.5, abs=0.05)
+    assert s.straight_path_gap_deg == pytest.approx(2.5, abs=0.05)
     _assert_exact(s)
-    assert s["steering"]["success"] and s["steering"]["seed"] == "straight"
-    assert s["steering"]["largest_joint_deviation_rad"] > 0.05  # it did steer
-    assert s["steering"]["min_clearance_m"] >= sc.planner.clearance
+    assert s.steering["success"] and s.steering["seed"] == "straight"
+    assert s.steering["largest_joint_deviation_rad"] > 0.05  # it did steer
+    assert s.steering["min_clearance_m"] >= sc.planner.collision.margin_m
     run = write_run(out, tmp_path / "run")
     v = verify_run(run)
     assert v.ok
@@ -51,7 +52,7 @@ def test_optimize_goes_around_an_obstacle_the_straight_path_hits():
     out = plan(sc)
     s = out.summary
     _assert_exact(s)
-    assert s["steering"]["seed"].startswith("rrt-connect")
+    assert s.steering["seed"].startswith("rrt-connect")
     # every output sample keeps the planning clearance, not only the optimiser's samples
     scene = out.problem.scene
     assert not np.any(scene.collides(out.replay.q, with_margin=True))
@@ -95,11 +96,11 @@ algorithm = "optimize"
 ''')
     rc = main(["plan", str(scen), "-o", str(tmp_path / "run"), "--quiet"])
     assert rc == 1
-    s = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert not s["success"]
-    assert "joint limits" in s["reason"]
-    assert "left after" in s["reason"]
-    assert s["steering"]["best_attitude_residual_deg"] > 1.0
+    s = RunSummary.from_json(json.loads((tmp_path / "run" / "summary.json").read_text()))
+    assert not s.success
+    assert "joint limits" in s.reason
+    assert "left after" in s.reason
+    assert s.steering["best_attitude_residual_deg"] > 1.0
 
 
 @pytest.mark.slow
@@ -109,7 +110,7 @@ def test_birrt_steers_what_its_trees_leave_through_the_arrival_stage():
     out = plan(sc)
     s = out.summary
     _assert_exact(s)
-    arrived = s["exact_arrival"].get("converged") or s["steering"].get("success")
+    arrived = s.exact_arrival.get("converged") or s.steering.get("success")
     assert arrived
 
 

@@ -110,16 +110,16 @@ def test_repulsion_is_minus_the_gradient_of_the_potential():
 
 @pytest.fixture(scope="module")
 def paper_problem():
-    from ffplan.pipeline import load_problem
     from ffplan.scenario import load_scenario
+    from ffplan.scenario.problem import load_problem
 
     return load_problem(load_scenario(PAPER), n_threads=1)
 
 
 @pytest.fixture(scope="module")
 def ur5_problem(tmp_path_factory):
-    from ffplan.pipeline import load_problem
     from ffplan.scenario import parse_scenario
+    from ffplan.scenario.problem import load_problem
 
     data = {
         "robot": {"model": "ur5_chaser"},
@@ -194,24 +194,24 @@ def test_dynamics_step_keeps_zero_momentum(paper_problem):
 
 @pytest.mark.slow
 def test_apf_on_the_paper_scenario_writes_a_valid_run(tmp_path):
-    from ffplan.output import read_run, write_run
-    from ffplan.pipeline import plan
+    from ffplan.run.plan import plan
+    from ffplan.run.rundir import read_run, write_run
     from ffplan.scenario import load_scenario
 
     outcome = plan(load_scenario(PAPER).with_overrides(algorithm="apf"), n_threads=1)
     out = write_run(outcome, tmp_path / "apf")
     summary, header, rows = read_run(out)
     assert json.loads((out / "summary.json").read_text())["d_ab"] is None
-    assert summary["planner"] == "apf" and summary["n_ab"] == 0
-    assert summary["collision_free"] and summary["within_joint_limits"]
+    assert summary.planner == "apf" and summary.n_ab == 0
+    assert summary.collision_free and summary.within_joint_limits
     # the field brings the end effector to the target but ignores the attitude (Table III)
-    assert summary["final_end_effector_error_m"] < 0.01
-    assert summary["final_base_attitude_error_deg"] > 1.0
-    assert not summary["success"] and "attitude" in summary["reason"]
+    assert summary.final_end_effector_error_m < 0.01
+    assert summary.final_base_attitude_error_deg > 1.0
+    assert not summary.success and "attitude" in summary.reason
     assert header[:3] == ["t", "theta_1", "theta_2"]
     assert np.allclose(rows[0, 1:3], [0.982, -2.608])
     trees = np.load(out / "trees.npz")
-    assert trees["a_states"].shape[0] == summary["tree_sizes"][0]
+    assert trees["a_states"].shape[0] == summary.tree_sizes[0]
     # the written torques are the field's own (the path is an integrated trajectory, not
     # re-smoothed): no spike at t = 0 beyond what the field commanded
     tau = rows[:, [header.index("tau_1"), header.index("tau_2")]]

@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from tests.planning.toy import DoubleIntegrator
 
-from ffplan.planning.birrt import Timings, choose_candidates
+from ffplan.planning.extend import choose_candidates
+from ffplan.planning.planner import Timings
 from ffplan.planning.tree import Tree
 
 
@@ -52,7 +53,7 @@ def test_lazy_choice_equals_full_check_one_row(seed: int) -> None:
     tree = Tree(system, root, +1, 2)
     states = rng.uniform(0, 1, size=(1, 4))
     states[:, 2:] = rng.uniform(-3, 3, size=(1, 2))  # fast: many candidates leave the box
-    cand, signs = system.propagate(states, np.ones(1))
+    cand, signs = system.propagate(states, np.ones(1), system.draw_controls(rng, 1))
     goal = system.sample(rng, 1)
     d = system.distance(cand, goal[:, None, :])
     if rng.random() < 0.5:  # some controls of this vertex were expanded before
@@ -70,7 +71,7 @@ def test_batch_never_picks_the_same_vertex_and_control_twice() -> None:
     tree = Tree(system, np.array([0.5, 0.1, 0.0, 0.0]), +1, 2)
     rng = np.random.default_rng(1)
     states = np.repeat(tree.states[:1], 12, axis=0)  # 12 rows extend the root
-    cand, signs = system.propagate(states, np.ones(12))
+    cand, signs = system.propagate(states, np.ones(12), system.draw_controls(rng, 12))
     goals = system.sample(rng, 12)
     d = system.distance(cand, goals[:, None, :])
     rows, picks = choose_candidates(system, tree, np.zeros(12, dtype=np.int64), cand, signs, d,

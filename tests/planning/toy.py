@@ -1,8 +1,14 @@
-"""A 2-D double integrator with a box obstacle: a toy system for the planner protocol."""
+"""A 2-D double integrator with a box obstacle: a toy system in the planner's roles."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from ffplan.planning.roles import EmbeddingSpec
+
+#: start and goal states of the toy planning tests: positions (x, y), at rest
+START = np.array([0.1, 0.5, 0.0, 0.0])
+GOAL = np.array([0.9, 0.5, 0.0, 0.0])
 
 
 class DoubleIntegrator:
@@ -10,6 +16,7 @@ class DoubleIntegrator:
 
     dim = 4
     control_dim = 2
+    embedding = EmbeddingSpec()  # one group: the NumPy search with the Euclidean bound
 
     def __init__(self, obstacle=((0.4, 0.6), (0.2, 0.8)), dt=0.05, steps=4, accel=1.0):
         self.obstacle = np.asarray(obstacle, dtype=float)  # [[xmin, xmax], [ymin, ymax]]
@@ -21,7 +28,7 @@ class DoubleIntegrator:
     def n_controls(self) -> int:
         return 4
 
-    def control_signs(self, count):
+    def draw_controls(self, rng, count):
         return np.broadcast_to(self.signs, (count, 4, 2))
 
     def sample(self, rng, count):
@@ -35,19 +42,30 @@ class DoubleIntegrator:
     def embed(self, s):
         return s[..., :2]
 
-    def propagate(self, states, direction, signs=None):
-        B = states.shape[0]
-        if signs is None:
-            signs = self.control_signs(B)
-        k = signs.shape[1]
-        s = np.repeat(states, k, axis=0).copy()
-        sg = signs.reshape(-1, 2)
-        h = np.repeat(np.asarray(direction, dtype=float), k)[:, None] * self.dt
+    def _steps(self, states, direction, controls):
+        """Every step's states (steps, M, 4) from states (M, 4), one control (M, 2) each."""
+        s = np.array(states, dtype=float)
+        h = np.asarray(direction, dtype=float)[:, None] * self.dt
+        out = []
         for i in range(self.steps):
-            acc = sg * self.accel if i < self.steps // 2 else -5.0 * s[:, 2:] * np.sign(h)
+            acc = controls * self.accel if i < self.steps // 2 else -5.0 * s[:, 2:] * np.sign(h)
             s[:, 2:] += h * acc
             s[:, :2] += h * s[:, 2:]
-        return s.reshape(B, k, 4), np.asarray(signs)
+            out.append(s.copy())
+        return np.stack(out)
+
+    def propagate(self, states, direction, controls):
+        B, k = controls.shape[:2]
+        s = self._steps(np.repeat(states, k, axis=0), np.repeat(direction, k),
+                        controls.reshape(-1, 2))[-1]
+        return s.reshape(B, k, 4), np.asarray(controls)
+
+    @property
+    def record_step_s(self):
+        return self.dt
+
+    def record(self, states, direction, controls):
+        return self._steps(states, direction, controls).transpose(1, 0, 2)
 
     def is_valid(self, s):
         s = np.atleast_2d(s)

@@ -140,6 +140,29 @@ def test_errors(tmp_path: Path) -> None:
         SatelliteBody(inertia=(1.0, 0.0, 1.0))
 
 
+
+LINK = '<link name="{}"><inertial><mass value="1"/></inertial></link>'
+JOINT = '<joint name="{}" type="{}"><parent link="{}"/><child link="{}"/></joint>'
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        (LINK.format("satellite"), "already has a link 'satellite'"),
+        (LINK.format("a") + LINK.format("b"), r"exactly one root link, found \['a', 'b'\]"),
+        (LINK.format("a") + LINK.format("b") + JOINT.format("j", "floating", "a", "b"),
+         "j' of .* is floating"),
+        (LINK.format("a") + '<joint name="j" type="fixed"><parent link="a"/></joint>',
+         "has no <child link"),
+    ],
+)
+def test_arm_structure_errors(body: str, match: str, tmp_path: Path) -> None:
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(f'<robot name="arm">{body}</robot>')
+    with pytest.raises(ModelError, match=match):
+        compose_chaser(urdf, tmp_path / "x.urdf")
+    assert not (tmp_path / "x.urdf").exists()
+
 @pytest.mark.parametrize("name", sorted(BUNDLED))
 def test_bundled_chasers(name: str) -> None:
     mass, dof, frame = BUNDLED[name]

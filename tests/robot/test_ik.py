@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ffplan.dynamics.attitude import quat_to_matrix, zyx_to_quat
+from ffplan.bases.rotations import quat_to_matrix, zyx_to_quat
 from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.errors import UnreachableGoalError
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ffplan.dynamics.attitude import zyx_to_quat
+from ffplan.bases.rotations import zyx_to_quat
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import (
     attitude_along,

@@ -14,18 +14,20 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline
 
 from ffplan._types import BoolArray, FloatArray
+from ffplan.bases.rotations import zyx_to_quat
 from ffplan.collision import CollisionOptions, CollisionScene
 from ffplan.collision.obstacles import Obstacle
-from ffplan.dynamics.attitude import quat_geodesic, quat_to_matrix, yaw_to_matrix, zyx_to_quat
 from ffplan.errors import ScenarioError
-from ffplan.output import write_run
-from ffplan.pipeline import Problem, finish, load_problem, plan
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose
+from ffplan.run.plan import finish, plan
+from ffplan.run.planners import planned_path
+from ffplan.run.rundir import write_run
+from ffplan.run.verify import verify_run
 from ffplan.scenario import load_scenario, parse_scenario
+from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
-from ffplan.simulation.verify import verify_run
-from ffplan.trajectory import joint_path_from_trees, moving_average
+from ffplan.trajectory import moving_average
 from ffplan.trajectory.exact_arrival import (
     ArrivalOptions,
     ArrivalTarget,
@@ -67,8 +69,8 @@ def _replay(chaser: ChaserModel, t: FloatArray, theta: FloatArray, att0: FloatAr
     """The samples time_parametrize writes (θ, θ̇ in the tree's timing) and their replay."""
     spline = CubicSpline(t, theta, axis=0, bc_type="clamped")
     s = sample_times(t, SAMPLE_DT)
-    coords = att0[0] if chaser.base == "planar" else att0
-    return spline(s), spline(s, 1), replay_joint_path(chaser, spline(s), coords, r_cm)
+    g0 = chaser.kind.element(att0)
+    return spline(s), spline(s, 1), replay_joint_path(chaser, spline(s), g0, r_cm)
 
 
 def _target(chaser: ChaserModel, t: FloatArray, theta: FloatArray, start_att: FloatArray,
@@ -76,9 +78,8 @@ def _target(chaser: ChaserModel, t: FloatArray, theta: FloatArray, start_att: Fl
     """The target the gap-free path reaches (a goal a planner could connect to)."""
     rep = _replay(chaser, t, theta, start_att, r_cm)[2]
     att = rep.att[-1]
-    planar = chaser.base == "planar"
-    goal_att = np.array([att]) if planar else np.asarray(att)
-    R = yaw_to_matrix(att) if planar else quat_to_matrix(goal_att)
+    goal_att = chaser.kind.coords(att)
+    R = chaser.kind.matrix(att)
     ee = end_effector_pose(chaser, theta[-1], R, r_cm)[0]
     return ArrivalTarget(start_att, goal_att, theta[-1].copy(), ee, r_cm)
 
@@ -89,13 +90,9 @@ def _check(chaser: ChaserModel, scene: CollisionScene, t: FloatArray, gapped: Fl
                            t_connect=t_connect)
     assert result.converged, result.reason
     theta, dtheta, rep = _replay(chaser, t, result.theta_path, target.start_att, target.r_cm)
-    dim = 2 if chaser.base == "planar" else 3
+    dim = chaser.kind.workspace_dim
     ee_err = np.linalg.norm(rep.ee_position[-1, :dim] - target.goal_ee[:dim])
-    att = rep.att[-1]
-    if chaser.base == "planar":
-        att_err = np.rad2deg(abs(att - target.goal_att[0]))
-    else:
-        att_err = np.rad2deg(quat_geodesic(att, target.goal_att))
+    att_err = chaser.kind.error_deg(rep.att[-1], chaser.kind.element(target.goal_att))
     assert att_err < att_tol_deg and ee_err < ee_tol_m
     assert result.base_attitude_error_deg == pytest.approx(att_err, abs=1e-9)
     np.testing.assert_allclose(theta[-1], target.goal_joints, atol=1e-12)
@@ -140,7 +137,7 @@ def test_planar_gap_is_closed_without_collisions(
 def ur5_case(ur5: ChaserModel) -> tuple[CollisionScene, FloatArray, FloatArray, ArrivalTarget]:
     """UR5 chaser, a detour, the target it reaches and a block 19 mm from the detour."""
     block = Obstacle(shape="box", center=np.array([0.67, 0.376, -0.141]),
-                     rotation_zyx=np.zeros(3), size=np.array([0.1, 0.1, 0.1]), planar=False,
+                     rotation_zyx=np.zeros(3), size=np.array([0.1, 0.1, 0.1]),
                      name="block")
     scene = CollisionScene(ur5, [block], CollisionOptions(margin_m=0.005))
     a = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
@@ -248,24 +245,22 @@ def test_paper_plan_at_5000_vertices_arrives_exactly(tmp_path: Path) -> None:
         n_vertices=5000, seed=1)
     out = plan(scenario)
     s = out.summary
-    assert s["exact_arrival"]["converged"] and s["success"], s["reason"]
+    assert s.exact_arrival["converged"] and s.success, s.reason
     write_run(out, tmp_path / "run")
     report = verify_run(tmp_path / "run", forward=False).report  # replays trajectory.csv
     assert report["replay_base_attitude_error_deg"] <= 1e-4
     assert report["replay_end_effector_error_m"] <= 1e-5
     assert report["collision_free"] and report["within_joint_limits"]
-    assert s["uncorrected_base_attitude_error_deg"] > 100 * s["final_base_attitude_error_deg"]
+    assert s.uncorrected_base_attitude_error_deg > 100 * s.final_base_attitude_error_deg
     # switched off, the same trees give the paper's uncorrected plan
     off_problem = dataclasses.replace(
         out.problem, scenario=scenario.with_overrides(exact_arrival=False))
-    trees, (ia, ib) = out.result.trees, out.result.pair
-    path = joint_path_from_trees(off_problem.system, trees[0], trees[1], ia, ib)
-    off = finish(off_problem, out.result, path.t, path.theta, path.t_connect, 0.0).summary
-    assert off["exact_arrival"] == {"enabled": False}
-    assert off["final_base_attitude_error_deg"] == pytest.approx(
-        s["uncorrected_base_attitude_error_deg"], rel=1e-9)
-    assert off["final_end_effector_error_m"] == pytest.approx(
-        s["uncorrected_end_effector_error_m"], rel=1e-9)
+    off = finish(off_problem, out.result, planned_path(off_problem, out.result), 0.0).summary
+    assert off.exact_arrival == {"enabled": False}
+    assert off.final_base_attitude_error_deg == pytest.approx(
+        s.uncorrected_base_attitude_error_deg, rel=1e-9)
+    assert off.final_end_effector_error_m == pytest.approx(
+        s.uncorrected_end_effector_error_m, rel=1e-9)
 
 
 @pytest.mark.slow
@@ -278,9 +273,9 @@ def test_a_path_that_grazes_the_obstacle_early_arrives_exactly(tmp_path: Path) -
     raw["planner"].update(n_vertices=5000, seed=13)
     out = plan(parse_scenario(raw, MODELS / "scenarios/paper_planar.toml"))
     s = out.summary
-    assert s["exact_arrival"]["converged"] and s["success"], s["reason"]
+    assert s.exact_arrival["converged"] and s.success, s.reason
     # the case this test is about (if a planner change grows other trees, find another seed)
-    assert s["exact_arrival"]["frozen_until_s"] > 0.0
+    assert s.exact_arrival["frozen_until_s"] > 0.0
     write_run(out, tmp_path / "run")
     report = verify_run(tmp_path / "run", forward=False).report
     assert report["replay_base_attitude_error_deg"] <= 1e-4

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from ffplan.output import write_run
-from ffplan.pipeline import plan
 from ffplan.robot import models_dir
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
 from ffplan.scenario import load_scenario
 
 UR5_SCENARIO = """

@@ -9,8 +9,8 @@ import pytest
 from PIL import Image
 
 from ffplan.cli import main
-from ffplan.output import write_run
-from ffplan.pipeline import plan
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
 from ffplan.scenario import load_scenario
 from ffplan.viz.fig_motion import zoom_windows
 from ffplan.viz.figures import figure_numbers, paper_figures

@@ -5,12 +5,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from ffplan._types import FloatArray
 from ffplan.bases.kind import BaseKind
 from ffplan.bases.rotations import (
+    inverse_right_jacobian,
     quat_geodesic,
+    quat_rate,
     quat_to_matrix,
     quat_to_zyx,
     sample_rotations_in_ball,
@@ -38,6 +40,8 @@ class FreeFlyerBase(BaseKind):
     linear_rows = slice(0, 3)
     self_collision_default = True
     kernel_code = False
+    angular_momentum_rows = slice(3, 6)
+    rotation_axes = slice(0, 3)
 
     def root_joint(self) -> pin.JointModel:
         """Pinocchio's free-flyer joint."""
@@ -101,6 +105,25 @@ class FreeFlyerBase(BaseKind):
         m = a + b
         return m / np.linalg.norm(m)
 
+    def interpolate(self, a: FloatArray, b: FloatArray, t: float) -> FloatArray:
+        """Slerp."""
+        rots = Rotation.from_quat(np.vstack([a, b]))
+        return np.asarray(Slerp([0.0, 1.0], rots)([t]).as_quat()[0])
+
+    def rotate_tangent(self, R: FloatArray, v: FloatArray) -> FloatArray:
+        """R·v per leading index."""
+        return np.einsum("nab,nb...->na...", R, v)
+
+    def tangent_cross(self, xi: FloatArray, p: FloatArray) -> FloatArray:
+        """ξ × p per leading index."""
+        xi, p = np.asarray(xi, dtype=float), np.asarray(p, dtype=float)
+        return np.cross(xi, p.reshape(p.shape + (1,) * (xi.ndim - 2)), axis=1)
+
+    def residual_variation(self, r: FloatArray, R: FloatArray, xi: FloatArray) -> FloatArray:
+        """J_r⁻¹(r)·Rᵀ·ξ (ξ to the body frame, then through the log map's differential)."""
+        body = np.einsum("ba,b...->a...", R, xi)
+        return np.einsum("ab,b...->a...", inverse_right_jacobian(r), body)
+
     def sample_ball(self, rng: np.random.Generator, center: FloatArray, radius_rad: float,
                     count: int) -> FloatArray:
         """Haar-uniform rotations in the geodesic ball (:func:`sample_rotations_in_ball`)."""
@@ -116,6 +139,17 @@ class FreeFlyerBase(BaseKind):
         return np.einsum("...ij,...j->...i", quat_to_matrix(np.asarray(g, dtype=float)),
                          np.asarray(omega_local, dtype=float))
 
+    def coords_rate(self, c: FloatArray, omega_local: FloatArray) -> FloatArray:
+        """q̇ = ½ q ⊗ (ω, 0) (:func:`quat_rate`)."""
+        return quat_rate(np.asarray(c, dtype=float), np.asarray(omega_local, dtype=float))
+
+    def normalized_coords(self, c: FloatArray) -> FloatArray:
+        """The quaternions over their norms, q / ‖q‖."""
+        c = np.asarray(c, dtype=float)
+        if c.ndim == 1:
+            return c / np.linalg.norm(c)
+        return c / np.linalg.norm(c, axis=-1, keepdims=True)
+
     def from_interface(self, attitude: FloatArray) -> FloatArray:
         """Quaternion of ZYX Euler [yaw, pitch, roll] (R = Rz·Ry·Rx)."""
         return zyx_to_quat(np.asarray(attitude, dtype=float).reshape(3))
@@ -123,6 +157,10 @@ class FreeFlyerBase(BaseKind):
     def to_interface(self, g: FloatArray) -> list[float]:
         """ZYX Euler [yaw, pitch, roll] of a quaternion."""
         return [float(x) for x in quat_to_zyx(np.asarray(g, dtype=float))]
+
+    def interface_values(self, g: FloatArray) -> FloatArray:
+        """ZYX Euler [yaw, pitch, roll] (…, 3) of quaternions."""
+        return quat_to_zyx(np.asarray(g, dtype=float))
 
     def csv_columns(self) -> list[str]:
         """``base_qx, base_qy, base_qz, base_qw``."""

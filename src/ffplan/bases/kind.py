@@ -45,6 +45,9 @@ class BaseKind(ABC):
         linear_rows: where the linear velocity sits in the root joint's velocity.
         self_collision_default: check self-collision unless the scenario says otherwise.
         kernel_code: the kind as the compiled RK4 kernels take it (they cannot take objects).
+        angular_momentum_rows: rows of a 6-row momentum (map) [linear xyz, angular xyz] that
+            hold the rotation the attitude has (planar: the z moment).
+        rotation_axes: the axes of x, y, z the attitude turns about (planar: z).
     """
 
     name: str
@@ -61,6 +64,8 @@ class BaseKind(ABC):
     linear_rows: slice
     self_collision_default: bool
     kernel_code: bool
+    angular_momentum_rows: slice
+    rotation_axes: slice
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
@@ -143,9 +148,35 @@ class BaseKind(ABC):
     def error_deg(self, g: FloatArray, goal: FloatArray) -> float:
         """Final attitude error in degrees (eq. 27: planar |Δψ| unwrapped; 3D the geodesic)."""
 
+    def unwrap_near(self, g: FloatArray, reference: FloatArray) -> FloatArray:
+        """The same attitude as g, as the element closest to ``reference`` (planar: ψ + 2πk)."""
+        return np.asarray(g, dtype=float)
+
     @abstractmethod
     def midpoint(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """The attitude halfway along the geodesic from a to b (planar: the mean yaw)."""
+
+    @abstractmethod
+    def interpolate(self, a: FloatArray, b: FloatArray, t: float) -> FloatArray:
+        """The attitude a fraction t ∈ [0, 1] along the geodesic a → b (planar: unwrapped)."""
+
+    @abstractmethod
+    def rotate_tangent(self, R: FloatArray, v: FloatArray) -> FloatArray:
+        """R·v of tangent vectors v (N, tangent_dim, …) by matrices R (N, 3, 3) (planar: v)."""
+
+    @abstractmethod
+    def tangent_cross(self, xi: FloatArray, p: FloatArray) -> FloatArray:
+        """ξ × p (m, 3, …): points p (m, 3) moved by small rotations ξ (m, tangent_dim, …), rad."""
+
+    @abstractmethod
+    def residual_variation(self, r: FloatArray, R: FloatArray, xi: FloatArray) -> FloatArray:
+        """Change (tangent_dim, …) of r = residual(g, goal) when g turns by world-frame ξ.
+
+        Args:
+            r: the residual at g (tangent_dim,).
+            R: g's rotation matrix (3, 3).
+            xi: world-frame rotation vectors (tangent_dim, …), rad (3D: J_r⁻¹(r)·Rᵀ·ξ).
+        """
 
     @abstractmethod
     def sample_ball(self, rng: np.random.Generator, center: FloatArray, radius_rad: float,
@@ -160,6 +191,20 @@ class BaseKind(ABC):
     def omega_world(self, g: FloatArray, omega_local: FloatArray) -> FloatArray:
         """Angular velocity in CS_ine (…, tangent_dim) of a body one (…, tangent_dim)."""
 
+    @abstractmethod
+    def coords_rate(self, c: FloatArray, omega_local: FloatArray) -> FloatArray:
+        """Time derivative (…, n_coords) of state coordinates under a body angular velocity.
+
+        Args:
+            c: state coordinates (…, n_coords).
+            omega_local: body angular velocity (…, tangent_dim), rad/s (the root joint's
+                ``omega_rows``).
+        """
+
+    @abstractmethod
+    def normalized_coords(self, c: FloatArray) -> FloatArray:
+        """State coordinates (…, n_coords) put back on the group after an integration step."""
+
     # -- the interface --------------------------------------------------------------------
     @abstractmethod
     def from_interface(self, attitude: FloatArray) -> FloatArray:
@@ -172,6 +217,10 @@ class BaseKind(ABC):
     @abstractmethod
     def to_interface(self, g: FloatArray) -> list[float]:
         """Interface attitude ([ψ] or ZYX Euler) of an element."""
+
+    @abstractmethod
+    def interface_values(self, g: FloatArray) -> FloatArray:
+        """Interface attitudes (…, n_interface) of elements (…): :meth:`to_interface` batched."""
 
     @abstractmethod
     def csv_columns(self) -> list[str]:

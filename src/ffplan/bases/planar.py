@@ -34,6 +34,8 @@ class PlanarBase(BaseKind):
     linear_rows = slice(0, 2)
     self_collision_default = False
     kernel_code = True
+    angular_momentum_rows = slice(5, 6)
+    rotation_axes = slice(2, 3)
 
     def root_joint(self) -> pin.JointModel:
         """Pinocchio's planar joint."""
@@ -92,10 +94,34 @@ class PlanarBase(BaseKind):
         return float(np.rad2deg(abs(float(np.asarray(g).reshape(-1)[0])
                                     - float(np.asarray(goal).reshape(-1)[0]))))
 
+    def unwrap_near(self, g: FloatArray, reference: FloatArray) -> FloatArray:
+        """ψ + 2πk closest to the reference yaw."""
+        g = np.asarray(g, dtype=float)
+        return g + _TWO_PI * np.round((np.asarray(reference, dtype=float) - g) / _TWO_PI)
+
     def midpoint(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """The mean yaw."""
         return np.asarray(0.5 * (float(np.asarray(a).reshape(-1)[0])
                                  + float(np.asarray(b).reshape(-1)[0])))
+
+    def interpolate(self, a: FloatArray, b: FloatArray, t: float) -> FloatArray:
+        """The straight line ψ = a + t·(b − a)."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        return a + t * (b - a)
+
+    def rotate_tangent(self, R: FloatArray, v: FloatArray) -> FloatArray:
+        """ω_z is the same in every frame that shares z."""
+        return np.asarray(v, dtype=float)
+
+    def tangent_cross(self, xi: FloatArray, p: FloatArray) -> FloatArray:
+        """ξ·(z × p)."""
+        xi, p = np.asarray(xi, dtype=float), np.asarray(p, dtype=float)
+        zx = np.stack([-p[:, 1], p[:, 0], np.zeros(p.shape[0])], axis=1)
+        return zx.reshape(zx.shape + (1,) * (xi.ndim - 2)) * xi[:, 0][:, None]
+
+    def residual_variation(self, r: FloatArray, R: FloatArray, xi: FloatArray) -> FloatArray:
+        """The yaw changes by ξ itself."""
+        return np.asarray(xi, dtype=float)
 
     def sample_ball(self, rng: np.random.Generator, center: FloatArray, radius_rad: float,
                     count: int) -> FloatArray:
@@ -112,6 +138,14 @@ class PlanarBase(BaseKind):
         """ω_z is the same in every frame that shares z."""
         return np.asarray(omega_local, dtype=float)
 
+    def coords_rate(self, c: FloatArray, omega_local: FloatArray) -> FloatArray:
+        """ψ̇ = ω_z."""
+        return np.asarray(omega_local, dtype=float)
+
+    def normalized_coords(self, c: FloatArray) -> FloatArray:
+        """Any yaw is on the group: ψ as it is."""
+        return np.asarray(c, dtype=float)
+
     def from_interface(self, attitude: FloatArray) -> FloatArray:
         """ψ of [ψ]."""
         return np.asarray(float(np.asarray(attitude, dtype=float).reshape(-1)[0]))
@@ -125,6 +159,10 @@ class PlanarBase(BaseKind):
         psi0 = float(np.asarray(start).reshape(-1)[0])
         return np.array([psi0 + math.remainder(float(np.asarray(goal).reshape(-1)[0]) - psi0,
                                                _TWO_PI)])
+
+    def interface_values(self, g: FloatArray) -> FloatArray:
+        """ψ (…, 1)."""
+        return np.asarray(g, dtype=float)[..., None]
 
     def csv_columns(self) -> list[str]:
         """``base_yaw``."""

@@ -120,3 +120,11 @@ def sample_rotations_in_ball(
     local = np.concatenate([axis * np.sin(omega / 2)[:, None], np.cos(omega / 2)[:, None]], axis=1)
     out = quat_multiply(np.broadcast_to(np.asarray(center, dtype=float), local.shape), local)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def inverse_right_jacobian(phi: FloatArray) -> FloatArray:
+    """J_r⁻¹ (3, 3) of SO(3) at the rotation vector φ (rad): log(R·exp(δ)) ≈ φ + J_r⁻¹(φ)·δ."""
+    a = float(np.linalg.norm(phi))
+    S = np.array([[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]])
+    coef = 1.0 / 12.0 if a < 1e-6 else 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a))
+    return np.eye(3) + 0.5 * S + coef * (S @ S)

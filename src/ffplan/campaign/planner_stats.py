@@ -32,12 +32,12 @@ class PlannerConfig:
     @property
     def successes(self) -> list[bool]:
         """Within tolerance, per run."""
-        return [bool(r.summary.get("success")) for r in self.runs]
+        return [r.summary.success for r in self.runs]
 
     @property
     def planning_times_s(self) -> list[float]:
         """Planning time per run (s), runs without one left out."""
-        times = (as_float(r.summary.get("planning_time_s")) for r in self.runs)
+        times = (as_float(r.summary.planning_time_s) for r in self.runs)
         return [t for t in times if t is not None]
 
 

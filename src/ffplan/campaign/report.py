@@ -25,7 +25,7 @@ from ffplan.campaign.tables import as_float, paper_tables, runs_table
 
 def overview(spec: CampaignSpec, records: Sequence[RunRecord], errors: dict[str, str]) -> str:
     """The report's first paragraph (Markdown: paths in backticks)."""
-    total_s = sum(as_float(r.summary.get("total_time_s")) or 0.0 for r in records)
+    total_s = sum(as_float(r.summary.total_time_s) or 0.0 for r in records)
     return (
         f"Campaign file `{spec.path}`, scenario `{spec.scenario_path}`. "
         f"{len(records)} of {len(spec.runs)} runs finished"

@@ -15,6 +15,7 @@ from typing import Any
 
 from ffplan.campaign.spec import CampaignSpec, RunSpec
 from ffplan.campaign.store import CampaignStore
+from ffplan.run.summary import RunSummary
 
 _XYZ = ("final_end_effector", "goal_end_effector", "system_com")
 
@@ -24,7 +25,7 @@ class RunRecord:
     """A finished run: its spec and its summary."""
 
     spec: RunSpec
-    summary: dict[str, Any]
+    summary: RunSummary
 
     def grid_value(self, key: str, default: Any = None) -> Any:
         """The run's value of a grid key (or ``default`` when the key is not in the grid)."""
@@ -67,7 +68,7 @@ def results_rows(records: list[RunRecord]) -> tuple[list[str], list[dict[str, An
                                "seed": rec.spec.seed}
         for key, value in rec.spec.grid.items():
             row[f"grid.{key}"] = ";".join(map(str, value)) if isinstance(value, list) else value
-        for key, value in flatten(rec.summary).items():
+        for key, value in flatten(rec.summary.to_json()).items():
             row.setdefault(key, value)
         for key in row:
             columns.setdefault(key, None)

@@ -121,7 +121,7 @@ def _run_locked(spec: CampaignSpec, store: CampaignStore, workers: int | None,
         if payload.files is not None:
             store.install(payload.run_id, payload.files)
             result.completed += 1
-            ok = bool(payload.summary and payload.summary.get("success"))
+            ok = payload.summary is not None and payload.summary.success
             status = "ok" if ok else "missed"
         else:
             message = payload.error or "unknown error"

@@ -1,4 +1,4 @@
-"""Campaign files (TOML, DESIGN.md): planners × seeds × grid values → a list of runs.
+"""Campaign files (TOML, docs/scenario.md): planners × seeds × grid values → a list of runs.
 
 ```toml
 scenario = "../scenarios/paper_planar.toml"   # relative to this file
@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from ffplan.errors import FfplanError, ScenarioError
-from ffplan.scenario import _SECTIONS, PLANNERS, Scenario, parse_scenario, read_toml
+from ffplan.scenario import SCENARIO_KEYS, Scenario, parse_scenario, planner_names, read_toml
 
 _TOP_KEYS = {"scenario", "planners", "seeds", "grid", "overrides", "name", "description"}
 _ROBOT_KEYS = ("base_mass_scale", "base_mass", "base_inertia")
@@ -96,7 +96,7 @@ class CampaignSpec:
 
 def grid_keys() -> list[str]:
     """Plain grid keys (``section.key`` forms are accepted too)."""
-    planner = sorted(k for k in _SECTIONS["planner"] if k not in _RUN_PLANNER_KEYS)
+    planner = sorted(k for k in SCENARIO_KEYS["planner"] if k not in _RUN_PLANNER_KEYS)
     return [*_ROBOT_KEYS, *planner]
 
 
@@ -104,7 +104,7 @@ def _target(key: str, where: str) -> tuple[str, str]:
     """(section, key) of a grid or override key."""
     if "." in key:
         sect, name = key.split(".", 1)
-        valid = _SECTIONS.get(sect)
+        valid = SCENARIO_KEYS.get(sect)
         if not valid or name not in valid:
             raise ScenarioError(f"{where}: unknown scenario key {key!r}; use a [planner] key, "
                                 f"{', '.join(_ROBOT_KEYS)}, or section.key with a valid key")
@@ -115,7 +115,7 @@ def _target(key: str, where: str) -> tuple[str, str]:
         return "robot", key
     if key in _RUN_PLANNER_KEYS:
         raise ScenarioError(f"{where}: {key!r} is set by 'planners' / 'seeds', not the grid")
-    if key in _SECTIONS["planner"]:
+    if key in SCENARIO_KEYS["planner"]:
         return "planner", key
     raise ScenarioError(f"{where}: unknown grid key {key!r}; valid: {', '.join(grid_keys())} "
                         "(or section.key)")
@@ -158,39 +158,10 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     for key in data:
         if key not in _TOP_KEYS:
             raise ScenarioError(f"{p}: {key}: unknown key; valid: {', '.join(sorted(_TOP_KEYS))}")
-    scen = data.get("scenario")
-    if not isinstance(scen, str):
-        raise ScenarioError(f"{p}: scenario: missing (the path of a scenario file)")
-    scenario_path = (p.parent / scen).resolve()
-    if not scenario_path.is_file():
-        raise ScenarioError(f"{p}: scenario: file not found: {scenario_path}")
-    try:
-        base_raw = tomllib.loads(scenario_path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ScenarioError(f"{scenario_path}: malformed TOML: {err}") from err
-
-    planners = data.get("planners", ["birrt"])
-    if isinstance(planners, str):
-        planners = [planners]
-    if not isinstance(planners, list) or not planners:
-        raise ScenarioError(f"{p}: planners: expected a non-empty list of {', '.join(PLANNERS)}")
-    for name in planners:
-        if name not in PLANNERS:
-            raise ScenarioError(f"{p}: planners: unknown planner {name!r}; valid: "
-                                f"{', '.join(PLANNERS)}")
-    if len(set(planners)) != len(planners):
-        raise ScenarioError(f"{p}: planners: repeated planner")
+    scenario_path, base_raw = _base_scenario(p, data.get("scenario"))
+    planners = _planners(p, data.get("planners", ["birrt"]))
     seeds = _seeds(data.get("seeds", 1), p)
-
-    grid_raw = data.get("grid", {})
-    if not isinstance(grid_raw, dict):
-        raise ScenarioError(f"{p}: [grid]: expected a table of lists")
-    grid: dict[str, list[Any]] = {}
-    for key, values in grid_raw.items():
-        _target(key, f"{p}: [grid] {key}")
-        if not isinstance(values, list) or not values:
-            raise ScenarioError(f"{p}: [grid] {key}: expected a non-empty list of values")
-        grid[key] = values
+    grid = _grid(p, data.get("grid", {}))
     overrides = data.get("overrides", {})
     if not isinstance(overrides, dict):
         raise ScenarioError(f"{p}: [overrides]: expected a table")
@@ -201,35 +172,82 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     name = data.get("name", p.stem)
     if not isinstance(name, str):
         raise ScenarioError(f"{p}: name: expected a string")
+    spec = CampaignSpec(p.resolve(), name, scenario_path, planners, seeds, grid,
+                        dict(overrides))
+    spec.runs.extend(_runs(p, spec, base_raw))
+    return spec
 
+
+def _base_scenario(p: Path, scen: Any) -> tuple[Path, dict[str, Any]]:
+    """The campaign's scenario file and its TOML table."""
+    if not isinstance(scen, str):
+        raise ScenarioError(f"{p}: scenario: missing (the path of a scenario file)")
+    scenario_path = (p.parent / scen).resolve()
+    if not scenario_path.is_file():
+        raise ScenarioError(f"{p}: scenario: file not found: {scenario_path}")
+    try:
+        return scenario_path, tomllib.loads(scenario_path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{scenario_path}: malformed TOML: {err}") from err
+
+
+def _planners(p: Path, planners: Any) -> list[str]:
+    """``planners``: names of the planner registry, each once."""
+    valid = planner_names()
+    if isinstance(planners, str):
+        planners = [planners]
+    if not isinstance(planners, list) or not planners:
+        raise ScenarioError(f"{p}: planners: expected a non-empty list of {', '.join(valid)}")
+    for name in planners:
+        if name not in valid:
+            raise ScenarioError(f"{p}: planners: unknown planner {name!r}; valid: "
+                                f"{', '.join(valid)}")
+    if len(set(planners)) != len(planners):
+        raise ScenarioError(f"{p}: planners: repeated planner")
+    return list(planners)
+
+
+def _grid(p: Path, grid_raw: Any) -> dict[str, list[Any]]:
+    """``[grid]``: scenario keys and their non-empty lists of values."""
+    if not isinstance(grid_raw, dict):
+        raise ScenarioError(f"{p}: [grid]: expected a table of lists")
+    grid: dict[str, list[Any]] = {}
+    for key, values in grid_raw.items():
+        _target(key, f"{p}: [grid] {key}")
+        if not isinstance(values, list) or not values:
+            raise ScenarioError(f"{p}: [grid] {key}: expected a non-empty list of values")
+        grid[key] = values
+    return grid
+
+
+def _runs(p: Path, spec: CampaignSpec, base_raw: dict[str, Any]) -> list[RunSpec]:
+    """Every combination (planners outermost, then seeds, then the grid), each validated."""
     runs: list[RunSpec] = []
     seen: dict[str, str] = {}
+    grid = spec.grid
     combos = list(itertools.product(*grid.values())) if grid else [()]
-    for planner in planners:
-        for seed in seeds:
-            for combo in combos:
-                values = dict(zip(grid, combo, strict=True))
-                raw = copy.deepcopy(base_raw)
-                _apply(raw, overrides)
-                _apply(raw, values)
-                raw.setdefault("planner", {})
-                raw["planner"]["algorithm"] = planner
-                raw["planner"]["seed"] = seed
-                rid = run_id(planner, seed, values)
-                if rid in seen:
-                    raise ScenarioError(f"{p}: [grid]: values {values} and {seen[rid]} give the "
-                                        f"same run id {rid!r}")
-                seen[rid] = str(values)
-                spec = RunSpec(rid, planner, seed, values, raw, scenario_path)
-                try:
-                    spec.scenario()
-                except FfplanError as err:
-                    detail = ", ".join(f"{k} = {v!r}" for k, v in values.items())
-                    raise ScenarioError(f"{p}: run {rid}{' (' + detail + ')' if detail else ''}:"
-                                        f" {err}") from err
-                runs.append(spec)
-    return CampaignSpec(p.resolve(), name, scenario_path, list(planners), seeds, grid,
-                        dict(overrides), runs)
+    for planner, seed, combo in itertools.product(spec.planners, spec.seeds, combos):
+        values = dict(zip(grid, combo, strict=True))
+        raw = copy.deepcopy(base_raw)
+        _apply(raw, spec.overrides)
+        _apply(raw, values)
+        raw.setdefault("planner", {})
+        raw["planner"]["algorithm"] = planner
+        raw["planner"]["seed"] = seed
+        rid = run_id(planner, seed, values)
+        if rid in seen:
+            raise ScenarioError(f"{p}: [grid]: values {values} and {seen[rid]} give the "
+                                f"same run id {rid!r}")
+        seen[rid] = str(values)
+        run = RunSpec(rid, planner, seed, values, raw, spec.scenario_path)
+        try:
+            run.scenario()
+        except FfplanError as err:
+            detail = ", ".join(f"{k} = {v!r}" for k, v in values.items())
+            raise ScenarioError(f"{p}: run {rid}{' (' + detail + ')' if detail else ''}:"
+                                f" {err}") from err
+        runs.append(run)
+    return runs
 
 
 def _seeds(value: Any, p: Path) -> list[int]:

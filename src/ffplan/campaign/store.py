@@ -25,7 +25,8 @@ from typing import Any
 
 from ffplan.campaign.spec import CampaignSpec
 from ffplan.errors import OutputError, ScenarioError
-from ffplan.outdir import honour_umask, is_run_directory
+from ffplan.run.outdir import honour_umask, is_run_directory
+from ffplan.run.summary import RunSummary
 
 MANIFEST = "campaign.json"
 LOCK = ".lock"
@@ -144,16 +145,26 @@ class CampaignStore:
 
     def is_finished(self, run_id: str) -> bool:
         """Whether the run's directory is in place with a readable ffplan summary."""
-        return is_run_directory(self.run_dir(run_id))
+        if not is_run_directory(self.run_dir(run_id)):
+            return False
+        try:
+            self.summary(run_id)
+        except OutputError:
+            return False
+        return True
 
-    def summary(self, run_id: str) -> dict[str, Any]:
-        """summary.json of a finished run."""
+    def summary(self, run_id: str) -> RunSummary:
+        """summary.json of a finished run.
+
+        Raises:
+            OutputError: unreadable, or not an ffplan summary.
+        """
         path = self.run_dir(run_id) / "summary.json"
         try:
             data = json.loads(path.read_text())
         except (OSError, ValueError) as err:
             raise OutputError(f"{path} is not readable: {err}") from err
-        return data if isinstance(data, dict) else {}
+        return RunSummary.from_json(data, str(path))
 
     def install(self, run_id: str, files: dict[str, bytes]) -> Path:
         """Write a run directory atomically (temporary sibling, then one rename)."""

@@ -18,8 +18,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ffplan.bases import base_kind
 from ffplan.campaign.results import RunRecord
 from ffplan.campaign.spec import CampaignSpec
+from ffplan.run.summary import RunSummary
 
 PLANNER_TITLES = {
     "birrt": "Bi-directional RRT",
@@ -29,7 +31,7 @@ PLANNER_TITLES = {
 _UNCORR_EE = "uncorrected_end_effector_error_m"
 _UNCORR_ATT = "uncorrected_base_attitude_error_deg"
 
-Getter = Callable[[dict[str, Any]], float | None]
+Getter = Callable[[RunSummary], float | None]
 
 
 def as_float(value: Any) -> float | None:
@@ -48,7 +50,7 @@ def _key(name: str) -> Getter:
 
 
 def _index(name: str, i: int, scale: float = 1.0) -> Getter:
-    def get(s: dict[str, Any]) -> float | None:
+    def get(s: RunSummary) -> float | None:
         v = s.get(name)
         if not isinstance(v, list) or len(v) <= i:
             return None
@@ -128,7 +130,7 @@ def _att_error_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int
 
 def _pose_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
     """Final end-effector position and its error, final attitude and its error (deg)."""
-    planar = all(r.summary.get("base", "planar") == "planar" for r in records)
+    planar = all(base_kind(r.summary.base).workspace_dim == 2 for r in records)
     rows: list[tuple[str, Getter, int]] = [
         (f"End-effector position {axis} (m)", _index("final_end_effector", i), 4)
         for i, axis in enumerate("XY" if planar else "XYZ")]
@@ -145,7 +147,7 @@ def _pose_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
 def _count_row(groups: Sequence[Sequence[RunRecord]]) -> list[str]:
     cells = []
     for g in groups:
-        ok = sum(1 for r in g if r.summary.get("success"))
+        ok = sum(1 for r in g if r.summary.success)
         cells.append(f"{len(g)} ({ok})")
     return ["Runs (within tolerance)", *cells]
 
@@ -177,7 +179,7 @@ def table_iv(records: Sequence[RunRecord]) -> Table | None:
     sizes = sorted({int(v) for v in _values(runs, _key("n_vertices"))})
     if not runs or not sizes:
         return None
-    groups = [[r for r in runs if as_float(r.summary.get("n_vertices")) == n] for n in sizes]
+    groups = [[r for r in runs if as_float(r.summary.n_vertices) == n] for n in sizes]
     header = ["Quantity", "", *(f"{n:,}" for n in sizes)]
     rows = [["Runs (within tolerance)", "", *_count_row(groups)[1:]]]
     quantities: list[tuple[str, Getter, int]] = [
@@ -235,7 +237,7 @@ def runs_table(records: Sequence[RunRecord]) -> Table:
         if uncorr:
             cells += [(_UNCORR_EE, 5), (_UNCORR_ATT, 4)]
         cells += [("planning_time_s", 1), ("total_time_s", 1)]
-        row = [r.spec.run_id, "yes" if r.summary.get("success") else "no",
+        row = [r.spec.run_id, "yes" if r.summary.success else "no",
                *(fmt_value(as_float(r.summary.get(k)), digits) for k, digits in cells)]
         rows.append(row)
     return Table("All runs", header, rows)

@@ -1,6 +1,6 @@
 """One campaign run, as executed by a worker process (local pool or Dask worker).
 
-The worker plans, writes the run directory with :func:`ffplan.output.write_run` into a private
+The worker plans, writes the run directory with :func:`ffplan.run.rundir.write_run` into a private
 temporary folder and sends the files back as bytes, so the client alone writes into the
 campaign directory (a Dask worker need not share its filesystem). Every failure comes back as
 a message, never as an exception that would stop the other runs.
@@ -22,9 +22,9 @@ import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from ffplan.campaign.spec import RunSpec
+from ffplan.run.summary import RunSummary
 
 _PREFIX = "ffplan-"
 #: the private folder of the run in progress in this process (removed by the watchdog too)
@@ -51,7 +51,7 @@ class RunPayload:
     Attributes:
         run_id: the run.
         files: relative path → content of the run directory (None when the run failed).
-        summary: summary.json as a dict (None when the run failed).
+        summary: the run summary (None when the run failed).
         error: what went wrong, when it did.
         wall_s: wall time of the run in the worker, s.
         host: worker host name.
@@ -59,7 +59,7 @@ class RunPayload:
 
     run_id: str
     files: dict[str, bytes] | None = None
-    summary: dict[str, Any] | None = None
+    summary: RunSummary | None = None
     error: str | None = None
     wall_s: float = 0.0
     host: str = field(default_factory=lambda: os.uname().nodename)
@@ -68,9 +68,9 @@ class RunPayload:
 def execute_run(task: RunTask) -> RunPayload:
     """Plan one run and pack its run directory."""
     from ffplan.errors import FfplanError
-    from ffplan.output import write_run
-    from ffplan.pipeline import plan
-    from ffplan.preflight import preflight
+    from ffplan.run.plan import plan
+    from ffplan.run.rundir import write_run
+    from ffplan.scenario.preflight import preflight
 
     t0 = time.perf_counter()
     spec = task.spec

@@ -1,4 +1,4 @@
-"""Collision checking: coal geometry (default) and the paper's point test (Algorithm 3)."""
+"""Collision checking: coal geometry (default) and the paper's point method (Algorithm 3)."""
 
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle
 from ffplan.collision.scene import CollisionOptions, CollisionScene, base_pose

@@ -35,8 +35,14 @@ class Obstacle:
         length: cylinder / capsule length along the local z axis (m).
         file: mesh file (STL/OBJ/DAE) for ``mesh``.
         scale: mesh scale factors.
-        planar: the obstacle is a prism across the plane z = 0.
         name: label used in messages and replays.
+        prism_height_m: set for the obstacles of a planar scenario, shapes of the plane z = 0:
+            their extent (m) across the plane, as prisms. A sphere becomes a disc of this
+            height (boxes and cylinders carry it in ``size`` and ``length``). None: a 3D
+            obstacle.
+
+    The constructor also takes ``planar`` (after ``scale``, compatibility): True sets
+    ``prism_height_m`` to :data:`PLANAR_PRISM_HEIGHT`.
     """
 
     shape: str
@@ -47,8 +53,29 @@ class Obstacle:
     length: float | None = None
     file: Path | None = None
     scale: FloatArray | None = None
-    planar: bool = False
     name: str = "obstacle"
+    prism_height_m: float | None = None
+
+    def __init__(self, shape: str, center: FloatArray, rotation_zyx: FloatArray,
+                 size: FloatArray | None = None, radius: float | None = None,
+                 length: float | None = None, file: Path | None = None,
+                 scale: FloatArray | None = None, planar: bool = False, name: str = "obstacle",
+                 prism_height_m: float | None = None) -> None:
+        # compatibility: the ``planar`` keyword (and property below), in the old position;
+        # remove both, and this __init__, when scenario/fields.py, viz/scene.py and
+        # tests/collision/test_point_method.py use ``prism_height_m``
+        if planar and prism_height_m is None:
+            prism_height_m = PLANAR_PRISM_HEIGHT
+        values = {"shape": shape, "center": center, "rotation_zyx": rotation_zyx, "size": size,
+                  "radius": radius, "length": length, "file": file, "scale": scale,
+                  "name": name, "prism_height_m": prism_height_m}
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+
+    @property
+    def planar(self) -> bool:
+        """Whether the obstacle is a prism across the plane z = 0 (compatibility, see above)."""
+        return self.prism_height_m is not None
 
     @property
     def rotation(self) -> FloatArray:
@@ -66,8 +93,8 @@ class Obstacle:
             return coal.Box(*[float(s) for s in self.size])
         if self.shape == "sphere":
             assert self.radius is not None
-            if self.planar:
-                return coal.Cylinder(float(self.radius), PLANAR_PRISM_HEIGHT)
+            if self.prism_height_m is not None:
+                return coal.Cylinder(float(self.radius), float(self.prism_height_m))
             return coal.Sphere(float(self.radius))
         if self.shape == "cylinder":
             assert self.radius is not None and self.length is not None
@@ -100,3 +127,4 @@ def load_mesh(file: Path, scale: FloatArray | None = None) -> coal.CollisionGeom
     if mesh.num_tris < 1 or not np.all(np.isfinite(np.asarray(mesh.vertices()))):
         raise ValueError(f"{file} holds no usable triangle")
     return mesh
+

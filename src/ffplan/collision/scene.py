@@ -10,10 +10,12 @@ import pinocchio as pin
 
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.obstacles import Obstacle
-from ffplan.collision.point_test import box_frames, link_points, points_in_boxes
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
+from ffplan.collision.point_method import box_frames, link_points, points_in_boxes
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
+
+#: the collision checkers: coal's exact geometry, or the paper's point method (Algorithm 3)
+COLLISION_METHODS = ("coal", "points")
 
 
 @dataclass(frozen=True)
@@ -23,7 +25,8 @@ class CollisionOptions:
     Attributes:
         method: ``"coal"`` (exact geometry, the default) or ``"points"`` (Algorithm 3).
         h_rrt: sections per link for the point test.
-        self_collision: also check pairs of non-adjacent bodies of the chaser.
+        self_collision: also check pairs of non-adjacent bodies of the chaser (None: as the
+            base kind says: on for free-flying 3D arms, off in the plane).
         base_vs_obstacles: also check the satellite body against the obstacles.
         margin_m: clearance (m) the planner keeps from obstacles while growing the trees
             (coal only); the final trajectory check uses zero margin. A small margin absorbs
@@ -36,9 +39,9 @@ class CollisionOptions:
 
     method: str = "coal"
     h_rrt: int = 10
-    self_collision: bool = False
+    self_collision: bool | None = None
     base_vs_obstacles: bool = True
-    margin_m: float = 0.0
+    margin_m: float = 0.005
     convex_hulls: bool = True
 
 
@@ -74,8 +77,32 @@ class CollisionScene:
         self.obstacles = list(obstacles)
         self.options = options or CollisionOptions()
         self.n_threads = n_threads
+        chosen = self.options.self_collision
+        self.self_collision = chaser.kind.self_collision_default if chosen is None else chosen
+        if self.options.method not in COLLISION_METHODS:
+            raise ValueError(f"unknown collision method '{self.options.method}'; "
+                             f"valid: {', '.join(COLLISION_METHODS)}")
         model = chaser.model
-        gm = chaser.collision_model.copy()
+        gm, self.obstacle_ids = self._geometry_model()
+        self.geometry_model = gm
+        self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
+        self.margin_pool = self._margin_pool() if self.options.margin_m > 0.0 else None
+        self.data = model.createData()
+        self.geometry_data = gm.createData()
+        self.kinematics = BatchKinematics(model, chaser.kind)
+        self._point_setup = None
+        if self.options.method == "points" and self.obstacles:
+            self._point_setup = box_frames(self.obstacles)
+        # chain of the point test: joint origins of the arm, then the end effector
+        frame = model.frames[chaser.ee_frame_id]
+        self._chain_joints = [*range(2, model.njoints), int(frame.parentJoint)]
+        offsets = [np.zeros(3)] * (model.njoints - 2) + [np.array(frame.placement.translation)]
+        self._chain_offsets = np.array(offsets)
+
+    def _geometry_model(self) -> tuple[pin.GeometryModel, list[int]]:
+        """The chaser's geometry plus the obstacles, with the pairs to check; obstacle ids."""
+        model = self.chaser.model
+        gm = self.chaser.collision_model.copy()
         robot_ids = list(range(gm.ngeoms))
         if self.options.convex_hulls:
             for go in gm.geometryObjects:
@@ -90,40 +117,27 @@ class CollisionScene:
                 continue
             for o in obstacle_ids:
                 gm.addCollisionPair(pin.CollisionPair(i, o))
-        if self.options.self_collision:
+        if self.self_collision:
             for a in robot_ids:
                 for b in robot_ids:
                     ja = gm.geometryObjects[a].parentJoint
                     jb = gm.geometryObjects[b].parentJoint
                     if a < b and not _adjacent(model, ja, jb):
                         gm.addCollisionPair(pin.CollisionPair(a, b))
-        self.geometry_model = gm
-        self.obstacle_ids = obstacle_ids
-        self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
-        self.margin_pool = None
-        if self.options.margin_m > 0.0:
-            self.margin_pool = pin.GeometryPool(model, gm, max(1, n_threads))
-            obstacle_set = set(obstacle_ids)
-            near_obstacle = [pair.first in obstacle_set or pair.second in obstacle_set
-                             for pair in gm.collisionPairs]
-            for gd in self.margin_pool.getGeometryDatas():
-                # the clearance is kept from obstacles only; self-collision pairs use none
-                for req, keep in zip(gd.collisionRequests, near_obstacle, strict=True):
-                    req.security_margin = self.options.margin_m if keep else 0.0
-        self.data = model.createData()
-        self.geometry_data = gm.createData()
-        self.kinematics = BatchKinematics(model)
-        self._point_setup = None
-        if self.options.method == "points" and self.obstacles:
-            self._point_setup = box_frames(self.obstacles)
-        elif self.options.method not in ("coal", "points"):
-            raise ValueError(f"unknown collision method '{self.options.method}'; "
-                             "valid: coal, points")
-        # chain of the point test: joint origins of the arm, then the end effector
-        frame = model.frames[chaser.ee_frame_id]
-        self._chain_joints = [*range(2, model.njoints), int(frame.parentJoint)]
-        offsets = [np.zeros(3)] * (model.njoints - 2) + [np.array(frame.placement.translation)]
-        self._chain_offsets = np.array(offsets)
+        return gm, obstacle_ids
+
+    def _margin_pool(self) -> pin.GeometryPool:
+        """A pool whose obstacle pairs count distances below ``margin_m`` as collisions."""
+        gm = self.geometry_model
+        pool = pin.GeometryPool(self.chaser.model, gm, max(1, self.n_threads))
+        obstacle_set = set(self.obstacle_ids)
+        near_obstacle = [pair.first in obstacle_set or pair.second in obstacle_set
+                         for pair in gm.collisionPairs]
+        for gd in pool.getGeometryDatas():
+            # the clearance is kept from obstacles only; self-collision pairs use none
+            for req, keep in zip(gd.collisionRequests, near_obstacle, strict=True):
+                req.security_margin = self.options.margin_m if keep else 0.0
+        return pool
 
     @property
     def n_pairs(self) -> int:
@@ -142,14 +156,14 @@ class CollisionScene:
         """
         q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
         if self.options.method == "points":
-            return self._point_test(q)
+            return self._points_collide(q)
         if self.n_pairs == 0:
             return np.zeros(q.shape[0], dtype=bool)
         pool = self.margin_pool if with_margin and self.margin_pool is not None else self.pool
         res = pin.computeCollisionsInParallel(self.n_threads, pool, q.T, True)
         return np.asarray(res, dtype=bool)
 
-    def _point_test(self, q: FloatArray) -> BoolArray:
+    def _points_collide(self, q: FloatArray) -> BoolArray:
         if self._point_setup is None:
             return np.zeros(q.shape[0], dtype=bool)
         chaser = self.chaser
@@ -159,7 +173,7 @@ class CollisionScene:
         chain = p[:, None, :] + np.einsum("bij,bpj->bpi", R, pts_base)
         points = link_points(chain, self.options.h_rrt)
         corners, edges, edge_sq = self._point_setup
-        return points_in_boxes(points, corners, edges, edge_sq, planar=chaser.base == "planar")
+        return points_in_boxes(points, corners, edges, edge_sq, chaser.kind.workspace_dim)
 
     def min_distance(self, q: FloatArray) -> float:
         """Smallest distance (m) over the checked pairs at one configuration; < 0 penetrates."""
@@ -189,7 +203,7 @@ class CollisionScene:
         """Names of the colliding pairs at one configuration (for messages)."""
         q = np.asarray(q, dtype=float)
         if self.options.method == "points":
-            return ["link (point test)"] if bool(self._point_test(q[None, :])[0]) else []
+            return ["link (point test)"] if bool(self._points_collide(q[None, :])[0]) else []
         pin.updateGeometryPlacements(
             self.chaser.model, self.data, self.geometry_model, self.geometry_data, q
         )
@@ -206,9 +220,5 @@ class CollisionScene:
 
 def base_pose(chaser: ChaserModel, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Base rotation (B, 3, 3) and position (B, 3) from a batch of configurations."""
-    q = np.atleast_2d(q)
-    if chaser.base == "planar":
-        R = yaw_to_matrix(np.arctan2(q[:, 3], q[:, 2]))
-        p = np.concatenate([q[:, 0:2], np.zeros((q.shape[0], 1))], axis=1)
-        return R, p
-    return quat_to_matrix(q[:, 3:7]), q[:, 0:3].copy()
+    position, g = chaser.kind.split_q(np.atleast_2d(q))
+    return chaser.kind.matrix(g), np.array(position)

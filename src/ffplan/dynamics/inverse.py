@@ -1,4 +1,4 @@
-"""Mass and Coriolis matrices and the zero-base-wrench inverse dynamics (eq. 13–17)."""
+"""Mass matrix, forward dynamics and the zero-base-wrench inverse dynamics (eq. 13–17)."""
 
 from __future__ import annotations
 
@@ -14,12 +14,6 @@ def mass_matrix(chaser: ChaserModel, q: FloatArray) -> FloatArray:
     data = chaser.model.createData()
     M = np.array(pin.crba(chaser.model, data, q))
     return np.triu(M) + np.triu(M, 1).T
-
-
-def coriolis_matrix(chaser: ChaserModel, q: FloatArray, v: FloatArray) -> FloatArray:
-    """C(q_v, q_p) of eq. 13/16 via ``pin.computeCoriolisMatrix``."""
-    data = chaser.model.createData()
-    return np.array(pin.computeCoriolisMatrix(chaser.model, data, q, v))
 
 
 def forward_dynamics(
@@ -62,8 +56,7 @@ def joint_torques(
     dtheta = np.atleast_2d(dtheta)
     ddtheta = np.atleast_2d(ddtheta)
     # the zero-momentum base twist of every sample in one batched call (base frame)
-    V = BatchKinematics(model).momentum_map(theta)
-    V = V[:, [0, 1, 5]] if chaser.base == "planar" else V
+    V = BatchKinematics(model, chaser.kind).momentum_map(theta)[:, chaser.kind.momentum_rows]
     v_base = np.einsum("bij,bj->bi", V, dtheta)
     N = theta.shape[0]
     f = np.empty((N, model.nv))

@@ -68,7 +68,7 @@ class BatchPropagator:
         self.nvb = chaser.nv_base
         self.nqb = chaser.nq_base
         self.n = chaser.n_joints
-        self.planar = chaser.base == "planar"
+        self.kernel_code = chaser.kind.kernel_code  # the base kind as the kernels take it
         self._buffers_by_size: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.evaluations = 0
         self._no_torque = np.zeros((1, self.n))  # the bang-bang argument in damping stages
@@ -102,7 +102,7 @@ class BatchPropagator:
         a = np.empty((batch, nv))
         pin.abaInParallel(self.n_threads, self.pool, q.T, vc.T, tau.T, a.T)
         self.evaluations += batch
-        return _rk4.derivative_rows(x, a, self.n, nv, self.nvb, self.planar)
+        return _rk4.derivative_rows(x, a, self.n, nv, self.nvb, self.kernel_code)
 
     def _step_packed(self, x: FloatArray, h: FloatArray, tau_bang: FloatArray | None,
                      damp: FloatArray) -> FloatArray:
@@ -110,7 +110,8 @@ class BatchPropagator:
         k2 = self._derivative(_rk4.stage(x, h, 0.5, k1), tau_bang, damp)
         k3 = self._derivative(_rk4.stage(x, h, 0.5, k2), tau_bang, damp)
         k4 = self._derivative(_rk4.stage(x, h, 1.0, k3), tau_bang, damp)
-        return _rk4.combine(x, h, k1, k2, k3, k4, self.n + self.model.nv, self.planar)
+        return _rk4.combine(x, h, k1, k2, k3, k4, self.n + self.model.nv,
+                            self.kernel_code)
 
     def propagate(
         self,

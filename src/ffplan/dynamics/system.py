@@ -1,4 +1,9 @@
-"""The free-floating satellite–manipulator system as a planning system (the planner protocol).
+"""The free-floating satellite–manipulator system in the planner's roles (ffplan.planning.roles).
+
+One object is the state space (sampling, eq. 21 and its embedding), the control set (the 2^n
+bang-bang sign vectors, or a random subset drawn from the planner's generator), the recording
+propagator (RK4 under the paper's control law) and the validity checker (eq. 23 and
+collisions).
 
 A vertex state is one flat vector ``[θ (n), v (nv), att (1|4)]``: joint positions, Pinocchio's
 velocity (base twist in CS_s, then θ̇) and the base attitude (planar yaw ψ, or a quaternion).
@@ -9,23 +14,17 @@ integration accuracy, and ABA needs it).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.scene import CollisionScene
-from ffplan.bases.rotations import (
-    quat_geodesic,
-    quat_to_matrix,
-    sample_rotations_in_ball,
-    yaw_to_matrix,
-)
 from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
+from ffplan.planning.roles import EmbeddingSpec
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
-
-_TWO_PI = 2.0 * np.pi
 
 
 @dataclass(frozen=True)
@@ -39,11 +38,11 @@ class SystemOptions:
         g_rrt: damping gain G_RRT (N·m·s/rad, negative).
         zeta: eq. 21 weights on ‖Δω_s‖, ‖Δθ̇‖, the attitude distance and ‖Δθ‖.
         attitude_range_rad: random attitudes are uniform within this geodesic distance of the
-            mid attitude between start and goal (π: all attitudes).
+            mid attitude between start and goal (π: all attitudes; default 60°).
         joint_rate_range: random joint rates are uniform in ±this (rad/s).
         omega_range: random satellite rates are uniform in ±this per axis (rad/s).
         control_subset: when > 0 and < 2^n, try this many random bang-bang sign vectors per
-            extension instead of all 2^n.
+            extension instead of all 2^n (drawn from the planner's generator).
     """
 
     k_rk: int = 10
@@ -51,7 +50,7 @@ class SystemOptions:
     u_rrt_nm: float = 0.5
     g_rrt: float = -5.0
     zeta: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)
-    attitude_range_rad: float = np.pi
+    attitude_range_rad: float = math.radians(60.0)
     joint_rate_range: float = 1.0
     omega_range: float = 0.1
     control_subset: int = 0
@@ -79,6 +78,7 @@ class FreeFloatingSystem:
         n_threads: int | None = None,
     ) -> None:
         self.chaser = chaser
+        self.kind = chaser.kind
         self.scene = scene
         self.r_cm = np.asarray(r_cm, dtype=float)
         self.options = options
@@ -86,15 +86,13 @@ class FreeFloatingSystem:
         self.kinematics = BatchKinematics(chaser.model)
         self.n = chaser.n_joints
         self.nv = chaser.model.nv
-        self.planar = chaser.base == "planar"
-        self.na = 1 if self.planar else 4
+        self.na = self.kind.n_coords
         self.dim = self.n + self.nv + self.na
         self.control_dim = self.n
         self.lower = chaser.lower_limits
         self.upper = chaser.upper_limits
         self.attitude_center = np.asarray(attitude_center, dtype=float).reshape(-1)
-        self.signs = bang_bang_signs(self.n)
-        self._subset_rng = np.random.default_rng(0)
+        self.signs = bang_bang_signs(self.n)  # the control set: every bang-bang sign vector
         if options.k_rk % 2:
             raise ValueError("k_rk must be even (half bang-bang, half damping)")
 
@@ -117,24 +115,14 @@ class FreeFloatingSystem:
 
     def omega_inertial(self, s: FloatArray) -> FloatArray:
         """ω_s in CS_ine (…, 1|3)."""
-        v = self.velocity(s)
-        if self.planar:
-            return v[..., 2:3]
-        R = quat_to_matrix(self.attitude(s))
-        return np.einsum("...ij,...j->...i", R, v[..., 3:6])
+        g = self.kind.element(self.attitude(s))
+        return self.kind.omega_world(g, self.velocity(s)[..., self.kind.omega_rows])
 
     def rotation(self, s: FloatArray) -> FloatArray:
         """Base rotation matrices (…, 3, 3)."""
-        att = self.attitude(s)
-        return yaw_to_matrix(att[..., 0]) if self.planar else quat_to_matrix(att)
+        return self.kind.matrix(self.kind.element(self.attitude(s)))
 
-    # -- protocol ---------------------------------------------------------------------
-    @property
-    def n_controls(self) -> int:
-        """Candidate controls per extension (2^n, or the configured subset)."""
-        k = self.options.control_subset
-        return k if 0 < k < len(self.signs) else len(self.signs)
-
+    # -- state space ------------------------------------------------------------------
     def sample(self, rng: np.random.Generator, count: int) -> FloatArray:
         """Random states, shape (count, dim).
 
@@ -142,26 +130,21 @@ class FreeFloatingSystem:
         within ``attitude_range_rad`` of the mid attitude (uniform on SO(3) restricted to a
         geodesic ball in 3D).
         """
-        o = self.options
+        o, kind = self.options, self.kind
         theta = rng.uniform(self.lower, self.upper, size=(count, self.n))
         v = np.zeros((count, self.nv))
         v[:, self.nv - self.n :] = rng.uniform(-o.joint_rate_range, o.joint_rate_range,
                                                size=(count, self.n))
-        if self.planar:
-            psi = self.attitude_center[0] + rng.uniform(-1.0, 1.0, count) * o.attitude_range_rad
-            att = psi[:, None]
-            v[:, 2] = rng.uniform(-o.omega_range, o.omega_range, count)
-        else:
-            att = sample_rotations_in_ball(rng, self.attitude_center, o.attitude_range_rad, count)
-            v[:, 3:6] = rng.uniform(-o.omega_range, o.omega_range, size=(count, 3))
-        return self.pack(theta, v, att)
+        g = kind.sample_ball(rng, kind.element(self.attitude_center), o.attitude_range_rad,
+                             count)
+        v[:, kind.omega_rows] = rng.uniform(-o.omega_range, o.omega_range,
+                                            size=(count, kind.tangent_dim))
+        return self.pack(theta, v, kind.coords(g))
 
     def attitude_distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Geodesic attitude distance (rad) between states."""
-        if self.planar:
-            delta = self.attitude(a)[..., 0] - self.attitude(b)[..., 0]
-            return np.abs(delta - _TWO_PI * np.round(delta / _TWO_PI))
-        return quat_geodesic(self.attitude(a), self.attitude(b))
+        kind = self.kind
+        return kind.distance(kind.element(self.attitude(a)), kind.element(self.attitude(b)))
 
     def distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Eq. 21: ζ1‖Δω_s‖ + ζ2‖Δθ̇‖ + ζ3·angle(ΔΘ_s) + ζ4‖Δθ‖, broadcasting."""
@@ -179,96 +162,107 @@ class FreeFloatingSystem:
         return d
 
     @property
-    def embed_groups(self) -> list[int]:
-        """Sizes of :meth:`embed`'s groups, one per non-zero term of eq. 21, in its order."""
-        z1, z2, z3, z4 = self.options.zeta
-        groups = [self.n]
-        if z3:
-            groups.append(2 if self.planar else 9)
-        if z2:
-            groups.append(self.n)
-        if z1:
-            groups.append(1 if self.planar else 3)
-        return groups
-
-    @property
-    def n_threads(self) -> int:
-        """Threads of the batched dynamics, also used by the trees' nearest-neighbour queries."""
-        return self.propagator.n_threads
-
-    @property
-    def embed_kinds(self) -> list[str]:
-        """How each of :meth:`embed`'s groups gives its term of eq. 21 exactly.
+    def embedding(self) -> EmbeddingSpec:
+        """:meth:`embed`'s groups, one per non-zero term of eq. 21 in its order, and their kinds.
 
         The joint position, joint rate and angular velocity terms are the group norms
         ("euclidean"); the attitude term is the angle between the embedded ψ ("circle") or the
         embedded rotation matrices ("rotation"), so the nearest-neighbour search can compute
-        eq. 21 on the embeddings alone.
+        eq. 21 on the embeddings alone, with the threads of the batched dynamics.
         """
         z1, z2, z3, _ = self.options.zeta
-        kinds = ["euclidean"]
+        terms = [(self.n, "euclidean")]
         if z3:
-            kinds.append("circle" if self.planar else "rotation")
-        kinds += ["euclidean"] * (bool(z2) + bool(z1))
-        return kinds
+            terms.append((self.kind.embed_size, self.kind.embed_kind))
+        if z2:
+            terms.append((self.n, "euclidean"))
+        if z1:
+            terms.append((self.kind.tangent_dim, "euclidean"))
+        return EmbeddingSpec(tuple(g for g, _ in terms), tuple(k for _, k in terms),
+                             self.propagator.n_threads)
 
     def embed(self, s: FloatArray) -> FloatArray:
         """Euclidean embedding whose distances never exceed eq. 21's (for exact NN search).
 
         Each term's group is scaled by its ζ; the attitude is embedded as (cos ψ, sin ψ) or
         R/√2, whose chord 2·sin(Δ/2) ≤ Δ; so each group's Euclidean distance is at most its
-        term (:attr:`embed_groups`), and √(Σ a_k²) ≤ Σ a_k for the whole.
+        term (:attr:`embedding`), and √(Σ a_k²) ≤ Σ a_k for the whole.
         """
         z1, z2, z3, z4 = self.options.zeta
         parts = [z4 * self.theta(s)]
         if z3:
-            if self.planar:
-                psi = self.attitude(s)[..., 0]
-                parts.append(z3 * np.stack([np.cos(psi), np.sin(psi)], axis=-1))
-            else:
-                R = quat_to_matrix(self.attitude(s))
-                parts.append(z3 * R.reshape(R.shape[:-2] + (9,)) / np.sqrt(2.0))
+            parts.append(z3 * self.kind.embed(self.kind.element(self.attitude(s))))
         if z2:
             parts.append(z2 * self.velocity(s)[..., self.nv - self.n :])
         if z1:
             parts.append(z1 * self.omega_inertial(s))
         return np.concatenate(parts, axis=-1)
 
-    def control_signs(self, count: int) -> FloatArray:
-        """Sign vectors for ``count`` extensions: (count, n_controls, n)."""
+    # -- control set ------------------------------------------------------------------
+    @property
+    def n_controls(self) -> int:
+        """Candidate controls per extension (2^n, or the configured subset)."""
+        k = self.options.control_subset
+        return k if 0 < k < len(self.signs) else len(self.signs)
+
+    def draw_controls(self, rng: np.random.Generator, count: int) -> FloatArray:
+        """Sign vectors for ``count`` extensions: (count, n_controls, n).
+
+        All 2^n without drawing from ``rng`` (the paper); a subset is a random choice per
+        extension drawn from ``rng``, the planner's generator.
+        """
         k = self.n_controls
         if k == len(self.signs):
             return np.broadcast_to(self.signs, (count, k, self.n))
-        pick = np.argsort(self._subset_rng.random((count, len(self.signs))), axis=1)[:, :k]
+        pick = np.argsort(rng.random((count, len(self.signs))), axis=1)[:, :k]
         return self.signs[pick]
 
-    def propagate(
-        self, states: FloatArray, direction: FloatArray, signs: FloatArray | None = None
-    ) -> tuple[FloatArray, FloatArray]:
+    # -- propagator -------------------------------------------------------------------
+    def _integrate(self, states: FloatArray, direction: FloatArray, controls: FloatArray,
+                   record: bool) -> tuple[BatchState, list[BatchState]]:
+        """RK4 under the control law from states (M, dim), one sign vector (M, n) each."""
+        start = BatchState(self.theta(states).copy(), self.velocity(states).copy(),
+                           self.attitude(states).copy())
+        o = self.options
+        dt = np.asarray(direction, dtype=float) * o.t_rk_s
+        return self.propagator.propagate(start, controls, dt, o.k_rk, o.u_rrt_nm, o.g_rrt,
+                                         record=record)
+
+    def propagate(self, states: FloatArray, direction: FloatArray, controls: FloatArray
+                  ) -> tuple[FloatArray, FloatArray]:
         """Candidates of every start state under each control (Alg. 2 l. 2–3).
 
         Args:
             states: (B, dim) start states.
             direction: (B,) +1 forward in time (tree A), −1 backward (tree B).
-            signs: optional (B, k, n) sign vectors; default all 2^n (or a random subset).
+            controls: (B, k, n) sign vectors.
 
         Returns:
-            candidates (B, k, dim) and the sign vectors used (B, k, n).
+            candidates (B, k, dim) and the sign vectors (B, k, n).
         """
-        B = states.shape[0]
-        if signs is None:
-            signs = self.control_signs(B)
-        k = signs.shape[1]
-        rep = np.repeat(states, k, axis=0)
-        start = BatchState(self.theta(rep).copy(), self.velocity(rep).copy(),
-                           self.attitude(rep).copy())
-        dt = np.repeat(np.asarray(direction, dtype=float), k) * self.options.t_rk_s
-        o = self.options
-        end, _ = self.propagator.propagate(start, signs.reshape(B * k, self.n), dt, o.k_rk,
-                                           o.u_rrt_nm, o.g_rrt)
-        cand = self.pack(end.theta, end.v, end.att).reshape(B, k, self.dim)
-        return cand, np.asarray(signs)
+        B, k = controls.shape[:2]
+        end, _ = self._integrate(np.repeat(states, k, axis=0), np.repeat(direction, k),
+                                 controls.reshape(B * k, self.n), record=False)
+        return self.pack(end.theta, end.v, end.att).reshape(B, k, self.dim), np.asarray(controls)
 
+    @property
+    def record_step_s(self) -> float:
+        """Time between recorded states: the RK4 step t_RK, s."""
+        return self.options.t_rk_s
+
+    def record(self, states: FloatArray, direction: FloatArray, controls: FloatArray
+               ) -> FloatArray:
+        """States after each of the k_RK RK4 steps of every edge, (B, k_RK, dim).
+
+        Args:
+            states: (B, dim) start states.
+            direction: (B,) time direction per edge.
+            controls: (B, n) the sign vector of each edge.
+        """
+        _, hist = self._integrate(states, direction, controls, record=True)
+        return np.stack([self.pack(h.theta, h.v, h.att) for h in hist[1:]], axis=1)
+
+    # -- validity ---------------------------------------------------------------------
     def configurations(self, s: FloatArray) -> FloatArray:
         """Pinocchio q (M, nq) of states with the base placed by the fixed CoM (eq. 18)."""
         s = np.atleast_2d(s)
@@ -276,12 +270,17 @@ class FreeFloatingSystem:
         com = self.kinematics.center_of_mass(theta)
         R = self.rotation(s)
         p = self.r_cm[None, :] - np.einsum("bij,bj->bi", R, com)
-        att = self.attitude(s)
-        if self.planar:
-            base = np.concatenate([p[:, :2], np.cos(att), np.sin(att)], axis=1)
-        else:
-            base = np.concatenate([p, att], axis=1)
+        base = self.kind.root_q(p, self.kind.element(self.attitude(s)))
         return np.concatenate([base, theta], axis=1)
+
+    def end_effector_positions(self, s: FloatArray) -> FloatArray:
+        """End-effector positions in CS_ine (M, 3) of states (M, dim), m (the RRT's score)."""
+        frame = self.chaser.model.frames[self.chaser.ee_frame_id]
+        theta = self.theta(s)
+        pts = self.kinematics.points(theta, [int(frame.parentJoint)],
+                                     np.array([frame.placement.translation]))[:, 0]
+        com = self.kinematics.center_of_mass(theta)
+        return self.r_cm + np.einsum("bij,bj->bi", self.rotation(s), pts - com)
 
     def within_limits(self, s: FloatArray) -> BoolArray:
         """Eq. 23: θ_min < θ < θ_max for every joint."""

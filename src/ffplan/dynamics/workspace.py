@@ -26,7 +26,6 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
-from ffplan.bases.rotations import quat_rate
 from ffplan.dynamics.state import momentum_map
 from ffplan.dynamics.system import FreeFloatingSystem
 
@@ -75,8 +74,8 @@ class ChaserWorkspace:
         for request in self.geometry_data.distanceRequests:
             request.gjk_tolerance = gjk_tolerance_m
         self.n_joints = system.n
-        self.planar = system.planar
-        self.workspace_dim = 2 if self.planar else 3
+        self.kind = system.chaser.kind
+        self.workspace_dim = self.kind.workspace_dim
         self.lower = np.asarray(system.lower, dtype=float)
         self.upper = np.asarray(system.upper, dtype=float)
         self.nvb = self.chaser.nv_base
@@ -166,7 +165,7 @@ class ChaserWorkspace:
         tau = np.zeros(self.model.nv)
         tau[self.nvb :] = tau_joints
         a = np.array(pin.aba(self.model, self.data, q, v, tau))
-        datt = v[2:3] if self.planar else quat_rate(att, v[3:6])
+        datt = self.kind.coords_rate(att, v[self.kind.omega_rows])
         return v[self.nvb :], a, datt
 
     def step(self, state: FloatArray, tau_nm: FloatArray, damping_nms: float,
@@ -202,6 +201,4 @@ class ChaserWorkspace:
         th_n = th + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
         v_n = v + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
         at_n = at + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-        if not self.planar:
-            at_n /= np.linalg.norm(at_n)
-        return np.asarray(s.pack(th_n, v_n, at_n), dtype=float)
+        return np.asarray(s.pack(th_n, v_n, self.kind.normalized_coords(at_n)), dtype=float)

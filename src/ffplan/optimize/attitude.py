@@ -10,6 +10,7 @@ base at u by the world-frame rotation vector
 :func:`attitude_variation` returns it at every sample, for all basis columns and joints at once
 (∂W/∂θ by finite differences, every joint in one batched call of the momentum map). The final
 sample gives the attitude constraint's Jacobian, the others move the collision witness points.
+Everything that differs between SO(2) and SO(3) is asked of the base kind.
 """
 
 from __future__ import annotations
@@ -17,14 +18,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
+from ffplan.bases import BaseKind
 from ffplan.optimize.path import Sampled
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import attitude_along
-from ffplan.trajectory.attitude_residual import _inverse_right_jacobian
 
 
 @dataclass(frozen=True)
@@ -32,7 +31,7 @@ class PathAttitude:
     """Attitudes along a sampled path.
 
     Attributes:
-        att: (N,) yaw or (N, 4) quaternions (x, y, z, w).
+        att: (N,) attitude elements: yaw, or (N, 4) quaternions (x, y, z, w).
         R: (N, 3, 3) base rotations in CS_ine.
     """
 
@@ -40,27 +39,27 @@ class PathAttitude:
     R: FloatArray
 
 
-def path_attitude(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | float
-                  ) -> PathAttitude:
-    """Attitudes along a piecewise-linear joint path (the replay's scheme)."""
+def path_attitude(kind: BaseKind, kin: BatchKinematics, theta: FloatArray,
+                  att0: FloatArray | float) -> PathAttitude:
+    """Attitudes along a piecewise-linear joint path (the replay's scheme) from element att0."""
     att = attitude_along(kin, theta, att0)
-    R = yaw_to_matrix(att) if kin.planar else quat_to_matrix(att)
-    return PathAttitude(np.asarray(att), R)
+    return PathAttitude(np.asarray(att), kind.matrix(att))
 
 
-def attitude_variation(kin: BatchKinematics, node: Sampled, X: FloatArray, mid: Sampled,
-                       R: FloatArray, h: float = 1e-6) -> FloatArray:
-    """ξ(u_i) per unit ΔX_kj, shape (N, d, K, n): d = 1 (planar yaw) or 3 (world frame).
+def attitude_variation(kind: BaseKind, kin: BatchKinematics, node: Sampled, X: FloatArray,
+                       mid: Sampled, R: FloatArray, h: float = 1e-6) -> FloatArray:
+    """ξ(u_i) per unit ΔX_kj, shape (N, d, K, n), d = tangent_dim, in the world frame.
 
     Simpson's rule on every segment (the integrand at both nodes and the midpoint, as the
     replay's RK4 samples the momentum map), so ξ is accurate to O(Δu⁴).
 
     Args:
+        kind: the base kind.
         kin: batched kinematics.
         node: the path basis at the N samples u.
         X: the path variables.
         mid: the basis at the N − 1 segment midpoints.
-        R: (N, 3, 3) base rotations at the samples (3D only).
+        R: (N, 3, 3) base rotations at the samples.
         h: finite-difference step of ∂W/∂θ (rad).
     """
     N = node.u.size
@@ -72,34 +71,16 @@ def attitude_variation(kin: BatchKinematics, node: Sampled, X: FloatArray, mid: 
     P = theta.shape[0]
     pts = np.concatenate([theta[None], theta[None] + h * np.eye(n)[:, None, :]])
     M = kin.momentum_map(pts.reshape(-1, n))
-    d = 1 if kin.planar else 3
-    M = (M[:, 5:6] if kin.planar else M[:, 3:6]).reshape(n + 1, P, d, n)
+    d = kind.tangent_dim
+    M = M[:, kind.angular_momentum_rows].reshape(n + 1, P, d, n)
     W = M[0]
     D = np.einsum("jnab,nb->naj", (M[1:] - W[None]) / h, dtheta)  # ∂_jW·θ'
     dw = (phi[:, None, :, None] * D[:, :, None, :]
           + dphi[:, None, :, None] * W[:, :, None, :])  # (P, d, K, n) body frame
-    if not kin.planar:
-        R_mid = 0.5 * (R[1:] + R[:-1])  # O(Δu²) on an O(Δu) increment
-        dw = np.einsum("nab,nbkj->nakj", np.concatenate([R, R_mid]), dw)
+    R_mid = 0.5 * (R[1:] + R[:-1])  # O(Δu²) on an O(Δu) increment
+    dw = kind.rotate_tangent(np.concatenate([R, R_mid]), dw)  # world frame
     f0, f1, fm = dw[: N - 1], dw[1:N], dw[N:]
     du = np.diff(node.u).reshape((-1,) + (1,) * (dw.ndim - 1))
     out = np.zeros((N,) + dw.shape[1:])
     out[1:] = np.cumsum((f0 + 4.0 * fm + f1) * du / 6.0, axis=0)
     return out
-
-
-def attitude_residual(planar: bool, att: FloatArray, goal: FloatArray) -> FloatArray:
-    """Final-attitude residual: yaw difference (1,) or log(R_goal⁻¹·R) body rotvec (3,)."""
-    if planar:
-        return np.array([float(np.asarray(att).reshape(-1)[0]) - float(goal[0])])
-    err = Rotation.from_quat(goal).inv() * Rotation.from_quat(np.asarray(att).reshape(4))
-    return np.asarray(err.as_rotvec())
-
-
-def residual_jacobian(planar: bool, r: FloatArray, R_final: FloatArray, xi_final: FloatArray
-                      ) -> FloatArray:
-    """D residual / dX (d, K, n) from the world-frame variation ξ at the final sample."""
-    if planar:
-        return xi_final
-    body = np.einsum("ba,bkj->akj", R_final, xi_final)
-    return np.einsum("ab,bkj->akj", _inverse_right_jacobian(r), body)

@@ -12,9 +12,10 @@ put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move. The Jacobia
 joint frames of :class:`BatchKinematics` (revolute: a_k × (p − o_k); prismatic: a_k), for every
 constraint row at once.
 
-coal 3.0.3's penetration depth is unreliable for cylinders (DESIGN.md): the optimiser sees
-every cylinder as the circumscribed 24-sided prism (a convex hull: GJK/EPA give reliable depths
-and normals; it contains the cylinder, so its distances are a little conservative), and
+coal 3.0.3's penetration depth is unreliable for cylinders (measured against MuJoCo: off by
+up to 0.31 m, sometimes −1.8e308, while its separation distances agree to 2e-8 m): the optimiser
+sees every cylinder as the circumscribed 24-sided prism (a convex hull: GJK/EPA give reliable
+depths and normals; it contains the cylinder, so its distances are a little conservative), and
 distances below ``-PENETRATION_CAP`` are capped there. The output samples are checked on the
 scene's own geometry.
 """
@@ -85,6 +86,7 @@ class ClearanceModel:
     def __init__(self, scene: CollisionScene, kin: BatchKinematics) -> None:
         self.scene = scene
         self.kin = kin
+        self.kind = scene.chaser.kind
         gm = scene.geometry_model.copy()
         for go in gm.geometryObjects:
             if isinstance(go.geometry, coal.Cylinder):
@@ -202,12 +204,7 @@ class ClearanceModel:
                                         prox.point_b)
         J_th = dpa_th - np.where(obstacle[:, None, None], com_J, dpb_th)
         J_th = np.einsum("mab,mbj->maj", Rs, J_th)  # (m, 3, n) world frame
-        xi_s = xi[s]  # (m, d, K, n)
-        if xi_s.shape[1] == 1:  # planar: ξ about z
-            zx = np.stack([-lever[:, 1], lever[:, 0], np.zeros(len(s))], axis=1)  # z × lever
-            rot = zx[:, :, None, None] * xi_s[:, 0][:, None]
-        else:
-            rot = np.cross(xi_s, lever[:, :, None, None], axis=1)  # ξ × lever per column
+        rot = self.kind.tangent_cross(xi[s], lever)  # ξ × lever per column (m, 3, K, n)
         dp = rot + J_th[:, :, None, :] * phi[s][:, None, :, None]
         return np.asarray(-np.einsum("ma,makj->mkj", prox.normal, dp))
 

@@ -14,13 +14,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.bases.rotations import quat_geodesic
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import final_attitude
 
 if TYPE_CHECKING:
-    from ffplan.pipeline import Problem
+    from ffplan.scenario.problem import Problem
     from ffplan.simulation.replay import ReplayResult
 
 #: samples of the straight path used for the gap (RK4 per segment: converged far below 1e-9°)
@@ -47,28 +46,29 @@ def straight_path(theta_start: FloatArray, theta_goal: FloatArray, u: FloatArray
 def straight_path_attitude(chaser: ChaserModel, theta_start: FloatArray, theta_goal: FloatArray,
                            start_att: FloatArray, kin: BatchKinematics | None = None
                            ) -> FloatArray:
-    """Base attitude (yaw (1,) or quaternion (4,)) at the end of the straight joint path."""
+    """Base attitude coordinates (yaw (1,) or quaternion (4,)) at the end of the straight path.
+
+    Args:
+        chaser: the system.
+        theta_start: (n,) start joints, rad.
+        theta_goal: (n,) goal joints, rad.
+        start_att: start attitude coordinates (1,) or (4,).
+        kin: the chaser's batched kinematics (made here when not given).
+    """
     kin = kin or BatchKinematics(chaser.model)
     u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
     path = straight_path(theta_start, theta_goal, u)
-    att0 = float(start_att[0]) if kin.planar else np.asarray(start_att, dtype=float)
-    att = final_attitude(kin, path[None], att0)
+    att = final_attitude(kin, path[None], chaser.kind.element(start_att))
     return np.atleast_1d(np.asarray(att, dtype=float)).reshape(-1)
-
-
-def attitude_distance_deg(planar: bool, a: FloatArray, b: FloatArray) -> float:
-    """|Δψ| (planar, unwrapped) or the geodesic angle (3D), degrees."""
-    if planar:
-        return float(np.rad2deg(abs(float(a[0]) - float(b[0]))))
-    return float(np.rad2deg(quat_geodesic(np.asarray(a), np.asarray(b))))
 
 
 def straight_path_gap_deg(chaser: ChaserModel, theta_start: FloatArray, theta_goal: FloatArray,
                           start_att: FloatArray, goal_att: FloatArray) -> float:
-    """The goal attitude's distance (deg) from what the straight joint path leaves."""
-    planar = chaser.base == "planar"
+    """The goal attitude's distance (deg, eq. 27) from what the straight joint path leaves."""
+    kind = chaser.kind
     end = straight_path_attitude(chaser, theta_start, theta_goal, start_att)
-    return attitude_distance_deg(planar, end, np.asarray(goal_att, dtype=float).reshape(-1))
+    goal = kind.element(np.asarray(goal_att, dtype=float).reshape(-1))
+    return kind.error_deg(kind.element(end), goal)
 
 
 def straight_path_replay(problem: Problem) -> ReplayResult:
@@ -77,7 +77,7 @@ def straight_path_replay(problem: Problem) -> ReplayResult:
 
     u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
     path = straight_path(problem.start_joints, problem.goal_joints, u)
-    att0 = problem.start_att[0] if problem.chaser.base == "planar" else problem.start_att
+    att0 = problem.chaser.kind.element(problem.start_att)
     return replay_joint_path(problem.chaser, path, att0, problem.r_cm)
 
 
@@ -88,14 +88,11 @@ def straight_path_report(problem: Problem) -> dict[str, object]:
     the joint and end-effector travel, and its smallest clearance to the obstacles (m; < 0:
     it collides) with the pair that comes closest.
     """
-    from ffplan.bases.rotations import quat_to_zyx
-
-    chaser = problem.chaser
-    planar = chaser.base == "planar"
+    kind = problem.chaser.kind
     rep = straight_path_replay(problem)
-    end = np.atleast_1d(rep.att[-1])
-    gap = attitude_distance_deg(planar, end, problem.goal_att)
-    to_iface = (lambda a: [float(a[0])]) if planar else (lambda a: quat_to_zyx(a).tolist())
+    end = rep.att[-1]  # an element
+    start, goal = kind.element(problem.start_att), kind.element(problem.goal_att)
+    gap = kind.error_deg(end, goal)
     checks = rep.q[:: max(1, STRAIGHT_SAMPLES // 400)]
     names = problem.scene.geometry_model.geometryObjects
     best = (np.inf, "")
@@ -103,13 +100,12 @@ def straight_path_report(problem: Problem) -> dict[str, object]:
         for a, b, d, _, _ in problem.scene.pair_distances(q):
             if d < best[0]:
                 best = (d, f"{names[a].name}–{names[b].name}")
-    dim = 2 if planar else 3
+    dim = kind.workspace_dim
     return {
         "straight_path_gap_deg": gap,
-        "straight_path_final_base_attitude": [float(x) for x in to_iface(end)],
-        "goal_base_attitude": [float(x) for x in to_iface(problem.goal_att)],
-        "start_goal_attitude_deg": attitude_distance_deg(planar, problem.start_att,
-                                                         problem.goal_att),
+        "straight_path_final_base_attitude": kind.to_interface(end),
+        "goal_base_attitude": kind.to_interface(goal),
+        "start_goal_attitude_deg": kind.error_deg(start, goal),
         "goal_joints": [float(x) for x in problem.goal_joints],
         "joint_travel_rad": float(np.max(np.abs(problem.goal_joints - problem.start_joints))),
         "end_effector_travel_m": float(np.linalg.norm(rep.ee_position[-1, :dim]

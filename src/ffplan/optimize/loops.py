@@ -33,10 +33,8 @@ from itertools import combinations
 
 import numpy as np
 from scipy.optimize import linprog, nnls
-from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
-from ffplan.optimize.attitude import attitude_residual
 from ffplan.optimize.gap import straight_path_attitude
 from ffplan.optimize.seeds import (
     EdgeChecker,
@@ -184,7 +182,9 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     if ia is None or ib is None:
         return None
     a1, a2 = ta.att[ia], tb.att[ib]
-    solved = _solve_loops(check, st.z, st.rho, pairs, _between(check.kin.planar, a1, a2), o)
+    kind = check.kind
+    solved = _solve_loops(check, st.z, st.rho, pairs, kind.between(kind.element(a1),
+                                                                   kind.element(a2)), o)
     if solved is None or not check.path(densify(solved[0], check.edge_step), a1)[0]:
         return None
     loops, count = solved
@@ -195,11 +195,6 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     if not free:
         return None
     return LoopSeed(path, count, st.z)
-
-
-def _between(planar: bool, a1: FloatArray, a2: FloatArray) -> FloatArray:
-    """Body-frame rotation from attitude a1 to a2 (yaw difference in the plane)."""
-    return -attitude_residual(planar, a1, a2)  # the residual is log(a2⁻¹·a1)
 
 
 def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m: int,
@@ -216,10 +211,8 @@ def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m:
 
 def _rotations(check: EdgeChecker, paths: FloatArray) -> FloatArray:
     """Rotation vectors (B, d) of batched joint paths (B, m, n) followed from the identity."""
-    if check.kin.planar:
-        return np.asarray(final_attitude(check.kin, paths, 0.0)).reshape(-1, 1)
-    q = final_attitude(check.kin, paths, np.array([0.0, 0.0, 0.0, 1.0]))
-    return np.asarray(Rotation.from_quat(q).as_rotvec())
+    kind = check.kind
+    return kind.log(final_attitude(check.kin, paths, kind.identity()))
 
 
 def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
@@ -259,8 +252,9 @@ def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
 def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatArray,
                        goal: FloatArray, att_goal: FloatArray) -> FloatArray:
     """Rotation (body frame at the goal joints) the straight joint path leaves undone."""
+    kind = chaser.kind
     end = straight_path_attitude(chaser, start, goal, att_start)
-    return _between(chaser.base == "planar", end, np.asarray(att_goal, dtype=float))
+    return kind.between(kind.element(end), kind.element(np.asarray(att_goal, dtype=float)))
 
 
 def _fewest_circles(A: FloatArray, need: FloatArray, tolerance: float) -> FloatArray | None:
@@ -268,18 +262,29 @@ def _fewest_circles(A: FloatArray, need: FloatArray, tolerance: float) -> FloatA
 
     The programme prefers the pairs that turn the base most per circle; when ``need`` is out
     of reach of the columns, the least-squares fit is used if its residual is within
-    ``tolerance`` of |need|.
+    ``tolerance`` of |need|. A programme of one row (a rotation of one degree of freedom) is
+    solved in closed form (:func:`_fewest_circles_one_row`).
     """
-    if A.shape[0] == 1:  # the plane: the one column that turns the right way most
-        gain = A[0] * np.sign(need[0])
-        c = np.zeros(A.shape[1])
-        k = int(np.argmax(gain))
-        if gain[k] > 0.0:
-            c[k] = abs(float(need[0])) / gain[k]
-            return c
-        return None
+    if A.shape[0] == 1:
+        return _fewest_circles_one_row(A[0], float(need[0]))
     lp = linprog(np.ones(A.shape[1]), A_eq=A, b_eq=need, bounds=(0.0, None), method="highs")
     if lp.status == 0:
         return np.asarray(lp.x)
     c, res = nnls(A, need)
     return c if res <= tolerance * float(np.linalg.norm(need)) else None
+
+
+def _fewest_circles_one_row(a: FloatArray, need: float) -> FloatArray | None:
+    """The optimum of min Σc, a·c = need, c ≥ 0: the column that turns the right way most.
+
+    Every circle count costs the same, so all of ``need`` goes to the column with the largest
+    gain a_k·sign(need); None when no column turns that way (the programme is infeasible, and
+    the least-squares fit c = 0 leaves all of it).
+    """
+    gain = a * np.sign(need)
+    c = np.zeros(a.size)
+    k = int(np.argmax(gain))
+    if gain[k] > 0.0:
+        c[k] = abs(need) / gain[k]
+        return c
+    return None

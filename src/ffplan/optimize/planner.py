@@ -18,21 +18,25 @@ The bi-RRT of the paper reaches the same optimiser through its arrival stage
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
+from ffplan.bases import FREE_FLYER, PLANAR, BaseKind
 from ffplan.errors import FfplanError
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
+from ffplan.planning import PlannerResult, PlanningProblem, ProgressFn, Timings
 
 if TYPE_CHECKING:
-    from ffplan.pipeline import Problem
+    from ffplan.scenario.problem import Problem
 
 #: RRT-Connect seeds per goal branch
 RRT_SEEDS = 3
@@ -42,24 +46,27 @@ MAX_BRANCHES = 3
 BIRRT_SEED_VERTICES = 3000
 #: free spline control points per joint a seed needs for each of its circles
 LOOP_CONTROL_POINTS = 7
+#: per base kind, whether a cyclic seed follows each RRT-Connect seed (True) or all of them come
+#: after the RRT-Connect seeds (False); see :func:`_branch_seeds`
+CYCLIC_AFTER_EACH_RRT: dict[BaseKind, bool] = {PLANAR: True, FREE_FLYER: False}
 
 
 def steer_target(problem: Problem) -> SteerTarget:
     """Start and goal of a loaded problem for the optimiser."""
-    from ffplan.pipeline import goal_end_effector_target
+    from ffplan.scenario.problem import goal_end_effector_target
 
     sc = problem.scenario
     goal_ee, rot = None, None
     if sc.goal_joints is None:
         goal_ee = problem.goal_ee
-        rot = goal_end_effector_target(sc, problem.chaser.base == "planar")[1]
+        rot = goal_end_effector_target(sc, problem.chaser)[1]
     return SteerTarget(problem.start_joints, problem.goal_joints, problem.start_att,
                        problem.goal_att, problem.r_cm, goal_ee, rot)
 
 
 def steer_options(problem: Problem) -> SteerOptions:
     """Optimiser settings from the scenario."""
-    return SteerOptions(margin_m=problem.scenario.planner.clearance)
+    return SteerOptions(margin_m=problem.scenario.planner.collision.margin_m)
 
 
 def _branches(problem: Problem) -> list[FloatArray]:
@@ -67,13 +74,12 @@ def _branches(problem: Problem) -> list[FloatArray]:
     sc = problem.scenario
     if sc.goal_joints is not None or sc.goal_end_effector is None:
         return [problem.goal_joints]
-    from ffplan.pipeline import goal_checker, goal_end_effector_target
     from ffplan.robot.ik import solve_goal_joints
+    from ffplan.scenario.problem import goal_checker, goal_end_effector_target
 
     chaser = problem.chaser
-    planar = chaser.base == "planar"
-    target, rot = goal_end_effector_target(sc, planar)
-    Rf = yaw_to_matrix(problem.goal_att[0]) if planar else quat_to_matrix(problem.goal_att)
+    target, rot = goal_end_effector_target(sc, chaser)
+    Rf = chaser.kind.matrix(chaser.kind.element(problem.goal_att))
     is_free = goal_checker(problem.scene, chaser, problem.goal_att, problem.r_cm,
                            with_margin=True)
     try:
@@ -107,7 +113,8 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     In the plane each RRT-Connect seed is followed by a cyclic one: a two-joint path reaches
     only the yaws of the area it can sweep, and large turns need loops. A 3D arm's loop-free
     deformations already turn the base about every axis (the optimiser steers 15° from the
-    straight seed), so there the cyclic seeds come after the RRT-Connect ones.
+    straight seed), so there the cyclic seeds come after the RRT-Connect ones
+    (``CYCLIC_AFTER_EACH_RRT``).
     """
     p = problem.scenario.planner
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
@@ -126,32 +133,33 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     free, _ = check.edge(start, goal, np.atleast_1d(problem.start_att))
     if free:
         yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
-    planar = chaser.base == "planar"
+    interleaved = CYCLIC_AFTER_EACH_RRT[chaser.kind]
     for i in range(RRT_SEEDS):
         rng = np.random.default_rng([p.seed, k, i])
         path = rrt_connect(check, start, problem.start_att, goal, problem.goal_att, rng,
                            rrt_opts)
         if path is not None and path.shape[0] > 2:
             yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
-        if planar:
+        if interleaved:
             yield from cyclic(i)
-    if not planar:
+    if not interleaved:
         for i in range(RRT_SEEDS):
             yield from cyclic(i)
 
 
 def _birrt_seed(problem: Problem) -> Seed | None:
     """The paper planner's connected and smoothed path, as a seed."""
-    from ffplan.planning.birrt import BiRRTOptions, build_birrt
-    from ffplan.trajectory import joint_path_from_trees, moving_average
+    from ffplan.planning import BiRRTPlanner, PlanningProblem, connected_path
+    from ffplan.trajectory import moving_average
 
     p = problem.scenario.planner
-    opts = BiRRTOptions(n_vertices=min(p.n_vertices, BIRRT_SEED_VERTICES), k_bi=p.k_bi,
-                        batch_size=p.batch_size, seed=p.seed)
+    opts = dataclasses.replace(p.tree, n_vertices=min(p.n_vertices, BIRRT_SEED_VERTICES))
+    system = problem.system
     try:
-        result = build_birrt(problem.system, problem.x_start, problem.x_goal, opts)
-        ia, ib = result.pair
-        path = joint_path_from_trees(problem.system, result.trees[0], result.trees[1], ia, ib)
+        result = BiRRTPlanner(opts).solve(PlanningProblem(problem.x_start, system,
+                                                          goal=problem.x_goal))
+        path = connected_path(system, result.trees[0], result.trees[1], *result.pair,
+                              system.theta)
     except (ValueError, IndexError):
         return None
     theta = moving_average(path.theta, p.smoothing_window)
@@ -164,6 +172,33 @@ def plan_path(problem: Problem) -> SteerResult:
     """Steer from the seeds of :func:`seeds` (the ``optimize`` planner's path)."""
     return steer(problem.chaser, problem.scene, steer_target(problem), seeds(problem),
                  sample_dt=problem.scenario.sample_dt_s, options=steer_options(problem))
+
+
+@dataclass
+class OptimizeResult(PlannerResult):
+    """The optimiser's outcome as a planner result, with the steered path itself."""
+
+    steering: SteerResult | None = None
+
+
+class OptimizePlanner:
+    """The ``optimize`` planner: seeds (straight, RRT-Connect, cyclic, bi-RRT), then the SQP.
+
+    It plans in the domain problem (``PlanningProblem.context``, a
+    :class:`~ffplan.scenario.problem.Problem`); its settings are the scenario's.
+    """
+
+    def __init__(self, options: object | None = None) -> None:
+        self.options = options
+
+    def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
+              ) -> OptimizeResult:
+        """Steer the domain problem; the result carries the steered path."""
+        t0 = time.perf_counter()
+        steered = plan_path(problem.need("context", "optimize"))
+        return OptimizeResult(steered.success, steered.reason, [], (-1, -1), None, 0,
+                              int(steered.report.get("iterations", 0)),
+                              Timings(total=time.perf_counter() - t0), steering=steered)
 
 
 def steer_arrival(problem: Problem, theta_path: FloatArray) -> SteerResult:

@@ -2,7 +2,7 @@
 
 Constraints (all on the path θ(u) = θ₀ + Φ·X of :class:`SplinePath`):
 
-* final base attitude = goal: the residual of :func:`attitude_residual` (d = 1 or 3);
+* final base attitude = goal: the base kind's residual (d = its tangent_dim: 1 or 3);
 * final end effector = goal (when the goal is an end-effector pose rather than joints): the
   position, and the rotation when one is given, at the goal attitude (eq. 18), as a function of
   the goal shift Δg;
@@ -20,14 +20,7 @@ import pinocchio as pin
 
 from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
-from ffplan.optimize.attitude import (
-    PathAttitude,
-    attitude_residual,
-    attitude_variation,
-    path_attitude,
-    residual_jacobian,
-)
+from ffplan.optimize.attitude import PathAttitude, attitude_variation, path_attitude
 from ffplan.optimize.clearance import ClearanceModel, Proximity
 from ffplan.optimize.path import Sampled, SplinePath
 from ffplan.robot.chaser import ChaserModel
@@ -42,7 +35,8 @@ class SteerTarget:
 
     Attributes:
         start_joints, goal_joints: (n,) rad (goal: the inverse-kinematics solution used).
-        start_att, goal_att: yaw (1,) or quaternion (4,) (x, y, z, w).
+        start_att, goal_att: attitude state coordinates: yaw (1,) or quaternion (4,)
+            (x, y, z, w).
         r_cm: fixed system CoM in CS_ine (3,), m.
         goal_ee: goal end-effector position in CS_ine (3,), m, or None when the goal is
             given as joints (then the goal joints are fixed).
@@ -101,17 +95,16 @@ class SteerProblem:
         self.clearance = clearance or clearance_model(chaser, scene)
         self.kin = self.clearance.kin if self.clearance is not None else \
             BatchKinematics(chaser.model)
-        self.planar = self.kin.planar
-        self.att0 = float(target.start_att[0]) if self.planar else np.asarray(target.start_att)
+        self.kind = kind = chaser.kind
+        self.att0 = kind.element(target.start_att)  # the start attitude element
         self.active_m = active_m
         self.set_samples(u)
-        g = np.asarray(target.goal_att, dtype=float)
-        self.R_goal = yaw_to_matrix(g[0]) if self.planar else quat_to_matrix(g)
+        self.R_goal = kind.matrix(kind.element(target.goal_att))
         self.free_goal = target.goal_ee is not None
         self.att_target = np.asarray(target.goal_att, dtype=float)
 
     def set_attitude_target(self, att: FloatArray) -> None:
-        """Aim the attitude constraint at ``att`` (continuation; the EE goal stays put)."""
+        """Aim the attitude constraint at coordinates ``att`` (continuation; the EE goal stays)."""
         self.att_target = np.asarray(att, dtype=float)
 
     def set_samples(self, u: FloatArray) -> None:
@@ -123,14 +116,14 @@ class SteerProblem:
     @property
     def d_att(self) -> int:
         """Dimension of the attitude residual."""
-        return 1 if self.planar else 3
+        return self.kind.tangent_dim
 
     def evaluate(self, X: FloatArray, *, proximity: bool = True) -> Evaluation:
         """The path, its attitudes and placements, the residuals and the close pairs at X."""
         theta = self.smp.theta(X)
-        pa = path_attitude(self.kin, theta, self.att0)
+        pa = path_attitude(self.kind, self.kin, theta, self.att0)
         placed = place_along(self.chaser, self.kin, theta, pa.att, self.target.r_cm)
-        r_att = attitude_residual(self.planar, pa.att[-1], self.att_target)
+        r_att = self.attitude_residual(pa.att[-1])
         r_ee = self.ee_residual(X)
         if proximity and self.clearance is not None:
             prox = self.clearance.proximity(placed.q, self.active_m)
@@ -138,6 +131,10 @@ class SteerProblem:
             prox = _no_proximity(theta.shape[0])
         return Evaluation(X, self.smp, theta, pa, placed.base_position, placed.q, r_att, r_ee,
                           prox)
+
+    def attitude_residual(self, att: FloatArray) -> FloatArray:
+        """Residual (d,) of a final attitude element against the attitude target."""
+        return self.kind.residual(att, self.kind.element(self.att_target))
 
     def ee_residual(self, X: FloatArray) -> FloatArray:
         """End-effector residual at the goal joints + Δg with the base at the goal attitude."""
@@ -156,17 +153,19 @@ class SteerProblem:
             rows.append(np.asarray(e))
             jac.append(np.asarray(pin.Jlog3(t.goal_ee_rotation.T @ rot)) @ rot.T @ J[3:])
         r, Jm = np.concatenate(rows), np.vstack(jac)
-        if self.planar:
-            keep = [0, 1] + ([5] if t.goal_ee_rotation is not None else [])
-            r, Jm = r[keep], Jm[keep]
-        return r, Jm
+        # of [position xyz, rotation xyz]: the workspace axes and the axes the base turns about
+        axes = range(3)
+        rows_kept = list(axes[: self.kind.workspace_dim]) + [3 + a for a in
+                                                             axes[self.kind.rotation_axes]]
+        keep = [k for k in rows_kept if k < r.size]
+        return r[keep], Jm[keep]
 
     def linearise(self, ev: Evaluation) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Jacobians wrt X (flattened K·n, row-major) of the attitude, EE and clearance rows."""
         K, n = self.path.K, self.chaser.n_joints
         smp = ev.smp
-        xi = attitude_variation(self.kin, smp, ev.X, self.smp_mid, ev.attitude.R)
-        J_att = residual_jacobian(self.planar, ev.r_att, ev.attitude.R[-1], xi[-1])
+        xi = attitude_variation(self.kind, self.kin, smp, ev.X, self.smp_mid, ev.attitude.R)
+        J_att = self.kind.residual_variation(ev.r_att, ev.attitude.R[-1], xi[-1])
         J_att = J_att.reshape(self.d_att, K * n)
         if self.free_goal:
             Jg = self._ee(self.target.goal_joints + ev.X[-1])[1]

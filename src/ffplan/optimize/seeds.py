@@ -76,6 +76,7 @@ class EdgeChecker:
     def __init__(self, chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
                  edge_step: float) -> None:
         self.chaser, self.scene, self.r_cm = chaser, scene, r_cm
+        self.kind = chaser.kind
         self.kin = BatchKinematics(chaser.model)
         self.edge_step = edge_step
         self.lo, self.hi = chaser.lower_limits, chaser.upper_limits
@@ -93,12 +94,12 @@ class EdgeChecker:
         q = np.ascontiguousarray(q, dtype=float)
         return np.asarray(pin.computeCollisionsInParallel(1, pool, q.T, True), dtype=bool)
 
-    def _att0(self, att: FloatArray) -> FloatArray | float:
-        return float(att.reshape(-1)[0]) if self.kin.planar else att
-
     def edge(self, a: FloatArray, b: FloatArray, att_a: FloatArray
              ) -> tuple[bool, FloatArray]:
-        """(free, attitude at b) of the straight edge a → b starting at attitude att_a."""
+        """(free, attitude at b) of the straight edge a → b starting at attitude att_a.
+
+        Attitudes are state coordinates: yaw (1,) or quaternion (4,).
+        """
         m = max(2, int(np.ceil(np.max(np.abs(b - a)) / self.edge_step)) + 1)
         s = np.linspace(0.0, 1.0, m)[:, None]
         pts = a + s * (b - a)
@@ -108,11 +109,11 @@ class EdgeChecker:
         """(free, final attitude) of a piecewise-linear joint path from attitude att0."""
         if np.any(pts < self.lo) or np.any(pts > self.hi):
             return False, att0
-        att = attitude_along(self.kin, pts, self._att0(att0))
+        att = attitude_along(self.kin, pts, self.kind.element(att0))
         q = place_along(self.chaser, self.kin, pts, att, self.r_cm).q
         self.checks += pts.shape[0]
         free = not bool(np.any(self.collides(q)))
-        return free, np.atleast_1d(np.asarray(att[-1], dtype=float))
+        return free, self.kind.coords(att[-1])
 
 
 def densify(path: FloatArray, step: float) -> FloatArray:

@@ -1,22 +1,13 @@
 """Sequential convex programming with an exact penalty and a trust region (as TrajOpt does).
 
-At each iterate the path energy is kept exactly (it is quadratic in X) and the constraints are
-linearised: the attitude and end-effector equalities and the clearance inequalities enter an
-ℓ1 penalty through slack variables, so every subproblem is a feasible QP whatever the
-linearisation says; joint limits and the trust region ‖ΔX‖∞ ≤ ρ are box constraints. The QP is
-solved by DAQP, a dual active-set solver for small dense QPs: ~100 variables and ~50 rows, an
-exact active set (no ADMM tolerance to tune), native simple bounds, about 1 ms per solve.
-(proxsuite 0.8.0's dense ProxQP reported these elastic QPs, which are feasible by
-construction, as primal infeasible; DAQP and PIQP solve them.)
-
-A step is accepted when the true merit (energy + μ·violation, evaluated by integrating the
-attitude and calling coal) falls by at least a quarter of what the model predicted; ρ grows
-after good steps and shrinks after bad ones. When the iterates stop improving with constraints
-still violated, μ grows tenfold (penalty continuation); the solve ends when every constraint
-holds to its tolerance. Violations are scaled (mrad, mm) so that one μ fits all of them.
-
-Clearance rows: for every pair, the samples where its distance has a local minimum below the
-activation distance, and their neighbours (the rows the trust region can make binding).
+Each iteration solves the trust-region QP of :mod:`.subproblem`: the path energy exactly, the
+constraints linearised inside an ℓ1 penalty (slacks), joint limits and the trust region as
+boxes. A step is accepted when the true merit (energy + μ·violation, evaluated by integrating
+the attitude and calling coal) falls by at least a quarter of what the model predicted; ρ grows
+after good steps and shrinks after bad ones. A rejected step gets one second-order correction
+(the Maratos effect). When the iterates stop improving with constraints still violated, μ grows
+tenfold (penalty continuation); the solve ends when every constraint holds to its tolerance.
+Near feasibility the steps only cancel the violations (restoration).
 """
 
 from __future__ import annotations
@@ -25,14 +16,18 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import daqp
 import numpy as np
 
-from ffplan._types import FloatArray, IntArray
+from ffplan._types import FloatArray
 from ffplan.optimize.problem import Evaluation, SteerProblem
-
-#: residual scales of the penalty: 1 mrad, 1 mm, 1 mm
-ATT_SCALE_RAD, EE_SCALE, DIST_SCALE_M = 1e-3, 1e-3, 1e-3
+from ffplan.optimize.subproblem import (
+    Linearised,
+    Merit,
+    QPMetric,
+    linearise,
+    qp_metric,
+    qp_step,
+)
 
 
 @dataclass(frozen=True)
@@ -111,60 +106,23 @@ class SQPResult:
 IterationCallback = Callable[[int, Evaluation, float], None]
 
 
-class _Merit:
-    """Energy + μ·(scaled violations) of an evaluation, and the pieces it is made of."""
+@dataclass
+class _Iterate:
+    """The state of a solve: the accepted point, μ, ρ and the iteration count."""
 
-    def __init__(self, problem: SteerProblem, opts: SQPOptions) -> None:
-        self.p, self.o = problem, opts
-        self.Q, self.B = problem.path.energy_matrices()
-        self.margin_m = opts.margin_m  # the clearance the penalty measures against
-
-    def energy(self, X: FloatArray) -> float:
-        return float(np.sum(X * (self.Q @ X)) + 2.0 * np.sum(self.B * X))
-
-    def energy_gradient(self, X: FloatArray) -> FloatArray:
-        return 2.0 * (self.Q @ X + self.B)
-
-    def violation(self, ev: Evaluation) -> float:
-        v = np.sum(np.abs(ev.r_att)) / ATT_SCALE_RAD + np.sum(np.abs(ev.r_ee)) / EE_SCALE
-        return float(v + self.clearance_violation(ev))
-
-    def clearance_violation(self, ev: Evaluation) -> float:
-        prox = ev.prox
-        if not prox.distance.size:
-            return 0.0
-        short = np.maximum(0.0, self.margin_m - prox.distance)
-        worst = np.zeros(self.p.clearance.n_pairs if self.p.clearance else 0)
-        np.maximum.at(worst, prox.pair, short)
-        return float(worst.sum() / DIST_SCALE_M)
-
-    def __call__(self, ev: Evaluation, mu: float, w: float = 1.0) -> float:
-        return w * self.energy(ev.X) + mu * self.violation(ev)
+    X: FloatArray
+    ev: Evaluation
+    mu: float
+    rho: float
+    it: int = 0
+    last_drop: float = np.inf  # relative energy drop of the last accepted step
 
 
-def _select_rows(ev: Evaluation, max_rows: int) -> IntArray:
-    """Indices of the clearance rows: local minima along the path per pair, and neighbours."""
-    prox = ev.prox
-    keep: list[int] = []
-    for pair in np.unique(prox.pair):
-        rows = np.flatnonzero(prox.pair == pair)
-        rows = rows[np.argsort(prox.sample[rows])]
-        d = prox.distance[rows]
-        smp = prox.sample[rows]
-        # a local minimum: no smaller neighbour among the adjacent samples of this pair
-        left = np.r_[np.inf, d[:-1]]
-        right = np.r_[d[1:], np.inf]
-        left = np.where(np.r_[False, np.diff(smp) == 1], left, np.inf)
-        right = np.where(np.r_[np.diff(smp) == 1, False], right, np.inf)
-        minima = np.flatnonzero((d <= left) & (d <= right))
-        minima = minima[np.argsort(d[minima])][: max(1, max_rows // 3)]
-        chosen = set()
-        for m in minima:
-            for k in (m - 1, m, m + 1):
-                if 0 <= k < rows.size:
-                    chosen.add(int(rows[k]))
-        keep.extend(sorted(chosen))
-    return np.array(keep, dtype=int)
+def _met(e: Evaluation, accept_m: float, tol_att: float, tol_ee: float) -> bool:
+    """Whether the clearance, end-effector and attitude residuals are within the tolerances."""
+    dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept_m - 1e-9)
+    ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= tol_ee
+    return bool(np.max(np.abs(e.r_att)) <= tol_att and ee_ok and dist_ok)
 
 
 def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = None,
@@ -180,107 +138,102 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
     t0 = time.perf_counter()
     o = opts or SQPOptions()
     p = problem
-    merit = _Merit(p, o)
-    K, n = p.path.K, p.chaser.n_joints
-    nx = K * n
-    lo = np.asarray(p.chaser.lower_limits + o.limit_margin_rad, dtype=float)
-    hi = np.asarray(p.chaser.upper_limits - o.limit_margin_rad, dtype=float)
-    free = np.ones((K, n), dtype=bool)
-    if not p.free_goal:
-        free[-1] = False
-    free_idx = np.flatnonzero(free.reshape(-1))
-    H_full = 2.0 * np.kron(merit.Q, np.eye(n))
-    H_x = np.asarray(H_full[np.ix_(free_idx, free_idx)], dtype=np.float64)
-    # constant: the second-order corrections reuse it
-    H_inv = np.asarray(np.linalg.inv(H_x), dtype=np.float64)
-
-    X = np.array(X0, dtype=float)
+    merit = Merit(p, o.margin_m)
+    metric = qp_metric(p, merit, o.limit_margin_rad)
     if p.clearance is not None:
         p.clearance.reset()  # every pair at the first evaluation
-    ev = p.evaluate(X)
-    mu = o.penalty
-    rho = o.trust_radius_rad
-    it = 0
-
+    X = np.array(X0, dtype=float)
+    st = _Iterate(X, p.evaluate(X), o.penalty, o.trust_radius_rad)
     accept = o.margin_m if o.accept_margin_m is None else o.accept_margin_m
 
     def ok(e: Evaluation) -> bool:
-        dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept - 1e-9)
-        ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= o.tol_ee
-        return bool(np.max(np.abs(e.r_att)) <= o.tol_att_rad and ee_ok and dist_ok)
+        return _met(e, accept, o.tol_att_rad, o.tol_ee)
 
     def restoring(e: Evaluation) -> bool:
-        dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept - 1e-9)
-        ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= 10.0 * o.tol_ee
-        return bool(np.max(np.abs(e.r_att)) <= o.restore_att_rad and ee_ok and dist_ok)
+        return _met(e, accept, o.restore_att_rad, 10.0 * o.tol_ee)
 
-    last_drop = np.inf
-    while it < o.max_iterations and time.perf_counter() - t0 < o.time_limit_s:
-        if ok(ev) and (last_drop < o.energy_rtol or restoring(ev)):
+    while st.it < o.max_iterations and time.perf_counter() - t0 < o.time_limit_s:
+        if ok(st.ev) and (st.last_drop < o.energy_rtol or restoring(st.ev)):
             break
+        if o.max_sample_step_rad > 0 and _refine_grid(p, st.ev, o):
+            st.ev = p.evaluate(st.X)
         # near feasibility, restoration: steps that only cancel the violations (minimum norm in
         # the energy's metric), so that the last digits converge like Newton's method instead
-        # of trading energy against curvature the QP does not see
-        if o.max_sample_step_rad > 0 and _refine_grid(p, ev, o):
-            ev = p.evaluate(X)
-        # (in restoration the clearance only has to stay above the accepted margin: measured
-        # against the aim, GJK's last digits would be noise in the merit)
-        w = 0.0 if restoring(ev) else 1.0
+        # of trading energy against curvature the QP does not see; there the clearance only
+        # has to stay above the accepted margin (measured against the aim, GJK's last digits
+        # would be noise in the merit)
+        w = 0.0 if restoring(st.ev) else 1.0
         merit.margin_m = accept - 1e-9 if w == 0.0 else o.margin_m
-        J_att, J_ee, J_d = p.linearise(ev)
-        rows = _select_rows(ev, o.max_rows_per_pair) if ev.prox.distance.size else np.zeros(0, int)
-        J_d, d_rows = J_d[rows], ev.prox.distance[rows]
-        pair_of_row = ev.prox.pair[rows]
-        pairs, pair_index = np.unique(pair_of_row, return_inverse=True)
-        improved = False
-        while it < o.max_iterations and rho >= o.min_trust_radius_rad:
-            it += 1
-            step, model_drop = _qp_step(merit, ev, mu, rho, H_x, free_idx, nx, lo, hi, p,
-                                        J_att, J_ee, J_d, d_rows, pair_index, pairs.size, o, w)
-            if step is None:
-                rho *= 0.5
-                continue
-            if model_drop <= 1e-12 * max(1.0, abs(merit(ev, mu, w))):
-                break  # the model sees no progress at this μ
-            X_new = X + step.reshape(K, n)
-            ev_new = p.evaluate(X_new)
-            ratio = (merit(ev, mu, w) - merit(ev_new, mu, w)) / model_drop
-            if ratio <= 0.25:
-                # second-order correction (Maratos effect): cancel the equality residuals
-                # left at the trial point by a minimum-norm step in the energy's metric
-                soc = _second_order_correction(ev_new, J_att, J_ee, H_inv, free_idx, nx)
-                if soc is not None:
-                    X_soc = X_new + soc.reshape(K, n)
-                    X_soc[:-1] = np.clip(X_soc[:-1], lo, hi)  # the correction keeps the limits
-                    X_soc[-1] = np.clip(p.target.goal_joints + X_soc[-1], lo, hi) \
-                        - p.target.goal_joints if p.free_goal else 0.0
-                    soc = (X_soc - X_new).reshape(-1)
-                    ev_soc = p.evaluate(X_soc)
-                    ratio_soc = (merit(ev, mu, w) - merit(ev_soc, mu, w)) / model_drop
-                    if ratio_soc > ratio:
-                        step, X_new, ev_new, ratio = step + soc, ev_soc.X, ev_soc, ratio_soc
-            if ratio > 0.25:
-                e_old = merit.energy(X)
-                X, ev = X_new, ev_new
-                last_drop = (e_old - merit.energy(X)) / max(abs(e_old), 1e-12)
-                if ratio > 0.75 and np.max(np.abs(step)) > 0.9 * rho:
-                    rho = min(2.0 * rho, 1.0)
-                improved = True
-                if callback is not None:
-                    callback(it, ev, mu)
-                break
-            rho *= 0.25 if ratio < 0.0 else 0.5
-        if improved:
+        lin = linearise(p, st.ev, o.max_rows_per_pair)
+        if _trust_region_step(p, merit, metric, lin, st, o, w, callback):
             continue
-        last_drop = 0.0  # no step improves the merit: done if feasible
-        if ok(ev) or mu >= o.max_penalty:
+        st.last_drop = 0.0  # no step improves the merit: done if feasible
+        if ok(st.ev) or st.mu >= o.max_penalty:
             break
-        mu *= 10.0
-        rho = max(rho, 1e-3)
+        st.mu *= 10.0
+        st.rho = max(st.rho, 1e-3)
+    ev = st.ev
     dmin = float(ev.prox.min_per_sample.min()) if ev.prox.min_per_sample.size else np.inf
-    return SQPResult(X, ev, ok(ev), it, mu, float(np.linalg.norm(ev.r_att)),
+    return SQPResult(st.X, ev, ok(ev), st.it, st.mu, float(np.linalg.norm(ev.r_att)),
                      float(np.linalg.norm(ev.r_ee)) if ev.r_ee.size else 0.0, dmin,
                      time.perf_counter() - t0)
+
+
+def _trust_region_step(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised,
+                       st: _Iterate, o: SQPOptions, w: float,
+                       callback: IterationCallback | None) -> bool:
+    """QPs of shrinking trust regions until a step is accepted (True; ``st`` moves on)."""
+    K, n = p.path.K, p.chaser.n_joints
+    while st.it < o.max_iterations and st.rho >= o.min_trust_radius_rad:
+        st.it += 1
+        step, model_drop = qp_step(merit, st.ev, lin, metric, p, st.mu, st.rho, w)
+        if step is None:
+            st.rho *= 0.5
+            continue
+        if model_drop <= 1e-12 * max(1.0, abs(merit(st.ev, st.mu, w))):
+            return False  # the model sees no progress at this μ
+        ev_new = p.evaluate(st.X + step.reshape(K, n))
+        ratio = (merit(st.ev, st.mu, w) - merit(ev_new, st.mu, w)) / model_drop
+        if ratio <= 0.25:
+            step, ev_new, ratio = _corrected(p, merit, metric, lin, st, step, ev_new, ratio,
+                                             model_drop, w)
+        if ratio > 0.25:
+            e_old = merit.energy(st.X)
+            st.X, st.ev = ev_new.X, ev_new
+            st.last_drop = (e_old - merit.energy(st.X)) / max(abs(e_old), 1e-12)
+            if ratio > 0.75 and np.max(np.abs(step)) > 0.9 * st.rho:
+                st.rho = min(2.0 * st.rho, 1.0)
+            if callback is not None:
+                callback(st.it, st.ev, st.mu)
+            return True
+        st.rho *= 0.25 if ratio < 0.0 else 0.5
+    return False
+
+
+def _corrected(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised, st: _Iterate,
+               step: FloatArray, ev_new: Evaluation, ratio: float, model_drop: float, w: float
+               ) -> tuple[FloatArray, Evaluation, float]:
+    """(step, evaluation, ratio) after a second-order correction of a poor trial, if better.
+
+    The correction (Maratos effect) cancels the equality residuals left at the trial point by
+    a minimum-norm step in the energy's metric, kept within the joint limits.
+    """
+    soc = _second_order_correction(ev_new, lin, metric)
+    if soc is None:
+        return step, ev_new, ratio
+    K, n = p.path.K, p.chaser.n_joints
+    lo, hi = metric.lo, metric.hi
+    X_new = ev_new.X
+    X_soc = X_new + soc.reshape(K, n)
+    X_soc[:-1] = np.clip(X_soc[:-1], lo, hi)  # the correction keeps the limits
+    X_soc[-1] = np.clip(p.target.goal_joints + X_soc[-1], lo, hi) \
+        - p.target.goal_joints if p.free_goal else 0.0
+    soc = (X_soc - X_new).reshape(-1)
+    ev_soc = p.evaluate(X_soc)
+    ratio_soc = (merit(st.ev, st.mu, w) - merit(ev_soc, st.mu, w)) / model_drop
+    if ratio_soc > ratio:
+        return step + soc, ev_soc, ratio_soc
+    return step, ev_new, ratio
 
 
 def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
@@ -294,94 +247,18 @@ def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
     return True
 
 
-def _second_order_correction(ev: Evaluation, J_att: FloatArray, J_ee: FloatArray,
-                             H_inv: FloatArray, free_idx: IntArray, nx: int
+def _second_order_correction(ev: Evaluation, lin: Linearised, metric: QPMetric
                              ) -> FloatArray | None:
     """δ = −H⁻¹Jᵀ(JH⁻¹Jᵀ)⁻¹·r at a trial point: its equality residuals r to first order."""
-    J = np.vstack([J_att, J_ee])[:, free_idx]
+    J = np.vstack([lin.J_att, lin.J_ee])[:, metric.free_idx]
     r = np.concatenate([ev.r_att, ev.r_ee])
     if not r.size:
         return None
-    HiJt = H_inv @ J.T
+    HiJt = metric.H_inv @ J.T
     try:
         lam = np.linalg.solve(J @ HiJt, r)
     except np.linalg.LinAlgError:
         return None
-    out = np.zeros(nx)
-    out[free_idx] = -HiJt @ lam
+    out = np.zeros(metric.nx)
+    out[metric.free_idx] = -HiJt @ lam
     return out
-
-
-def _qp_step(merit: _Merit, ev: Evaluation, mu: float, rho: float, H_x: FloatArray,
-             free_idx: IntArray, nx: int, lo: FloatArray, hi: FloatArray,
-             p: SteerProblem, J_att: FloatArray, J_ee: FloatArray, J_d: FloatArray,
-             d_rows: FloatArray, pair_index: IntArray, n_pairs: int, o: SQPOptions,
-             w: float = 1.0) -> tuple[FloatArray | None, float]:
-    """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
-
-    ``w`` weighs the energy in the merit (0: restoration, the energy is only the metric).
-    """
-    nf = free_idx.size
-    da, de = J_att.shape[0], J_ee.shape[0]
-    ns = da + de + n_pairs  # slacks: |r_att|, |r_ee| per component, one per close pair
-    nz = nf + ns
-    H = np.zeros((nz, nz))
-    H[:nf, :nf] = H_x
-    H[nf:, nf:] = 1e-8 * np.eye(ns)  # DAQP needs H ≻ 0; slacks are in mrad / mm
-    g = np.zeros(nz)
-    g[:nf] = w * merit.energy_gradient(ev.X).reshape(-1)[free_idx]
-    scale = np.r_[np.full(da, ATT_SCALE_RAD), np.full(de, EE_SCALE), np.full(n_pairs,
-                                                                              DIST_SCALE_M)]
-    g[nf:] = mu  # slacks in units of their scales (mrad, mm)
-    Ja, Je, Jd = J_att[:, free_idx], J_ee[:, free_idx], J_d[:, free_idx]
-    m_in = 2 * da + 2 * de + Jd.shape[0]
-    C = np.zeros((m_in, nz))
-    u = np.zeros(m_in)
-    r = 0
-    for J, res, off in ((Ja, ev.r_att, nf), (Je, ev.r_ee, nf + da)):
-        k = J.shape[0]
-        if not k:
-            continue
-        # r + JΔ ≤ s and −(r + JΔ) ≤ s
-        S = -np.diag(scale[off - nf : off - nf + k])
-        C[r : r + k, :nf], C[r : r + k, off : off + k], u[r : r + k] = J, S, -res
-        r += k
-        C[r : r + k, :nf], C[r : r + k, off : off + k], u[r : r + k] = -J, S, res
-        r += k
-    if Jd.shape[0]:
-        # m − (d + gΔ) ≤ s_pair
-        k = Jd.shape[0]
-        C[r : r + k, :nf] = -Jd
-        C[r + np.arange(k), nf + da + de + pair_index] = -DIST_SCALE_M
-        u[r : r + k] = d_rows - merit.margin_m
-        r += k
-    # boxes: the trust region, the joint limits on the control points, slacks ≥ 0
-    P = p.path.control_points(ev.X)
-    X_now = ev.X
-    goal_now = p.target.goal_joints + X_now[-1]
-    box_lo_full = np.vstack([lo - X_now[:-1], (lo - goal_now)[None]]).reshape(-1)
-    box_hi_full = np.vstack([hi - X_now[:-1], (hi - goal_now)[None]]).reshape(-1)
-    del P
-    lb = np.r_[np.maximum(-rho, np.minimum(box_lo_full[free_idx], 0.0)), np.zeros(ns)]
-    ub = np.r_[np.minimum(rho, np.maximum(box_hi_full[free_idx], 0.0)), np.full(ns, 1e6)]
-    # DAQP: the first nz bounds are simple bounds on z, the rest bound the rows of C
-    sense = np.zeros(nz + m_in, dtype=np.int32)
-    z, _, exitflag, _ = daqp.solve(H, g, C, np.r_[ub, u], np.r_[lb, np.full(m_in, -1e30)],
-                                   sense)
-    if exitflag < 1:
-        return None, 0.0
-    z = np.asarray(z)
-    dx = np.zeros(nx)
-    dx[free_idx] = z[:nf]
-    # model merit drop: energy (exact quadratic) and the linearised violations
-    e_grad = merit.energy_gradient(ev.X).reshape(-1)[free_idx]
-    lin_e = w * float(e_grad @ z[:nf] + 0.5 * z[:nf] @ H_x @ z[:nf])
-    viol_now = merit.violation(ev)
-    viol_lin = (np.sum(np.abs(ev.r_att + Ja @ z[:nf])) / ATT_SCALE_RAD
-                + (np.sum(np.abs(ev.r_ee + Je @ z[:nf])) / EE_SCALE if de else 0.0))
-    if Jd.shape[0]:
-        short = np.maximum(0.0, merit.margin_m - (d_rows + Jd @ z[:nf]))
-        worst = np.zeros(n_pairs)
-        np.maximum.at(worst, pair_index, short)
-        viol_lin += float(worst.sum() / DIST_SCALE_M)
-    return dx, float(-lin_e + mu * (viol_now - viol_lin))

@@ -8,7 +8,8 @@ For each seed path (in order) and each spline resolution:
 3. if that stalls, continuation: aim the attitude constraint at rotations between what the
    seed reaches and the goal (geodesic fractions), each solve starting from the last;
 4. polish on the output samples: minimum-norm Newton steps on the final attitude (the replay's
-   own integration scheme on exactly the samples trajectory.csv will hold), to ~1e-12;
+   own integration scheme on exactly the samples trajectory.csv will hold), to ~1e-12
+   (:mod:`.polish`);
 5. check every output sample with coal at the planning clearance; samples that dip below it
    (between the optimiser's samples) join the constraint samples and the solve is repeated.
 
@@ -23,18 +24,16 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
-from ffplan._types import FloatArray, IntArray
+from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
-from ffplan.optimize.attitude import attitude_residual
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.path import SplinePath
+from ffplan.optimize.polish import below_margin, output_parameters, polish
 from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
 from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, SQPResult, solve_sqp
 from ffplan.robot.chaser import ChaserModel
-from ffplan.simulation.replay import attitude_along, final_attitude, place_along
 
 
 @dataclass(frozen=True)
@@ -108,22 +107,6 @@ class _Best:
     theta: FloatArray | None = None
 
 
-def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
-                      ) -> tuple[FloatArray, float]:
-    """(u of the output samples, nominal duration T0) for a path given on a fine grid.
-
-    The output spacing keeps every joint's change between rows below ``max_joint_step_rad``
-    (so linear interpolation between rows stays near the path), with at least 501 rows.
-    """
-    from ffplan.trajectory.timing import sample_times
-
-    rate = np.max(np.abs(np.diff(theta_path, axis=0))) * (theta_path.shape[0] - 1)  # per u
-    n = int(np.clip(np.ceil(rate / max_joint_step_rad), 500, 40000))
-    T0 = n * sample_dt
-    s = sample_times(np.array([0.0, T0]), sample_dt)
-    return s / s[-1], T0
-
-
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
           seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
           max_joint_step_rad: float = 4e-3) -> SteerResult:
@@ -150,30 +133,49 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     t_seed = t0
     for seed in seeds:
         tried.append(seed.name)
-        tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
-                          target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
-        used: set[int] = set()  # control-point counts tried (fits may add some)
-        for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
-            if time.perf_counter() - t0 > o.time_limit_s:
-                break
-            res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
-                                     max_joint_step_rad, t0, used, shared)
-            if why[1] == _SKIPPED:
-                continue
-            iterations += its
-            if res is not None:
-                seed_times.append(time.perf_counter() - t_seed)
-                res.report.update({"seed": seed.name, "seeds_tried": tried,
-                                   "seed_times_s": seed_times,
-                                   "iterations": iterations,
-                                   "time_s": time.perf_counter() - t0})
-                return res
-            if why[0] < best.residual_deg:
-                best = _Best(why[0], why[1], seed.name, why[2], why[3])
+        res, its, best = _steer_seed(chaser, scene, target, seed, o, sample_dt,
+                                     max_joint_step_rad, t0, shared, best)
+        iterations += its
         seed_times.append(time.perf_counter() - t_seed)
+        if res is not None:
+            res.report.update({"seed": seed.name, "seeds_tried": tried,
+                               "seed_times_s": seed_times,
+                               "iterations": iterations,
+                               "time_s": time.perf_counter() - t0})
+            return res
         t_seed = time.perf_counter()
         if time.perf_counter() - t0 > o.time_limit_s:
             break
+    return _failure(target, best, tried, seed_times, iterations, t0)
+
+
+def _steer_seed(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
+                seed: Seed, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
+                t0: float, shared: ClearanceModel | None, best: _Best
+                ) -> tuple[SteerResult | None, int, _Best]:
+    """One seed at each resolution in turn: (result or None, iterations, best attempt so far)."""
+    tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
+                      target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
+    used: set[int] = set()  # control-point counts tried (fits may add some)
+    iterations = 0
+    for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
+        if time.perf_counter() - t0 > o.time_limit_s:
+            break
+        res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
+                                 max_joint_step_rad, t0, used, shared)
+        if why[1] == _SKIPPED:
+            continue
+        iterations += its
+        if res is not None:
+            return res, iterations, best
+        if why[0] < best.residual_deg:
+            best = _Best(why[0], why[1], seed.name, why[2], why[3])
+    return None, iterations, best
+
+
+def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
+             iterations: int, t0: float) -> SteerResult:
+    """The result when no seed passed: the closest attempt, and why it failed."""
     u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
     theta = np.vstack([target.start_joints, target.goal_joints]) if best.theta is None \
         else best.theta  # the closest attempt, so that the run shows what was reached
@@ -219,13 +221,13 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
             return None, its, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
                                _limiter(prob, res, o), prob.u, ev.theta)
         u_out, T0 = output_parameters(prob.smp.theta(res.X), sample_dt, max_joint_step_rad)
-        X, ok_polish = _polish(prob, res.X, u_out, o.tol_rad)
+        X, ok_polish = polish(prob, res.X, u_out, o.tol_rad)
         if not ok_polish:
             return None, its, (np.rad2deg(res.attitude_residual_rad),
                                "the polish on the output samples did not converge", None, None)
         fine = prob.path.sample(u_out)
         theta_f = fine.theta(X)
-        dips = _below_margin(chaser, scene, prob, theta_f)
+        dips = below_margin(chaser, scene, prob, theta_f)
         if not dips.size:
             dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
             goal = target.goal_joints + X[-1]
@@ -299,19 +301,15 @@ def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> 
 def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: SteerOptions
                   ) -> tuple[SQPResult, int]:
     """Aim at fractions of the gap between the seed's final attitude and the goal."""
+    kind = prob.kind
     goal = np.asarray(prob.target.goal_att, dtype=float)
     ev0 = prob.evaluate(X0, proximity=False)
-    start = np.atleast_1d(np.asarray(ev0.attitude.att[-1], dtype=float))
+    start = ev0.attitude.att[-1]  # the element the seed reaches
     X = X0
     its = 0
     res = None
     for alpha in o.continuation:
-        if prob.planar:
-            aim = start + alpha * (goal - start)
-        else:
-            rots = Rotation.from_quat(np.vstack([start, goal]))
-            aim = Slerp([0.0, 1.0], rots)([alpha]).as_quat()[0]
-        prob.set_attitude_target(aim)
+        prob.set_attitude_target(kind.coords(kind.interpolate(start, kind.element(goal), alpha)))
         res = solve_sqp(prob, X, sqp_opts)
         its += res.iterations
         if not res.feasible:
@@ -320,47 +318,6 @@ def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: S
     prob.set_attitude_target(goal)
     assert res is not None  # continuation has at least one fraction
     return res, its
-
-
-def _polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
-            ) -> tuple[FloatArray, bool]:
-    """Newton steps (minimum norm in the energy metric) on the output samples' residual."""
-    fine = prob.path.sample(u_out)
-    J_att, J_ee, _ = prob.linearise(prob.evaluate(X, proximity=False))
-    Q, _ = prob.path.energy_matrices()
-    K, n = X.shape
-    free = np.ones((K, n), dtype=bool)
-    if not prob.free_goal:
-        free[-1] = False
-    idx = np.flatnonzero(free.reshape(-1))
-    H = np.kron(Q, np.eye(n))[np.ix_(idx, idx)]
-    J = np.vstack([J_att, J_ee])[:, idx]
-    HiJt = np.linalg.solve(H, J.T)
-    S = J @ HiJt
-    X = X.copy()
-    for _ in range(10):
-        att = final_attitude(prob.kin, fine.theta(X)[None], prob.att0)
-        r = np.concatenate([attitude_residual(prob.planar, np.asarray(att).reshape(-1),
-                                              prob.att_target), prob.ee_residual(X)])
-        if np.max(np.abs(r)) < tol:
-            return X, True
-        step = np.zeros(K * n)
-        step[idx] = -HiJt @ np.linalg.solve(S, r)
-        X = X + step.reshape(K, n)
-    return X, bool(np.max(np.abs(r)) < 1e3 * tol)
-
-
-def _below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
-                  theta: FloatArray) -> IntArray:
-    """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
-    if scene is None or scene.n_pairs == 0:
-        return np.zeros(0, dtype=int)
-    att = attitude_along(prob.kin, theta, prob.att0)
-    q = place_along(chaser, prob.kin, theta, att, prob.target.r_cm).q
-    hit = np.asarray(scene.collides(q), dtype=bool)
-    if scene.options.margin_m > 0.0:
-        hit |= np.asarray(scene.collides(q, with_margin=True), dtype=bool)
-    return np.flatnonzero(hit)
 
 
 def _limiter(prob: SteerProblem, res: SQPResult, o: SteerOptions) -> str:

@@ -34,67 +34,19 @@ effector rests within 1 mm of the target, or when a stalled descent ends within 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
 from ffplan._types import FloatArray
-
-APFProgressFn = Callable[[int, int, float], None]
-
-
-class WorkspaceQuantitiesLike(Protocol):
-    """Workspace quantities at one state (see ffplan.dynamics.workspace)."""
-
-    @property
-    def ee_position(self) -> FloatArray:
-        """End-effector position (d,), m."""
-        ...
-
-    @property
-    def ee_jacobian(self) -> FloatArray:
-        """Generalised Jacobian of the end-effector position (d, n)."""
-        ...
-
-    @property
-    def distances(self) -> FloatArray:
-        """Distances of the checked pairs (k,), m."""
-        ...
-
-    @property
-    def distance_gradients(self) -> FloatArray:
-        """∂ρ/∂θ of each pair (k, n)."""
-        ...
-
-
-class WorkspaceSystem(Protocol):
-    """What the potential field needs from a system."""
-
-    n_joints: int
-    lower: FloatArray
-    upper: FloatArray
-
-    def theta(self, state: FloatArray) -> FloatArray:
-        """Joint positions (n,) of a state."""
-        ...
-
-    def joint_rates(self, state: FloatArray) -> FloatArray:
-        """Joint rates (n,) of a state."""
-        ...
-
-    def evaluate(self, state: FloatArray, influence_m: float = ...) -> WorkspaceQuantitiesLike:
-        """End-effector position, its generalised Jacobian, distances and their gradients.
-
-        Gradients are needed only for pairs closer than ``influence_m`` (others may be zero).
-        """
-        ...
-
-    def step(self, state: FloatArray, tau_nm: FloatArray, damping_nms: float,
-             dt_s: float) -> FloatArray:
-        """One integration step of the dynamics under joint torques and damping."""
-        ...
+from ffplan.planning.planner import (
+    PlannerResult,
+    PlanningProblem,
+    ProgressFn,
+    StatePath,
+    Timings,
+)
+from ffplan.planning.roles import WorkspaceSystem
 
 
 @dataclass(frozen=True)
@@ -193,8 +145,112 @@ def field_torques(system: WorkspaceSystem, state: FloatArray, target: FloatArray
     return tau_att, tau_rep, float(np.linalg.norm(err)), min_rho
 
 
+class _Descent:
+    """The kept motion of a potential-field run and its bookkeeping (see :func:`plan_apf`)."""
+
+    def __init__(self, system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
+                 options: APFOptions) -> None:
+        o = self.o = options
+        self.system, self.target = system, target
+        self.budget = int(np.ceil(o.max_time_s / o.dt_s))
+        self.n_stall = max(1, int(round(o.stall_time_s / o.dt_s)))
+        self.n_walk = max(1, int(round(o.walk_time_s / o.dt_s)))
+        self.states = [np.asarray(x_start, dtype=float)]
+        self.torques: list[FloatArray] = []
+        self.errors: list[float] = []
+        self.t_dist = self.t_dyn = 0.0
+        self.min_rho = np.inf
+        self.simulated = self.escapes = 0
+        self.best = (np.inf, 0)  # (error at a local minimum, its index in ``states``)
+        self.walk_left = 0
+        self.walk_target = system.theta(self.states[0])
+        self.phase_best, self.phase_best_step = np.inf, 0
+
+    def cut_back(self) -> None:
+        """Drop the motion after the best local minimum."""
+        b = self.best[1]
+        del self.states[b + 1 :], self.torques[b:], self.errors[b + 1 :]
+
+    def look(self) -> tuple[FloatArray, FloatArray, float, FloatArray, bool]:
+        """The field at the last state: (τ_att, τ_rep, error, θ, blocked by contact/limit)."""
+        state, system = self.states[-1], self.system
+        t1 = time.perf_counter()
+        tau_att, tau_rep, err, rho = field_torques(system, state, self.target, self.o)
+        self.t_dist += time.perf_counter() - t1
+        if len(self.errors) < len(self.states):
+            self.errors.append(err)
+        theta = system.theta(state)
+        blocked = rho <= 0.0 or bool(np.any(theta <= system.lower) or
+                                     np.any(theta >= system.upper))
+        if not blocked:
+            self.min_rho = min(self.min_rho, rho)
+        return tau_att, tau_rep, err, theta, blocked
+
+    def start_walk(self, rng: np.random.Generator) -> None:
+        """A random walk from the last state towards a random nearby configuration."""
+        o, system = self.o, self.system
+        self.escapes += 1
+        self.walk_left = self.n_walk
+        theta = system.theta(self.states[-1])
+        lo = system.lower + o.rho0_joint_rad
+        hi = system.upper - o.rho0_joint_rad
+        self.walk_target = np.clip(theta + rng.uniform(-o.walk_range_rad, o.walk_range_rad,
+                                                       theta.shape), lo, hi)
+
+    def advance(self, tau_att: FloatArray, tau_rep: FloatArray, theta: FloatArray) -> None:
+        """One dynamics step: the field's torques (descent) or the walk's PD torques."""
+        o = self.o
+        tau = tau_att + tau_rep
+        if self.walk_left > 0:
+            tau = tau_rep + o.k_walk * (self.walk_target - theta)
+            self.walk_left -= 1
+            if self.walk_left == 0:
+                self.phase_best, self.phase_best_step = np.inf, len(self.states)
+        t1 = time.perf_counter()
+        self.states.append(self.system.step(self.states[-1], tau, o.damping_nms, o.dt_s))
+        self.t_dyn += time.perf_counter() - t1
+        self.torques.append(tau)
+        self.simulated += 1
+
+
+def _descend(run: _Descent, rng: np.random.Generator, progress: ProgressFn | None
+             ) -> tuple[bool, str]:
+    """Descents and random walks until success or a limit: (success, reason of a failure)."""
+    o = run.o
+    while True:
+        tau_att, tau_rep, err, theta, blocked = run.look()
+        rate = float(np.linalg.norm(run.system.joint_rates(run.states[-1])))
+        if not blocked and run.walk_left == 0 and err < o.tolerance_m and rate < o.rest_rate:
+            return True, ""
+        k = len(run.states) - 1
+        if run.walk_left == 0 and err < run.phase_best - o.tolerance_m:
+            run.phase_best, run.phase_best_step = err, k
+        stalled = run.walk_left == 0 and k - run.phase_best_step >= run.n_stall
+        if blocked and run.best[0] == np.inf:
+            return False, (f"the descent from the start hit an obstacle or a joint limit after"
+                           f" {k * o.dt_s:.2f} s (raise the repulsion or the damping)")
+        if blocked or stalled:
+            if not blocked and err < run.best[0]:
+                run.best = (err, k)
+            if run.best[0] < np.inf:
+                run.cut_back()
+            if run.best[0] < o.accept_m or run.escapes >= o.max_escapes or \
+                    run.simulated >= run.budget:
+                return False, ""
+            run.start_walk(rng)  # from the best local minimum, then a new descent
+            continue
+        if run.simulated >= run.budget:
+            if err < run.best[0]:
+                run.best = (err, k)
+            run.cut_back()
+            return False, ""
+        run.advance(tau_att, tau_rep, theta)
+        if progress is not None and run.simulated % 50 == 0:
+            progress(run.simulated, run.budget, float(min(run.best[0], err)))
+
+
 def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
-             options: APFOptions | None = None, progress: APFProgressFn | None = None
+             options: APFOptions | None = None, progress: ProgressFn | None = None
              ) -> APFResult:
     """Descend the potential field from x_start; escape local minima by random walks.
 
@@ -216,105 +272,57 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
     o = options or APFOptions()
     rng = np.random.default_rng(o.seed)
     t0 = time.perf_counter()
-    budget = int(np.ceil(o.max_time_s / o.dt_s))
-    n_stall = max(1, int(round(o.stall_time_s / o.dt_s)))
-    n_walk = max(1, int(round(o.walk_time_s / o.dt_s)))
-    states = [np.asarray(x_start, dtype=float)]
-    torques: list[FloatArray] = []
-    errors: list[float] = []
-    t_dist = t_dyn = 0.0
-    min_rho = np.inf
-    simulated = 0
-    escapes = 0
-    best = (np.inf, 0)  # (error at a local minimum, its index in ``states``)
-    success = False
-    reason = ""
-    walk_left = 0
-    walk_target = system.theta(states[0])
-    phase_best, phase_best_step = np.inf, 0
-    phase_start = 0
-
-    def cut_back() -> None:
-        del states[best[1] + 1 :], torques[best[1] :], errors[best[1] + 1 :]
-
-    while True:
-        state = states[-1]
-        t1 = time.perf_counter()
-        tau_att, tau_rep, err, rho = field_torques(system, state, target, o)
-        t_dist += time.perf_counter() - t1
-        if len(errors) < len(states):
-            errors.append(err)
-        theta = system.theta(state)
-        blocked = rho <= 0.0 or bool(np.any(theta <= system.lower) or
-                                     np.any(theta >= system.upper))
-        if not blocked:
-            min_rho = min(min_rho, rho)
-        rate = float(np.linalg.norm(system.joint_rates(state)))
-        if not blocked and walk_left == 0 and err < o.tolerance_m and rate < o.rest_rate:
-            success = True
-            break
-        k = len(states) - 1
-        if walk_left == 0 and err < phase_best - o.tolerance_m:
-            phase_best, phase_best_step = err, k
-        stalled = walk_left == 0 and k - phase_best_step >= n_stall
-        if blocked and best[0] == np.inf:
-            reason = (f"the descent from the start hit an obstacle or a joint limit after"
-                      f" {k * o.dt_s:.2f} s (raise the repulsion or the damping)")
-            break
-        if blocked or stalled:
-            if not blocked and err < best[0]:
-                best = (err, k)
-            if best[0] < np.inf:
-                cut_back()
-            if best[0] < o.accept_m or escapes >= o.max_escapes or simulated >= budget:
-                break
-            # random walk from the best local minimum, then a new descent
-            escapes += 1
-            walk_left = n_walk
-            theta = system.theta(states[-1])
-            lo = system.lower + o.rho0_joint_rad
-            hi = system.upper - o.rho0_joint_rad
-            walk_target = np.clip(theta + rng.uniform(-o.walk_range_rad, o.walk_range_rad,
-                                                      theta.shape), lo, hi)
-            phase_start = len(states) - 1
-            continue
-        if simulated >= budget:
-            if err < best[0]:
-                best = (err, k)
-            cut_back()
-            break
-        tau = tau_att + tau_rep
-        if walk_left > 0:
-            tau = tau_rep + o.k_walk * (walk_target - theta)
-            walk_left -= 1
-            if walk_left == 0:
-                phase_best, phase_best_step = np.inf, len(states)
-        t1 = time.perf_counter()
-        states.append(system.step(state, tau, o.damping_nms, o.dt_s))
-        t_dyn += time.perf_counter() - t1
-        torques.append(tau)
-        simulated += 1
-        if progress is not None and simulated % 50 == 0:
-            progress(simulated, budget, float(min(best[0], err)))
-    del phase_start
-    final_err = errors[len(states) - 1]
+    run = _Descent(system, x_start, target, o)
+    success, reason = _descend(run, rng, progress)
+    final_err = run.errors[len(run.states) - 1]
     if not success and not reason:
         reason = (f"the potential field left the end effector {final_err:.4g} m from the target"
-                  f" (a local minimum; {escapes} random escapes)")
+                  f" (a local minimum; {run.escapes} random escapes)")
         if final_err < o.accept_m:
             reason = ""
-    arr = np.asarray(states)
+    arr = np.asarray(run.states)
     return APFResult(
         success=success or final_err < o.accept_m,
         reason=reason,
         t=np.arange(arr.shape[0], dtype=np.float64) * o.dt_s,
         states=arr,
-        torques=np.asarray(torques).reshape(-1, system.n_joints),
+        torques=np.asarray(run.torques).reshape(-1, system.n_joints),
         final_error_m=float(final_err),
-        min_distance_m=float(min_rho),
+        min_distance_m=float(run.min_rho),
         time_s=time.perf_counter() - t0,
-        time_distances_s=t_dist,
-        time_dynamics_s=t_dyn,
-        escapes=escapes,
-        simulated_steps=simulated,
+        time_distances_s=run.t_dist,
+        time_dynamics_s=run.t_dyn,
+        escapes=run.escapes,
+        simulated_steps=run.simulated,
     )
+
+
+class APFPlanner:
+    """The potential-field baseline as a planner: its descent is the path (no trees).
+
+    Args:
+        options: gains and limits (default: :class:`APFOptions`'s).
+    """
+
+    def __init__(self, options: APFOptions | None = None) -> None:
+        self.options = options or APFOptions()
+
+    def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
+              ) -> PlannerResult:
+        """Descend from ``problem.start`` (needs ``workspace`` and ``target_position``).
+
+        Returns:
+            No trees (``pair`` (−1, −1), ``d_ab`` None); ``path`` the simulated motion
+            (controls: joint torques, N·m); ``report`` escapes, simulated steps, the smallest
+            clearance (m) and the planner's own end-effector error (m).
+        """
+        apf = plan_apf(problem.need("workspace", "apf"), problem.start,
+                       problem.need("target_position", "apf"), self.options, progress)
+        timings = Timings(dynamics=apf.time_dynamics_s, collision=apf.time_distances_s,
+                          total=apf.time_s)
+        report = {"escapes": apf.escapes, "simulated_steps": apf.simulated_steps,
+                  "min_distance_m": apf.min_distance_m,
+                  "planner_end_effector_error_m": apf.final_error_m}
+        return PlannerResult(apf.success, apf.reason, [], (-1, -1), None, 0,
+                             apf.simulated_steps, timings,
+                             path=StatePath(apf.t, apf.states, apf.torques), report=report)

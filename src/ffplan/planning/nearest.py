@@ -34,75 +34,17 @@ point is rebuilt O(log N) times, so building costs O(N log² N) overall).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
 from ffplan.planning import _nn_kernel as _kernel
+from ffplan.planning.kdtree import KDTree, build_kdtree, concat_ranges
 
 Metric = Callable[[FloatArray, FloatArray], FloatArray]
 _NO_INDEX = np.iinfo(np.int64).max
 _MAX_THREADS = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
-
-
-@dataclass
-class _KDTree:
-    """A balanced KD-tree in heap order (children of node k: 2k + 1, 2k + 2).
-
-    Attributes:
-        ids: point indices in leaf order.
-        depth: levels below the root (leaves: the last 2^depth nodes).
-        leaf_bounds: leaf j holds ``ids[leaf_bounds[j]:leaf_bounds[j + 1]]``.
-        lo, hi: bounding box of every node (nodes, E).
-    """
-
-    ids: IntArray
-    depth: int
-    leaf_bounds: IntArray
-    lo: FloatArray
-    hi: FloatArray
-
-
-def _build(ids: IntArray, pts: FloatArray, leaf_size: int) -> _KDTree:
-    """Balanced KD-tree of points ``pts`` (their indices ``ids``).
-
-    Level by level, every segment is split at its median along its widest coordinate
-    (compiled quickselect, :func:`ffplan.planning._nn_kernel.build_order`).
-    """
-    n = len(ids)
-    depth = max(0, int(np.ceil(np.log2(max(n / leaf_size, 1.0)))))
-    order, leaf_bounds = _kernel.build_order(np.ascontiguousarray(pts, dtype=float), depth)
-    sorted_pts = pts[order]
-    n_nodes = 2 ** (depth + 1) - 1
-    first_leaf = 2**depth - 1
-    lo = np.full((n_nodes, pts.shape[1]), np.inf)  # empty leaves: neutral in the min/max
-    hi = np.full((n_nodes, pts.shape[1]), -np.inf)
-    full = leaf_bounds[:-1] < leaf_bounds[1:]
-    if n:
-        lo[first_leaf + np.flatnonzero(full)] = np.minimum.reduceat(
-            sorted_pts, leaf_bounds[:-1][full], axis=0)
-        hi[first_leaf + np.flatnonzero(full)] = np.maximum.reduceat(
-            sorted_pts, leaf_bounds[:-1][full], axis=0)
-    for level in range(depth - 1, -1, -1):
-        k = np.arange(2**level - 1, 2 ** (level + 1) - 1)
-        lo[k] = np.minimum(lo[2 * k + 1], lo[2 * k + 2])
-        hi[k] = np.maximum(hi[2 * k + 1], hi[2 * k + 2])
-    # then an empty leaf (a one-point segment split in two) takes its parent's finite box
-    empty = first_leaf + np.flatnonzero(~full)
-    lo[empty], hi[empty] = lo[(empty - 1) // 2], hi[(empty - 1) // 2]
-    return _KDTree(ids[order], depth, leaf_bounds, lo, hi)
-
-
-def _concat_ranges(starts: IntArray, ends: IntArray) -> IntArray:
-    """Concatenation of ``arange(s, e)`` for each pair, without a Python loop."""
-    counts = ends - starts
-    total = int(counts.sum())
-    if total == 0:
-        return np.empty(0, dtype=np.int64)
-    offsets = np.repeat(starts - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
-    return np.arange(total, dtype=np.int64) + offsets
 
 
 class NearestNeighbors:
@@ -122,7 +64,8 @@ class NearestNeighbors:
         buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
         rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
             round: ranks below rounds[0], then below rounds[1], ..., then the rest.
-        n_threads: threads of a compiled query (default: numba's, i.e. all cores).
+        n_threads: threads of a compiled query (default: numba's, i.e. all cores). Numba's
+            thread count is set to it once, here, for the calling thread (the one that queries).
     """
 
     def __init__(
@@ -150,10 +93,12 @@ class NearestNeighbors:
         self.buffer_size = buffer_size
         self._rounds = [*rounds, np.iinfo(np.int64).max]
         self.n_threads = min(n_threads or _MAX_THREADS, _MAX_THREADS)
+        if self.kinds is not None:
+            numba.set_num_threads(self.n_threads)
         self.states = np.empty((1024, dim))
         self.emb: FloatArray | None = None
         self.size = 0
-        self._trees: list[_KDTree] = []
+        self._trees: list[KDTree] = []
         self._sorted = 0  # points [0, _sorted) are in KD-trees; the rest is the buffer
         self._group_matrix = np.ones((1, 1))
         self._forest: dict[str, np.ndarray] = {}  # capacity arrays behind the forest views
@@ -181,7 +126,7 @@ class NearestNeighbors:
             ids = np.arange(self._sorted, self.size)
             while self._trees and len(self._trees[-1].ids) < 2 * len(ids):
                 ids = np.concatenate([self._trees.pop().ids, ids])
-            self._trees.append(_build(ids, self.emb[ids], self.leaf_size))
+            self._trees.append(build_kdtree(ids, self.emb[ids], self.leaf_size))
             self._sorted = self.size
             self._index()
         return idx
@@ -288,7 +233,6 @@ class NearestNeighbors:
             forest = (empty_f, empty_f, empty_i, empty_i, empty_i, empty_f, empty_i, empty_i)
         q_emb = np.ascontiguousarray(self.embed_fn(queries), dtype=float)
         slack = 1e-12 * (1.0 + self._emb_scale)
-        numba.set_num_threads(self.n_threads)
         return _kernel.nearest(q_emb, np.ascontiguousarray(hint), self.emb, self._sorted,
                                self.size, *forest, self._gstart, self.kinds, self._scales,
                                slack, 4 * self.n_threads)
@@ -371,7 +315,7 @@ class NearestNeighbors:
                      best_d: FloatArray, best_i: IntArray) -> None:
         """Scan the points of (query, leaf) pairs, grouped by query."""
         start, end = self._leaf_start[leaves], self._leaf_end[leaves]
-        pos = _concat_ranges(start, end)
+        pos = concat_ranges(start, end)
         self._scan(queries, np.repeat(q, end - start), self._order[pos], best_d, best_i)
 
     def _scan(self, queries: FloatArray, owner: IntArray, points: IntArray,

@@ -6,32 +6,30 @@ import numpy as np
 
 from ffplan._types import FloatArray, IntArray
 from ffplan.planning.nearest import NearestNeighbors
-from ffplan.planning.protocol import PlanningSystem
+from ffplan.planning.roles import StateSpace
 
 
 class Tree:
     """Vertices grown from one root, forward (direction +1) or backward (−1) in time.
 
     Args:
-        system: the planning system (metric, embedding).
+        space: the state space (metric, embedding and its spec).
         root: root state (dim,).
         direction: +1 for a tree grown forward in time, −1 backward.
-        n_control_dims: length of the stored control of an edge (sign vector).
+        control_dim: length of the stored control of an edge.
     """
 
-    def __init__(
-        self, system: PlanningSystem, root: FloatArray, direction: int, n_control_dims: int
-    ) -> None:
+    def __init__(self, space: StateSpace, root: FloatArray, direction: int, control_dim: int
+                 ) -> None:
         self.direction = direction
-        self.nn = NearestNeighbors(system.dim, system.distance, system.embed,
-                                   getattr(system, "embed_groups", None),
-                                   getattr(system, "embed_kinds", None),
-                                   n_threads=getattr(system, "n_threads", None))
+        spec = space.embedding
+        self.nn = NearestNeighbors(space.dim, space.distance, space.embed, spec.groups,
+                                   spec.kinds, n_threads=spec.n_threads)
         self.parents = np.full(1024, -1, dtype=np.int64)
         # per vertex: its nearest vertex in the other tree when it was added (the other root
         # for the root); a child's search in the other tree starts from its parent's
         self.other_nearest = np.zeros(1024, dtype=np.int64)
-        self.controls = np.zeros((1024, n_control_dims))
+        self.controls = np.zeros((1024, control_dim))
         self.nn.add(np.asarray(root, dtype=float)[None, :])
         # bitmask-free duplicate guard: (parent, control) pairs already expanded
         self.expanded: set[tuple[int, bytes]] = set()

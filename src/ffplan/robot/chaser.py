@@ -14,6 +14,10 @@ from ffplan._types import FloatArray
 from ffplan.bases import FREE_FLYER, PLANAR, BaseKind, base_kind
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import BUNDLED_MODELS, models_dir, package_dirs
+from ffplan.robot.inertia import apply_base_overrides, set_base_inertia
+
+__all__ = ["ChaserModel", "apply_base_overrides", "detect_base", "load_chaser",
+           "resolve_model", "root_joint", "set_base_inertia"]
 
 #: Joint types the planner's kinematics handle (one position and one velocity coordinate).
 SUPPORTED_JOINTS = (
@@ -182,17 +186,7 @@ def load_chaser(
     model = _build_model(path, kind.root_joint())
     _check_floating(model, path, kind)
     model.gravity.setZero()
-    try:
-        with quiet_stderr():
-            collision = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION, package_dirs=dirs)
-            visual = (
-                pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
-                if load_visuals
-                else pin.GeometryModel()
-            )
-    except Exception as err:
-        raise ModelError(f"cannot load the geometry of {path}: {_first_line(err)}") from err
-
+    collision, visual = _load_geometry(model, path, dirs, load_visuals)
     frame = end_effector or default_ee or model.frames[len(model.frames) - 1].name
     if not model.existFrame(frame):
         names = ", ".join(f.name for f in model.frames if f.name not in ("universe",))
@@ -212,6 +206,23 @@ def load_chaser(
     if base_mass is not None or base_inertia is not None:
         set_base_inertia(chaser, base_mass, base_inertia)
     return chaser
+
+
+def _load_geometry(
+    model: pin.Model, path: Path, dirs: list[str], load_visuals: bool
+) -> tuple[pin.GeometryModel, pin.GeometryModel]:
+    """The collision and visual geometry of ``path`` (visual empty unless ``load_visuals``)."""
+    try:
+        with quiet_stderr():
+            collision = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION, package_dirs=dirs)
+            visual = (
+                pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
+                if load_visuals
+                else pin.GeometryModel()
+            )
+    except Exception as err:
+        raise ModelError(f"cannot load the geometry of {path}: {_first_line(err)}") from err
+    return collision, visual
 
 
 def _first_line(err: BaseException) -> str:
@@ -303,55 +314,3 @@ def _check_limits(chaser: ChaserModel, path: Path) -> None:
     if crossed:
         raise ModelError(f"joints of {path} whose lower limit is not below the upper one: "
                          f"{', '.join(crossed)}")
-
-
-def set_base_inertia(
-    chaser: ChaserModel,
-    mass: float | None = None,
-    inertia: float | FloatArray | None = None,
-) -> None:
-    """Replace the satellite's mass and/or rotational inertia about its CoM, in place.
-
-    Args:
-        chaser: model to modify.
-        mass: new mass (kg), > 0.
-        inertia: planar: scalar I_zz; 3D: three principal moments or a 3×3 matrix (kg·m²).
-    """
-    body = chaser.model.inertias[1]
-    new_mass = float(body.mass if mass is None else mass)
-    if not new_mass > 0.0:
-        raise ModelError(f"base_mass must be > 0, got {mass}")
-    rot = np.array(body.inertia, dtype=float)
-    if inertia is not None:
-        arr = np.asarray(inertia, dtype=float)
-        if arr.ndim == 0:
-            if chaser.kind.tangent_dim != 1:
-                raise ModelError("base_inertia: a 3D base needs [Ixx, Iyy, Izz] or a 3×3 matrix")
-            rot[2, 2] = float(arr)
-        elif arr.shape == (3,):
-            rot = np.diag(arr)
-        elif arr.shape == (3, 3):
-            rot = arr
-        else:
-            raise ModelError(f"base_inertia: expected a scalar, 3 values or 3×3, got {arr.shape}")
-        if np.any(np.linalg.eigvalsh(0.5 * (rot + rot.T)) <= 0.0):
-            raise ModelError("base_inertia must be positive definite")
-    chaser.model.inertias[1] = pin.Inertia(new_mass, np.array(body.lever), rot)
-
-
-def apply_base_overrides(
-    chaser: ChaserModel,
-    mass: float | None = None,
-    inertia: float | FloatArray | list[float] | None = None,
-    scale: float = 1.0,
-) -> None:
-    """A scenario's ``[robot] base_mass`` / ``base_inertia`` / ``base_mass_scale``, in place.
-
-    The mass and inertia replace the satellite's first, then the scale multiplies both
-    (Table V).
-    """
-    if mass is not None or inertia is not None:
-        set_base_inertia(chaser, mass, None if inertia is None
-                         else np.asarray(inertia, dtype=float))
-    if scale != 1.0:
-        set_base_inertia(chaser, chaser.base_mass * scale, chaser.base_inertia * scale)

@@ -18,12 +18,20 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan.errors import ModelError
-from ffplan.robot.bundled import example_robot_data_dir, package_dirs
+from ffplan.robot.bundled import example_robot_data_dir
+from ffplan.robot.urdf_xml import CONTINUOUS_LIMIT as CONTINUOUS_LIMIT  # re-exported
+from ffplan.robot.urdf_xml import (
+    fix_joint,
+    is_dummy_link,
+    joint_origin,
+    joint_ref,
+    mesh_uri,
+    parse_urdf,
+    set_joint_origin,
+)
 
 Vec3 = tuple[float, float, float]
 
-#: Limits (rad) given to continuous joints, which the planner needs bounded.
-CONTINUOUS_LIMIT = 2.0 * math.pi
 #: Movable joints frozen by default: names matching this, or mimic joints.
 FINGER_PATTERN = re.compile(r"finger|gripper", re.IGNORECASE)
 #: Elements kept from the arm file (gazebo, transmission, ros2_control... are dropped).
@@ -121,7 +129,7 @@ def arm_urdf(arm: str | os.PathLike[str]) -> Path:
 
 def urdf_mass(path: str | os.PathLike[str]) -> float:
     """Sum of the ``<inertial><mass>`` values (kg) of every link of a URDF file."""
-    root = _parse(Path(path))
+    root = parse_urdf(Path(path))
     return sum(float(m.get("value", 0.0)) for m in root.findall("link/inertial/mass"))
 
 
@@ -162,58 +170,102 @@ def compose_chaser(
             that cannot be found.
     """
     source = arm_urdf(arm)
-    src = _parse(source)
+    src = parse_urdf(source)
+    root = _arm_root(src, source)
+    xyz = mount_xyz if mount_xyz is not None else (0.0, 0.0, satellite.size[2] / 2.0)
+    mount = pin.SE3(pin.rpy.rpyToMatrix(np.array(mount_rpy, dtype=float)), np.array(xyz, float))
+    arm_root, mount, dropped = _fold_dummy_root(src, root, mount)
+    frozen = _frozen_joints(src.findall("joint"), freeze_joints, source)
+
+    out = ET.Element("robot", {"name": name or f"{Path(str(arm)).stem}_chaser"})
+    out.append(ET.Comment(_header(arm, source, satellite, mount, frozen)))
+    out.append(_satellite_link(satellite))
+    out.append(_mount_joint(arm_root, mount))
+    _copy_arm(src, out, source, frozen, dropped)
+    return _write(out, output)
+
+
+def _arm_root(src: ET.Element, source: Path) -> ET.Element:
+    """The single root link of the arm file, checking that nothing clashes with the mount."""
     links = {link.get("name", ""): link for link in src.findall("link")}
     joints = src.findall("joint")
     if "satellite" in links or any(j.get("name") == "arm_mount" for j in joints):
         raise ModelError(f"{source} already has a link 'satellite' or a joint 'arm_mount'")
-    children = {_ref(j, "child") for j in joints}
+    children = {joint_ref(j, "child") for j in joints}
     roots = [n for n in links if n not in children]
     if len(roots) != 1:
         raise ModelError(f"{source} must have exactly one root link, found {roots}")
-    xyz = mount_xyz if mount_xyz is not None else (0.0, 0.0, satellite.size[2] / 2.0)
-    mount = pin.SE3(pin.rpy.rpyToMatrix(np.array(mount_rpy, dtype=float)), np.array(xyz, float))
-    arm_root = roots[0]
-    dropped: set[tuple[str, str | None]] = set()
-    below = [j for j in joints if _ref(j, "parent") == arm_root]
-    if _is_dummy(links[arm_root]) and len(below) == 1 and below[0].get("type") == "fixed":
-        mount = mount * _origin(below[0])
-        dropped = {("link", arm_root), ("joint", below[0].get("name"))}
-        arm_root = _ref(below[0], "child")
+    return links[roots[0]]
 
+
+def _fold_dummy_root(
+    src: ET.Element, root: ET.Element, mount: pin.SE3
+) -> tuple[str, pin.SE3, set[tuple[str, str | None]]]:
+    """Drop a massless, geometry-free root on a single fixed joint, folding it into the mount.
+
+    Returns:
+        The link to mount, its pose in the satellite frame and the (tag, name) of the
+        elements to drop.
+    """
+    arm_root = root.get("name", "")
+    below = [j for j in src.findall("joint") if joint_ref(j, "parent") == arm_root]
+    if is_dummy_link(root) and len(below) == 1 and below[0].get("type") == "fixed":
+        dropped = {("link", arm_root), ("joint", below[0].get("name"))}
+        return joint_ref(below[0], "child"), mount * joint_origin(below[0]), dropped
+    return arm_root, mount, set()
+
+
+def _frozen_joints(
+    joints: list[ET.Element], freeze_joints: list[str] | None, source: Path
+) -> list[str]:
+    """The movable joints to freeze: ``freeze_joints`` (checked) or the fingers and mimics."""
     movable = [j.get("name", "") for j in joints if j.get("type") != "fixed"]
     if freeze_joints is None:
-        frozen = [
+        return [
             j.get("name", "")
             for j in joints
             if j.get("type") != "fixed"
             and (FINGER_PATTERN.search(j.get("name", "")) or j.find("mimic") is not None)
         ]
-    else:
-        unknown = [n for n in freeze_joints if n not in movable]
-        if unknown:
-            raise ModelError(
-                f"cannot freeze {unknown}: not movable joints of {source}; movable joints are:"
-                f" {', '.join(movable)}"
-            )
-        frozen = list(freeze_joints)
+    unknown = [n for n in freeze_joints if n not in movable]
+    if unknown:
+        raise ModelError(
+            f"cannot freeze {unknown}: not movable joints of {source}; movable joints are:"
+            f" {', '.join(movable)}"
+        )
+    return list(freeze_joints)
 
-    out = ET.Element("robot", {"name": name or f"{Path(str(arm)).stem}_chaser"})
-    out.append(ET.Comment(_header(arm, source, satellite, mount, frozen)))
-    out.append(_satellite_link(satellite))
-    mount_joint = ET.SubElement(out, "joint", {"name": "arm_mount", "type": "fixed"})
-    ET.SubElement(mount_joint, "parent", {"link": "satellite"})
-    ET.SubElement(mount_joint, "child", {"link": arm_root})
-    _set_origin(mount_joint, mount)
+
+def _mount_joint(arm_root: str, mount: pin.SE3) -> ET.Element:
+    """The fixed joint ``arm_mount`` from ``satellite`` to the arm's root at ``mount``."""
+    joint = ET.Element("joint", {"name": "arm_mount", "type": "fixed"})
+    ET.SubElement(joint, "parent", {"link": "satellite"})
+    ET.SubElement(joint, "child", {"link": arm_root})
+    set_joint_origin(joint, mount)
+    return joint
+
+
+def _copy_arm(
+    src: ET.Element,
+    out: ET.Element,
+    source: Path,
+    frozen: list[str],
+    dropped: set[tuple[str, str | None]],
+) -> None:
+    """Append the arm's links, joints and materials to ``out``, fixed up for the planner."""
     for element in src:
         if element.tag not in _KEPT_TAGS or (element.tag, element.get("name")) in dropped:
             continue
         if element.tag == "joint":
-            _fix_joint(element, element.get("name", "") in frozen, source)
+            fix_joint(element, element.get("name", "") in frozen, source)
         elif element.tag == "link":
             for mesh in element.iter("mesh"):
-                mesh.set("filename", _mesh_uri(mesh.get("filename", ""), source))
+                mesh.set("filename", mesh_uri(mesh.get("filename", ""), source))
         out.append(element)
+
+
+def _write(out: ET.Element, output: str | os.PathLike[str]) -> Path:
+    """Indent and write the URDF tree ``out`` to ``output``; return its absolute path."""
     ET.indent(out, space="  ")
     path = Path(output).expanduser().resolve()
     try:
@@ -222,110 +274,6 @@ def compose_chaser(
     except OSError as err:
         raise ModelError(f"cannot write the chaser URDF {path}: {err}") from err
     return path
-
-
-def _parse(path: Path) -> ET.Element:
-    if not path.is_file():
-        raise ModelError(f"URDF file not found: {path}")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as err:
-        raise ModelError(f"cannot parse URDF {path}: {err}") from err
-    if root.tag != "robot":
-        raise ModelError(f"{path} is not a URDF: root element <{root.tag}>, expected <robot>")
-    return root
-
-
-def _ref(joint: ET.Element, tag: str) -> str:
-    node = joint.find(tag)
-    if node is None or not node.get("link"):
-        raise ModelError(f"joint '{joint.get('name')}' has no <{tag} link=...>")
-    return node.get("link", "")
-
-
-def _is_dummy(link: ET.Element) -> bool:
-    mass = link.find("inertial/mass")
-    massless = mass is None or float(mass.get("value", 0.0)) == 0.0
-    return massless and link.find("visual") is None and link.find("collision") is None
-
-
-def _floats(text: str | None) -> np.ndarray:
-    try:
-        values = np.array([float(v) for v in (text or "0 0 0").split()], dtype=float)
-    except ValueError as err:
-        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: {err}") from err
-    if values.shape != (3,):
-        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: expected 3 numbers")
-    return values
-
-
-def _origin(joint: ET.Element) -> pin.SE3:
-    node = joint.find("origin")
-    if node is None:
-        return pin.SE3.Identity()
-    return pin.SE3(pin.rpy.rpyToMatrix(_floats(node.get("rpy"))), _floats(node.get("xyz")))
-
-
-def _set_origin(joint: ET.Element, pose: pin.SE3) -> None:
-    node = joint.find("origin")
-    if node is None:
-        node = ET.SubElement(joint, "origin")
-    node.set("xyz", " ".join(f"{v:.12g}" for v in pose.translation))
-    node.set("rpy", " ".join(f"{v:.12g}" for v in pin.rpy.matrixToRpy(pose.rotation)))
-
-
-def _fix_joint(joint: ET.Element, freeze: bool, source: Path) -> None:
-    kind = joint.get("type")
-    limit = joint.find("limit")
-    if freeze:
-        lo, hi = (0.0, 0.0)
-        if limit is not None and kind != "continuous":
-            lo, hi = (float(limit.get(k, 0.0)) for k in ("lower", "upper"))
-        q = min(max(0.0, lo), hi)
-        if q != 0.0:
-            axis_node = joint.find("axis")
-            axis = _floats("1 0 0" if axis_node is None else axis_node.get("xyz"))
-            twist = np.zeros(6)  # the joint's motion at q (linear, angular), baked into origin
-            start = 0 if kind == "prismatic" else 3
-            twist[start : start + 3] = axis / np.linalg.norm(axis) * q
-            _set_origin(joint, _origin(joint) * pin.exp6(pin.Motion(twist)))
-        joint.set("type", "fixed")
-        for tag in ("limit", "axis", "mimic", "dynamics", "calibration", "safety_controller"):
-            for node in joint.findall(tag):
-                joint.remove(node)
-    elif kind == "continuous":
-        joint.set("type", "revolute")
-        limit = limit if limit is not None else ET.SubElement(joint, "limit")
-        limit.set("lower", f"{-CONTINUOUS_LIMIT:.12g}")
-        limit.set("upper", f"{CONTINUOUS_LIMIT:.12g}")
-        limit.set("effort", limit.get("effort", "100"))
-        limit.set("velocity", limit.get("velocity", "1"))
-    elif kind not in ("fixed", "revolute", "prismatic"):
-        raise ModelError(
-            f"joint '{joint.get('name')}' of {source} is {kind}; an arm may have revolute,"
-            " prismatic, continuous and fixed joints (freeze it with freeze_joints)"
-        )
-
-
-def _mesh_uri(uri: str, source: Path) -> str:
-    """Keep a mesh URI that resolves offline: package URIs through package_dirs()."""
-    if uri.startswith("package://"):
-        parts = uri[len("package://") :].split("/")
-        dirs = [Path(d) for d in package_dirs()]
-        for i in range(len(parts) - 1):
-            rest = "/".join(parts[i:])
-            if any((d / rest).is_file() for d in dirs):
-                return f"package://{rest}"
-        raise ModelError(
-            f"mesh {uri} of {source} is not found under the package directories"
-            f" {', '.join(map(str, dirs))}"
-        )
-    if uri.startswith("file://") or Path(uri).is_absolute():
-        return uri
-    path = (source.parent / uri).resolve()
-    if not path.is_file():
-        raise ModelError(f"mesh {uri} of {source} not found (looked for {path})")
-    return str(path)
 
 
 def _satellite_link(body: SatelliteBody) -> ET.Element:

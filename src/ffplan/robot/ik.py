@@ -73,6 +73,18 @@ def end_effector_pose(
 STALL_WINDOW = 10
 
 
+def _task_rows(chaser: ChaserModel, with_rotation: bool) -> list[int]:
+    """Rows of the [position; rotation] error the base kind can reach.
+
+    A planar system moves in x, y and turns about z only.
+    """
+    kind = chaser.kind
+    rows = list(range(kind.workspace_dim))
+    if with_rotation:
+        rows += list(range(6))[kind.angular_momentum_rows]
+    return rows
+
+
 def _solve_from(
     chaser: ChaserModel,
     seed: FloatArray,
@@ -84,7 +96,7 @@ def _solve_from(
     tol: float,
 ) -> tuple[FloatArray, float]:
     lo, hi = chaser.lower_limits, chaser.upper_limits
-    planar = chaser.base == "planar"
+    keep = _task_rows(chaser, target_rotation is not None)
     theta = np.clip(seed.astype(float), lo, hi)
     damping = 1e-3
     err_norm = np.inf
@@ -98,9 +110,7 @@ def _solve_from(
             rows.append(J[3:])
         err = np.concatenate(e)
         Jm = np.vstack(rows)
-        if planar:
-            keep = [0, 1] + ([5] if target_rotation is not None else [])
-            err, Jm = err[keep], Jm[keep]
+        err, Jm = err[keep], Jm[keep]
         err_norm = float(np.linalg.norm(err))
         if err_norm < tol:
             break
@@ -148,19 +158,13 @@ def solve_goal_joints(
     Raises:
         UnreachableGoalError: no seed converges to a valid solution.
     """
-    rng = np.random.default_rng(seed)
     lo, hi = chaser.lower_limits, chaser.upper_limits
+    rng = np.random.default_rng(seed)
     seeds = [np.asarray(start_joints, dtype=float)]
     seeds += list(rng.uniform(lo, hi, size=(n_seeds, chaser.n_joints)))
-    solutions: list[FloatArray] = []
-    best_residual = np.inf
-    for s in seeds:
-        theta, res = _solve_from(chaser, s, np.asarray(target_position, dtype=float),
-                                 target_rotation, R_base, r_cm, iterations, tol)
-        best_residual = min(best_residual, res)
-        theta = _nearest_turn(theta, np.asarray(start_joints, dtype=float), lo, hi)
-        if res < tol and np.all(theta > lo) and np.all(theta < hi):
-            solutions.append(theta)
+    solutions, best_residual = _converged_solutions(
+        chaser, seeds, np.asarray(target_position, dtype=float), target_rotation, R_base, r_cm,
+        iterations, tol)
     if is_free is not None:
         free = [s for s in solutions if is_free(s)]
         if solutions and not free:
@@ -176,6 +180,33 @@ def solve_goal_joints(
         )
     branches = goal_joint_branches(solutions, start_joints)
     return branches if all_branches else branches[0]
+
+
+def _converged_solutions(
+    chaser: ChaserModel,
+    seeds: list[FloatArray],
+    target_position: FloatArray,
+    target_rotation: FloatArray | None,
+    R_base: FloatArray,
+    r_cm: FloatArray,
+    iterations: int,
+    tol: float,
+) -> tuple[list[FloatArray], float]:
+    """Solutions from every seed within the joint limits, and the smallest residual reached.
+
+    The solutions are turned by whole turns nearest the first seed (the start joints).
+    """
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    solutions: list[FloatArray] = []
+    best_residual = np.inf
+    for s in seeds:
+        theta, res = _solve_from(chaser, s, target_position, target_rotation, R_base, r_cm,
+                                 iterations, tol)
+        best_residual = min(best_residual, res)
+        theta = _nearest_turn(theta, seeds[0], lo, hi)
+        if res < tol and np.all(theta > lo) and np.all(theta < hi):
+            solutions.append(theta)
+    return solutions, best_residual
 
 
 def goal_joint_branches(solutions: list[FloatArray], start_joints: FloatArray,

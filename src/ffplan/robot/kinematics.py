@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray
+from ffplan.bases import BASE_KINDS, BaseKind
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
          "Z": np.array([0.0, 0.0, 1.0])}
@@ -22,15 +23,33 @@ def _skew(a: FloatArray) -> FloatArray:
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
+def root_kind(model: pin.Model) -> BaseKind:
+    """The base kind whose root joint is the model's joint 1.
+
+    Raises:
+        ValueError: joint 1 is the root joint of no base kind.
+    """
+    name = model.joints[1].shortname()
+    for kind in BASE_KINDS.values():
+        if kind.root_joint().shortname() == name:
+            return kind
+    raise ValueError(f"joint 1 of the model is a {name}, the root joint of no base kind")
+
+
 class BatchKinematics:
     """Forward kinematics of every joint, body CoM and frame, in the base frame, for a batch.
 
     Args:
         model: Pinocchio model whose joint 1 is the floating root (planar or free-flyer) and
             whose joints 2… are the arm's revolute or prismatic joints.
+        kind: the base kind of the root joint (default: the one :func:`root_kind` finds).
+
+    Attributes:
+        kind: the base kind: which rows of :meth:`momentum_map` the attitude uses.
     """
 
-    def __init__(self, model: pin.Model) -> None:
+    def __init__(self, model: pin.Model, kind: BaseKind | None = None) -> None:
+        self.kind = root_kind(model) if kind is None else kind
         self.n_joints = model.njoints - 2
         self.parents = [int(model.parents[j]) for j in range(model.njoints)]
         self.placement_R = [
@@ -66,9 +85,19 @@ class BatchKinematics:
                     j = self.parents[j]
         self.levers = np.array([model.inertias[j].lever for j in range(1, model.njoints)])
         self.total_mass = float(self.masses.sum())
-        self.planar = model.joints[1].shortname() == "JointModelPlanar" and all(
+        # every axis is z (a planar root and an arm of z joints): the momentum map has one row
+        self._about_z = self.kind.tangent_dim == 1 and all(
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
         )
+
+    @property
+    def planar(self) -> bool:
+        """Whether the root is planar.
+
+        compatibility: remove when optimize/ (attitude, seeds, problem, gap, loops) asks
+        ``kin.kind`` instead.
+        """
+        return self.kind.tangent_dim == 1
 
     def joint_frames(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Placement of every joint (index j-1 for Pinocchio joint j ≥ 1) in the base frame.
@@ -128,8 +157,8 @@ class BatchKinematics:
         K_w·ω = −K_θ·θ̇ where K_w = Σ I_i + m_i(|r_i|²·1 − r_i r_iᵀ), and v = c × ω − L_θ·θ̇/M.
         Rows are [v (3), ω (3)] like Pinocchio's free-flyer twist.
         """
-        if self.planar:
-            return self._momentum_map_planar(theta)
+        if self._about_z:
+            return self._momentum_map_about_z(theta)
         R, p = self.joint_frames(theta)
         B = theta.shape[0]
         m = self.masses
@@ -159,7 +188,7 @@ class BatchKinematics:
         V = np.cross(c[:, :, None], W, axis=1) - L_th / self.total_mass
         return np.concatenate([V, W], axis=1)
 
-    def _momentum_map_planar(self, theta: FloatArray) -> FloatArray:
+    def _momentum_map_about_z(self, theta: FloatArray) -> FloatArray:
         # every axis is z: only x, y positions and the z inertias enter
         R, p = self.joint_frames(theta)
         B = theta.shape[0]

@@ -20,7 +20,7 @@ import pinocchio as pin
 from ffplan._quiet import quiet_stderr
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import example_robot_data_dir, models_dir
-from ffplan.robot.chaser import ChaserModel, root_joint
+from ffplan.robot.chaser import ChaserModel
 
 #: file name of the model inside a run directory
 MODEL_FILE = "model.urdf"
@@ -182,7 +182,7 @@ def _set_base_inertial(root: ET.Element, chaser: ChaserModel) -> None:
 def _build(text: str, chaser: ChaserModel) -> pin.Model:
     with quiet_stderr():
         try:
-            return pin.buildModelFromXML(text, root_joint(chaser.base))
+            return pin.buildModelFromXML(text, chaser.kind.root_joint())
         except Exception as err:  # noqa: BLE001 - urdfdom's errors carry C++ text
             raise ModelError(f"the copy of {chaser.urdf_path} does not load: "
                              f"{str(err).splitlines()[0] if str(err) else err}") from err

@@ -12,6 +12,7 @@ momentum and CoM drift can be measured.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,48 +65,77 @@ def simulate_torques(
         dt: integration step (s).
     """
     model = chaser.model
-    data = model.createData()
-    nvb = chaser.nv_base
+    loop = _TrackingLoop(chaser, t_ref, theta_ref, dtheta_ref, tau_ff, kp, kd)
     T = float(t_ref[-1])
     steps = max(int(np.ceil(T / dt)), 1)
     h = T / steps
-
-    def ref(t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        th = np.array([np.interp(t, t_ref, theta_ref[:, j]) for j in range(theta_ref.shape[1])])
-        dth = np.array([np.interp(t, t_ref, dtheta_ref[:, j]) for j in range(theta_ref.shape[1])])
-        tf = np.array([np.interp(t, t_ref, tau_ff[:, j]) for j in range(theta_ref.shape[1])])
-        return th, dth, tf
-
-    H = np.eye(chaser.n_joints)
-
-    def reduced_inertia(q: FloatArray) -> FloatArray:
-        M = np.array(pin.crba(model, data, q))
-        M = np.triu(M) + np.triu(M, 1).T
-        return M[nvb:, nvb:] - M[nvb:, :nvb] @ np.linalg.solve(M[:nvb, :nvb], M[:nvb, nvb:])
-
-    def accel(t: float, q: FloatArray, v: FloatArray) -> FloatArray:
-        th, dth, tf = ref(t)
-        u = tf + H @ (kp * (th - q[chaser.nq_base :]) + kd * (dth - v[nvb:]))
-        tau = np.zeros(model.nv)
-        tau[nvb:] = u
-        return np.array(pin.aba(model, data, q, v, tau))
-
     qs = np.empty((steps + 1, model.nq))
     vs = np.empty((steps + 1, model.nv))
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
     qs[0], vs[0] = q, v
     for i in range(steps):
-        t = i * h
         if kp or kd:
-            H = reduced_inertia(q)
-        a1 = accel(t, q, v)
-        q2, v2 = pin.integrate(model, q, 0.5 * h * v), v + 0.5 * h * a1
-        a2 = accel(t + 0.5 * h, q2, v2)
-        q3, v3 = pin.integrate(model, q, 0.5 * h * v2), v + 0.5 * h * a2
-        a3 = accel(t + 0.5 * h, q3, v3)
-        q4, v4 = pin.integrate(model, q, h * v3), v + h * a3
-        a4 = accel(t + h, q4, v4)
-        q = pin.integrate(model, q, h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4))
-        v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            loop.H = loop.reduced_inertia(q)
+        q, v = _rk4_step(model, loop.accel, i * h, h, q, v)
         qs[i + 1], vs[i + 1] = q, v
     return ForwardResult(np.linspace(0.0, T, steps + 1), qs, vs)
+
+
+AccelFn = Callable[[float, FloatArray, FloatArray], FloatArray]
+
+
+def _rk4_step(model: pin.Model, accel: AccelFn, t: float, h: float, q: FloatArray,
+              v: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """One RK4 step (s) of (q, v), q advanced on the manifold with ``pin.integrate``."""
+    a1 = accel(t, q, v)
+    q2, v2 = pin.integrate(model, q, 0.5 * h * v), v + 0.5 * h * a1
+    a2 = accel(t + 0.5 * h, q2, v2)
+    q3, v3 = pin.integrate(model, q, 0.5 * h * v2), v + 0.5 * h * a2
+    a3 = accel(t + 0.5 * h, q3, v3)
+    q4, v4 = pin.integrate(model, q, h * v3), v + h * a3
+    a4 = accel(t + h, q4, v4)
+    q_next = pin.integrate(model, q, h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4))
+    return q_next, v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+
+
+class _TrackingLoop:
+    """Eq. 17 under the feed-forward torque plus u_PD = H*·[K_p(θ_ref − θ) + K_d(θ̇_ref − θ̇)].
+
+    Attributes:
+        H: the reduced joint inertia H* the PD term is scaled by (kg·m²), set by the caller
+            once per step (the identity until then).
+    """
+
+    def __init__(self, chaser: ChaserModel, t_ref: FloatArray, theta_ref: FloatArray,
+                 dtheta_ref: FloatArray, tau_ff: FloatArray, kp: float, kd: float) -> None:
+        self.model = chaser.model
+        self.data = self.model.createData()
+        self.nvb, self.nqb = chaser.nv_base, chaser.nq_base
+        self.t_ref, self.theta_ref, self.dtheta_ref, self.tau_ff = (t_ref, theta_ref,
+                                                                    dtheta_ref, tau_ff)
+        self.kp, self.kd = kp, kd
+        self.H = np.eye(chaser.n_joints)
+
+    def reference(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """θ_ref, θ̇_ref and the feed-forward torque at t (s), linear between samples."""
+        t_ref, n = self.t_ref, self.theta_ref.shape[1]
+        th = np.array([np.interp(t, t_ref, self.theta_ref[:, j]) for j in range(n)])
+        dth = np.array([np.interp(t, t_ref, self.dtheta_ref[:, j]) for j in range(n)])
+        tf = np.array([np.interp(t, t_ref, self.tau_ff[:, j]) for j in range(n)])
+        return th, dth, tf
+
+    def reduced_inertia(self, q: FloatArray) -> FloatArray:
+        """H* = M_θθ − M_θb M_bb⁻¹ M_bθ at q (kg·m²)."""
+        nvb = self.nvb
+        M = np.array(pin.crba(self.model, self.data, q))
+        M = np.triu(M) + np.triu(M, 1).T
+        return M[nvb:, nvb:] - M[nvb:, :nvb] @ np.linalg.solve(M[:nvb, :nvb], M[:nvb, nvb:])
+
+    def accel(self, t: float, q: FloatArray, v: FloatArray) -> FloatArray:
+        """q̇_v of eq. 17 (``pin.aba``, zero base wrench) under the loop's joint torque."""
+        th, dth, tf = self.reference(t)
+        nvb = self.nvb
+        u = tf + self.H @ (self.kp * (th - q[self.nqb :]) + self.kd * (dth - v[nvb:]))
+        tau = np.zeros(self.model.nv)
+        tau[nvb:] = u
+        return np.array(pin.aba(self.model, self.data, q, v, tau))

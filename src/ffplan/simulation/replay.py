@@ -18,7 +18,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.bases.rotations import quat_multiply, quat_to_matrix, yaw_to_matrix
 from ffplan.dynamics.state import momentum_map
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
@@ -58,7 +57,7 @@ def segment_rates(kin: BatchKinematics, theta: FloatArray) -> tuple[FloatArray, 
     mid = 0.5 * (theta[..., 1:, :] + theta[..., :-1, :])
     pts = np.concatenate([theta, mid], axis=-2).reshape(-1, n)
     M = kin.momentum_map(pts)
-    rows = M[:, 5:6] if kin.planar else M[:, 3:6]
+    rows = M[:, kin.kind.angular_momentum_rows]
     rows = rows.reshape(*lead, 2 * N - 1, rows.shape[1], n)
     node, half = rows[..., :N, :, :], rows[..., N:, :, :]
     w0 = np.einsum("...kj,...j->...k", node[..., :-1, :, :], d)
@@ -103,11 +102,11 @@ def attitude_along(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | f
     """
     theta = np.atleast_2d(theta)
     N = theta.shape[0]
+    kind = kin.kind
     if N < 2:
-        return np.array([float(np.asarray(att0).reshape(-1)[0])]) if kin.planar else \
-            np.asarray(att0, dtype=float).reshape(1, 4)
+        return kind.element(np.asarray(att0, dtype=float).reshape(1, kind.n_coords))
     w0, wh, w1 = segment_rates(kin, theta)
-    if kin.planar:
+    if kind.tangent_dim == 1:  # rotations about one axis commute: the turns add up
         inc = (w0[:, 0] + 4.0 * wh[:, 0] + w1[:, 0]) / 6.0
         return float(np.asarray(att0).reshape(-1)[0]) + np.concatenate([[0.0], np.cumsum(inc)])
     A = segment_steps(w0, wh, w1)
@@ -135,7 +134,7 @@ def final_attitude(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | f
     """
     theta = np.asarray(theta, dtype=float)
     w0, wh, w1 = segment_rates(kin, theta)
-    if kin.planar:
+    if kin.kind.tangent_dim == 1:  # the turns add up
         inc = (w0[..., 0] + 4.0 * wh[..., 0] + w1[..., 0]) / 6.0
         return float(np.asarray(att0).reshape(-1)[0]) + inc.sum(axis=-1)
     A = segment_steps(w0, wh, w1)  # (P, N-1, 4, 4); the product in time order, pairwise
@@ -161,45 +160,40 @@ def integrate_attitude(
     Returns:
         (N,) yaw or (N, 4) quaternions.
     """
-    return attitude_along(BatchKinematics(chaser.model), theta, att0)
+    return attitude_along(BatchKinematics(chaser.model, chaser.kind), theta, att0)
 
 
 def _omega_map(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
-    M = momentum_map(chaser, theta)
-    return M[2:3] if chaser.base == "planar" else M[3:6]
+    return momentum_map(chaser, theta)[chaser.kind.omega_rows]
 
 
 def integrate_attitude_reference(
     chaser: ChaserModel, theta: FloatArray, att0: FloatArray | float
 ) -> FloatArray:
-    """:func:`integrate_attitude` with one ``pin.computeCentroidalMap`` per sample (slow)."""
+    """:func:`integrate_attitude` with one ``pin.computeCentroidalMap`` per sample (slow).
+
+    One RK4 step per segment of ċ = coords_rate(c, ω) on the state coordinates (for a yaw,
+    Simpson's rule), put back on the group after every step.
+    """
     theta = np.atleast_2d(theta)
     N = theta.shape[0]
-    planar = chaser.base == "planar"
-    out = np.empty(N) if planar else np.empty((N, 4))
-    out[0] = att0
+    kind = chaser.kind
+    out = np.empty((N, kind.n_coords))
+    out[0] = np.asarray(att0, dtype=float).reshape(kind.n_coords)
     m_prev = _omega_map(chaser, theta[0])
     for k in range(N - 1):
         d = theta[k + 1] - theta[k]
         m_half = _omega_map(chaser, 0.5 * (theta[k] + theta[k + 1]))
         m_next = _omega_map(chaser, theta[k + 1])
         w0, wh, w1 = m_prev @ d, m_half @ d, m_next @ d
-        if planar:
-            out[k + 1] = out[k] + (w0[0] + 4.0 * wh[0] + w1[0]) / 6.0
-        else:
-            q = out[k]
-
-            def f(qq: FloatArray, w: FloatArray) -> FloatArray:
-                return 0.5 * quat_multiply(qq, np.append(w, 0.0))
-
-            k1 = f(q, w0)
-            k2 = f(q + 0.5 * k1, wh)
-            k3 = f(q + 0.5 * k2, wh)
-            k4 = f(q + k3, w1)
-            qn = q + (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            out[k + 1] = qn / np.linalg.norm(qn)
+        c = out[k]
+        k1 = kind.coords_rate(c, w0)
+        k2 = kind.coords_rate(c + 0.5 * k1, wh)
+        k3 = kind.coords_rate(c + 0.5 * k2, wh)
+        k4 = kind.coords_rate(c + k3, w1)
+        out[k + 1] = kind.normalized_coords(c + (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0)
         m_prev = m_next
-    return out
+    return kind.element(out)
 
 
 def place_along(chaser: ChaserModel, kin: BatchKinematics, theta: FloatArray, att: FloatArray,
@@ -207,8 +201,8 @@ def place_along(chaser: ChaserModel, kin: BatchKinematics, theta: FloatArray, at
     """Base pose (eq. 18), end-effector position and configurations for given attitudes."""
     theta = np.atleast_2d(theta)
     N = theta.shape[0]
-    planar = chaser.base == "planar"
-    R = yaw_to_matrix(np.asarray(att)) if planar else quat_to_matrix(np.asarray(att))
+    kind = chaser.kind
+    R = kind.matrix(np.asarray(att))
     frame = chaser.model.frames[chaser.ee_frame_id]
     com = kin.center_of_mass(theta)
     ee_b = kin.points(theta, [int(frame.parentJoint)],
@@ -217,11 +211,7 @@ def place_along(chaser: ChaserModel, kin: BatchKinematics, theta: FloatArray, at
     ee = base + np.einsum("bij,bj->bi", R, ee_b)
     qs = np.tile(chaser.neutral_q(), (N, 1))
     qs[:, chaser.nq_base :] = theta
-    if planar:
-        qs[:, 0:2] = base[:, :2]
-        qs[:, 2], qs[:, 3] = np.cos(att), np.sin(att)
-    else:
-        qs[:, 0:3], qs[:, 3:7] = base, att
+    qs[:, : kind.nq] = kind.root_q(base, np.asarray(att))
     return ReplayResult(np.asarray(att), base, ee, qs)
 
 
@@ -229,6 +219,6 @@ def replay_joint_path(
     chaser: ChaserModel, theta: FloatArray, att0: FloatArray | float, r_cm: FloatArray
 ) -> ReplayResult:
     """Base attitude and position and end-effector position along a joint path."""
-    kin = BatchKinematics(chaser.model)
+    kin = BatchKinematics(chaser.model, chaser.kind)
     theta = np.atleast_2d(np.asarray(theta, dtype=float))
     return place_along(chaser, kin, theta, attitude_along(kin, theta, att0), r_cm)

@@ -11,20 +11,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
+from ffplan.bases.rotations import inverse_right_jacobian
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import final_attitude
-
-
-def _skew(v: FloatArray) -> FloatArray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def _inverse_right_jacobian(phi: FloatArray) -> FloatArray:
-    """J_r⁻¹ of SO(3): log(R·exp(δ)) ≈ log(R) + J_r⁻¹(log R)·δ."""
-    a = float(np.linalg.norm(phi))
-    S = _skew(phi)
-    coef = 1.0 / 12.0 if a < 1e-6 else 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a))
-    return np.eye(3) + 0.5 * S + coef * (S @ S)
 
 
 class AttitudeResidual:
@@ -38,14 +27,14 @@ class AttitudeResidual:
     def __init__(self, kin: BatchKinematics, start_att: FloatArray, goal_att: FloatArray
                  ) -> None:
         self.kin = kin
-        self.planar = kin.planar
-        self.att0 = start_att[0] if self.planar else start_att
+        self.kind = kin.kind
+        self.att0 = self.kind.element(np.asarray(start_att))
         self.goal = np.asarray(goal_att, dtype=float)
-        self.dim = 1 if self.planar else 3
+        self.dim = self.kind.tangent_dim
 
     def of_attitude(self, att: FloatArray) -> FloatArray:
         """(P, dim) residual of final attitudes (P,) yaw or (P, 4) quaternions."""
-        if self.planar:
+        if self.dim == 1:  # the yaw difference, unwrapped
             return (np.asarray(att) - self.goal[0]).reshape(-1, 1)
         err = Rotation.from_quat(self.goal).inv() * Rotation.from_quat(np.atleast_2d(att))
         return np.asarray(err.as_rotvec()).reshape(-1, 3)
@@ -65,12 +54,12 @@ class AttitudeResidual:
         N, n = theta.shape
         pts = np.concatenate([theta[None], theta[None] + h * np.eye(n)[:, None, :]])
         M = self.kin.momentum_map(pts.reshape(-1, n))
-        M = (M[:, 5:6] if self.planar else M[:, 3:6]).reshape(n + 1, N, self.dim, n)
+        M = M[:, self.kind.angular_momentum_rows].reshape(n + 1, N, self.dim, n)
         W = M[0]
         dtheta = np.gradient(theta, u, axis=0)
         D = np.einsum("jnab,nb->naj", (M[1:] - W[None]) / h, dtheta)  # ∂_jW·θ'
         w = _trapezoid_weights(u)
-        if self.planar:
+        if self.dim == 1:  # rotations about z commute: no transport to the final frame
             G = (np.einsum("nk,naj->akj", phi * w[:, None], D)
                  + np.einsum("nk,naj->akj", dphi * w[:, None], W))
             return G
@@ -84,7 +73,7 @@ class AttitudeResidual:
         Ad = np.einsum("ba,nbc->nac", R[-1], R)
         G = (np.einsum("nab,nk,nbj->akj", Ad, phi * w[:, None], D)
              + np.einsum("nab,nk,nbj->akj", Ad, dphi * w[:, None], W))
-        return np.einsum("ab,bkj->akj", _inverse_right_jacobian(r), G)
+        return np.einsum("ab,bkj->akj", inverse_right_jacobian(r), G)
 
 
 def _trapezoid_weights(u: FloatArray) -> FloatArray:

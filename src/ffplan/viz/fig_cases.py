@@ -35,11 +35,14 @@ _TITLES = (
 
 
 def _inertia_value(chaser: ChaserModel) -> float | tuple[float, ...]:
-    """The satellite inertia as the paper gives it: I_zz (planar), principal moments (3D)."""
-    inertia = chaser.base_inertia
-    if chaser.base == "planar":
-        return float(inertia[2, 2])
-    return tuple(float(x) for x in np.diag(inertia))
+    """The satellite inertia as the paper gives it: I_zz (planar), principal moments (3D).
+
+    That is, the moments about the axes the base turns about.
+    """
+    moments = np.diag(chaser.base_inertia)[chaser.kind.rotation_axes]
+    if moments.size == 1:
+        return float(moments[0])
+    return tuple(float(x) for x in moments)
 
 
 def _symbol(name: str, value: float, nominal: float) -> str:
@@ -79,7 +82,7 @@ def _nominal_chaser(run: RunData) -> ChaserModel | None:
     source = run.summary.get("model_source")
     name = source.get("model") if isinstance(source, dict) else None
     try:
-        return load_chaser(name or run.scenario.model, base=run.chaser.base,
+        return load_chaser(name or run.scenario.model, base=run.chaser.kind,
                            end_effector=run.chaser.end_effector_frame, load_visuals=False)
     except FfplanError:
         return None

@@ -14,7 +14,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ffplan._types import BoolArray, FloatArray
-from ffplan.bases.rotations import quat_to_zyx
 from ffplan.viz.plotting import (
     AXIS_NAMES,
     RUN_COLORS,
@@ -113,12 +112,19 @@ def end_effector_figure(runs: Sequence[RunData], labels: Sequence[str] | None = 
     return fig
 
 
+#: names of the interface attitude's components, by their number (``kind.n_interface``)
+ATTITUDE_NAMES = {1: [r"$\psi_s$"], 3: ["yaw", "pitch", "roll"]}
+
+
 def attitude_degrees(run: RunData) -> tuple[FloatArray, FloatArray, list[str]]:
-    """Satellite attitude over time and at the goal, degrees: planar ψ, 3D ZYX Euler."""
-    if run.planar:
-        return np.rad2deg(run.att)[:, None], np.rad2deg(run.goal_att[:1]), [r"$\psi_s$"]
-    return (np.rad2deg(np.unwrap(quat_to_zyx(run.att), axis=0)),
-            np.rad2deg(quat_to_zyx(run.goal_att)), ["yaw", "pitch", "roll"])
+    """Satellite attitude over time and at the goal, degrees, as at the interface.
+
+    Planar: ψ (unwrapped along the run); 3D: ZYX Euler angles, unwrapped over time.
+    """
+    kind = run.kind
+    series = np.unwrap(kind.interface_values(run.att), axis=0)
+    goal = kind.interface_values(kind.element(run.goal_att))
+    return np.rad2deg(series), np.rad2deg(goal), ATTITUDE_NAMES[kind.n_interface]
 
 
 def path_attitude_figure(runs: Sequence[RunData], labels: Sequence[str] | None = None,
@@ -145,19 +151,21 @@ def path_attitude_figure(runs: Sequence[RunData], labels: Sequence[str] | None =
     component_styles = ("-", "--", ":")  # 3D: yaw, pitch, roll
     for r, st in _styled(runs, labels):
         deg, _, names = attitude_degrees(r)
+        one = deg.shape[1] == 1  # one component: the run's own style
         for c in range(deg.shape[1]):
-            linestyle = st.linestyle if r.planar else component_styles[c]
-            label = st.label if r.planar else f"{st.label}: {names[c]}"
+            linestyle = st.linestyle if one else component_styles[c]
+            label = st.label if one else f"{st.label}: {names[c]}"
             ax.plot(r.t, deg[:, c], color=st.color, linestyle=linestyle, label=label)
     _, goal, names = attitude_degrees(run)
+    one = goal.size == 1
     for c, value in enumerate(goal):
         ax.axhline(value, color="0.3", linewidth=1.0, alpha=0.8,
-                   linestyle=":" if run.planar else component_styles[c],
-                   label="goal" if run.planar else f"goal {names[c]}")
+                   linestyle=":" if one else component_styles[c],
+                   label="goal" if one else f"goal {names[c]}")
     if same_system:
         mark_time(ax, run.t_connect)
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("satellite attitude (deg)" if not run.planar else r"$\psi_s$ (deg)")
+    ax.set_ylabel(f"{names[0]} (deg)" if one else "satellite attitude (deg)")
     ax.set_title("orientation of the chaser satellite", fontsize="medium")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")

@@ -62,9 +62,10 @@ def snapshots_figure(run: RunData, count: int = N_SNAPSHOTS) -> Figure:
     q_all = run.configurations()
     idx = snapshot_indices(run, count)
     fig = new_figure(7.5, 6.5)
-    ax: Axes = fig.add_subplot(projection=None if run.planar else "3d")
-    axes = (0, 1) if run.planar else (0, 1, 2)
-    if run.planar:
+    flat = run.dim == 2  # the workspace is the plane
+    ax: Axes = fig.add_subplot(projection=None if flat else "3d")
+    axes = tuple(range(run.dim))
+    if flat:
         draw_obstacles(ax, run.scenario.obstacles)
     else:
         for ob in run.scenario.obstacles:
@@ -86,7 +87,7 @@ def snapshots_figure(run: RunData, count: int = N_SNAPSHOTS) -> Figure:
             linestyle="none", label="system CoM (fixed)")
     ax.plot(*[[run.goal_ee[a]] for a in axes], marker="x", color="black", markersize=9,
             linestyle="none", label="target")
-    if run.planar:
+    if flat:
         workspace_labels(ax)
     else:
         ax.set_xlabel("X (m)")

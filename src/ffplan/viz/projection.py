@@ -5,18 +5,19 @@ from __future__ import annotations
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 
 
 def split_states(chaser: ChaserModel, states: FloatArray) -> tuple[FloatArray, FloatArray,
                                                                      FloatArray]:
-    """Tree states [θ (n), v (nv), attitude] → (θ (N, n), v (N, nv), attitude (N,) | (N, 4))."""
+    """Tree states [θ (n), v (nv), attitude] → (θ (N, n), v (N, nv), attitude elements).
+
+    The elements are (N,) yaws or (N, 4) quaternions.
+    """
     states = np.atleast_2d(states)
     n, nv = chaser.n_joints, chaser.model.nv
-    att = states[:, n + nv :]
-    return states[:, :n], states[:, n : n + nv], att[:, 0] if chaser.base == "planar" else att
+    return states[:, :n], states[:, n : n + nv], chaser.kind.element(states[:, n + nv :])
 
 
 def end_effector_positions(chaser: ChaserModel, theta: FloatArray, att: FloatArray,
@@ -26,7 +27,7 @@ def end_effector_positions(chaser: ChaserModel, theta: FloatArray, att: FloatArr
     Args:
         chaser: the system.
         theta: (N, n) joints (rad).
-        att: (N,) planar yaw (rad) or (N, 4) quaternions (x, y, z, w).
+        att: (N,) attitude elements: planar yaw (rad) or (N, 4) quaternions (x, y, z, w).
         r_cm: (3,) system centre of mass in CS_ine (m).
 
     Returns:
@@ -37,7 +38,7 @@ def end_effector_positions(chaser: ChaserModel, theta: FloatArray, att: FloatArr
     frame = chaser.model.frames[chaser.ee_frame_id]
     ee_b = kin.points(theta, [int(frame.parentJoint)], np.array([frame.placement.translation]))
     com_b = kin.center_of_mass(theta)
-    R = yaw_to_matrix(np.asarray(att)) if chaser.base == "planar" else quat_to_matrix(att)
+    R = chaser.kind.matrix(att)
     return np.asarray(r_cm)[None, :] + np.einsum("bij,bj->bi", R, ee_b[:, 0] - com_b)
 
 

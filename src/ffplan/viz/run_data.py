@@ -4,17 +4,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix, zyx_to_quat
+from ffplan.bases import BaseKind
 from ffplan.dynamics.state import com_in_base
 from ffplan.errors import FfplanError, OutputError
-from ffplan.output import read_run, trajectory_columns
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
-from ffplan.run_reader import load_run_scenario
+from ffplan.run.reader import load_run_scenario
+from ffplan.run.rundir import read_run, trajectory_columns
+from ffplan.run.summary import RunSummary
 from ffplan.scenario import Scenario
 
 
@@ -43,11 +43,11 @@ class RunData:
         t: (N,) sample times (s).
         theta, dtheta, tau: (N, n) joints (rad), rates (rad/s), torques (N·m).
         base_position: (N, 3) satellite frame origin in CS_ine (m).
-        att: (N,) planar yaw (rad) or (N, 4) quaternions (x, y, z, w).
+        att: (N,) attitude elements: planar yaw (rad) or (N, 4) quaternions (x, y, z, w).
         ee_position: (N, 3) end effector in CS_ine (m).
         r_cm: (3,) fixed system centre of mass in CS_ine (m).
         goal_ee: (3,) target end-effector position (m).
-        goal_att: goal yaw (1,) or quaternion (4,).
+        goal_att: goal attitude state coordinates: yaw (1,) or quaternion (4,).
         goal_joints: (n,) goal joints (rad).
         t_connect: time of the connection T_A → T_B (s), None for one-tree planners.
         trees: trees A and B (B absent for one-tree planners); empty without trees.npz.
@@ -55,7 +55,7 @@ class RunData:
     """
 
     outdir: Path
-    summary: dict[str, Any]
+    summary: RunSummary
     scenario: Scenario
     chaser: ChaserModel
     t: FloatArray
@@ -74,14 +74,14 @@ class RunData:
     pair: tuple[int, ...]
 
     @property
-    def planar(self) -> bool:
-        """A planar (2D) run."""
-        return self.chaser.base == "planar"
+    def kind(self) -> BaseKind:
+        """The chaser's base kind."""
+        return self.chaser.kind
 
     @property
     def dim(self) -> int:
         """Workspace dimension: 2 (planar) or 3."""
-        return 2 if self.planar else 3
+        return self.kind.workspace_dim
 
     @property
     def n_joints(self) -> int:
@@ -95,36 +95,27 @@ class RunData:
             str(self.summary.get("planner", "")), str(self.summary.get("planner", "run")))
 
     def rotation(self, att: FloatArray) -> FloatArray:
-        """Rotation matrices of attitude coordinates: yaw (…,) or quaternions (…, 4)."""
-        return yaw_to_matrix(np.asarray(att)) if self.planar else quat_to_matrix(att)
+        """Rotation matrices of attitude elements: yaw (…,) or quaternions (…, 4)."""
+        return self.kind.matrix(att)
 
     def configurations(self) -> FloatArray:
         """(N, nq) Pinocchio configurations of the trajectory samples."""
         N = self.t.size
         q = np.tile(self.chaser.neutral_q(), (N, 1))
         q[:, self.chaser.nq_base :] = self.theta
-        if self.planar:
-            q[:, 0:2] = self.base_position[:, :2]
-            q[:, 2], q[:, 3] = np.cos(self.att), np.sin(self.att)
-        else:
-            q[:, 0:3], q[:, 3:7] = self.base_position, self.att
+        q[:, : self.chaser.nq_base] = self.kind.root_q(self.base_position, self.att)
         return q
 
     def goal_configuration(self) -> FloatArray:
         """Pinocchio configuration of the goal state, the base placed by eq. 18."""
-        R = self.rotation(self.goal_att[0] if self.planar else self.goal_att)
-        p = self.r_cm - R @ com_in_base(self.chaser, self.goal_joints)
-        q = self.chaser.neutral_q(self.goal_joints)
-        if self.planar:
-            q[0:2], q[2:4] = p[:2], [np.cos(self.goal_att[0]), np.sin(self.goal_att[0])]
-        else:
-            q[0:3], q[3:7] = p, self.goal_att
-        return q
+        kind = self.kind
+        return kind.configuration(self.chaser.model, self.goal_joints,
+                                  kind.element(self.goal_att), self.r_cm)
 
 
 def load_chaser_of(scenario: Scenario, load_visuals: bool) -> ChaserModel:
     """The scenario's chaser with its base mass and inertia overrides (as in load_problem)."""
-    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
+    chaser = load_chaser(scenario.model, base=scenario.base,
                          end_effector=scenario.end_effector, load_visuals=load_visuals)
     apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
                          scenario.base_mass_scale)
@@ -149,22 +140,22 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
         chaser = load_chaser_of(scenario, load_visuals)
     except FfplanError as err:
         raise OutputError(f"{outdir}/scenario.toml: {err}") from err
-    planar = chaser.base == "planar"
+    kind = chaser.kind
     n = chaser.n_joints
 
     def cols(*names: str) -> FloatArray:
         return trajectory_columns(outdir / "trajectory.csv", header, rows, list(names))
 
     joints = [str(i + 1) for i in range(n)]
-    xyz = ("x", "y") if planar else ("x", "y", "z")
+    xyz = ("x", "y", "z")[: kind.workspace_dim]
     base = np.zeros((rows.shape[0], 3))
     ee = np.zeros((rows.shape[0], 3))
     base[:, : len(xyz)] = cols(*[f"base_{a}" for a in xyz])
     ee[:, : len(xyz)] = cols(*[f"ee_{a}" for a in xyz])
-    att = cols("base_yaw")[:, 0] if planar else cols(*[f"base_q{a}" for a in "xyzw"])
+    att = kind.element(cols(*kind.csv_columns()))
     r_cm = np.asarray(summary.get("system_com") or _system_com(chaser, scenario), dtype=float)
     goal_att_iface = np.asarray(summary.get("goal_base_attitude", scenario.goal_attitude))
-    goal_att = goal_att_iface[:1] if planar else zyx_to_quat(goal_att_iface)
+    goal_att = kind.coords(kind.from_interface(goal_att_iface))
     goal_ee = np.zeros(3)
     goal_ee_given = summary.get("goal_end_effector", scenario.goal_end_effector)
     if goal_ee_given is not None:
@@ -186,8 +177,8 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
 
 def _system_com(chaser: ChaserModel, scenario: Scenario) -> FloatArray:
     """CS_ine is at the start position of the satellite frame (section 5)."""
-    att = np.asarray(scenario.start_attitude, dtype=float)
-    R = yaw_to_matrix(att[0]) if chaser.base == "planar" else quat_to_matrix(zyx_to_quat(att))
+    kind = chaser.kind
+    R = kind.matrix(kind.from_interface(np.asarray(scenario.start_attitude, dtype=float)))
     return np.asarray(R @ com_in_base(chaser, scenario.start_joints))
 
 

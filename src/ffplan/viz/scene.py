@@ -169,15 +169,16 @@ def _obstacle(node: meshcat.Visualizer, ob: Obstacle) -> None:
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = ob.rotation, ob.center
     thickness = PLANAR_OBSTACLE_THICKNESS
+    flat = ob.prism_height_m is not None  # a shape of the plane, a prism across it
     if ob.shape == "box" and ob.size is not None:
         size = np.array(ob.size, dtype=float)
-        if ob.planar:
+        if flat:
             size[2] = thickness
         geometry: mg.Geometry = mg.Box(size.tolist())
     elif ob.shape == "sphere" and ob.radius is not None:
-        geometry = (_z_cylinder(thickness, ob.radius) if ob.planar else mg.Sphere(ob.radius))
+        geometry = (_z_cylinder(thickness, ob.radius) if flat else mg.Sphere(ob.radius))
     elif ob.shape in ("cylinder", "capsule") and ob.radius is not None and ob.length:
-        length = thickness if ob.planar and ob.shape == "cylinder" else ob.length
+        length = thickness if flat and ob.shape == "cylinder" else ob.length
         geometry = _z_cylinder(length, ob.radius)
         if ob.shape == "capsule":
             for end, z in (("end_a", -0.5 * ob.length), ("end_b", 0.5 * ob.length)):
@@ -247,8 +248,7 @@ def _framing(run: RunData) -> tuple[FloatArray, float]:
     half = _satellite_half_size(run)
     lo, hi = allp.min(axis=0) - half, allp.max(axis=0) + half
     centre = np.round(0.5 * (lo + hi) / 0.5) * 0.5
-    if run.planar:
-        centre[2] = 0.0
+    centre[run.dim :] = 0.0  # a planar run stays in z = 0
     radius = float(np.max(np.maximum(np.abs(hi - centre), np.abs(lo - centre))))
     return centre, max(radius, 0.5)
 
@@ -256,7 +256,7 @@ def _framing(run: RunData) -> tuple[FloatArray, float]:
 def _camera(vis: meshcat.Visualizer, run: RunData, radius: float) -> None:
     """Planar: looking down on the plane (X right, Y up); 3D: an oblique view from −Y."""
     distance = 1.05 * radius / np.tan(np.deg2rad(0.5 * CAMERA_FOV_DEG))
-    if run.planar:
+    if run.dim == 2:
         offset_world = np.array([0.0, -0.02, 1.0]) * distance
     else:
         direction = np.array([0.35, -1.0, 0.6])

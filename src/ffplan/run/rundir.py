@@ -1,16 +1,15 @@
-"""The run directory (DESIGN.md): summary, trajectory, scenario, trees, model (+ meshes).
+"""The run directory (docs/run-directory.md): summary, trajectory, scenario, trees, model.
 
 A run directory is self-contained: ``model.urdf`` is the model planned with (base overrides
 applied), ``scenario.toml`` refers to it and to copies of its mesh obstacles by relative paths,
 so the directory verifies, replays and draws wherever it is copied. It is written into a
-temporary sibling reserved before planning (:mod:`ffplan.outdir`) and swapped into place at the
+temporary sibling reserved before planning (:mod:`ffplan.run.outdir`) and swapped into place at the
 end, so an interrupted or failed write never leaves a half-written OUTDIR, and an existing run
 directory is only replaced when asked (``overwrite``) and only once the new one is complete.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import json
 import shutil
@@ -22,26 +21,28 @@ import numpy as np
 import tomli_w
 
 from ffplan.errors import OutputError
-from ffplan.outdir import OutputLocation, reserve_outdir
-from ffplan.pipeline import PlanOutcome
+from ffplan.planning import PlannerResult
 from ffplan.robot.model_copy import MESH_DIR, MODEL_FILE, ModelCopy, model_copy
+from ffplan.run.outdir import OutputLocation, reserve_outdir
+from ffplan.run.plan import PlanOutcome
+from ffplan.run.summary import RunSummary
+from ffplan.scenario.model import scenario_toml
 
 
 def trajectory_table(outcome: PlanOutcome) -> tuple[list[str], np.ndarray]:
-    """Header and rows of trajectory.csv."""
+    """Header and rows of trajectory.csv (docs/run-directory.md)."""
     chaser = outcome.problem.chaser
+    kind = chaser.kind
     traj, rep = outcome.trajectory, outcome.replay
     n = chaser.n_joints
-    planar = chaser.base == "planar"
+    axes = "xyz"[: kind.workspace_dim]
     header = ["t"] + [f"theta_{i + 1}" for i in range(n)] + [f"dtheta_{i + 1}" for i in range(n)]
     header += [f"tau_{i + 1}" for i in range(n)]
-    header += ["base_x", "base_y"] + ([] if planar else ["base_z"])
-    header += ["base_yaw"] if planar else ["base_qx", "base_qy", "base_qz", "base_qw"]
-    header += ["ee_x", "ee_y"] + ([] if planar else ["ee_z"])
-    dim = 2 if planar else 3
-    att = rep.att[:, None] if planar else rep.att
+    header += [f"base_{a}" for a in axes] + kind.csv_columns() + [f"ee_{a}" for a in axes]
+    dim = kind.workspace_dim
     rows = np.column_stack([traj.t, traj.theta, traj.dtheta, traj.tau,
-                            rep.base_position[:, :dim], att, rep.ee_position[:, :dim]])
+                            rep.base_position[:, :dim], kind.csv_values(rep.att),
+                            rep.ee_position[:, :dim]])
     return header, rows
 
 
@@ -75,24 +76,14 @@ def resolved_scenario(outcome: PlanOutcome) -> dict[str, Any]:
     and mesh obstacles name their copies, by paths relative to the run directory.
     """
     sc, chaser = outcome.problem.scenario, outcome.problem.chaser
-    raw = copy.deepcopy(sc.raw)
-    robot = raw.setdefault("robot", {})
-    for key in ("model", *_OVERRIDES):
-        robot.pop(key, None)
-    robot.update({"urdf": MODEL_FILE, "base": chaser.base,
-                  "end_effector": chaser.end_effector_frame})
+    table = scenario_toml(sc)
+    table["robot"] = {"urdf": MODEL_FILE, "base": chaser.kind.name,
+                      "end_effector": chaser.end_effector_frame}
     copies = obstacle_copies(outcome)
-    for ob, item in zip(sc.obstacles, raw.get("obstacles", []), strict=False):
+    for ob, item in zip(sc.obstacles, table["obstacles"], strict=True):
         if ob.file is not None:
             item["file"] = copies[ob.file]
-    goal = raw.setdefault("goal", {})
-    goal["base_attitude"] = [float(x) for x in sc.goal_attitude]  # as planned (wrapped)
-    # every planner setting as run (campaign grids override any of them)
-    planner = raw.setdefault("planner", {})
-    for key, value in dataclasses.asdict(sc.planner).items():
-        if value is not None:
-            planner[key] = list(value) if isinstance(value, tuple) else value
-    return raw
+    return table
 
 
 def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False,
@@ -103,7 +94,7 @@ def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False,
         outcome: the plan.
         outdir: the run directory.
         overwrite: replace an existing run directory.
-        location: OUTDIR as reserved before planning (:func:`ffplan.outdir.reserve_outdir`);
+        location: OUTDIR as reserved before planning (:func:`ffplan.run.outdir.reserve_outdir`);
             reserved here when not given.
 
     Raises:
@@ -124,10 +115,9 @@ def write_run(outcome: PlanOutcome, outdir: Path, overwrite: bool = False,
 
 def _write_files(outcome: PlanOutcome, tmp: Path) -> None:
     model: ModelCopy = model_copy(outcome.problem.chaser)
-    summary = dict(outcome.summary)
-    summary["model_urdf"] = MODEL_FILE
-    summary["model_source"] = model_source(outcome)
-    (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    summary = dataclasses.replace(outcome.summary, model_urdf=MODEL_FILE,
+                                  model_source=model_source(outcome))
+    (tmp / "summary.json").write_text(json.dumps(summary.to_json(), indent=2) + "\n")
     (tmp / MODEL_FILE).write_text(model.urdf_text, encoding="utf-8")
     copies = {rel: src for src, rel in obstacle_copies(outcome).items()} | model.files
     for rel, src in copies.items():
@@ -137,18 +127,37 @@ def _write_files(outcome: PlanOutcome, tmp: Path) -> None:
     np.savetxt(tmp / "trajectory.csv", rows, delimiter=",", header=",".join(header),
                comments="", fmt="%.17g")
     (tmp / "scenario.toml").write_bytes(tomli_w.dumps(resolved_scenario(outcome)).encode())
-    trees = {}
-    for name, tree in zip("ab", outcome.result.trees, strict=False):
-        for key, arr in tree.arrays().items():
-            trees[f"{name}_{key}"] = arr
-    trees["pair"] = np.asarray(outcome.result.pair)
-    trees["d_ab_history"] = np.asarray(outcome.result.d_ab_history, dtype=float)
+    trees = tree_arrays(outcome.result)
     # allow_pickle spelled out at numpy's default only so that mypy does not check the
     # **trees values against that bool parameter (no array here is an object array)
     np.savez_compressed(tmp / "trees.npz", allow_pickle=True, **trees)
 
 
-def read_run(outdir: Path) -> tuple[dict[str, Any], list[str], np.ndarray]:
+def tree_arrays(result: PlannerResult) -> dict[str, np.ndarray]:
+    """The arrays of trees.npz.
+
+    Each tree's states, parents and controls (``a_*``, ``b_*``), a planner's motion (APF) as
+    one branch, the closest pair and the history of d_AB.
+    """
+    trees: dict[str, np.ndarray] = {}
+    for name, tree in zip("ab", result.trees, strict=False):
+        for key, arr in tree.arrays().items():
+            trees[f"{name}_{key}"] = arr
+    if not result.trees and result.path is not None:
+        path = result.path
+        m = path.states.shape[0]
+        trees["a_states"] = path.states
+        trees["a_parents"] = np.arange(-1, m - 1, dtype=np.int64)
+        trees["a_controls"] = np.vstack([np.zeros((1, path.controls.shape[1])),
+                                         path.controls])
+        trees["pair"] = np.array([m - 1, -1])  # the motion's end, as a one-tree planner's
+    else:
+        trees["pair"] = np.asarray(result.pair)
+    trees["d_ab_history"] = np.asarray(result.d_ab_history, dtype=float)
+    return trees
+
+
+def read_run(outdir: Path) -> tuple[RunSummary, list[str], np.ndarray]:
     """summary.json, trajectory header and rows of a run directory.
 
     Raises:
@@ -166,14 +175,13 @@ def read_run(outdir: Path) -> tuple[dict[str, Any], list[str], np.ndarray]:
             rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     except (OSError, ValueError) as err:
         raise OutputError(f"{outdir} is not a readable run directory: {err}") from err
-    if not isinstance(summary, dict):
-        raise OutputError(f"{outdir / 'summary.json'}: expected a JSON object")
+    record = RunSummary.from_json(summary, str(outdir / "summary.json"))
     if rows.shape[0] < 2 or rows.shape[1] != len(header) or header[0] != "t":
         raise OutputError(f"{csv}: not an ffplan trajectory (a header t,theta_1,... and at "
                           f"least 2 rows of {len(header)} numbers; got {rows.shape[0]} rows)")
     if not np.all(np.isfinite(rows)):
         raise OutputError(f"{csv}: holds values that are not finite numbers")
-    return summary, header, rows
+    return record, header, rows
 
 
 def trajectory_columns(csv: Path, header: list[str], rows: np.ndarray, names: list[str]

@@ -97,18 +97,19 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
     """Memory and time of planning a scenario with this model (see the module docstring)."""
     p = scenario.planner
     n, nq, nv = chaser.n_joints, chaser.model.nq, chaser.model.nv
-    planar = chaser.base == "planar"
-    dim = n + nv + (1 if planar else 4)  # state [θ, v, attitude]
-    n_emb = n + nv + (2 if planar else 9) + 3
-    controls = p.control_subset if 0 < p.control_subset < 2**n else 2**n
+    kind = chaser.kind
+    dim = n + nv + kind.n_coords  # state [θ, v, attitude]
+    n_emb = n + nv + kind.embed_size + 3
+    controls = p.system.control_subset if 0 < p.system.control_subset < 2**n else 2**n
     one_tree = p.algorithm in ("rrt", "apf")
     vertices = (p.rrt_n_vertices or p.n_vertices) if one_tree else 2 * p.n_vertices
     trees = vertices * (8 * (3 * dim + 3 * n_emb + 3 * n) + _VERTEX_OVERHEAD_B)
-    candidates = p.batch_size * controls * (1 if one_tree else 2)
+    candidates = p.tree.batch_size * controls * (1 if one_tree else 2)
     rk4 = candidates * 8 * (14 * (dim + nq + nv) + 4 * n)
     n_links = max(1, len(chaser.collision_model.geometryObjects))
-    points = candidates * n_links * p.h_rrt * 3 * 8 * 4 if p.collision == "points" else 0
-    path_s = min(PATH_EXTENSIONS, vertices) * p.k_rk * p.t_rk
+    points = (candidates * n_links * p.collision.h_rrt * 3 * 8 * 4
+              if p.collision.method == "points" else 0)
+    path_s = min(PATH_EXTENSIONS, vertices) * p.system.k_rk * p.system.t_rk_s
     samples = path_s / scenario.sample_dt_s + 2
     trajectory = samples * 8 * (20 * n + 4 * nq + 40)
     parts = {"[planner] n_vertices" if not (one_tree and p.rrt_n_vertices)
@@ -117,14 +118,14 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
              "[planner] h_rrt": points,
              "[trajectory] sample_dt": trajectory}
     total = _BASELINE_B + sum(parts.values())
-    evals = vertices * controls * p.k_rk * 4
+    evals = vertices * controls * p.system.k_rk * 4
     growth = evals * (_ABA_S_PER_NV * nv + _ABA_S) * _OTHER_FACTOR
     return Estimate(int(total), {k: int(v) for k, v in parts.items()}, float(growth))
 
 
 def scenario_chaser(scenario: Scenario) -> ChaserModel:
     """The scenario's chaser with its ``[robot]`` base overrides applied (no visuals)."""
-    chaser = load_chaser(scenario.model, base=scenario.base,  # type: ignore[arg-type]
+    chaser = load_chaser(scenario.model, base=scenario.kind,
                          end_effector=scenario.end_effector, load_visuals=False)
     apply_base_overrides(chaser, scenario.base_mass, scenario.base_inertia,
                          scenario.base_mass_scale)
@@ -146,8 +147,8 @@ def preflight(scenario: Scenario) -> Estimate:
     n = chaser.n_joints
     if scenario.start_joints.size == n:  # else load_problem names the wrong length
         _check_u_rrt(chaser, scenario, where)
-    if p.control_subset > 2**n:
-        raise ScenarioError(f"{where}: [planner] control_subset: {p.control_subset} exceeds "
+    if p.system.control_subset > 2**n:
+        raise ScenarioError(f"{where}: [planner] control_subset: {p.system.control_subset} exceeds "
                             f"the 2^{n} = {2**n} bang-bang sign vectors of this arm")
     est = estimate(scenario, chaser)
     available = available_memory_bytes()
@@ -170,12 +171,12 @@ def _check_u_rrt(chaser: ChaserModel, scenario: Scenario, where: str) -> None:
     lo, hi = chaser.lower_limits, chaser.upper_limits
     theta = np.clip(scenario.start_joints, lo, hi)
     lam_max = float(np.linalg.eigvalsh(reduced_joint_inertia(chaser, theta)).max())
-    t_bang = 0.5 * p.k_rk * p.t_rk
+    t_bang = 0.5 * p.system.k_rk * p.system.t_rk_s
     # |H*⁻¹·u·s| ≥ u·√n / λmax(H*) for every sign vector s: the smallest displacement
-    moved = 0.5 * p.u_rrt * math.sqrt(chaser.n_joints) / lam_max * t_bang**2
+    moved = 0.5 * p.system.u_rrt_nm * math.sqrt(chaser.n_joints) / lam_max * t_bang**2
     box = float(np.linalg.norm(hi - lo))
     if not moved < 10.0 * box:
         raise ScenarioError(
-            f"{where}: [planner] u_rrt: {p.u_rrt:g} N·m moves the joints by at least "
+            f"{where}: [planner] u_rrt: {p.system.u_rrt_nm:g} N·m moves the joints by at least "
             f"{moved:.3g} rad in one bang-bang phase (k_rk/2 · t_rk = {t_bang:g} s), beyond "
             f"their whole range ({box:.3g} rad): no extension could stay within the limits")

@@ -1,4 +1,4 @@
-"""The paper's point test (Algorithm 3): points along each link inside a box obstacle.
+"""The paper's point method (Algorithm 3): points along each link inside a box obstacle.
 
 Each link is the segment from its joint to the next joint (the last one to the end effector),
 divided into h_RRT equal sections; the points r_L = r_Lb + (r_Le − r_Lb)·j/h_RRT, j = 1…h_RRT
@@ -21,7 +21,7 @@ def box_frames(obstacles: list[Obstacle]) -> tuple[FloatArray, FloatArray, Float
     for ob in obstacles:
         if ob.shape != "box" or ob.size is None:
             raise ValueError(
-                f"the point test (Algorithm 3) handles boxes only; '{ob.name}' is a {ob.shape}"
+                f"the point method (Algorithm 3) handles boxes only; '{ob.name}' is a {ob.shape}"
             )
         R = ob.rotation
         half = 0.5 * np.asarray(ob.size, dtype=float)
@@ -34,7 +34,8 @@ def box_frames(obstacles: list[Obstacle]) -> tuple[FloatArray, FloatArray, Float
 
 
 def points_in_boxes(
-    points: FloatArray, corners: FloatArray, edges: FloatArray, edge_sq: FloatArray, planar: bool
+    points: FloatArray, corners: FloatArray, edges: FloatArray, edge_sq: FloatArray,
+    workspace_dim: int = 3
 ) -> BoolArray:
     """Whether any point of each batch row lies inside any box (eq. 25).
 
@@ -43,14 +44,15 @@ def points_in_boxes(
         corners: box corners, from :func:`box_frames`.
         edges: box edge vectors, from :func:`box_frames`.
         edge_sq: squared edge lengths, from :func:`box_frames`.
-        planar: test only the two in-plane edges (the box is a rectangle).
+        workspace_dim: box edges tested: 2 in the plane z = 0 (the box is a rectangle there,
+            the first two edges), 3 in space.
 
     Returns:
         (B,) True where some point is inside some box.
     """
     v1l = points[:, :, None, :] - corners[None, None, :, :]  # (B, P, O, 3)
     proj = np.einsum("bpoj,okj->bpok", v1l, edges)  # (B, P, O, 3)
-    k = 2 if planar else 3
+    k = workspace_dim
     inside = np.all((proj[..., :k] > 0.0) & (proj[..., :k] < edge_sq[None, None, :, :k]), axis=-1)
     return np.asarray(inside.any(axis=(1, 2)))
 

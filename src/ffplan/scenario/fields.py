@@ -122,66 +122,73 @@ def read_obstacles(r: FieldReader, items: Any, planar: bool, base_dir: Path) -> 
     """``[[obstacles]]``: shapes, sizes, poses; a mesh must be one coal parses."""
     if not isinstance(items, list):
         raise r.fail("[[obstacles]]", "expected an array of tables")
-    out = []
+    return [_obstacle(r, k, item, planar, base_dir) for k, item in enumerate(items)]
+
+
+_SHAPE_KEYS = {"box": ("size",), "sphere": ("radius",), "cylinder": ("radius", "length"),
+               "capsule": ("radius", "length"), "mesh": ("file", "scale")}
+
+
+def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -> Obstacle:
+    sect = f"obstacles #{k + 1}"
+    if not isinstance(item, dict):
+        raise r.fail(f"[[{sect}]]", "expected a table")
+    for key in item:
+        if key not in OBSTACLE_KEYS:
+            raise r.fail(f"[{sect}] {key}",
+                         f"unknown key; valid: {', '.join(sorted(OBSTACLE_KEYS))}")
+    shape = item.get("shape", "box")
+    if shape not in SHAPES:
+        raise r.fail(f"[{sect}] shape", f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}")
+    for key in ("size", "radius", "length", "file", "scale"):
+        if key in item and key not in _SHAPE_KEYS[shape]:
+            raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
+                         f"{', '.join(_SHAPE_KEYS[shape])}, center, rotation, name)")
     dim = 2 if planar else 3
-    for k, item in enumerate(items):
-        sect = f"obstacles #{k + 1}"
-        if not isinstance(item, dict):
-            raise r.fail(f"[[{sect}]]", "expected a table")
-        for key in item:
-            if key not in OBSTACLE_KEYS:
-                raise r.fail(f"[{sect}] {key}",
-                             f"unknown key; valid: {', '.join(sorted(OBSTACLE_KEYS))}")
-        shape = item.get("shape", "box")
-        if shape not in SHAPES:
-            raise r.fail(f"[{sect}] shape", f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}")
-        center = r.vector(item, sect, "center", dim, required=True)
-        assert center is not None
-        rot = r.vector(item, sect, "rotation", 1 if planar else 3)
-        rot_zyx = np.zeros(3) if rot is None else (
-            np.array([rot[0], 0.0, 0.0]) if planar else rot)
-        c3 = np.append(center, 0.0) if planar else center
-        size = radius = length = None
-        file = None
-        scale = None
-        if shape == "box":
-            s = r.vector(item, sect, "size", dim, required=True)
-            assert s is not None
-            if np.any(s <= 0):
-                raise r.fail(f"[{sect}] size", "edge lengths must be > 0")
-            size = np.append(s, PLANAR_PRISM_HEIGHT) if planar else s
-        if shape in ("sphere", "cylinder", "capsule"):
-            radius = r.number(item, sect, "radius", ..., positive=True)
-        if shape in ("cylinder", "capsule"):
-            default_len = PLANAR_PRISM_HEIGHT if planar and shape == "cylinder" else ...
-            length = r.number(item, sect, "length", default_len, positive=True)
-            if planar and shape == "capsule":
-                # a capsule lies in the plane: its axis along the obstacle's x (yaw = rotation)
-                rot_zyx = np.array([rot_zyx[0], np.pi / 2, 0.0])
-        if shape == "mesh":
-            f = item.get("file")
-            if not isinstance(f, str) or not f:
-                raise r.fail(f"[{sect}] file", "expected the path of an STL/OBJ/DAE mesh")
-            scale = r.vector(item, sect, "scale", 3)
-            if scale is not None and np.any(scale <= 0):
-                raise r.fail(f"[{sect}] scale", f"factors must be > 0, got {scale.tolist()}")
-            try:
-                file = (base_dir / f).resolve()
-                load_mesh(file, scale)
-            except (OSError, ValueError) as err:
-                raise r.fail(f"[{sect}] file", str(err)) from err
-        for key in ("size", "radius", "length", "file", "scale"):
-            used = {"box": ("size",), "sphere": ("radius",), "cylinder": ("radius", "length"),
-                    "capsule": ("radius", "length"), "mesh": ("file", "scale")}[shape]
-            if key in item and key not in used:
-                raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
-                             f"{', '.join(used)}, center, rotation, name)")
-        name = item.get("name", f"obstacle_{k + 1}")
-        if not isinstance(name, str):
-            raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
-        out.append(Obstacle(shape=shape, center=c3, rotation_zyx=rot_zyx, size=size,
-                            radius=radius, length=length, file=file, scale=scale, planar=planar,
-                            name=str(name)))
+    center = r.vector(item, sect, "center", dim, required=True)
+    assert center is not None
+    rot = r.vector(item, sect, "rotation", 1 if planar else 3)
+    rot_zyx = np.zeros(3) if rot is None else (
+        np.array([rot[0], 0.0, 0.0]) if planar else rot)
+    if planar and shape == "capsule":
+        # a capsule lies in the plane: its axis along the obstacle's x (yaw = rotation)
+        rot_zyx = np.array([rot_zyx[0], np.pi / 2, 0.0])
+    name = item.get("name", f"obstacle_{k + 1}")
+    if not isinstance(name, str):
+        raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
+    return Obstacle(shape=shape, center=np.append(center, 0.0) if planar else center,
+                    rotation_zyx=rot_zyx, planar=planar, name=str(name),
+                    **_dimensions(r, sect, item, shape, planar, base_dir))
+
+
+def _dimensions(r: FieldReader, sect: str, item: dict[str, Any], shape: str, planar: bool,
+                base_dir: Path) -> dict[str, Any]:
+    """Size, radius, length or mesh file and scale of one obstacle, by its shape."""
+    out: dict[str, Any] = {}
+    if shape == "box":
+        s = r.vector(item, sect, "size", 2 if planar else 3, required=True)
+        assert s is not None
+        if np.any(s <= 0):
+            raise r.fail(f"[{sect}] size", "edge lengths must be > 0")
+        out["size"] = np.append(s, PLANAR_PRISM_HEIGHT) if planar else s
+    if shape in ("sphere", "cylinder", "capsule"):
+        out["radius"] = r.number(item, sect, "radius", ..., positive=True)
+    if shape in ("cylinder", "capsule"):
+        default_len = PLANAR_PRISM_HEIGHT if planar and shape == "cylinder" else ...
+        out["length"] = r.number(item, sect, "length", default_len, positive=True)
+    if shape == "mesh":
+        f = item.get("file")
+        if not isinstance(f, str) or not f:
+            raise r.fail(f"[{sect}] file", "expected the path of an STL/OBJ/DAE mesh")
+        scale = r.vector(item, sect, "scale", 3)
+        if scale is not None and np.any(scale <= 0):
+            raise r.fail(f"[{sect}] scale", f"factors must be > 0, got {scale.tolist()}")
+        try:
+            out["file"] = (base_dir / f).resolve()
+            load_mesh(out["file"], scale)
+        except (OSError, ValueError) as err:
+            raise r.fail(f"[{sect}] file", str(err)) from err
+        out["scale"] = scale
     return out
 
 

@@ -1,0 +1,80 @@
+"""The output samples of a steered path: their spacing, the exact polish, the clearance check.
+
+The optimiser works on a few hundred constraint samples; trajectory.csv holds many more. On
+exactly those output samples (the replay's own integration scheme) the final residuals are
+polished by minimum-norm Newton steps to ~1e-12, and every sample is checked with coal at the
+planning clearance (:func:`below_margin`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffplan._types import FloatArray, IntArray
+from ffplan.collision.scene import CollisionScene
+from ffplan.optimize.problem import SteerProblem
+from ffplan.robot.chaser import ChaserModel
+from ffplan.simulation.replay import attitude_along, final_attitude, place_along
+
+
+def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
+                      ) -> tuple[FloatArray, float]:
+    """(u of the output samples, nominal duration T0) for a path given on a fine grid.
+
+    The output spacing keeps every joint's change between rows below ``max_joint_step_rad``
+    (so linear interpolation between rows stays near the path), with at least 501 rows.
+    """
+    from ffplan.trajectory.timing import sample_times
+
+    rate = np.max(np.abs(np.diff(theta_path, axis=0))) * (theta_path.shape[0] - 1)  # per u
+    n = int(np.clip(np.ceil(rate / max_joint_step_rad), 500, 40000))
+    T0 = n * sample_dt
+    s = sample_times(np.array([0.0, T0]), sample_dt)
+    return s / s[-1], T0
+
+
+def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
+           ) -> tuple[FloatArray, bool]:
+    """Newton steps (minimum norm in the energy metric) on the output samples' residual.
+
+    Returns:
+        The polished variables, and whether the largest residual fell below ``tol`` (or
+        within 1e3·tol after ten steps).
+    """
+    fine = prob.path.sample(u_out)
+    J_att, J_ee, _ = prob.linearise(prob.evaluate(X, proximity=False))
+    Q, _ = prob.path.energy_matrices()
+    K, n = X.shape
+    free = np.ones((K, n), dtype=bool)
+    if not prob.free_goal:
+        free[-1] = False
+    idx = np.flatnonzero(free.reshape(-1))
+    H = np.kron(Q, np.eye(n))[np.ix_(idx, idx)]
+    J = np.vstack([J_att, J_ee])[:, idx]
+    HiJt = np.linalg.solve(H, J.T)
+    S = J @ HiJt
+    X = X.copy()
+    kind = prob.kind
+    for _ in range(10):
+        att = final_attitude(prob.kin, fine.theta(X)[None], prob.att0)
+        r = np.concatenate([prob.attitude_residual(kind.element(np.asarray(att).reshape(-1))),
+                            prob.ee_residual(X)])
+        if np.max(np.abs(r)) < tol:
+            return X, True
+        step = np.zeros(K * n)
+        step[idx] = -HiJt @ np.linalg.solve(S, r)
+        X = X + step.reshape(K, n)
+    return X, bool(np.max(np.abs(r)) < 1e3 * tol)
+
+
+def below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
+                 theta: FloatArray) -> IntArray:
+    """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
+    if scene is None or scene.n_pairs == 0:
+        return np.zeros(0, dtype=int)
+    att = attitude_along(prob.kin, theta, prob.att0)
+    q = place_along(chaser, prob.kin, theta, att, prob.target.r_cm).q
+    hit = np.asarray(scene.collides(q), dtype=bool)
+    if scene.options.margin_m > 0.0:
+        hit |= np.asarray(scene.collides(q, with_margin=True), dtype=bool)
+    return np.flatnonzero(hit)

@@ -1,0 +1,82 @@
+"""Kinodynamic planning with no domain imports: roles, planners, trees, nearest neighbours.
+
+Extension points:
+
+* a new system implements the roles of :mod:`ffplan.planning.roles` (:class:`StateSpace`,
+  :class:`ControlSet`, :class:`Propagator` / :class:`RecordingPropagator`,
+  :class:`ValidityChecker`; :class:`WorkspaceSystem` for the potential field);
+* a new planner implements :class:`Planner` (``solve(problem, progress) -> PlannerResult``)
+  and is registered by name (:func:`register`; :func:`get`, :func:`make`, :func:`names`).
+
+Built-in planners: ``birrt`` (:class:`BiRRTPlanner`, the paper's), ``rrt``
+(:class:`RRTPlanner`) and ``apf`` (:class:`APFPlanner`), the baselines of section 5.
+"""
+
+from ffplan.planning.apf import APFOptions, APFPlanner
+from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
+from ffplan.planning.planner import (
+    Planner,
+    PlannerResult,
+    PlanningProblem,
+    ProgressFn,
+    ScoreFn,
+    StatePath,
+    Timings,
+)
+from ffplan.planning.registry import PlannerFactory, get, make, names, register
+from ffplan.planning.retrace import (
+    JointPath,
+    branch_path,
+    connect_trees,
+    connected_path,
+    dense_edges,
+)
+from ffplan.planning.roles import (
+    ControlSet,
+    EmbeddingSpec,
+    PlanningSystem,
+    Propagator,
+    RecordingPropagator,
+    StateSpace,
+    ValidityChecker,
+    WorkspaceQuantities,
+    WorkspaceSystem,
+)
+from ffplan.planning.rrt import RRTOptions, RRTPlanner
+from ffplan.planning.tree import Tree
+
+__all__ = [
+    "APFOptions",
+    "APFPlanner",
+    "BiRRTOptions",
+    "BiRRTPlanner",
+    "ControlSet",
+    "EmbeddingSpec",
+    "JointPath",
+    "Planner",
+    "PlannerFactory",
+    "PlannerResult",
+    "PlanningProblem",
+    "PlanningSystem",
+    "ProgressFn",
+    "Propagator",
+    "RRTOptions",
+    "RRTPlanner",
+    "RecordingPropagator",
+    "ScoreFn",
+    "StatePath",
+    "StateSpace",
+    "Timings",
+    "Tree",
+    "ValidityChecker",
+    "WorkspaceQuantities",
+    "WorkspaceSystem",
+    "branch_path",
+    "connect_trees",
+    "connected_path",
+    "dense_edges",
+    "get",
+    "make",
+    "names",
+    "register",
+]

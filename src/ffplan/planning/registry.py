@@ -1,0 +1,88 @@
+"""Planners by name: ``register(name, factory)``, ``get(name)``, ``names()``.
+
+A factory makes a :class:`~ffplan.planning.planner.Planner` from its options
+(``factory(options)``; ``factory()`` for the defaults): a planner class does. An entry may also
+be a lazy reference ``"package.module:attribute"``, imported on the first :func:`get`, so
+that registering a planner costs no import.
+
+The layer that defines a planner registers it. This package registers its own three (birrt,
+rrt, apf) and never names a module above it: the ``optimize`` planner of :mod:`ffplan.optimize`
+is registered from there, at its import (``register("optimize",
+"ffplan.optimize.planner:OptimizePlanner")`` in ``ffplan/optimize/__init__.py``), so every
+program that can run it lists it. A new planner is one file plus one ``register`` call.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from typing import Any
+
+from ffplan.errors import ScenarioError
+from ffplan.planning.planner import Planner
+
+#: makes a planner from its options (None: the defaults)
+PlannerFactory = Callable[..., Planner]
+
+_ENTRIES: dict[str, PlannerFactory | str] = {
+    "birrt": "ffplan.planning.birrt:BiRRTPlanner",
+    "rrt": "ffplan.planning.rrt:RRTPlanner",
+    "apf": "ffplan.planning.apf:APFPlanner",
+}
+_RESOLVED: dict[str, PlannerFactory] = {}  # lazy entries once imported
+
+
+def register(name: str, factory: PlannerFactory | str, *, replace: bool = False) -> None:
+    """Register a planner factory (or a lazy ``"module:attribute"`` reference to one).
+
+    Args:
+        name: the planner's name (a scenario's ``[planner] algorithm``).
+        factory: ``factory(options) -> Planner``, or where to import it from.
+        replace: allow replacing an existing entry (registering the same entry again is
+            always allowed, so a module may register at every import).
+
+    Raises:
+        ValueError: ``name`` is taken by another factory, or a reference is malformed.
+    """
+    if isinstance(factory, str) and factory.count(":") != 1:
+        raise ValueError(f"planner reference {factory!r} is not 'package.module:attribute'")
+    old = _ENTRIES.get(name)
+    if old is not None and old != factory and not replace:
+        raise ValueError(f"planner {name!r} is already registered ({_describe(old)})")
+    _ENTRIES[name] = factory
+    _RESOLVED.pop(name, None)
+
+
+def get(name: str) -> PlannerFactory:
+    """The factory of planner ``name`` (a lazy entry is imported now).
+
+    Raises:
+        ScenarioError: no planner of that name (the message lists the registered ones).
+    """
+    try:
+        entry = _ENTRIES[name]
+    except (KeyError, TypeError):
+        raise ScenarioError(f"unknown planner {name!r}; valid: {', '.join(names())}") from None
+    if not isinstance(entry, str):
+        return entry
+    if name not in _RESOLVED:
+        module, attribute = entry.split(":")
+        _RESOLVED[name] = getattr(importlib.import_module(module), attribute)
+    return _RESOLVED[name]
+
+
+def make(name: str, options: Any = None) -> Planner:
+    """Planner ``name`` made with ``options`` (None: its defaults)."""
+    factory = get(name)
+    return factory() if options is None else factory(options)
+
+
+def names() -> list[str]:
+    """The registered planners' names, sorted."""
+    return sorted(_ENTRIES)
+
+
+def _describe(entry: PlannerFactory | str) -> str:
+    if isinstance(entry, str):
+        return entry
+    return f"{getattr(entry, '__module__', '?')}:{getattr(entry, '__qualname__', entry)}"

@@ -1,0 +1,132 @@
+"""From a scenario to a verified plan: the orchestrator of the whole chain.
+
+load the problem → the scenario's planner (the registry) → its path → smoothing → exact
+arrival (and the steering optimiser where it does not converge) → time scaling and torques →
+replay → the :class:`RunSummary`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.planning.birrt import PlannerResult, ProgressFn
+from ffplan.run.planners import PlannedPath, run_planner, steered_timing
+from ffplan.run.summarize import Stages, summarize
+from ffplan.run.summary import RunSummary
+from ffplan.scenario.model import Scenario
+from ffplan.scenario.problem import Problem, load_problem
+from ffplan.simulation.replay import ReplayResult, replay_joint_path
+from ffplan.trajectory import (
+    ArrivalResult,
+    ArrivalTarget,
+    TimedTrajectory,
+    exact_arrival,
+    moving_average,
+    time_parametrize,
+)
+
+
+@dataclass
+class PlanOutcome:
+    """A finished plan: the planner's result, the trajectory, its replay and the summary."""
+
+    problem: Problem
+    result: PlannerResult
+    trajectory: TimedTrajectory
+    replay: ReplayResult
+    summary: RunSummary
+
+
+def plan(scenario: Scenario, progress: ProgressFn | None = None,
+         n_threads: int | None = None) -> PlanOutcome:
+    """Plan, connect, smooth, time-scale, compute torques and replay a scenario."""
+    t_total = time.perf_counter()
+    problem = load_problem(scenario, n_threads)
+    result, path = run_planner(problem, progress)
+    return finish(problem, result, path, t_total)
+
+
+def _duration(problem: Problem, t_path: FloatArray, theta: FloatArray,
+              default_rate: float | None) -> float | None:
+    """Duration (s) honouring the scenario, the URDF velocity limits and a default peak rate."""
+    peak = np.max(np.abs(np.gradient(theta, t_path, axis=0)), axis=0)  # rad/s at nominal
+    T0 = float(t_path[-1])
+    wanted = problem.scenario.duration_s
+    vel = np.asarray(problem.chaser.model.velocityLimit[problem.chaser.nv_base :], dtype=float)
+    need = [T0 * float(np.max(peak / vel))] if np.all(vel > 0) and np.all(np.isfinite(vel)) \
+        else []
+    if wanted is None and problem.scenario.torque_limits is None and default_rate is not None:
+        need.append(T0 * float(np.max(peak)) / default_rate)
+    if wanted is not None:
+        need.append(wanted)
+    return max(need) if need else None
+
+
+def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
+           t_total: float) -> PlanOutcome:
+    """Smooth, correct the arrival, time-scale, compute torques, replay and summarise a path.
+
+    ``path.smooth = False`` skips the moving average, for paths that are already integrated
+    trajectories (APF) or optimised (optimize): averaging the point-reflected start of a
+    motion that accelerates from rest bends it, and the spline turns that bend into a torque
+    spike at t = 0.
+    """
+    scenario, chaser = problem.scenario, problem.chaser
+    if np.asarray(path.t).size < 2 or float(np.ptp(path.t)) <= 0.0:
+        result, path = _did_not_grow(problem, result, path)
+    theta_s = moving_average(path.theta, scenario.planner.smoothing_window) if path.smooth \
+        else path.theta
+    t_path, t_connect, steering = path.t, path.t_connect, path.steering
+    arrival = None
+    duration = scenario.duration_s
+    if scenario.planner.exact_arrival and t_connect is not None:  # the gap of T_AB
+        arrival = correct_arrival(problem, t_path, theta_s, t_connect)
+        theta_s = arrival.theta_path
+        if not arrival.converged:  # the optimiser steers what the trees leave
+            from ffplan.optimize.planner import steer_arrival
+
+            steering = steer_arrival(problem, theta_s)
+            if steering.success:
+                t_new, theta_s = steered_timing(problem, steering)
+                t_connect = None
+                duration = duration if duration is not None else float(t_path[-1])
+                t_path = t_new
+    if steering is not None and steering.success and duration is None:
+        duration = _duration(problem, t_path, theta_s, path.default_peak_rate)
+    traj = time_parametrize(chaser, t_path, theta_s, duration=duration,
+                            torque_limits=scenario.torque_limits,
+                            sample_dt=scenario.sample_dt_s, t_connect=t_connect)
+    kind = chaser.kind
+    replay = replay_joint_path(chaser, traj.theta, kind.element(problem.start_att), problem.r_cm)
+    summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total,
+                        Stages(arrival, steering, path.apf))
+    return PlanOutcome(problem, result, traj, replay, summary)
+
+
+def _did_not_grow(problem: Problem, result: PlannerResult, path: PlannedPath
+                  ) -> tuple[PlannerResult, PlannedPath]:
+    """A failed plan of one state, written as a trajectory that stays at the start.
+
+    The trees never grew: every candidate collided or left the joint limits.
+    """
+    n = problem.chaser.n_joints
+    theta = np.vstack([np.asarray(path.theta, dtype=float).reshape(-1, n)[:1]] * 2)
+    failed = replace(result, success=False, reason="the trees did not grow: every candidate "
+                     "left the joint limits or collided")
+    return failed, replace(path, t=np.array([0.0, problem.scenario.sample_dt_s]), theta=theta,
+                           t_connect=None, smooth=False)
+
+
+def correct_arrival(problem: Problem, t_path: FloatArray, theta_path: FloatArray,
+                    t_connect: float | None) -> ArrivalResult:
+    """The exact-arrival correction of a smoothed joint path (see trajectory.exact_arrival)."""
+    target = ArrivalTarget(problem.start_att, problem.goal_att, problem.goal_joints,
+                           problem.goal_ee, problem.r_cm)
+    return exact_arrival(problem.chaser, problem.scene, t_path, theta_path, target,
+                         sample_dt=problem.scenario.sample_dt_s, t_connect=t_connect)
+
+

@@ -1,0 +1,130 @@
+"""Building a plan's :class:`RunSummary` from its parts, once, when the plan is finished."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ffplan.optimize.gap import straight_path_gap_deg
+from ffplan.optimize.steer import SteerResult
+from ffplan.planning.birrt import PlannerResult
+from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effector_error_m
+from ffplan.run.summary import RunSummary
+from ffplan.scenario.problem import Problem
+from ffplan.simulation.replay import ReplayResult
+from ffplan.trajectory import ArrivalResult, TimedTrajectory
+from ffplan.versions import versions
+
+#: the reason exact arrival gives when it does not converge (an arrival stage may take over)
+_ARRIVAL_FAILED = "exact arrival did not converge"
+
+
+@dataclass(frozen=True)
+class Stages:
+    """What ran after the planner: the exact-arrival correction and the steering optimiser."""
+
+    arrival: ArrivalResult | None = None
+    steering: SteerResult | None = None
+    apf: dict[str, Any] | None = None
+
+
+def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
+              replay: ReplayResult, total_s: float, stages: Stages) -> RunSummary:
+    """The summary.json record of a finished plan (docs/run-directory.md)."""
+    chaser, kind = problem.chaser, problem.chaser.kind
+    dim = kind.workspace_dim
+    ee = replay.ee_position[-1]
+    ee_err = end_effector_error_m(problem, ee)
+    att_err = attitude_error_deg(problem, kind.coords(replay.att[-1]))
+    free, within = check_trajectory(problem, traj.theta, replay.q)
+    reasons = _tolerance_reasons(problem, result, ee_err, att_err, free, within)
+    success = not reasons
+    arrival, steering = stages.arrival, stages.steering
+    if arrival is not None and not arrival.converged:
+        reasons = [r for r in ("; ".join(reasons), arrival.reason) if r]
+    goal_joints = problem.goal_joints
+    if steering is not None and steering.success:
+        goal_joints = steering.goal_joints
+        # the arrival stage took over: a failed exact arrival no longer applies
+        reasons = [r for r in "; ".join(reasons).split("; ")
+                   if r and not r.startswith(_ARRIVAL_FAILED)]
+        success = not reasons
+    elif steering is not None and steering.reason and steering.reason not in "; ".join(reasons):
+        reasons = [r for r in ("; ".join(reasons), steering.reason) if r]
+    d_ab = float(result.d_ab) if result.d_ab is not None else math.nan
+    uncorrected = (ee_err, att_err) if arrival is None else (
+        arrival.uncorrected_end_effector_error_m, arrival.uncorrected_base_attitude_error_deg)
+    return RunSummary(
+        success=success, reason="; ".join(reasons), planner=problem.scenario.planner.algorithm,
+        seed=problem.scenario.planner.seed, n_vertices=problem.scenario.planner.n_vertices,
+        d_ab=None if math.isnan(d_ab) else d_ab, n_ab=int(result.n_ab),
+        planning_time_s=float(result.timings.total), total_time_s=float(total_s),
+        final_end_effector=_floats(ee[:dim]),
+        final_base_attitude=kind.to_interface(replay.att[-1]),
+        final_end_effector_error_m=ee_err, final_base_attitude_error_deg=att_err,
+        max_abs_torque_nm=float(np.max(np.abs(traj.tau))), duration_s=traj.duration,
+        collision_free=free, within_joint_limits=within, model_urdf="model.urdf",
+        joint_names=list(chaser.joint_names), end_effector_frame=chaser.end_effector_frame,
+        goal_end_effector=_floats(problem.goal_ee[:dim]),
+        goal_base_attitude=kind.to_interface(kind.element(problem.goal_att)),
+        goal_joints=_floats(goal_joints), start_joints=_floats(problem.start_joints),
+        base=kind.name, system_com=_floats(problem.r_cm), t_connect_s=traj.t_connect,
+        tree_sizes=tree_sizes(result), timings_s=_timings(result, stages),
+        versions=versions(),
+        uncorrected_end_effector_error_m=uncorrected[0],
+        uncorrected_base_attitude_error_deg=uncorrected[1],
+        exact_arrival=arrival.summary() if arrival is not None else {"enabled": False},
+        straight_path_gap_deg=straight_path_gap_deg(
+            chaser, problem.start_joints, problem.goal_joints, problem.start_att,
+            problem.goal_att),
+        steering=_steering(steering), apf=stages.apf,
+    )
+
+
+def tree_sizes(result: PlannerResult) -> list[int]:
+    """Vertices of each tree; a planner's motion counts as a one-branch tree of its states."""
+    if result.trees:
+        return [t.size for t in result.trees]
+    return [int(result.path.states.shape[0])] if result.path is not None else []
+
+
+def _tolerance_reasons(problem: Problem, result: PlannerResult, ee_err: float, att_err: float,
+                       free: bool, within: bool) -> list[str]:
+    sc = problem.scenario
+    reasons = [] if result.success else [result.reason]
+    if ee_err > sc.tol_end_effector_m:
+        reasons.append(f"end-effector error {ee_err:.4g} m exceeds the tolerance "
+                       f"{sc.tol_end_effector_m} m")
+    if att_err > sc.tol_attitude_deg:
+        reasons.append(f"base attitude error {att_err:.4g}° exceeds the tolerance "
+                       f"{sc.tol_attitude_deg}°")
+    if not free:
+        reasons.append("the smoothed trajectory collides")
+    if not within:
+        reasons.append("the smoothed trajectory leaves the joint limits")
+    return reasons
+
+
+def _timings(result: PlannerResult, stages: Stages) -> dict[str, float | None]:
+    t = result.timings
+    out: dict[str, float | None] = {"dynamics": t.dynamics, "collision": t.collision,
+                                    "nearest_neighbours": t.nearest, "tree_growth": t.total}
+    if stages.arrival is not None:
+        out["exact_arrival"] = stages.arrival.time_s
+    if stages.steering is not None:
+        out["steering"] = stages.steering.report.get("time_s")
+    return out
+
+
+def _steering(steering: SteerResult | None) -> dict[str, Any]:
+    if steering is None:
+        return {"enabled": False}
+    return {"enabled": True, "success": steering.success, "reason": steering.reason,
+            **steering.report}
+
+
+def _floats(values: Any) -> list[float]:
+    return [float(x) for x in values]

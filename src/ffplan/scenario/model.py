@@ -1,0 +1,118 @@
+"""The typed scenario: robot, start, goal, tolerances, obstacles and the planner's options.
+
+:class:`Scenario` is what ``scenario.toml`` says, validated (:mod:`ffplan.scenario.reader`);
+its ``planner`` holds the modules' own options (:mod:`ffplan.scenario.settings`), and
+:func:`scenario_toml` writes it back as the resolved scenario of a run directory
+(docs/scenario.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from ffplan._types import FloatArray
+from ffplan.bases import PLANAR, BaseKind
+from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, Obstacle
+from ffplan.scenario.settings import PlannerSettings
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A planning problem: robot, start, goal, tolerances, obstacles, planner settings."""
+
+    path: Path | None
+    name: str
+    model: str
+    base: str | None
+    end_effector: str | None
+    base_mass: float | None
+    base_inertia: float | list[float] | None
+    base_mass_scale: float
+    start_joints: FloatArray
+    start_attitude: FloatArray
+    goal_end_effector: FloatArray | None
+    goal_end_effector_attitude: FloatArray | None
+    goal_joints: FloatArray | None
+    goal_attitude: FloatArray
+    tol_end_effector_m: float
+    tol_attitude_deg: float
+    obstacles: list[Obstacle]
+    planner: PlannerSettings
+    torque_limits: FloatArray | None = None
+    duration_s: float | None = None
+    sample_dt_s: float = 0.0025
+    description: str = ""
+    kind: BaseKind = field(default=PLANAR, compare=False)
+
+    def with_overrides(self, **planner: Any) -> Scenario:
+        """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored)."""
+        return replace(self, planner=self.planner.with_values(**planner))
+
+
+
+
+
+def scenario_toml(sc: Scenario) -> dict[str, Any]:
+    """The scenario as a TOML table: every setting as resolved, paths as given (absolute).
+
+    Reading it back (:func:`ffplan.scenario.parse_scenario`) gives the same scenario.
+    """
+    robot: dict[str, Any] = {"base": sc.kind.name}
+    robot["urdf" if sc.model.lower().endswith(".urdf") else "model"] = sc.model
+    for key, value in (("end_effector", sc.end_effector), ("base_mass", sc.base_mass),
+                       ("base_inertia", sc.base_inertia)):
+        if value is not None:
+            robot[key] = value
+    robot["base_mass_scale"] = sc.base_mass_scale
+    goal: dict[str, Any] = {"base_attitude": _floats(sc.goal_attitude)}
+    for name, vector in (("end_effector", sc.goal_end_effector),
+                         ("end_effector_attitude", sc.goal_end_effector_attitude),
+                         ("joints", sc.goal_joints)):
+        if vector is not None:
+            goal[name] = _floats(vector)
+    out: dict[str, Any] = {
+        "name": sc.name,
+        "robot": robot,
+        "start": {"joints": _floats(sc.start_joints),
+                  "base_attitude": _floats(sc.start_attitude)},
+        "goal": goal,
+        "tolerance": {"end_effector": sc.tol_end_effector_m,
+                      "base_attitude": sc.tol_attitude_deg},
+        "planner": sc.planner.scenario_table(),
+        "trajectory": {"sample_dt": sc.sample_dt_s},
+        "obstacles": [obstacle_table(ob, sc.kind) for ob in sc.obstacles],
+    }
+    if sc.description:
+        out["description"] = sc.description
+    if sc.duration_s is not None:
+        out["trajectory"]["duration"] = sc.duration_s
+    if sc.torque_limits is not None:
+        out["limits"] = {"torque": _floats(sc.torque_limits)}
+    return out
+
+
+def obstacle_table(ob: Obstacle, kind: BaseKind) -> dict[str, Any]:
+    """One ``[[obstacles]]`` table of an obstacle (the inverse of the reader's)."""
+    dim = kind.workspace_dim
+    item: dict[str, Any] = {"name": ob.name, "shape": ob.shape,
+                            "center": _floats(ob.center[:dim])}
+    rot = ob.rotation_zyx
+    item["rotation"] = _floats(rot[:1] if dim == 2 else rot)
+    if ob.size is not None:
+        item["size"] = _floats(ob.size[:dim])
+    if ob.radius is not None:
+        item["radius"] = float(ob.radius)
+    if ob.length is not None and not (dim == 2 and ob.shape == "cylinder"
+                                      and ob.length == PLANAR_PRISM_HEIGHT):
+        item["length"] = float(ob.length)
+    if ob.file is not None:
+        item["file"] = str(ob.file)
+    if ob.scale is not None:
+        item["scale"] = _floats(ob.scale)
+    return item
+
+
+def _floats(values: Any) -> list[float]:
+    return [float(x) for x in values]

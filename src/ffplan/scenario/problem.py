@@ -1,0 +1,179 @@
+"""A scenario turned into a problem: the model, the collision scene, the system, start and goal.
+
+Start and goal are checked here (joint limits, collisions, the planning clearance, a damping
+gain RK4 can integrate), so that every planner starts from states its tree can grow from.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffplan._types import FloatArray
+from ffplan.collision import CollisionScene
+from ffplan.dynamics.propagation import default_threads
+from ffplan.dynamics.system import FreeFloatingSystem
+from ffplan.errors import InfeasibleStartError, ScenarioError
+from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.scenario.model import Scenario
+from ffplan.scenario.preflight import scenario_chaser
+
+
+@dataclass
+class Problem:
+    """A scenario turned into a model, a collision scene, start and goal states.
+
+    Attitudes are state coordinates of the chaser's base kind: a yaw (1,) or a quaternion (4,).
+    """
+
+    scenario: Scenario
+    chaser: ChaserModel
+    scene: CollisionScene
+    system: FreeFloatingSystem
+    r_cm: FloatArray
+    start_att: FloatArray
+    goal_att: FloatArray
+    start_joints: FloatArray
+    goal_joints: FloatArray
+    goal_ee: FloatArray  # (3,), m, CS_ine
+    x_start: FloatArray
+    x_goal: FloatArray
+
+    @property
+    def where(self) -> str:
+        """The scenario file, for messages."""
+        return scenario_where(self.scenario)
+
+
+def scenario_where(scenario: Scenario) -> str:
+    """The scenario's file name (``<scenario>`` when it came from a dict)."""
+    return str(scenario.path) if scenario.path else "<scenario>"
+
+
+def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
+    """Load the robot, place the system CoM, solve the goal joints, check start and goal.
+
+    Raises:
+        ModelError, ScenarioError, InfeasibleStartError, UnreachableGoalError.
+    """
+    where = scenario_where(scenario)
+    chaser = scenario_chaser(scenario)
+    kind = chaser.kind
+    if scenario.start_joints.size != chaser.n_joints:
+        raise ScenarioError(f"{where}: [start] joints: expected {chaser.n_joints} values (joints "
+                            f"{', '.join(chaser.joint_names)}), got {scenario.start_joints.size}")
+    nt = n_threads or default_threads()
+    scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
+                           n_threads=nt)
+    start_att = kind.coords(kind.from_interface(scenario.start_attitude))
+    goal_att = kind.coords(kind.from_interface(scenario.goal_attitude))
+    # CS_ine is at the start position of the satellite frame (section 5)
+    r_cm = _com_at_start(chaser, scenario.start_joints, start_att)
+    _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
+    goal_joints = _goal_joints(scenario, chaser, scene, goal_att, r_cm, where)
+    _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
+    _check_damping(chaser, scenario, goal_joints, where)
+    goal_ee = end_effector_pose(chaser, goal_joints, kind.matrix(kind.element(goal_att)),
+                                r_cm)[0]
+    center = kind.coords(kind.midpoint(kind.element(start_att), kind.element(goal_att)))
+    system = FreeFloatingSystem(chaser, scene, r_cm, scenario.planner.system, center,
+                                n_threads=nt)
+    zeros = np.zeros(chaser.model.nv)
+    x_start = system.pack(scenario.start_joints, zeros, start_att)
+    x_goal = system.pack(goal_joints, zeros, goal_att)
+    for key, x in (("[start]", x_start), ("[goal]", x_goal)):
+        if not bool(system.is_valid(x[None, :])[0]):
+            raise InfeasibleStartError(
+                f"{where}: {key}: the configuration is closer than the planning clearance "
+                f"({scenario.planner.collision.margin_m} m) to an obstacle, so its tree cannot "
+                "grow; move it or lower [planner] clearance")
+    return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
+                   scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
+                   goal_ee, x_start, x_goal)
+
+
+def _com_at_start(chaser: ChaserModel, theta: FloatArray, start_att: FloatArray) -> FloatArray:
+    """The system CoM in CS_ine, whose origin is the satellite frame at t = 0."""
+    from ffplan.dynamics.state import com_in_base
+
+    kind = chaser.kind
+    return np.asarray(kind.matrix(kind.element(start_att)) @ com_in_base(chaser, theta))
+
+
+def _goal_joints(scenario: Scenario, chaser: ChaserModel, scene: CollisionScene,
+                 goal_att: FloatArray, r_cm: FloatArray, where: str) -> FloatArray:
+    """``[goal] joints``, or the free-floating IK solution for ``[goal] end_effector``."""
+    if scenario.goal_joints is not None:
+        if scenario.goal_joints.size != chaser.n_joints:
+            raise ScenarioError(f"{where}: [goal] joints: expected {chaser.n_joints} values")
+        return scenario.goal_joints
+    kind = chaser.kind
+    target, target_rot = goal_end_effector_target(scenario, chaser)
+    return solve_goal_joints(chaser, target, kind.matrix(kind.element(goal_att)), r_cm,
+                             scenario.start_joints, target_rotation=target_rot,
+                             is_free=goal_checker(scene, chaser, goal_att, r_cm))
+
+
+def goal_end_effector_target(scenario: Scenario, chaser: ChaserModel
+                             ) -> tuple[FloatArray, FloatArray | None]:
+    """The ``[goal]`` end-effector position (3,) in CS_ine and rotation (3, 3) or None."""
+    kind = chaser.kind
+    assert scenario.goal_end_effector is not None
+    target = np.zeros(3)
+    target[: scenario.goal_end_effector.size] = scenario.goal_end_effector
+    att = scenario.goal_end_effector_attitude
+    if att is None:
+        return target, None
+    return target, kind.matrix(kind.from_interface(att))
+
+
+def configuration(chaser: ChaserModel, theta: FloatArray, att: FloatArray, r_cm: FloatArray
+                  ) -> FloatArray:
+    """Pinocchio q of joints and attitude state coordinates, the base placed by eq. 18."""
+    kind = chaser.kind
+    return kind.configuration(chaser.model, theta, kind.element(att), r_cm)
+
+
+def goal_checker(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArray,
+                 r_cm: FloatArray, with_margin: bool = False) -> Callable[[FloatArray], bool]:
+    """Whether joints are collision-free at the goal attitude (for the goal's IK)."""
+    def is_free(theta: FloatArray) -> bool:
+        q = configuration(chaser, theta, goal_att, r_cm)
+        return not bool(scene.collides(q[None, :], with_margin=with_margin)[0])
+    return is_free
+
+
+def _check_damping(chaser: ChaserModel, scenario: Scenario, goal_joints: FloatArray,
+                   where: str) -> None:
+    """Refuse a G_RRT whose damping phase RK4 cannot integrate stably for this robot."""
+    from ffplan.dynamics.inverse import damping_gain_limit
+
+    p = scenario.planner
+    rng = np.random.default_rng(0)
+    lo = np.maximum(chaser.lower_limits, -np.pi)
+    hi = np.minimum(chaser.upper_limits, np.pi)
+    thetas = np.vstack([scenario.start_joints, goal_joints, rng.uniform(lo, hi, (16, lo.size))])
+    limit = damping_gain_limit(chaser, thetas, p.system.t_rk_s)
+    if abs(p.system.g_rrt) >= limit:
+        raise ScenarioError(
+            f"{where}: [planner] g_rrt: {p.system.g_rrt} is unstable for this robot at "
+            f"t_rk = {p.system.t_rk_s} s"
+            f" (RK4 needs |g_rrt| < {limit:.3g}); use e.g. g_rrt = {-0.5 * limit:.2g}"
+        )
+
+
+def _check_state(scene: CollisionScene, chaser: ChaserModel, theta: FloatArray, att: FloatArray,
+                 r_cm: FloatArray, key: str, where: str) -> None:
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    for name, x, a, b in zip(chaser.joint_names, theta, lo, hi, strict=True):
+        if not a < x < b:
+            raise InfeasibleStartError(
+                f"{where}: {key}: joint {name} = {x:.4f} is outside its limits ({a:.4f}, {b:.4f})"
+            )
+    pairs = scene.colliding_pairs(configuration(chaser, theta, att, r_cm))
+    if pairs:
+        raise InfeasibleStartError(
+            f"{where}: {key}: the configuration collides ({', '.join(pairs)})")

@@ -1,0 +1,219 @@
+"""Scenario files (TOML) → a typed, validated :class:`Scenario` (docs/scenario.md).
+
+Every problem is reported as a :class:`ScenarioError` naming the file and the key, and what is
+valid. Paths inside the file are relative to the file. This is the only place a scenario is
+validated: the modules take the options it builds as they are.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ffplan.bases import BASE_KINDS, BaseKind
+from ffplan.robot.bundled import BUNDLED_MODELS
+from ffplan.scenario.fields import (
+    FieldReader,
+    read_base_inertia,
+    read_base_kind,
+    read_obstacles,
+    read_toml,
+    read_urdf_path,
+)
+from ffplan.scenario.model import Scenario
+from ffplan.scenario.settings import PLANNER_KEYS, PlannerKey, PlannerSettings
+
+#: the keys of every section (``[planner]``'s from :data:`PLANNER_KEYS`)
+SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
+    "robot": ("model", "urdf", "base", "end_effector", "base_mass", "base_inertia",
+              "base_mass_scale"),
+    "start": ("joints", "base_attitude"),
+    "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude"),
+    "tolerance": ("end_effector", "base_attitude"),
+    "planner": tuple(PLANNER_KEYS),
+    "limits": ("torque",),
+    "trajectory": ("duration", "sample_dt"),
+    "name": (),
+    "description": (),
+    "obstacles": (),
+}
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file.
+
+    Raises:
+        ScenarioError: missing or malformed file, unknown keys, wrong types or lengths.
+    """
+    p = Path(path)
+    return parse_scenario(read_toml(p, "scenario"), p)
+
+
+def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
+    """Validate a scenario given as a dict (the parsed TOML)."""
+    r = FieldReader(path, data)
+    _check_keys(r, data)
+    base_dir = path.parent if path else Path.cwd()
+    robot = _robot(r, base_dir)
+    kind: BaseKind = robot["kind"]
+    start_joints, start_att, goal = _start_and_goal(r, kind)
+    tol = r.table("tolerance")
+    limits = r.table("limits")
+    torque = r.vector(limits, "limits", "torque", start_joints.size)
+    if torque is not None and np.any(torque <= 0):
+        raise r.fail("[limits] torque", "limits must be > 0")
+    traj = r.table("trajectory")
+    obstacles = read_obstacles(r, data.get("obstacles", []), kind.workspace_dim == 2, base_dir)
+    planner = read_planner(r, r.table("planner"))
+    _check_point_method(r, planner, obstacles)
+    name = data.get("name", path.stem if path else "scenario")
+    if not isinstance(name, str):
+        raise r.fail("name", "expected a string")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise r.fail("description", "expected a string")
+    return Scenario(
+        path=path, name=name, model=robot["model"], base=robot["base"],
+        end_effector=robot["end_effector"], base_mass=robot["base_mass"],
+        base_inertia=robot["base_inertia"], base_mass_scale=robot["scale"],
+        start_joints=start_joints, start_attitude=start_att, goal_end_effector=goal["ee"],
+        goal_end_effector_attitude=goal["ee_att"], goal_joints=goal["joints"],
+        goal_attitude=goal["att"],
+        tol_end_effector_m=r.number(tol, "tolerance", "end_effector", 0.01, positive=True),
+        tol_attitude_deg=r.number(tol, "tolerance", "base_attitude", 0.5, positive=True),
+        obstacles=obstacles, planner=planner, torque_limits=torque,
+        duration_s=r.number(traj, "trajectory", "duration", None, positive=True),
+        sample_dt_s=r.number(traj, "trajectory", "sample_dt", 0.0025, positive=True),
+        description=description, kind=kind,
+    )
+
+
+def _check_point_method(r: FieldReader, planner: PlannerSettings, obstacles: list[Any]
+                        ) -> None:
+    """The paper's point method (Algorithm 3) tests points against boxes only."""
+    if planner.collision.method != "points":
+        return
+    other = sorted({ob.shape for ob in obstacles if ob.shape != "box"})
+    if other:
+        raise r.fail("[planner] collision", f"the point method (\"points\") checks box "
+                     f"obstacles only, and this scenario has {', '.join(other)} obstacles; "
+                     "use collision = \"coal\"")
+
+
+def _check_keys(r: FieldReader, data: dict[str, Any]) -> None:
+    for key in data:
+        if key not in SCENARIO_KEYS:
+            raise r.fail(f"[{key}]", f"unknown section; valid: {', '.join(sorted(SCENARIO_KEYS))}")
+    for sect, keys in SCENARIO_KEYS.items():
+        if keys and sect in data:
+            for key in r.table(sect):
+                if key not in keys:
+                    raise r.fail(f"[{sect}] {key}",
+                                 f"unknown key; valid: {', '.join(sorted(keys))}")
+
+
+def _robot(r: FieldReader, base_dir: Path) -> dict[str, Any]:
+    """``[robot]``: the model (bundled name or URDF), base kind, frame, overrides."""
+    robot = r.table("robot")
+    if "urdf" in robot and "model" in robot:
+        raise r.fail("[robot]", "give either model or urdf, not both")
+    if "urdf" in robot:
+        if not isinstance(robot["urdf"], str) or not robot["urdf"]:
+            raise r.fail("[robot] urdf", "expected a path string")
+        model = read_urdf_path(r, base_dir, robot["urdf"])
+    elif "model" in robot:
+        model = robot["model"]
+        if model not in BUNDLED_MODELS:
+            raise r.fail("[robot] model", f"unknown model {model!r}; bundled models are: "
+                         f"{', '.join(sorted(BUNDLED_MODELS))} (or give urdf = ...)")
+    else:
+        raise r.fail("[robot]", "missing model (a bundled name) or urdf (a path)")
+    base = robot.get("base")
+    if base is not None and base not in BASE_KINDS:
+        raise r.fail("[robot] base", f"expected one of {', '.join(map(repr, BASE_KINDS))}, "
+                     f"got {base!r}")
+    ee = robot.get("end_effector")
+    if ee is not None and not isinstance(ee, str):
+        raise r.fail("[robot] end_effector", "expected a frame name")
+    kind = read_base_kind(r, model, base)
+    return {
+        "model": model, "base": base, "end_effector": ee, "kind": kind,
+        "base_mass": r.number(robot, "robot", "base_mass", None, positive=True),
+        "scale": r.number(robot, "robot", "base_mass_scale", 1.0, positive=True),
+        "base_inertia": read_base_inertia(r, robot.get("base_inertia"),
+                                          kind.workspace_dim == 2),
+    }
+
+
+def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str, Any]]:
+    """``[start]`` and ``[goal]``; a planar goal attitude is the turn nearest the start's."""
+    n_att, dim = kind.n_interface, kind.workspace_dim
+    start = r.table("start")
+    start_joints = r.vector(start, "start", "joints", required=True)
+    start_att = r.vector(start, "start", "base_attitude", n_att)
+    start_att = start_att if start_att is not None else np.zeros(n_att)
+    goal = r.table("goal")
+    ee = r.vector(goal, "goal", "end_effector", dim)
+    ee_att = r.vector(goal, "goal", "end_effector_attitude", n_att)
+    joints = r.vector(goal, "goal", "joints")
+    if ee is None and joints is None:
+        raise r.fail("[goal]", "give end_effector (a position) or joints")
+    if ee is not None and joints is not None:
+        raise r.fail("[goal] joints", "give end_effector (solved by inverse kinematics) or "
+                     "joints, not both (the joints fix the end effector)")
+    if joints is not None and ee_att is not None:
+        raise r.fail("[goal] end_effector_attitude", "needs [goal] end_effector, not joints "
+                     "(the joints fix the end effector's attitude)")
+    att = r.vector(goal, "goal", "base_attitude", n_att, required=True)
+    assert start_joints is not None and att is not None
+    if joints is not None and joints.shape != start_joints.shape:
+        raise r.fail("[goal] joints", f"expected {start_joints.size} values like [start] joints")
+    att = kind.goal_interface(att, start_att)
+    return start_joints, start_att, {"ee": ee, "ee_att": ee_att, "joints": joints, "att": att}
+
+
+def read_planner(r: FieldReader, table: dict[str, Any]) -> PlannerSettings:
+    """``[planner]``: every key read and checked as :data:`PLANNER_KEYS` says."""
+    values = {key: _planner_value(r, table, key, spec) for key, spec in PLANNER_KEYS.items()
+              if key in table}
+    return PlannerSettings().with_values(**values)
+
+
+def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: PlannerKey) -> Any:
+    where = f"[planner] {key}"
+    if spec.kind is bool:
+        if not isinstance(table[key], bool):
+            raise r.fail(where, f"expected true or false, got {table[key]!r}")
+        return table[key]
+    if spec.kind is str:
+        value = table[key]
+        valid = spec.valid_choices() or ()
+        if value not in valid:
+            what = "planner" if key == "algorithm" else "method"
+            raise r.fail(where, f"unknown {what} {value!r}; valid: {', '.join(valid)}")
+        return value
+    if spec.kind == "weights":
+        value = r.vector(table, "planner", key, 4)
+    else:
+        value = r.number(table, "planner", key, None, positive=spec.positive,
+                         integer=spec.kind is int)
+    _check_bounds(r, where, spec, value)
+    message = spec.check(tuple(value) if spec.kind == "weights" else value) \
+        if spec.check else None
+    if message:
+        raise r.fail(where, message)
+    return list(value) if spec.kind == "weights" else value
+
+
+def _check_bounds(r: FieldReader, where: str, spec: PlannerKey, value: Any) -> None:
+    if spec.minimum is not None and value < spec.minimum:
+        if spec.minimum == 2:
+            raise r.fail(where, f"must be ≥ 2 (a tree of one vertex is only its root), "
+                         f"got {value!r}")
+        unit = f" ({spec.unit})" if spec.unit else ""
+        raise r.fail(where, f"must be ≥ {spec.minimum:g}{unit}, got {value!r}")
+    if spec.maximum is not None and value > spec.maximum:
+        raise r.fail(where, f"must be ≤ {spec.maximum:g}, got {value!r}")
+

@@ -1,0 +1,81 @@
+"""The planner registry: built-in names, lazy entries, registration from an upper layer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ffplan.errors import ScenarioError
+from ffplan.planning import registry
+from ffplan.planning.apf import APFOptions, APFPlanner
+from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
+from ffplan.planning.planner import PlannerResult, PlanningProblem, Timings
+from ffplan.planning.rrt import RRTPlanner
+
+
+@pytest.fixture
+def clean_registry():
+    """The registry as it was before the test (tests register throw-away planners)."""
+    saved = dict(registry._ENTRIES), dict(registry._RESOLVED)
+    yield registry
+    registry._ENTRIES.clear()
+    registry._ENTRIES.update(saved[0])
+    registry._RESOLVED.clear()
+    registry._RESOLVED.update(saved[1])
+
+
+def test_builtin_planners_are_registered_by_name() -> None:
+    assert {"apf", "birrt", "rrt"} <= set(registry.names())
+    assert registry.names() == sorted(registry.names())
+    assert registry.get("birrt") is BiRRTPlanner
+    assert registry.get("rrt") is RRTPlanner
+    assert registry.get("apf") is APFPlanner
+
+
+def test_make_passes_the_options_or_uses_the_defaults() -> None:
+    opts = BiRRTOptions(n_vertices=10, seed=4)
+    made = registry.make("birrt", opts)
+    assert isinstance(made, BiRRTPlanner) and made.options is opts
+    assert registry.make("apf").options == APFOptions()
+
+
+def test_unknown_name_lists_the_valid_ones() -> None:
+    with pytest.raises(ScenarioError) as err:
+        registry.get("rtt")
+    message = str(err.value)
+    assert "unknown planner 'rtt'" in message
+    for name in registry.names():
+        assert name in message
+
+
+class _Constant:
+    """A planner that always fails the same way (a stand-in for an upper layer's planner)."""
+
+    def __init__(self, options: object = None) -> None:
+        self.options = options
+
+    def solve(self, problem: PlanningProblem, progress=None) -> PlannerResult:
+        return PlannerResult(False, "constant", [], (-1, -1), None, 0, 0, Timings())
+
+
+def test_an_upper_layer_registers_a_factory_or_a_lazy_reference(clean_registry) -> None:
+    clean_registry.register("constant", _Constant)
+    assert "constant" in clean_registry.names()
+    result = clean_registry.make("constant").solve(PlanningProblem(np.zeros(2)))
+    assert result.reason == "constant" and result.d_ab is None
+    # a lazy reference is imported on the first get, and registering it again is harmless
+    ref = f"{__name__}:_Constant"
+    clean_registry.register("lazy", ref)
+    clean_registry.register("lazy", ref)
+    assert clean_registry.get("lazy") is _Constant
+    clean_registry.register("lazy", ref)
+    assert clean_registry.get("lazy") is _Constant
+
+
+def test_a_taken_name_or_a_malformed_reference_is_refused(clean_registry) -> None:
+    with pytest.raises(ValueError, match="already registered"):
+        clean_registry.register("birrt", _Constant)
+    with pytest.raises(ValueError, match="module:attribute"):
+        clean_registry.register("bad", "no_colon_here")
+    clean_registry.register("birrt", _Constant, replace=True)
+    assert clean_registry.get("birrt") is _Constant

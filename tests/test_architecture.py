@@ -1,0 +1,127 @@
+"""The package's structure: the layer order the README states, module and function sizes.
+
+Every ``ffplan`` import (at module level, inside functions, and under TYPE_CHECKING) must
+point to the importing module's own layer or one below it, in the order of the README's
+"What is where" table. That rules out import loops between packages.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src" / "ffplan"
+
+#: limits of STYLE.md ("~350" lines per module, 60 per function); numba kernels are exempt
+MAX_MODULE_LINES = 360
+MAX_FUNCTION_LINES = 60
+
+
+def readme_layers() -> dict[str, int]:
+    """Top-level module or package → layer number, from the README's table."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## What is where", 1)[1].split("\n## ", 1)[0]
+    layers: dict[str, int] = {}
+    for row in re.finditer(r"^\|\s*(\d+)\s*\|\s*([^|]+)\|", section, re.M):
+        for name in re.findall(r"`ffplan\.(\w+)`", row.group(2)):
+            layers[name] = int(row.group(1))
+    return layers
+
+
+def modules() -> list[tuple[str, Path]]:
+    """(dotted name, path) of every module of the package."""
+    out = []
+    for path in sorted(SRC.rglob("*.py")):
+        parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out.append((".".join(parts), path))
+    return out
+
+
+def imported(name: str, path: Path) -> list[tuple[int, str]]:
+    """(line, module) of every ffplan import of a module."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, a.name) for a in node.names if a.name.startswith("ffplan")]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.startswith("ffplan"):
+                out.append((node.lineno, target))
+    return out
+
+
+def top(dotted: str) -> str:
+    """``ffplan.run.plan`` → ``run``; ``ffplan`` → ``__init__``."""
+    parts = dotted.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def test_the_readme_places_every_module_in_a_layer():
+    layers = readme_layers()
+    missing = sorted({top(name) for name, _ in modules()} - set(layers))
+    assert not missing, f"modules the README's layer table does not place: {missing}"
+    assert layers["planning"] < layers["bases"] < layers["robot"] < layers["dynamics"]
+    assert layers["cli"] == max(layers.values())
+
+
+def test_every_import_points_down_the_layer_order():
+    layers = readme_layers()
+    wrong = []
+    for name, path in modules():
+        own = layers[top(name)]
+        for line, target in imported(name, path):
+            if layers.get(top(target), own + 1) > own:
+                wrong.append(f"{path.relative_to(ROOT)}:{line}: {name} (layer {own}) imports "
+                             f"{target} (layer {layers.get(top(target))})")
+    assert not wrong, "imports against the layer order:\n" + "\n".join(wrong)
+
+
+def test_planning_imports_no_domain_library():
+    for name, path in modules():
+        if top(name) != "planning":
+            continue
+        text = path.read_text(encoding="utf-8")
+        for lib in ("pinocchio", "coal", "meshcat", "matplotlib"):
+            assert not re.search(rf"^\s*(import|from) {lib}\b", text, re.M), (path, lib)
+
+
+def _is_numba_kernel(node: ast.FunctionDef) -> bool:
+    return any("jit" in ast.unparse(d) for d in node.decorator_list)
+
+
+@pytest.mark.parametrize("name,path", modules(), ids=lambda v: str(v))
+def test_modules_and_functions_stay_small(name: str, path: Path):
+    text = path.read_text(encoding="utf-8")
+    assert text.count("\n") <= MAX_MODULE_LINES, f"{name}: {text.count(chr(10))} lines"
+    long = [f"{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+            for node in ast.walk(ast.parse(text))
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+            and node.end_lineno is not None
+            and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
+            and not _is_numba_kernel(node)]
+    assert not long, f"{name}: functions over {MAX_FUNCTION_LINES} lines: {long}"
+
+
+def test_no_base_kind_string_is_compared_outside_the_bases():
+    pattern = re.compile(r"""(==|!=|\bin)\s*\(?["'](planar|free-flyer)["']|"""
+                         r"""["'](planar|free-flyer)["']\s*(==|!=)""")
+    found = []
+    for name, path in modules():
+        if top(name) == "bases":
+            continue
+        for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if pattern.search(line):
+                found.append(f"{path.relative_to(ROOT)}:{k}: {line.strip()}")
+    assert not found, "base kinds compared as strings:\n" + "\n".join(found)
