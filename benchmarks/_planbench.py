@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ffplan.planning.birrt import build_birrt
+from ffplan.planning import BiRRTPlanner, PlanningProblem
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
 
@@ -23,7 +23,8 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
     problem = load_problem(sc)
     p = sc.planner
     t0 = time.perf_counter()
-    r = build_birrt(problem.system, problem.x_start, problem.x_goal, p.tree)
+    r = BiRRTPlanner(p.tree).solve(PlanningProblem(problem.x_start, problem.system,
+                                                   goal=problem.x_goal))
     wall = time.perf_counter() - t0
     t = r.timings
     n_total = sum(tree.size for tree in r.trees)

@@ -17,7 +17,7 @@ import numpy as np
 from _planbench import ROOT
 from scipy.spatial import cKDTree
 
-from ffplan.planning.birrt import build_birrt
+from ffplan.planning import BiRRTPlanner, PlanningProblem
 from ffplan.planning.nearest import NearestNeighbors
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
@@ -34,11 +34,12 @@ def main() -> None:
         n_vertices=args.n_vertices, seed=args.seed)
     problem = load_problem(sc)
     system = problem.system
-    result = build_birrt(system, problem.x_start, problem.x_goal, sc.planner.tree)
+    result = BiRRTPlanner(sc.planner.tree).solve(
+        PlanningProblem(problem.x_start, system, goal=problem.x_goal))
     tree_a, tree_b = result.trees
     compiled = tree_a.nn
     # the NumPy path (metric callable) over the same points, to count its exact evaluations
-    nn = NearestNeighbors(system.dim, system.distance, system.embed, system.embed_groups)
+    nn = NearestNeighbors(system.dim, system.distance, system.embed, system.embedding.groups)
     for chunk in np.array_split(tree_a.states, max(1, tree_a.size // 32)):
         nn.add(chunk)
     rng = np.random.default_rng(0)

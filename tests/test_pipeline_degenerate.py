@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffplan.planning.birrt import PlannerResult, Timings
+from ffplan.planning import PlannerResult, Timings
 from ffplan.planning.tree import Tree
 from ffplan.run.plan import finish
 from ffplan.run.planners import planned_path

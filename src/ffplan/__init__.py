@@ -8,7 +8,7 @@ from ffplan.errors import (
     ScenarioError,
     UnreachableGoalError,
 )
-from ffplan.planning.birrt import BiRRTOptions, PlannerResult
+from ffplan.planning import BiRRTOptions, PlannerResult
 from ffplan.run.plan import PlanOutcome, plan
 from ffplan.run.summary import RunSummary
 from ffplan.run.verify import Verification, verify_run

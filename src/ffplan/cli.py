@@ -24,6 +24,7 @@ from ffplan.cli_support import (
     sigterm_as_interrupt,
 )
 from ffplan.errors import FfplanError
+from ffplan.scenario.settings import planner_names
 
 if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
     from ffplan.run.plan import PlanOutcome
@@ -47,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--outdir", type=Path, default=None)
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--n-vertices", type=int, default=None)
-    p.add_argument("--planner", choices=["birrt", "rrt", "apf", "optimize"], default=None)
+    p.add_argument("--planner", choices=planner_names(), default=None)
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     v = sub.add_parser("verify", help="re-simulate a run directory and print its errors")

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from ffplan.collision import CollisionOptions, CollisionScene, Obstacle
+from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT
 from ffplan.robot.chaser import ChaserModel
 
 H_LEVELS = (6, 12, 24, 48, 96)  # nested samples; 6 puts the points one box side (0.1 m) apart
@@ -34,7 +35,8 @@ N_CONFIGS = 3000  # per box
 
 def _box(size_x: float, size_y: float, yaw: float) -> Obstacle:
     return Obstacle("box", BOX_CENTER.copy(), np.array([yaw, 0.0, 0.0]),
-                    size=np.array([size_x, size_y, 1.0]), planar=True, name="box")
+                    size=np.array([size_x, size_y, 1.0]), name="box",
+                    prism_height_m=PLANAR_PRISM_HEIGHT)
 
 
 def _geometry(chaser: ChaserModel) -> tuple[np.ndarray, float, np.ndarray, float]:
@@ -201,7 +203,8 @@ def test_the_link_geometry_is_what_the_bounds_assume(planar: ChaserModel) -> Non
 def test_point_method_refuses_discs(planar: ChaserModel, shape: str) -> None:
     """Algorithm 3 is defined for boxes: a disc (planar sphere or cylinder) is refused, not
     silently treated as free space."""
-    disc = Obstacle(shape, BOX_CENTER.copy(), np.zeros(3), radius=0.05, length=1.0, planar=True,
+    disc = Obstacle(shape, BOX_CENTER.copy(), np.zeros(3), radius=0.05, length=1.0,
+                    prism_height_m=PLANAR_PRISM_HEIGHT,
                     name="disc")
     with pytest.raises(ValueError, match="boxes only"):
         CollisionScene(planar, [_box(0.1, 0.1, 0.0), disc], CollisionOptions(method="points"))

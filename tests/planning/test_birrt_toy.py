@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from tests.planning.toy import DoubleIntegrator
 
-from ffplan.planning.birrt import BiRRTOptions, build_birrt
+from ffplan.planning import BiRRTOptions, BiRRTPlanner, PlannerResult, PlanningProblem
 
 
 @pytest.mark.parametrize("batch", [1, 8])
@@ -10,7 +10,7 @@ def test_toy_trees_meet_around_the_obstacle(batch):
     system = DoubleIntegrator()
     start = np.array([0.1, 0.5, 0.0, 0.0])
     goal = np.array([0.9, 0.5, 0.0, 0.0])
-    res = build_birrt(system, start, goal, BiRRTOptions(n_vertices=1500, batch_size=batch, seed=3))
+    res = _grow(system, start, goal, n_vertices=1500, batch_size=batch, seed=3)
     assert res.success
     a, b = res.trees
     assert a.size == 1500 and b.size == 1500  # exactly n_vertices, never more
@@ -26,13 +26,18 @@ def test_toy_trees_meet_around_the_obstacle(batch):
     assert system.distance(a.states[ia], b.states[ib]) == pytest.approx(res.d_ab)
 
 
+
+def _grow(system: DoubleIntegrator, start: np.ndarray, goal: np.ndarray, **options: int
+          ) -> PlannerResult:
+    return BiRRTPlanner(BiRRTOptions(**options)).solve(PlanningProblem(start, system, goal=goal))
+
 def test_same_seed_same_trees_different_seed_different_trees():
     system = DoubleIntegrator()
     start = np.array([0.1, 0.5, 0.0, 0.0])
     goal = np.array([0.9, 0.5, 0.0, 0.0])
-    r1 = build_birrt(system, start, goal, BiRRTOptions(n_vertices=300, seed=5))
-    r2 = build_birrt(system, start, goal, BiRRTOptions(n_vertices=300, seed=5))
-    r3 = build_birrt(system, start, goal, BiRRTOptions(n_vertices=300, seed=6))
+    r1 = _grow(system, start, goal, n_vertices=300, seed=5)
+    r2 = _grow(system, start, goal, n_vertices=300, seed=5)
+    r3 = _grow(system, start, goal, n_vertices=300, seed=6)
     assert np.array_equal(r1.trees[0].states, r2.trees[0].states)
     assert not np.array_equal(r1.trees[0].states[:300], r3.trees[0].states[:300])
 
@@ -41,7 +46,7 @@ def test_tree_edges_reproduce_with_their_time_direction():
     system = DoubleIntegrator()
     start = np.array([0.1, 0.5, 0.0, 0.0])
     goal = np.array([0.9, 0.5, 0.0, 0.0])
-    res = build_birrt(system, start, goal, BiRRTOptions(n_vertices=50, seed=1))
+    res = _grow(system, start, goal, n_vertices=50, seed=1)
     for tree, direction in zip(res.trees, (1.0, -1.0), strict=True):
         assert tree.direction == direction
         for child in range(1, 20):

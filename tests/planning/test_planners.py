@@ -17,8 +17,6 @@ from ffplan.planning import (
     RRTPlanner,
 )
 from ffplan.planning.apf import plan_apf
-from ffplan.planning.birrt import build_birrt
-from ffplan.planning.rrt import build_rrt
 
 
 def _to_goal(states: np.ndarray) -> np.ndarray:
@@ -31,25 +29,25 @@ def _same_trees(r1, r2) -> bool:
         for a, b in zip(r1.trees, r2.trees, strict=True) for k in a.arrays())
 
 
-def test_birrt_solve_is_the_old_entry_point() -> None:
+def test_birrt_solve_is_reproducible_and_reports_progress() -> None:
     system = DoubleIntegrator()
     opts = BiRRTOptions(n_vertices=200, batch_size=8, seed=3)
     calls: list[tuple[int, int, float]] = []
     new = BiRRTPlanner(opts).solve(PlanningProblem(START, system, goal=GOAL),
                                    lambda *a: calls.append(a))
-    old = build_birrt(system, START, GOAL, opts)
-    assert _same_trees(new, old) and new.pair == old.pair and new.d_ab == old.d_ab
+    again = BiRRTPlanner(opts).solve(PlanningProblem(START, system, goal=GOAL))
+    assert _same_trees(new, again) and new.pair == again.pair and new.d_ab == again.d_ab
     assert new.path is None and new.d_ab is not None and len(new.trees) == 2
     assert calls and calls[-1][:2] == (400, 400)
 
 
-def test_rrt_solve_is_the_old_entry_point() -> None:
+def test_rrt_solve_ends_at_its_best_vertex() -> None:
     system = DoubleIntegrator()
     new = RRTPlanner(RRTOptions(n_vertices=150, seed=5)).solve(
         PlanningProblem(START, system, goal_score=_to_goal))
-    old = build_rrt(system, START, 150, _to_goal, seed=5)
-    assert _same_trees(new, old) and new.pair == old.pair and new.d_ab == old.d_ab
-    assert new.pair[1] == -1
+    best = int(np.argmin(_to_goal(new.trees[0].states)))
+    assert new.pair == (best, -1) and new.d_ab == _to_goal(new.trees[0].states)[best]
+    assert new.trees[0].size == 150
 
 
 def test_apf_gives_its_path_and_no_trees() -> None:

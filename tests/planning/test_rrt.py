@@ -1,4 +1,4 @@
-"""The one-directional RRT baseline (``build_rrt``) on the toy double integrator."""
+"""The one-directional RRT baseline (``RRTPlanner``) on the toy double integrator."""
 
 from __future__ import annotations
 
@@ -6,11 +6,16 @@ import numpy as np
 import pytest
 from tests.planning.toy import DoubleIntegrator
 
-from ffplan.planning.rrt import build_rrt
+from ffplan.planning import PlannerResult, PlanningProblem, RRTOptions, RRTPlanner, ScoreFn
 
 START = np.array([0.1, 0.5, 0.0, 0.0])
 TARGET = np.array([0.9, 0.5])  # behind the obstacle (x 0.4–0.6, y 0.2–0.8)
 
+
+
+def _grow(system: DoubleIntegrator, score: ScoreFn, **options: int) -> PlannerResult:
+    return RRTPlanner(RRTOptions(**options)).solve(PlanningProblem(START, system,
+                                                                   goal_score=score))
 
 def _to_target(states: np.ndarray) -> np.ndarray:
     return np.linalg.norm(states[:, :2] - TARGET, axis=1)
@@ -21,8 +26,9 @@ def test_tree_grows_to_size_with_parents_first_and_valid_edges(batch: int) -> No
     system = DoubleIntegrator()
     n = 400
     sizes: list[int] = []
-    res = build_rrt(system, START, n, _to_target, seed=4, batch_size=batch,
-                    progress=lambda size, target, best: sizes.append(size))
+    res = RRTPlanner(RRTOptions(n_vertices=n, seed=4, batch_size=batch)).solve(
+        PlanningProblem(START, system, goal_score=_to_target),
+        lambda size, target, best: sizes.append(size))
     assert res.success and res.reason == ""
     (tree,) = res.trees
     assert tree.size == n and res.n_ab == n  # exactly the requested size, never more
@@ -48,7 +54,7 @@ def test_tree_grows_to_size_with_parents_first_and_valid_edges(batch: int) -> No
                          ids=["to target", "highest", "lower left"])
 def test_best_vertex_minimises_the_score(score) -> None:
     system = DoubleIntegrator()
-    res = build_rrt(system, START, 300, score, seed=2)
+    res = _grow(system, score, n_vertices=300, seed=2)
     (tree,) = res.trees
     values = score(tree.states)
     best, other = res.pair
@@ -59,7 +65,7 @@ def test_best_vertex_minimises_the_score(score) -> None:
 
 def test_the_tree_explores_around_the_obstacle() -> None:
     system = DoubleIntegrator()
-    res = build_rrt(system, START, 1500, _to_target, seed=3)
+    res = _grow(system, _to_target, n_vertices=1500, seed=3)
     best = res.trees[0].states[res.pair[0]]
     assert best[0] > 0.6  # past the obstacle
     assert res.d_ab < 0.1
@@ -67,7 +73,7 @@ def test_the_tree_explores_around_the_obstacle() -> None:
 
 def test_same_seed_same_tree_different_seed_different_tree() -> None:
     system = DoubleIntegrator()
-    r1, r2, r3 = (build_rrt(system, START, 250, _to_target, seed=s) for s in (7, 7, 8))
+    r1, r2, r3 = (_grow(system, _to_target, n_vertices=250, seed=s) for s in (7, 7, 8))
     a1, a2, a3 = (r.trees[0].arrays() for r in (r1, r2, r3))
     for key in ("states", "parents", "controls"):
         assert a1[key].tobytes() == a2[key].tobytes()
@@ -78,7 +84,7 @@ def test_same_seed_same_tree_different_seed_different_tree() -> None:
 def test_a_tree_that_cannot_grow_fails_with_a_reason() -> None:
     system = DoubleIntegrator(obstacle=((0.0, 1.0), (0.0, 1.0)))  # every extension collides
     n = 50
-    res = build_rrt(system, START, n, _to_target, seed=1, batch_size=8, max_iterations_factor=3)
+    res = _grow(system, _to_target, n_vertices=n, seed=1, batch_size=8, max_iterations_factor=3)
     assert not res.success
     assert "stopped growing at 1 vertices" in res.reason
     assert res.trees[0].size == 1 and res.pair == (0, -1)

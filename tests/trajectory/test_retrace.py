@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffplan.planning.birrt import BiRRTOptions, PlannerResult, build_birrt
+from ffplan.planning import BiRRTOptions, BiRRTPlanner, PlannerResult, PlanningProblem
+from ffplan.planning.retrace import connect_trees, connected_path, dense_edges
 from ffplan.planning.tree import Tree
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import Problem, load_problem
-from ffplan.trajectory.retrace import connect_trees, dense_edges, joint_path_from_trees
 
 PAPER = Path(__file__).resolve().parents[2] / "models" / "scenarios" / "paper_planar.toml"
 TOL = 1e-12
@@ -26,8 +26,8 @@ TOL = 1e-12
 @pytest.fixture(scope="module")
 def grown() -> tuple[Problem, PlannerResult]:
     problem = load_problem(load_scenario(PAPER), n_threads=1)
-    res = build_birrt(problem.system, problem.x_start, problem.x_goal,
-                      BiRRTOptions(n_vertices=300, batch_size=16, seed=2))
+    res = BiRRTPlanner(BiRRTOptions(n_vertices=300, batch_size=16, seed=2)).solve(
+        PlanningProblem(problem.x_start, problem.system, goal=problem.x_goal))
     assert res.success
     return problem, res
 
@@ -122,7 +122,7 @@ def test_joint_path_shifts_tree_b_onto_the_connection_point(grown) -> None:
     problem, res = grown
     system = problem.system
     ia, ib = res.pair
-    jp = joint_path_from_trees(system, *res.trees, ia, ib)
+    jp = connected_path(system, *res.trees, ia, ib, system.theta)
     t_a, t_b, i_c = connect_trees(system, *res.trees, ia, ib)
     th_a, th_b = system.theta(t_a), system.theta(t_b)
     shift = th_a[-1] - th_b[0]

@@ -40,9 +40,6 @@ class Obstacle:
             their extent (m) across the plane, as prisms. A sphere becomes a disc of this
             height (boxes and cylinders carry it in ``size`` and ``length``). None: a 3D
             obstacle.
-
-    The constructor also takes ``planar`` (after ``scale``, compatibility): True sets
-    ``prism_height_m`` to :data:`PLANAR_PRISM_HEIGHT`.
     """
 
     shape: str
@@ -55,27 +52,6 @@ class Obstacle:
     scale: FloatArray | None = None
     name: str = "obstacle"
     prism_height_m: float | None = None
-
-    def __init__(self, shape: str, center: FloatArray, rotation_zyx: FloatArray,
-                 size: FloatArray | None = None, radius: float | None = None,
-                 length: float | None = None, file: Path | None = None,
-                 scale: FloatArray | None = None, planar: bool = False, name: str = "obstacle",
-                 prism_height_m: float | None = None) -> None:
-        # compatibility: the ``planar`` keyword (and property below), in the old position;
-        # remove both, and this __init__, when scenario/fields.py, viz/scene.py and
-        # tests/collision/test_point_method.py use ``prism_height_m``
-        if planar and prism_height_m is None:
-            prism_height_m = PLANAR_PRISM_HEIGHT
-        values = {"shape": shape, "center": center, "rotation_zyx": rotation_zyx, "size": size,
-                  "radius": radius, "length": length, "file": file, "scale": scale,
-                  "name": name, "prism_height_m": prism_height_m}
-        for key, value in values.items():
-            object.__setattr__(self, key, value)
-
-    @property
-    def planar(self) -> bool:
-        """Whether the obstacle is a prism across the plane z = 0 (compatibility, see above)."""
-        return self.prism_height_m is not None
 
     @property
     def rotation(self) -> FloatArray:

@@ -50,7 +50,7 @@ from ffplan.planning.tree import Tree
 
 # the old home of the shared types and of Alg. 2's candidate choice (kept importable)
 __all__ = ["BiRRTOptions", "BiRRTPlanner", "PlannerResult", "ProgressFn", "Timings",
-           "build_birrt", "choose_candidates"]
+           "choose_candidates"]
 
 
 @dataclass(frozen=True)
@@ -211,25 +211,3 @@ class BiRRTPlanner:
         )
         return PlannerResult(success, reason, [run.a, run.b], (pair_a, pair_b), d_ab,
                              run.history[-1][0], i_ver, timings, run.history)
-
-
-def build_birrt(
-    system: PlanningSystem,
-    x_start: FloatArray,
-    x_goal: FloatArray,
-    options: BiRRTOptions,
-    progress: ProgressFn | None = None,
-) -> PlannerResult:
-    """Grow tree A from ``x_start`` forward and tree B from ``x_goal`` backward in time.
-
-    The entry point of before the planner interface: ``BiRRTPlanner(options).solve(...)``.
-
-    Args:
-        system: the planning system.
-        x_start: x(0).
-        x_goal: x(t_f).
-        options: planner options.
-        progress: called after each round with (vertices in both trees, target, d_AB).
-    """
-    problem = PlanningProblem(np.asarray(x_start), system, goal=np.asarray(x_goal))
-    return BiRRTPlanner(options).solve(problem, progress)

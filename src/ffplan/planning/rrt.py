@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffplan._types import FloatArray
 from ffplan.planning.extend import extend, propagate_unexpanded
 from ffplan.planning.planner import PlannerResult, PlanningProblem, ProgressFn, ScoreFn, Timings
 from ffplan.planning.roles import PlanningSystem
@@ -86,33 +85,3 @@ class RRTPlanner:
         reason = "" if ok else f"the tree stopped growing at {tree.size} vertices"
         return PlannerResult(ok, reason, [tree], (best, -1), float(scores[best]), tree.size, it,
                              timings)
-
-
-def build_rrt(
-    system: PlanningSystem,
-    x_start: FloatArray,
-    n_vertices: int,
-    score: ScoreFn,
-    *,
-    seed: int = 1,
-    batch_size: int = 32,
-    progress: ProgressFn | None = None,
-    max_iterations_factor: int = 20,
-) -> PlannerResult:
-    """Grow one tree forward in time towards random states; pick the best-scoring vertex.
-
-    The entry point of before the planner interface: ``RRTPlanner(options).solve(...)``.
-
-    Args:
-        system: the planning system.
-        x_start: x(0).
-        n_vertices: vertices of the tree (the paper: 65,000).
-        score: lower is better, evaluated on all vertex states at the end (M, dim) → (M,).
-        seed: random seed.
-        batch_size: extensions propagated per batched call.
-        progress: called after each round with (vertices, target, best score so far = nan).
-        max_iterations_factor: give up after this many × n_vertices iterations.
-    """
-    options = RRTOptions(n_vertices, batch_size, seed, max_iterations_factor)
-    problem = PlanningProblem(np.asarray(x_start), system, goal_score=score)
-    return RRTPlanner(options).solve(problem, progress)

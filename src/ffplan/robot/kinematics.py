@@ -90,15 +90,6 @@ class BatchKinematics:
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
         )
 
-    @property
-    def planar(self) -> bool:
-        """Whether the root is planar.
-
-        compatibility: remove when optimize/ (attitude, seeds, problem, gap, loops) asks
-        ``kin.kind`` instead.
-        """
-        return self.kind.tangent_dim == 1
-
     def joint_frames(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Placement of every joint (index j-1 for Pinocchio joint j ≥ 1) in the base frame.
 

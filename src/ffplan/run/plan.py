@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.planning.birrt import PlannerResult, ProgressFn
+from ffplan.planning import PlannerResult, ProgressFn
 from ffplan.run.planners import PlannedPath, run_planner, steered_timing
 from ffplan.run.summarize import Stages, summarize
 from ffplan.run.summary import RunSummary

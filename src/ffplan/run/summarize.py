@@ -10,7 +10,7 @@ import numpy as np
 
 from ffplan.optimize.gap import straight_path_gap_deg
 from ffplan.optimize.steer import SteerResult
-from ffplan.planning.birrt import PlannerResult
+from ffplan.planning import PlannerResult
 from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effector_error_m
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.problem import Problem

@@ -118,10 +118,16 @@ def short(text: str, n: int = 80) -> str:
     return text if len(text) <= n else f"{text[:n]}..."
 
 
-def read_obstacles(r: FieldReader, items: Any, planar: bool, base_dir: Path) -> list[Obstacle]:
-    """``[[obstacles]]``: shapes, sizes, poses; a mesh must be one coal parses."""
+def read_obstacles(r: FieldReader, items: Any, kind: BaseKind, base_dir: Path
+                   ) -> list[Obstacle]:
+    """``[[obstacles]]``: shapes, sizes, poses; a mesh must be one coal parses.
+
+    In a planar scenario (a base that turns about z only) obstacles are shapes of the plane:
+    centres and sizes have 2 values, a rotation is one yaw, and they are prisms across it.
+    """
     if not isinstance(items, list):
         raise r.fail("[[obstacles]]", "expected an array of tables")
+    planar = kind.workspace_dim == 2
     return [_obstacle(r, k, item, planar, base_dir) for k, item in enumerate(items)]
 
 
@@ -157,7 +163,8 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     if not isinstance(name, str):
         raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
     return Obstacle(shape=shape, center=np.append(center, 0.0) if planar else center,
-                    rotation_zyx=rot_zyx, planar=planar, name=str(name),
+                    rotation_zyx=rot_zyx, name=str(name),
+                    prism_height_m=PLANAR_PRISM_HEIGHT if planar else None,
                     **_dimensions(r, sect, item, shape, planar, base_dir))
 
 
@@ -219,10 +226,12 @@ def read_base_kind(r: FieldReader, model: str, base: str | None) -> BaseKind:
         raise r.fail("[robot] urdf", str(err)) from err
 
 
-def read_base_inertia(r: FieldReader, value: Any, planar: bool) -> float | list[float] | None:
+def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
+                      ) -> float | list[float] | None:
     """``[robot] base_inertia``: planar a scalar about z; 3 moments or a 3×3 matrix."""
     if value is None:
         return None
+    planar = kind.tangent_dim == 1  # a scalar is the moment about the one axis it turns about
     key = "[robot] base_inertia"
     shapes = "a number (planar, about z), 3 numbers or a 3×3 list" if planar else \
         "3 numbers [Ixx, Iyy, Izz] or a 3×3 list (a 3D base)"

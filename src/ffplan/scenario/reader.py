@@ -65,7 +65,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     if torque is not None and np.any(torque <= 0):
         raise r.fail("[limits] torque", "limits must be > 0")
     traj = r.table("trajectory")
-    obstacles = read_obstacles(r, data.get("obstacles", []), kind.workspace_dim == 2, base_dir)
+    obstacles = read_obstacles(r, data.get("obstacles", []), kind, base_dir)
     planner = read_planner(r, r.table("planner"))
     _check_point_method(r, planner, obstacles)
     name = data.get("name", path.stem if path else "scenario")
@@ -142,8 +142,7 @@ def _robot(r: FieldReader, base_dir: Path) -> dict[str, Any]:
         "model": model, "base": base, "end_effector": ee, "kind": kind,
         "base_mass": r.number(robot, "robot", "base_mass", None, positive=True),
         "scale": r.number(robot, "robot", "base_mass_scale", 1.0, positive=True),
-        "base_inertia": read_base_inertia(r, robot.get("base_inertia"),
-                                          kind.workspace_dim == 2),
+        "base_inertia": read_base_inertia(r, robot.get("base_inertia"), kind),
     }
 
 

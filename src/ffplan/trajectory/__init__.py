@@ -1,16 +1,13 @@
-"""Retrace, connect, smooth, correct the arrival, time-scale, torques (Alg. 1 l. 19–26)."""
+"""From a planned path to a trajectory: smooth, correct the arrival, time-scale, torques.
+
+Algorithm 1 l. 24–26; the path itself comes from the trees (:mod:`ffplan.planning.retrace`).
+"""
 
 from ffplan.trajectory.exact_arrival import (
     ArrivalOptions,
     ArrivalResult,
     ArrivalTarget,
     exact_arrival,
-)
-from ffplan.trajectory.retrace import (
-    JointPath,
-    dense_edges,
-    joint_path_from_trees,
-    joint_path_one_tree,
 )
 from ffplan.trajectory.smoothing import moving_average
 from ffplan.trajectory.timing import TimedTrajectory, time_parametrize
@@ -19,12 +16,8 @@ __all__ = [
     "ArrivalOptions",
     "ArrivalResult",
     "ArrivalTarget",
-    "JointPath",
     "TimedTrajectory",
-    "dense_edges",
     "exact_arrival",
-    "joint_path_from_trees",
-    "joint_path_one_tree",
     "moving_average",
     "time_parametrize",
 ]
