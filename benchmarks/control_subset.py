@@ -33,10 +33,10 @@ def run(name: str, subset: int, seed: int, workdir: Path) -> dict[str, Any]:
     outdir = workdir / f"{name}_{subset}_{seed}"
     write_run(out, outdir)
     s = out.summary
-    return {"scenario": name, "control_subset": subset, "seed": seed, "d_ab": s["d_ab"],
-            "uncorrected_end_effector_error_m": s["uncorrected_end_effector_error_m"],
-            "uncorrected_base_attitude_error_deg": s["uncorrected_base_attitude_error_deg"],
-            "planning_time_s": s["planning_time_s"], "success": s["success"],
+    return {"scenario": name, "control_subset": subset, "seed": seed, "d_ab": s.d_ab,
+            "uncorrected_end_effector_error_m": s.uncorrected_end_effector_error_m,
+            "uncorrected_base_attitude_error_deg": s.uncorrected_base_attitude_error_deg,
+            "planning_time_s": s.planning_time_s, "success": s.success,
             "verified": verify_run(outdir).ok}
 
 

@@ -40,11 +40,11 @@ def run_seed(base: Scenario, seed: int, n_vertices: int, workdir: Path) -> dict[
     outdir = workdir / f"seed{seed}"
     write_run(out, outdir)
     rep = verify_run(outdir, forward=False).report
-    ea = s["exact_arrival"]
+    ea = s.exact_arrival
     return {
-        "seed": seed, "d_ab": s["d_ab"], "n_ab": s["n_ab"],
-        "uncorrected_end_effector_error_m": s["uncorrected_end_effector_error_m"],
-        "uncorrected_base_attitude_error_deg": s["uncorrected_base_attitude_error_deg"],
+        "seed": seed, "d_ab": s.d_ab, "n_ab": s.n_ab,
+        "uncorrected_end_effector_error_m": s.uncorrected_end_effector_error_m,
+        "uncorrected_base_attitude_error_deg": s.uncorrected_base_attitude_error_deg,
         "replay_end_effector_error_m": rep["replay_end_effector_error_m"],
         "replay_base_attitude_error_deg": rep["replay_base_attitude_error_deg"],
         "collision_free": rep["collision_free"], "within_joint_limits": rep["within_joint_limits"],
@@ -52,8 +52,8 @@ def run_seed(base: Scenario, seed: int, n_vertices: int, workdir: Path) -> dict[
         "rounds": ea.get("rounds", 0),
         "correction_time_s": ea.get("time_s", 0.0),
         "max_correction_rad": ea.get("max_correction_rad", 0.0),
-        "planning_time_s": s["planning_time_s"], "total_time_s": s["total_time_s"],
-        "success": s["success"], "reason": s["reason"],
+        "planning_time_s": s.planning_time_s, "total_time_s": s.total_time_s,
+        "success": s.success, "reason": s.reason,
     }
 
 

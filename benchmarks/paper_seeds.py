@@ -46,13 +46,13 @@ def main() -> None:
         out = plan(base.with_overrides(seed=seed, n_vertices=args.n_vertices))
         s = out.summary
         rows.append({k: s.get(k) for k in KEYS})
-        print(f"{seed:>4} {s['d_ab']:>9.2e} {s['n_ab']:>6} "
-              f"{s['uncorrected_end_effector_error_m']:>12.2e} "
-              f"{s['uncorrected_base_attitude_error_deg']:>13.2e} "
-              f"{s['final_end_effector_error_m']:>12.2e} "
-              f"{s['final_base_attitude_error_deg']:>13.2e}"
-              f" {str(s['collision_free']):>5} {s['planning_time_s']:>8.1f}"
-              f" {s['total_time_s']:>9.1f}", flush=True)
+        print(f"{seed:>4} {s.d_ab:>9.2e} {s.n_ab:>6} "
+              f"{s.uncorrected_end_effector_error_m:>12.2e} "
+              f"{s.uncorrected_base_attitude_error_deg:>13.2e} "
+              f"{s.final_end_effector_error_m:>12.2e} "
+              f"{s.final_base_attitude_error_deg:>13.2e}"
+              f" {str(s.collision_free):>5} {s.planning_time_s:>8.1f}"
+              f" {s.total_time_s:>9.1f}", flush=True)
 
     def stats(key: str) -> str:
         v = np.array([r[key] for r in rows], dtype=float)

@@ -50,12 +50,12 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> 
     s = out.summary
     steering = s.get("steering", {})
     row.update(
-        success=bool(s["success"] and v.ok),
-        reason=s["reason"],
+        success=bool(s.success and v.ok),
+        reason=s.reason,
         time_s=time.perf_counter() - t0,
-        planning_time_s=s["planning_time_s"],
-        plan_total_s=s["total_time_s"],
-        gap_deg=s["straight_path_gap_deg"],
+        planning_time_s=s.planning_time_s,
+        plan_total_s=s.total_time_s,
+        gap_deg=s.straight_path_gap_deg,
         ee_error_m=v.report["replay_end_effector_error_m"],
         attitude_error_deg=v.report["replay_base_attitude_error_deg"],
         collision_free=v.report["collision_free"],

@@ -175,17 +175,17 @@ def main() -> None:
         t0 = time.perf_counter()
         out = plan(scenario, n_threads=1)
         s = out.summary
-        budget = max(1.0, float(s["planning_time_s"]))
+        budget = max(1.0, float(s.planning_time_s))
         ffrow = {"planner": "ffplan bi-RRT", "seed": seed, "budget_s": budget,
-                 "time_s": float(s["planning_time_s"]), "success": bool(s["success"]),
-                 "final_end_effector_error_m": s["final_end_effector_error_m"],
-                 "final_base_attitude_error_deg": s["final_base_attitude_error_deg"],
+                 "time_s": float(s.planning_time_s), "success": bool(s.success),
+                 "final_end_effector_error_m": s.final_end_effector_error_m,
+                 "final_base_attitude_error_deg": s.final_base_attitude_error_deg,
                  "uncorrected_end_effector_error_m": s.get("uncorrected_end_effector_error_m"),
                  "uncorrected_base_attitude_error_deg":
                      s.get("uncorrected_base_attitude_error_deg"),
-                 "d_ab": s["d_ab"], "n_vertices": args.n_vertices,
-                 "tree_vertices": int(sum(s["tree_sizes"])),
-                 "work": f"{int(sum(s['tree_sizes']))} vertices",
+                 "d_ab": s.d_ab, "n_vertices": args.n_vertices,
+                 "tree_vertices": int(sum(s.tree_sizes)),
+                 "work": f"{int(sum(s.tree_sizes))} vertices",
                  "total_time_s": time.perf_counter() - t0}
         rows.append(ffrow)
         show(ffrow)

@@ -43,9 +43,7 @@ def test_the_modules_defaults_are_the_scenarios_defaults():
                          "start": {"joints": [0.982, -2.608]},
                          "goal": {"joints": [0.1, -1.5], "base_attitude": [0.3]}})
     assert sc.planner == p
-    # the scenario file's unit (degrees) is the field's radians
-    assert sc.planner.value("attitude_range_deg") == pytest.approx(
-        math.degrees(SystemOptions().attitude_range_rad))
+    assert sc.planner.value("attitude_range_deg") == SystemOptions().attitude_range_deg == 60.0
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: p.stem)
@@ -72,7 +70,7 @@ def test_overrides_use_the_scenario_names_and_units():
     sc = load_scenario(SCENARIOS / "paper_planar.toml").with_overrides(
         t_rk=0.02, attitude_range_deg=90.0, clearance=0.01, n_vertices=123, seed=None)
     assert sc.planner.system.t_rk_s == 0.02
-    assert sc.planner.system.attitude_range_rad == pytest.approx(math.pi / 2)
+    assert sc.planner.system.attitude_range_rad == math.radians(90.0)
     assert sc.planner.collision.margin_m == 0.01
     assert sc.planner.tree.n_vertices == 123
     assert sc.planner.seed == load_scenario(SCENARIOS / "paper_planar.toml").planner.seed

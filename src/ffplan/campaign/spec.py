@@ -25,7 +25,6 @@ import hashlib
 import itertools
 import json
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -185,10 +184,7 @@ def _base_scenario(p: Path, scen: Any) -> tuple[Path, dict[str, Any]]:
     scenario_path = (p.parent / scen).resolve()
     if not scenario_path.is_file():
         raise ScenarioError(f"{p}: scenario: file not found: {scenario_path}")
-    try:
-        return scenario_path, tomllib.loads(scenario_path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ScenarioError(f"{scenario_path}: malformed TOML: {err}") from err
+    return scenario_path, read_toml(scenario_path, "scenario")
 
 
 def _planners(p: Path, planners: Any) -> list[str]:

@@ -37,8 +37,8 @@ class SystemOptions:
         u_rrt_nm: bang-bang torque magnitude (N·m).
         g_rrt: damping gain G_RRT (N·m·s/rad, negative).
         zeta: eq. 21 weights on ‖Δω_s‖, ‖Δθ̇‖, the attitude distance and ‖Δθ‖.
-        attitude_range_rad: random attitudes are uniform within this geodesic distance of the
-            mid attitude between start and goal (π: all attitudes; default 60°).
+        attitude_range_deg: random attitudes are uniform within this geodesic distance of the
+            mid attitude between start and goal (deg; 180: all attitudes).
         joint_rate_range: random joint rates are uniform in ±this (rad/s).
         omega_range: random satellite rates are uniform in ±this per axis (rad/s).
         control_subset: when > 0 and < 2^n, try this many random bang-bang sign vectors per
@@ -50,10 +50,15 @@ class SystemOptions:
     u_rrt_nm: float = 0.5
     g_rrt: float = -5.0
     zeta: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)
-    attitude_range_rad: float = math.radians(60.0)
+    attitude_range_deg: float = 60.0
     joint_rate_range: float = 1.0
     omega_range: float = 0.1
     control_subset: int = 0
+
+    @property
+    def attitude_range_rad(self) -> float:
+        """The attitude range in radians."""
+        return math.radians(self.attitude_range_deg)
 
 
 class FreeFloatingSystem:

@@ -128,7 +128,7 @@ class RunSummary:
         if not isinstance(data, dict):
             raise OutputError(f"{where}: not an ffplan run summary (a JSON object)")
         version = data.get("summary_version", 1)
-        if not isinstance(version, int) or version > SUMMARY_VERSION:
+        if isinstance(version, bool) or not isinstance(version, int) or version > SUMMARY_VERSION:
             raise OutputError(f"{where}: summary_version {version!r} is newer than this ffplan "
                               f"reads ({SUMMARY_VERSION}); upgrade ffplan")
         names = [f.name for f in dataclasses.fields(cls) if f.name != "extra"]

@@ -11,7 +11,6 @@ CLI overrides all read it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from typing import Any
@@ -67,7 +66,7 @@ class PlannerSettings:
     def value(self, key: str) -> Any:
         """The value of scenario key ``key`` (in the scenario's unit)."""
         spec = PLANNER_KEYS[key]
-        return spec.to_scenario(_get(self, spec.path))
+        return _get(self, spec.path)
 
     def with_values(self, **values: Any) -> PlannerSettings:
         """A copy with scenario keys replaced (``None`` values are ignored)."""
@@ -104,7 +103,6 @@ class PlannerKey:
         minimum / maximum: bounds (inclusive).
         choices: the valid values (a callable for a list known only at run time).
         optional: may be absent with no default (``None``).
-        scale: scenario value × scale = field value (degrees to radians).
         check: one more rule: returns a message when the value breaks it.
     """
 
@@ -116,7 +114,6 @@ class PlannerKey:
     maximum: float | None = None
     choices: Callable[[], tuple[str, ...]] | tuple[str, ...] | None = None
     optional: bool = False
-    scale: float = 1.0
     check: Callable[[Any], str | None] | None = None
 
     def valid_choices(self) -> tuple[str, ...] | None:
@@ -124,14 +121,8 @@ class PlannerKey:
         return self.choices() if callable(self.choices) else self.choices
 
     def from_scenario(self, value: Any) -> Any:
-        """Field value of a scenario value."""
-        if isinstance(value, list):
-            return tuple(float(x) for x in value)
-        return value * self.scale if self.scale != 1.0 and value is not None else value
-
-    def to_scenario(self, value: Any) -> Any:
-        """Scenario value of a field value."""
-        return value / self.scale if self.scale != 1.0 and value is not None else value
+        """Field value of a scenario value (lists become tuples: the options are frozen)."""
+        return tuple(float(x) for x in value) if isinstance(value, list) else value
 
 
 def _even(value: int) -> str | None:
@@ -160,8 +151,8 @@ PLANNER_KEYS: dict[str, PlannerKey] = {
     "u_rrt": PlannerKey("system.u_rrt_nm", float, "N·m", positive=True),
     "g_rrt": PlannerKey("system.g_rrt", float, "N·m·s/rad", check=_negative),
     "zeta": PlannerKey("system.zeta", "weights", check=_zeta),
-    "attitude_range_deg": PlannerKey("system.attitude_range_rad", float, "deg", positive=True,
-                                     maximum=180.0, scale=math.pi / 180.0),
+    "attitude_range_deg": PlannerKey("system.attitude_range_deg", float, "deg", positive=True,
+                                     maximum=180.0),
     "joint_rate_range": PlannerKey("system.joint_rate_range", float, "rad/s", positive=True),
     "omega_range": PlannerKey("system.omega_range", float, "rad/s", positive=True),
     "control_subset": PlannerKey("system.control_subset", int, minimum=0),
