@@ -23,3 +23,17 @@ class UnreachableGoalError(FfplanError):
 
 class OutputError(FfplanError):
     """The run directory cannot be written or read."""
+
+
+class OptionError(FfplanError, ValueError):
+    """An options object was given a value its field does not allow.
+
+    Attributes:
+        field: the field's name (``k_rk``).
+        message: what is wrong and what is valid, without the field's name.
+    """
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(f"{field}: {message}")
+        self.field = field
+        self.message = message

@@ -74,8 +74,8 @@ def ompl_log_text(spec: CampaignSpec, records: list[RunRecord]) -> str:
     for rec in records:
         configs.setdefault(_config_name(rec), []).append(rec)
     version = versions().get("ffplan", "0")
-    times = [float(r.summary.get("planning_time_s") or 0.0) for r in records]
-    total = sum(float(r.summary.get("total_time_s") or 0.0) for r in records)
+    times = [r.summary.planning_time_s for r in records]
+    total = sum(r.summary.total_time_s for r in records)
     experiment = re.sub(r"\s+", "_", spec.name)
     lines = [
         f"ffplan version {version}",

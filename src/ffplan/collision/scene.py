@@ -11,6 +11,7 @@ import pinocchio as pin
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.obstacles import Obstacle
 from ffplan.collision.point_method import box_frames, link_points, points_in_boxes
+from ffplan.errors import OptionError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 
@@ -43,6 +44,11 @@ class CollisionOptions:
     base_vs_obstacles: bool = True
     margin_m: float = 0.005
     convex_hulls: bool = True
+
+    def __post_init__(self) -> None:
+        if self.method not in COLLISION_METHODS:
+            raise OptionError("method", f"unknown method {self.method!r}; valid: "
+                              f"{', '.join(COLLISION_METHODS)}")
 
 
 def _use_convex_hull(go: pin.GeometryObject) -> None:
@@ -79,9 +85,6 @@ class CollisionScene:
         self.n_threads = n_threads
         chosen = self.options.self_collision
         self.self_collision = chaser.kind.self_collision_default if chosen is None else chosen
-        if self.options.method not in COLLISION_METHODS:
-            raise ValueError(f"unknown collision method '{self.options.method}'; "
-                             f"valid: {', '.join(COLLISION_METHODS)}")
         model = chaser.model
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm

@@ -22,6 +22,7 @@ import numpy as np
 from ffplan._types import BoolArray, FloatArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
+from ffplan.errors import OptionError
 from ffplan.planning.roles import EmbeddingSpec
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
@@ -54,6 +55,11 @@ class SystemOptions:
     joint_rate_range: float = 1.0
     omega_range: float = 0.1
     control_subset: int = 0
+
+    def __post_init__(self) -> None:
+        if self.k_rk % 2:
+            raise OptionError("k_rk", f"must be even (half bang-bang, half damping), got "
+                              f"{self.k_rk}")
 
     @property
     def attitude_range_rad(self) -> float:
@@ -98,8 +104,6 @@ class FreeFloatingSystem:
         self.upper = chaser.upper_limits
         self.attitude_center = np.asarray(attitude_center, dtype=float).reshape(-1)
         self.signs = bang_bang_signs(self.n)  # the control set: every bang-bang sign vector
-        if options.k_rk % 2:
-            raise ValueError("k_rk must be even (half bang-bang, half damping)")
 
     # -- layout -----------------------------------------------------------------------
     def theta(self, s: FloatArray) -> FloatArray:

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ffplan.bases import BASE_KINDS, BaseKind
+from ffplan.errors import OptionError
 from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.scenario.fields import (
     FieldReader,
@@ -175,9 +176,15 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
 
 def read_planner(r: FieldReader, table: dict[str, Any]) -> PlannerSettings:
     """``[planner]``: every key read and checked as :data:`PLANNER_KEYS` says."""
-    values = {key: _planner_value(r, table, key, spec) for key, spec in PLANNER_KEYS.items()
-              if key in table}
-    return PlannerSettings().with_values(**values)
+    settings = PlannerSettings()
+    for key, spec in PLANNER_KEYS.items():
+        if key in table:
+            value = _planner_value(r, table, key, spec)
+            try:  # the options check their own fields (an even k_rk, a known method)
+                settings = settings.with_values(**{key: value})
+            except OptionError as err:
+                raise r.fail(f"[planner] {key}", err.message) from err
+    return settings
 
 
 def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: PlannerKey) -> Any:
@@ -188,10 +195,11 @@ def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: Planne
         return table[key]
     if spec.kind is str:
         value = table[key]
-        valid = spec.valid_choices() or ()
-        if value not in valid:
-            what = "planner" if key == "algorithm" else "method"
-            raise r.fail(where, f"unknown {what} {value!r}; valid: {', '.join(valid)}")
+        if not isinstance(value, str):
+            raise r.fail(where, f"expected a string, got {value!r}")
+        valid = spec.valid_choices()
+        if valid is not None and value not in valid:
+            raise r.fail(where, f"unknown planner {value!r}; valid: {', '.join(valid)}")
         return value
     if spec.kind == "weights":
         value = r.vector(table, "planner", key, 4)

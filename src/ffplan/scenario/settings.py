@@ -16,7 +16,6 @@ from dataclasses import dataclass, field, fields, is_dataclass, replace
 from typing import Any
 
 from ffplan.collision import CollisionOptions
-from ffplan.collision.scene import COLLISION_METHODS
 from ffplan.dynamics.system import SystemOptions
 from ffplan.planning.birrt import BiRRTOptions
 
@@ -125,10 +124,6 @@ class PlannerKey:
         return tuple(float(x) for x in value) if isinstance(value, list) else value
 
 
-def _even(value: int) -> str | None:
-    return f"must be even (half bang-bang, half damping), got {value}" if value % 2 else None
-
-
 def _zeta(value: tuple[float, ...]) -> str | None:
     ok = all(z >= 0 for z in value) and any(z > 0 for z in value[2:])
     return None if ok else "weights must be ≥ 0 with ζ3 or ζ4 > 0"
@@ -146,7 +141,7 @@ PLANNER_KEYS: dict[str, PlannerKey] = {
     "batch_size": PlannerKey("tree.batch_size", int, positive=True),
     "seed": PlannerKey("tree.seed", int, minimum=0),
     "max_iterations_factor": PlannerKey("tree.max_iterations_factor", int, positive=True),
-    "k_rk": PlannerKey("system.k_rk", int, positive=True, maximum=MAX_K_RK, check=_even),
+    "k_rk": PlannerKey("system.k_rk", int, positive=True, maximum=MAX_K_RK),
     "t_rk": PlannerKey("system.t_rk_s", float, "s", positive=True),
     "u_rrt": PlannerKey("system.u_rrt_nm", float, "N·m", positive=True),
     "g_rrt": PlannerKey("system.g_rrt", float, "N·m·s/rad", check=_negative),
@@ -156,7 +151,7 @@ PLANNER_KEYS: dict[str, PlannerKey] = {
     "joint_rate_range": PlannerKey("system.joint_rate_range", float, "rad/s", positive=True),
     "omega_range": PlannerKey("system.omega_range", float, "rad/s", positive=True),
     "control_subset": PlannerKey("system.control_subset", int, minimum=0),
-    "collision": PlannerKey("collision.method", str, choices=COLLISION_METHODS),
+    "collision": PlannerKey("collision.method", str),
     "h_rrt": PlannerKey("collision.h_rrt", int, positive=True),
     "self_collision": PlannerKey("collision.self_collision", bool, optional=True),
     "clearance": PlannerKey("collision.margin_m", float, "m", minimum=0.0),

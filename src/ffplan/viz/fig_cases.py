@@ -79,7 +79,7 @@ def _nominal_chaser(run: RunData) -> ChaserModel | None:
     A run directory keeps the model it planned with (overrides applied) and names its source
     in summary.json (``model_source``); older run directories name the source in scenario.toml.
     """
-    source = run.summary.get("model_source")
+    source = run.summary.model_source
     name = source.get("model") if isinstance(source, dict) else None
     try:
         return load_chaser(name or run.scenario.model, base=run.chaser.kind,

@@ -21,9 +21,9 @@ from ffplan.viz.static_page import SceneRecorder
 def caption(run: RunData) -> str:
     """One line about the run: scenario, planner, result and final errors."""
     s = run.summary
-    ok = "success" if s.get("success") else "missed the tolerances"
-    ee_err = s.get("final_end_effector_error_m", float("nan"))
-    att_err = s.get("final_base_attitude_error_deg", float("nan"))
+    ok = "success" if s.success else "missed the tolerances"
+    ee_err = s.final_end_effector_error_m
+    att_err = s.final_base_attitude_error_deg
     return (f"{run.scenario.name} · {run.label} · {ok} · end-effector error {ee_err:.3g} m · "
             f"attitude error {att_err:.3g}°")
 

@@ -9,7 +9,6 @@ import numpy as np
 
 from ffplan._types import FloatArray, IntArray
 from ffplan.bases import BaseKind
-from ffplan.dynamics.state import com_in_base
 from ffplan.errors import FfplanError, OutputError
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
 from ffplan.run.reader import load_run_scenario
@@ -92,7 +91,7 @@ class RunData:
     def label(self) -> str:
         """Legend label of the run: its planner's name."""
         return {"birrt": "bi-directional RRT", "rrt": "RRT (one tree)", "apf": "APF"}.get(
-            str(self.summary.get("planner", "")), str(self.summary.get("planner", "run")))
+            self.summary.planner, self.summary.planner)
 
     def rotation(self, att: FloatArray) -> FloatArray:
         """Rotation matrices of attitude elements: yaw (…,) or quaternions (…, 4)."""
@@ -153,18 +152,17 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
     base[:, : len(xyz)] = cols(*[f"base_{a}" for a in xyz])
     ee[:, : len(xyz)] = cols(*[f"ee_{a}" for a in xyz])
     att = kind.element(cols(*kind.csv_columns()))
-    r_cm = np.asarray(summary.get("system_com") or _system_com(chaser, scenario), dtype=float)
-    goal_att_iface = np.asarray(summary.get("goal_base_attitude", scenario.goal_attitude))
+    r_cm = np.asarray(summary.system_com, dtype=float)
+    goal_att_iface = np.asarray(summary.goal_base_attitude)
     goal_att = kind.coords(kind.from_interface(goal_att_iface))
     goal_ee = np.zeros(3)
-    goal_ee_given = summary.get("goal_end_effector", scenario.goal_end_effector)
+    goal_ee_given = summary.goal_end_effector
     if goal_ee_given is not None:
         goal_ee[: len(goal_ee_given)] = goal_ee_given
     theta = cols(*[f"theta_{j}" for j in joints])
-    goal_joints = summary.get("goal_joints", scenario.goal_joints)
-    goal_joints = theta[-1] if goal_joints is None else np.asarray(goal_joints, dtype=float)
+    goal_joints = np.asarray(summary.goal_joints, dtype=float)
     trees, pair = _trees(outdir)
-    t_connect = summary.get("t_connect_s")
+    t_connect = summary.t_connect_s
     return RunData(
         outdir=outdir, summary=summary, scenario=scenario, chaser=chaser,
         t=cols("t")[:, 0], theta=theta,
@@ -173,13 +171,6 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
         goal_att=goal_att, goal_joints=goal_joints,
         t_connect=None if t_connect is None else float(t_connect), trees=trees, pair=pair,
     )
-
-
-def _system_com(chaser: ChaserModel, scenario: Scenario) -> FloatArray:
-    """CS_ine is at the start position of the satellite frame (section 5)."""
-    kind = chaser.kind
-    R = kind.matrix(kind.from_interface(np.asarray(scenario.start_attitude, dtype=float)))
-    return np.asarray(R @ com_in_base(chaser, scenario.start_joints))
 
 
 def _trees(outdir: Path) -> tuple[tuple[TreeData, ...], tuple[int, ...]]:
