@@ -30,7 +30,7 @@ Re-simulation (ffplan's side of the check, not Crocoddyl's rollout): the torque 
 resim_substeps``, from the start state at rest (zero momentum); the resulting joint trajectory
 is replayed by ``ffplan.simulation.replay.replay_joint_path`` (prescribed motion, momentum
 conservation), and the replay's configurations are checked by ffplan's ``CollisionScene`` at
-zero margin (``ffplan.run.plan.check_trajectory``). Final errors are those of that replay, as
+zero margin (``ffplan.run.metrics.check_trajectory``). Final errors are those of that replay, as
 ``ffplan verify`` measures a run directory.
 """
 
@@ -90,7 +90,7 @@ class CrocSetup:
 
 def not_applicable(problem: Problem) -> str | None:
     """Why the Crocoddyl peer does not apply to this problem (None: it does)."""
-    if problem.chaser.base != "planar":
+    if problem.chaser.kind.workspace_dim != 2:
         return "3D (free-flyer) root: the Crocoddyl peer is set up for planar roots only"
     try:
         obstacle_circles(problem, CrocSetup().cell_m)
@@ -289,7 +289,7 @@ def resimulate(problem: Problem, us: np.ndarray, setup: CrocSetup) -> dict[str, 
     theta = np.array(qs)[:, chaser.nq_base:]
     rep = replay_joint_path(chaser, theta, float(problem.start_att[0]), problem.r_cm)
     ee_err = float(np.linalg.norm(rep.ee_position[-1, :2] - problem.goal_ee[:2]))
-    att_err = float(attitude_error_deg(chaser, rep.att[-1], problem.goal_att))
+    att_err = float(attitude_error_deg(problem, chaser.kind.coords(rep.att[-1])))
     free, within = check_trajectory(problem, theta, rep.q)
     clearance = min(problem.scene.min_distance(qq) for qq in rep.q[::5]) if free else None
     pin.framesForwardKinematics(model, data, qs[-1])
