@@ -162,9 +162,10 @@ def solve_goal_joints(
     rng = np.random.default_rng(seed)
     seeds = [np.asarray(start_joints, dtype=float)]
     seeds += list(rng.uniform(lo, hi, size=(n_seeds, chaser.n_joints)))
+    target = np.asarray(target_position, dtype=float)
     solutions, best_residual = _converged_solutions(
-        chaser, seeds, np.asarray(target_position, dtype=float), target_rotation, R_base, r_cm,
-        iterations, tol)
+        chaser, seeds, tol, lambda s: _solve_from(chaser, s, target, target_rotation, R_base,
+                                                  r_cm, iterations, tol))
     if is_free is not None:
         free = [s for s in solutions if is_free(s)]
         if solutions and not free:
@@ -185,23 +186,19 @@ def solve_goal_joints(
 def _converged_solutions(
     chaser: ChaserModel,
     seeds: list[FloatArray],
-    target_position: FloatArray,
-    target_rotation: FloatArray | None,
-    R_base: FloatArray,
-    r_cm: FloatArray,
-    iterations: int,
     tol: float,
+    solve: Callable[[FloatArray], tuple[FloatArray, float]],
 ) -> tuple[list[FloatArray], float]:
     """Solutions from every seed within the joint limits, and the smallest residual reached.
 
-    The solutions are turned by whole turns nearest the first seed (the start joints).
+    ``solve(seed)`` gives (joints, residual); the solutions are turned by whole turns nearest
+    the first seed (the start joints).
     """
     lo, hi = chaser.lower_limits, chaser.upper_limits
     solutions: list[FloatArray] = []
     best_residual = np.inf
     for s in seeds:
-        theta, res = _solve_from(chaser, s, target_position, target_rotation, R_base, r_cm,
-                                 iterations, tol)
+        theta, res = solve(s)
         best_residual = min(best_residual, res)
         theta = _nearest_turn(theta, seeds[0], lo, hi)
         if res < tol and np.all(theta > lo) and np.all(theta < hi):
