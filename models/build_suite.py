@@ -679,8 +679,8 @@ def ik_solutions(problem: Problem) -> list[tuple[float, np.ndarray, int]]:
     """The goal solutions ffplan's IK finds (its seeds: the start joints, then 24 random), as
     (distance to the start joints, joints, seed index), valid ones only, nearest first."""
     from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
+    from ffplan.dynamics.state import configuration as _configuration
     from ffplan.robot.ik import _nearest_turn, _solve_from
-    from ffplan.scenario.problem import configuration as _configuration
 
     chaser, sc = problem.chaser, problem.scenario
     planar = chaser.base == "planar"

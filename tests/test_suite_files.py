@@ -46,7 +46,7 @@ def test_suite_file_loads_with_valid_start_and_goal(path: Path) -> None:
     lo, hi = chaser.lower_limits, chaser.upper_limits
     for theta in (problem.start_joints, problem.goal_joints):
         assert np.all(theta - lo >= JOINT_MARGIN) and np.all(hi - theta >= JOINT_MARGIN)
-    from ffplan.scenario.problem import configuration as _configuration
+    from ffplan.dynamics.state import configuration as _configuration
 
     for theta, att in ((problem.start_joints, problem.start_att),
                        (problem.goal_joints, problem.goal_att)):

@@ -8,14 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffplan.collision import CollisionOptions
-from ffplan.dynamics.system import SystemOptions
 from ffplan.errors import ScenarioError
-from ffplan.planning.birrt import BiRRTOptions
 from ffplan.scenario import (
     PLANNER_KEYS,
     SCENARIO_KEYS,
-    PlannerSettings,
     load_scenario,
     parse_scenario,
     planner_names,
@@ -35,15 +31,22 @@ def test_every_option_field_is_a_scenario_key_or_declared_internal():
     assert "tree.max_iterations_factor" in reachable  # reachable from a scenario now
 
 
-def test_the_modules_defaults_are_the_scenarios_defaults():
-    p = PlannerSettings()
-    assert p.tree == BiRRTOptions() and p.system == SystemOptions()
-    assert p.collision == CollisionOptions()
+def test_a_scenario_without_planner_settings_gets_the_documented_defaults():
+    """The defaults live in the modules' options; these are the values docs/scenario.md and
+    the README promise (the paper's, plus ffplan's own), as a resolved scenario.toml writes
+    them. Before the redesign two copies disagreed (60° against π)."""
     sc = parse_scenario({"robot": {"model": "paper_planar_2dof"},
                          "start": {"joints": [0.982, -2.608]},
                          "goal": {"joints": [0.1, -1.5], "base_attitude": [0.3]}})
-    assert sc.planner == p
-    assert sc.planner.value("attitude_range_deg") == SystemOptions().attitude_range_deg == 60.0
+    table = sc.planner.scenario_table()
+    assert table == {
+        "algorithm": "birrt", "n_vertices": 50_000, "k_bi": 2, "batch_size": 32, "seed": 1,
+        "max_iterations_factor": 20, "k_rk": 10, "t_rk": 0.01, "u_rrt": 0.5, "g_rrt": -5.0,
+        "zeta": [0.0, 0.0, 1.0, 1.0], "attitude_range_deg": 60.0, "joint_rate_range": 1.0,
+        "omega_range": 0.1, "control_subset": 0, "collision": "coal", "h_rrt": 10,
+        "clearance": 0.005, "smoothing_window": 25, "exact_arrival": True}
+    assert sc.planner.collision.self_collision is None  # the base kind decides
+    assert sc.planner.system.attitude_range_rad == math.radians(60.0)
 
 
 @pytest.mark.parametrize("path", ALL, ids=lambda p: p.stem)

@@ -37,7 +37,6 @@ class FreeFlyerBase(BaseKind):
     embed_kind = "rotation"
     momentum_rows = [0, 1, 2, 3, 4, 5]
     omega_rows = slice(3, 6)
-    linear_rows = slice(0, 3)
     self_collision_default = True
     kernel_code = False
     angular_momentum_rows = slice(3, 6)

@@ -42,7 +42,6 @@ class BaseKind(ABC):
         momentum_rows: rows of the centroidal momentum [linear xyz, angular xyz] the root can
             change (planar: x, y and the z moment).
         omega_rows: where the angular velocity sits in the root joint's velocity.
-        linear_rows: where the linear velocity sits in the root joint's velocity.
         self_collision_default: check self-collision unless the scenario says otherwise.
         kernel_code: the kind as the compiled RK4 kernels take it (they cannot take objects).
         angular_momentum_rows: rows of a 6-row momentum (map) [linear xyz, angular xyz] that
@@ -61,7 +60,6 @@ class BaseKind(ABC):
     embed_kind: str
     momentum_rows: list[int]
     omega_rows: slice
-    linear_rows: slice
     self_collision_default: bool
     kernel_code: bool
     angular_momentum_rows: slice

@@ -31,7 +31,6 @@ class PlanarBase(BaseKind):
     embed_kind = "circle"
     momentum_rows = [0, 1, 5]
     omega_rows = slice(2, 3)
-    linear_rows = slice(0, 2)
     self_collision_default = False
     kernel_code = True
     angular_momentum_rows = slice(5, 6)

@@ -94,7 +94,7 @@ class FreeFloatingSystem:
         self.r_cm = np.asarray(r_cm, dtype=float)
         self.options = options
         self.propagator = BatchPropagator(chaser, n_threads)
-        self.kinematics = BatchKinematics(chaser.model)
+        self.kinematics = BatchKinematics(chaser.model, chaser.kind)
         self.n = chaser.n_joints
         self.nv = chaser.model.nv
         self.na = self.kind.n_coords

@@ -55,7 +55,7 @@ def straight_path_attitude(chaser: ChaserModel, theta_start: FloatArray, theta_g
         start_att: start attitude coordinates (1,) or (4,).
         kin: the chaser's batched kinematics (made here when not given).
     """
-    kin = kin or BatchKinematics(chaser.model)
+    kin = kin or BatchKinematics(chaser.model, chaser.kind)
     u = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)
     path = straight_path(theta_start, theta_goal, u)
     att = final_attitude(kin, path[None], chaser.kind.element(start_att))

@@ -72,7 +72,7 @@ def clearance_model(chaser: ChaserModel, scene: CollisionScene | None
     """The clearance model of a scene, or None when it checks no pairs."""
     if scene is None or not scene.n_pairs:
         return None
-    return ClearanceModel(scene, BatchKinematics(chaser.model))
+    return ClearanceModel(scene, BatchKinematics(chaser.model, chaser.kind))
 
 
 class SteerProblem:
@@ -94,7 +94,7 @@ class SteerProblem:
         self.chaser, self.scene, self.target, self.path = chaser, scene, target, path
         self.clearance = clearance or clearance_model(chaser, scene)
         self.kin = self.clearance.kin if self.clearance is not None else \
-            BatchKinematics(chaser.model)
+            BatchKinematics(chaser.model, chaser.kind)
         self.kind = kind = chaser.kind
         self.att0 = kind.element(target.start_att)  # the start attitude element
         self.active_m = active_m

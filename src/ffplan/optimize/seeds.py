@@ -77,7 +77,7 @@ class EdgeChecker:
                  edge_step: float) -> None:
         self.chaser, self.scene, self.r_cm = chaser, scene, r_cm
         self.kind = chaser.kind
-        self.kin = BatchKinematics(chaser.model)
+        self.kin = BatchKinematics(chaser.model, chaser.kind)
         self.edge_step = edge_step
         self.lo, self.hi = chaser.lower_limits, chaser.upper_limits
         self.checks = 0

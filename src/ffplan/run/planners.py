@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-import ffplan.optimize  # noqa: F401 - registers the optimize planner
 from ffplan._types import FloatArray
 from ffplan.dynamics.workspace import ChaserWorkspace
+from ffplan.optimize.planner import OptimizeResult  # importing it registers "optimize"
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import (
     APFOptions,
@@ -99,10 +99,9 @@ def run_planner(problem: Problem, progress: ProgressFn | None
 def planned_path(problem: Problem, result: PlannerResult) -> PlannedPath:
     """The joint path a result leaves, by what it holds."""
     system = problem.system
-    steering: SteerResult | None = getattr(result, "steering", None)
-    if steering is not None:
-        return PlannedPath(*steered_timing(problem, steering), smooth=False, steering=steering,
-                           default_peak_rate=DEFAULT_PEAK_JOINT_RATE)
+    if isinstance(result, OptimizeResult) and result.steering is not None:
+        return PlannedPath(*steered_timing(problem, result.steering), smooth=False,
+                           steering=result.steering, default_peak_rate=DEFAULT_PEAK_JOINT_RATE)
     if result.path is not None:  # a motion integrated by the planner
         return PlannedPath(result.path.t_s, system.theta(result.path.states), smooth=False,
                            apf=result.report or None)

@@ -43,8 +43,8 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     reasons = _tolerance_reasons(problem, result, ee_err, att_err, free, within)
     success = not reasons
     arrival, steering = stages.arrival, stages.steering
-    if arrival is not None and not arrival.converged:
-        reasons = [r for r in ("; ".join(reasons), arrival.reason) if r]
+    if arrival is not None and not arrival.converged and arrival.reason:
+        reasons.append(arrival.reason)
     goal_joints = problem.goal_joints
     if steering is not None and steering.success:
         goal_joints = steering.goal_joints
@@ -53,14 +53,14 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
                    if r and not r.startswith(_ARRIVAL_FAILED)]
         success = not reasons
     elif steering is not None and steering.reason and steering.reason not in "; ".join(reasons):
-        reasons = [r for r in ("; ".join(reasons), steering.reason) if r]
-    d_ab = float(result.d_ab) if result.d_ab is not None else math.nan
+        reasons.append(steering.reason)
+    d_ab = None if result.d_ab is None or math.isnan(result.d_ab) else float(result.d_ab)
     uncorrected = (ee_err, att_err) if arrival is None else (
         arrival.uncorrected_end_effector_error_m, arrival.uncorrected_base_attitude_error_deg)
     return RunSummary(
         success=success, reason="; ".join(reasons), planner=problem.scenario.planner.algorithm,
         seed=problem.scenario.planner.seed, n_vertices=problem.scenario.planner.n_vertices,
-        d_ab=None if math.isnan(d_ab) else d_ab, n_ab=int(result.n_ab),
+        d_ab=d_ab, n_ab=int(result.n_ab),
         planning_time_s=float(result.timings.total), total_time_s=float(total_s),
         final_end_effector=_floats(ee[:dim]),
         final_base_attitude=kind.to_interface(replay.att[-1]),

@@ -8,13 +8,14 @@ its ``planner`` holds the modules' own options (:mod:`ffplan.scenario.settings`)
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from ffplan._types import FloatArray
-from ffplan.bases import PLANAR, BaseKind
+from ffplan.bases import BaseKind
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, Obstacle
+from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.scenario.settings import PlannerSettings
 
 
@@ -40,11 +41,11 @@ class Scenario:
     tol_attitude_deg: float
     obstacles: list[Obstacle]
     planner: PlannerSettings
+    kind: BaseKind  # what [robot] resolves to: the given base, the bundled model's or the URDF's
     torque_limits: FloatArray | None = None
     duration_s: float | None = None
     sample_dt_s: float = 0.0025
     description: str = ""
-    kind: BaseKind = field(default=PLANAR, compare=False)
 
     def with_overrides(self, **planner: Any) -> Scenario:
         """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored)."""
@@ -60,7 +61,7 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
     Reading it back (:func:`ffplan.scenario.parse_scenario`) gives the same scenario.
     """
     robot: dict[str, Any] = {"base": sc.kind.name}
-    robot["urdf" if sc.model.lower().endswith(".urdf") else "model"] = sc.model
+    robot["model" if sc.model in BUNDLED_MODELS else "urdf"] = sc.model
     for key, value in (("end_effector", sc.end_effector), ("base_mass", sc.base_mass),
                        ("base_inertia", sc.base_inertia)):
         if value is not None:

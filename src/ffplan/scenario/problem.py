@@ -14,6 +14,7 @@ import numpy as np
 from ffplan._types import FloatArray
 from ffplan.collision import CollisionScene
 from ffplan.dynamics.propagation import default_threads
+from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.robot.chaser import ChaserModel
@@ -97,8 +98,6 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
 
 def _com_at_start(chaser: ChaserModel, theta: FloatArray, start_att: FloatArray) -> FloatArray:
     """The system CoM in CS_ine, whose origin is the satellite frame at t = 0."""
-    from ffplan.dynamics.state import com_in_base
-
     kind = chaser.kind
     return np.asarray(kind.matrix(kind.element(start_att)) @ com_in_base(chaser, theta))
 
@@ -128,13 +127,6 @@ def goal_end_effector_target(scenario: Scenario, chaser: ChaserModel
     if att is None:
         return target, None
     return target, kind.matrix(kind.from_interface(att))
-
-
-def configuration(chaser: ChaserModel, theta: FloatArray, att: FloatArray, r_cm: FloatArray
-                  ) -> FloatArray:
-    """Pinocchio q of joints and attitude state coordinates, the base placed by eq. 18."""
-    kind = chaser.kind
-    return kind.configuration(chaser.model, theta, kind.element(att), r_cm)
 
 
 def goal_checker(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArray,

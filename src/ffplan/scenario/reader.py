@@ -197,7 +197,7 @@ def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: Planne
         value = table[key]
         if not isinstance(value, str):
             raise r.fail(where, f"expected a string, got {value!r}")
-        valid = spec.valid_choices()
+        valid = spec.choices() if spec.choices else None
         if valid is not None and value not in valid:
             raise r.fail(where, f"unknown planner {value!r}; valid: {', '.join(valid)}")
         return value
@@ -216,11 +216,8 @@ def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: Planne
 
 def _check_bounds(r: FieldReader, where: str, spec: PlannerKey, value: Any) -> None:
     if spec.minimum is not None and value < spec.minimum:
-        if spec.minimum == 2:
-            raise r.fail(where, f"must be ≥ 2 (a tree of one vertex is only its root), "
-                         f"got {value!r}")
-        unit = f" ({spec.unit})" if spec.unit else ""
-        raise r.fail(where, f"must be ≥ {spec.minimum:g}{unit}, got {value!r}")
+        why = f" ({spec.why or spec.unit})" if spec.why or spec.unit else ""
+        raise r.fail(where, f"must be ≥ {spec.minimum:g}{why}, got {value!r}")
     if spec.maximum is not None and value > spec.maximum:
         raise r.fail(where, f"must be ≤ {spec.maximum:g}, got {value!r}")
 

@@ -100,9 +100,9 @@ class PlannerKey:
         unit: the scenario's unit, for messages and docs.
         positive: must be > 0.
         minimum / maximum: bounds (inclusive).
-        choices: the valid values (a callable for a list known only at run time).
-        optional: may be absent with no default (``None``).
+        choices: gives the valid values (known only at run time: the registry's planners).
         check: one more rule: returns a message when the value breaks it.
+        why: the reason for the bounds, said with a value outside them.
     """
 
     path: str
@@ -111,13 +111,9 @@ class PlannerKey:
     positive: bool = False
     minimum: float | None = None
     maximum: float | None = None
-    choices: Callable[[], tuple[str, ...]] | tuple[str, ...] | None = None
-    optional: bool = False
+    choices: Callable[[], tuple[str, ...]] | None = None
     check: Callable[[Any], str | None] | None = None
-
-    def valid_choices(self) -> tuple[str, ...] | None:
-        """The valid values, if the key has a list of them."""
-        return self.choices() if callable(self.choices) else self.choices
+    why: str = ""
 
     def from_scenario(self, value: Any) -> Any:
         """Field value of a scenario value (lists become tuples: the options are frozen)."""
@@ -133,10 +129,12 @@ def _negative(value: float) -> str | None:
     return None if value < 0 else f"must be < 0 (a damping gain), got {value}"
 
 
+_ONE_VERTEX = "a tree of one vertex is only its root"
+
 #: every ``[planner]`` key: the field it sets, its unit and its checks
 PLANNER_KEYS: dict[str, PlannerKey] = {
     "algorithm": PlannerKey("algorithm", str, choices=planner_names),
-    "n_vertices": PlannerKey("tree.n_vertices", int, minimum=2),
+    "n_vertices": PlannerKey("tree.n_vertices", int, minimum=2, why=_ONE_VERTEX),
     "k_bi": PlannerKey("tree.k_bi", int, minimum=0),
     "batch_size": PlannerKey("tree.batch_size", int, positive=True),
     "seed": PlannerKey("tree.seed", int, minimum=0),
@@ -153,11 +151,11 @@ PLANNER_KEYS: dict[str, PlannerKey] = {
     "control_subset": PlannerKey("system.control_subset", int, minimum=0),
     "collision": PlannerKey("collision.method", str),
     "h_rrt": PlannerKey("collision.h_rrt", int, positive=True),
-    "self_collision": PlannerKey("collision.self_collision", bool, optional=True),
+    "self_collision": PlannerKey("collision.self_collision", bool),
     "clearance": PlannerKey("collision.margin_m", float, "m", minimum=0.0),
     "smoothing_window": PlannerKey("smoothing_window", int, positive=True),
     "exact_arrival": PlannerKey("exact_arrival", bool),
-    "rrt_n_vertices": PlannerKey("rrt_n_vertices", int, minimum=2, optional=True),
+    "rrt_n_vertices": PlannerKey("rrt_n_vertices", int, minimum=2, why=_ONE_VERTEX),
 }
 
 #: fields of the nested options that are not scenario keys (set by the code, not the user)

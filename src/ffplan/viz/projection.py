@@ -34,7 +34,7 @@ def end_effector_positions(chaser: ChaserModel, theta: FloatArray, att: FloatArr
         (N, 3) positions (m).
     """
     theta = np.atleast_2d(theta)
-    kin = BatchKinematics(chaser.model)
+    kin = BatchKinematics(chaser.model, chaser.kind)
     frame = chaser.model.frames[chaser.ee_frame_id]
     ee_b = kin.points(theta, [int(frame.parentJoint)], np.array([frame.placement.translation]))
     com_b = kin.center_of_mass(theta)
