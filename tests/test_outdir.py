@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import shutil
 import time
 from pathlib import Path
 
@@ -24,8 +25,9 @@ from ffplan.cli import main
 from ffplan.errors import OutputError
 from ffplan.robot import models_dir
 from ffplan.run.outdir import reserve_outdir
+from ffplan.run.owned import MARKER, write_marker
 from ffplan.run.plan import PlanOutcome, plan
-from ffplan.run.rundir import write_run
+from ffplan.run.rundir import _write_files, write_run
 from ffplan.scenario import load_scenario
 
 PAPER = models_dir() / "scenarios" / "paper_planar.toml"
@@ -113,32 +115,74 @@ def test_the_swap_falls_back_to_two_renames(outcome: PlanOutcome, tmp_path: Path
     assert (out / "trajectory.csv").read_text() != "old" and _siblings(out) == []
 
 
+DEAD = 2**22 + 12345  # above the usual pid_max of 4194304: no such process
+
+
+def _marked(path: Path, name: str | None = None) -> Path:
+    """A folder as a killed ffplan left it: its marker names ``name`` (default: itself)."""
+    path.mkdir(exist_ok=True)
+    write_marker(path, name)
+    return path
+
+
 def test_stale_siblings_are_cleaned_and_a_lost_run_restored(outcome: PlanOutcome,
                                                             tmp_path: Path) -> None:
     old = write_run(outcome, tmp_path / "old-run")
     out = tmp_path / "run"
-    dead = 2**22 + 12345  # above the usual pid_max of 4194304: no such process
     # killed between the two renames of an earlier swap: OUTDIR missing, the old run aside
-    old.rename(tmp_path / f".run.ffplan-old-{dead}-x1")
-    partial = tmp_path / f".run.ffplan-new-{dead}-x2"
-    partial.mkdir()
+    old.rename(tmp_path / f".run.ffplan-old-{DEAD}-x1")
+    _marked(tmp_path / f".run.ffplan-old-{DEAD}-x1")
+    partial = _marked(tmp_path / f".run.ffplan-new-{DEAD}-x2")
     (partial / "trajectory.csv").write_text("half")
-    legacy = tmp_path / ".run.ab3k_9zq"  # an ffplan < 0.2 temporary
+    live = _marked(tmp_path / f".run.ffplan-new-{os.getppid()}-x3")  # a writer still running
+    legacy = tmp_path / ".run.ab3k_9zq"  # an ffplan < 0.2 name, but nothing proves it ours
     legacy.mkdir()
     (legacy / "summary.json").write_text("{}")
-    live = tmp_path / f".run.ffplan-new-{os.getppid()}-x3"  # a writer that is still running
-    live.mkdir()
     mine = tmp_path / ".run.notes"  # not ffplan's
     mine.mkdir()
     (mine / "thesis.txt").write_text("mine")
     location = reserve_outdir(out, overwrite=True)
     try:
         assert json.loads((out / "summary.json").read_text())["versions"]["ffplan"]
-        assert location.replace
+        assert location.replace and MARKER not in os.listdir(out)
         left = set(_siblings(out)) - {location.tmp.name}
-        assert left == {live.name, mine.name}
-    finally:
+        assert left == {partial.name, live.name, legacy.name, mine.name}  # reserving removes none
+        _write_files(outcome, location.tmp)
+        location.install()
+    except BaseException:
         location.abandon()
+        raise
+    assert set(_siblings(out)) == {live.name, legacy.name, mine.name}
+    assert MARKER not in os.listdir(out) and (mine / "thesis.txt").read_text() == "mine"
+
+
+@pytest.mark.parametrize("name", [".run.snapshot", ".run.20240101", f".run.ffplan-new-{DEAD}-x",
+                                  f".run.ffplan-old-{DEAD}-x", f".run.ffplan-new-{DEAD}-copy"])
+@pytest.mark.parametrize("how", ["refused", "overwrite", "unreachable"])
+def test_a_users_hidden_copy_of_a_run_is_never_removed(
+        outcome: PlanOutcome, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str], name: str, how: str) -> None:
+    """Issue 20 item 1: ``cp -r run .run.snapshot; ffplan plan s.toml -o run`` deleted it."""
+    monkeypatch.chdir(tmp_path)
+    run = write_run(outcome, tmp_path / "run")
+    copy = tmp_path / name
+    shutil.copytree(run, copy)
+    if name.endswith("-copy"):  # a copy of a killed run's temporary: its marker names another
+        _marked(copy, f".run.ffplan-new-{DEAD}-orig")
+    before = _files(copy)
+    stale = _marked(tmp_path / f".run.ffplan-new-{DEAD}-zz")  # ffplan's, but a refusal keeps it
+    scenario = PAPER
+    if how == "unreachable":
+        scenario = tmp_path / "far.toml"
+        scenario.write_text(PAPER.read_text().replace("end_effector = [1.2, -0.1]",
+                                                      "end_effector = [9.0, -0.1]"))
+    else:
+        monkeypatch.setattr("ffplan.run.plan.plan", lambda *a, **k: outcome)
+    argv = ["plan", str(scenario), "-o", "run", "--quiet"]
+    code = main(argv + (["--overwrite"] if how != "refused" else []))
+    assert code == (2 if how != "overwrite" else 0 if outcome.summary.success else 1)
+    assert _files(copy) == before, capsys.readouterr().err
+    assert set(_siblings(run)) == {name} | ({stale.name} if code == 2 else set())
 
 
 @pytest.mark.parametrize("mask, mode", [(0o022, 0o755), (0o027, 0o750), (0o077, 0o700)])

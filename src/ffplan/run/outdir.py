@@ -2,12 +2,15 @@
 
 :func:`reserve_outdir` runs before any planning: it refuses what it must not touch (a file, the
 current directory or one holding it, a non-empty directory that is not an ffplan run directory,
-a run directory with files ffplan did not write), creates missing parents, removes the hidden
-siblings that earlier interrupted runs left, and creates the hidden temporary sibling the run
-is written into, which proves the location writable. :meth:`OutputLocation.install` then puts
-the new run in place by one atomic exchange of the two directories (``renameat2`` with
-``RENAME_EXCHANGE``; two renames with SIGINT/SIGTERM blocked where the file system cannot
-exchange), so at every instant OUTDIR holds either the old run or the new one.
+a run directory with files ffplan did not write), creates missing parents, brings back a run
+that an earlier kill left aside, and creates the hidden temporary sibling the run is written
+into, which proves the location writable. It removes nothing. :meth:`OutputLocation.install`
+then puts the new run in place by one atomic exchange of the two directories (``renameat2``
+with ``RENAME_EXCHANGE``; two renames with SIGINT/SIGTERM blocked where the file system cannot
+exchange), so at every instant OUTDIR holds either the old run or the new one, and only then
+removes the siblings that killed runs left. A sibling is ffplan's only if its name is
+``.OUTDIR.ffplan-new-<pid>-*`` or ``.OUTDIR.ffplan-old-<pid>-*``, it holds ffplan's marker file
+naming it (``ffplan.run.owned``) and process ``<pid>`` is gone; nothing else is ever removed.
 """
 
 from __future__ import annotations
@@ -26,10 +29,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ffplan.errors import OutputError
+from ffplan.run.owned import (
+    MARKER,
+    drop_marker,
+    is_stale,
+    make_owned_dir,
+    remove_stale,
+    write_marker,
+)
 
 #: entries an ffplan run directory holds (``--overwrite`` replaces nothing else)
 RUN_ENTRIES = frozenset({"summary.json", "trajectory.csv", "scenario.toml", "trees.npz",
-                         "model.urdf", "meshes", "figures", "replay.html", ".replay.html.tmp"})
+                         "model.urdf", "meshes", "figures", "replay.html", ".replay.html.tmp",
+                         MARKER})
 _NEW, _OLD = "ffplan-new", "ffplan-old"
 
 
@@ -41,27 +53,6 @@ def is_run_directory(path: Path) -> bool:
         return False
     versions = summary.get("versions") if isinstance(summary, dict) else None
     return isinstance(versions, dict) and isinstance(versions.get("ffplan"), str)
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def honour_umask(path: Path) -> None:
-    """Give a directory made by ``tempfile.mkdtemp`` (always 0700) the umask's permissions."""
-    os.chmod(path, 0o777 & ~_umask())
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 @dataclass
@@ -95,8 +86,11 @@ class OutputLocation:
                 except OSError as err:
                     raise OutputError(f"cannot create {self.outdir}: {err.strerror or err}"
                                       ) from err
+            drop_marker(self.outdir)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
+        for kind in (_NEW, _OLD):  # what killed runs left, now that the new run is in place
+            remove_stale(self.outdir.parent, _prefix(self.outdir.name, kind))
         return self.outdir
 
     def abandon(self) -> None:
@@ -127,12 +121,10 @@ def reserve_outdir(outdir: Path | str, overwrite: bool = False) -> OutputLocatio
                           "give a new or run directory below it (e.g. -o runs/x)")
     parent, created = _make_parents(given, target.parent)
     try:
-        _clean_stale(parent, target.name)  # may bring back a run lost by an earlier kill
+        _restore_lost(target)
         replace = _check_existing(given, target, overwrite)
         try:
-            tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.{_NEW}-{os.getpid()}-",
-                                        dir=parent))
-            honour_umask(tmp)
+            tmp = make_owned_dir(parent, _prefix(target.name, _NEW))
         except OSError as err:
             raise OutputError(f"cannot write into {parent}: {err.strerror or err}") from err
     except BaseException:
@@ -196,40 +188,23 @@ def _make_parents(given: Path, parent: Path) -> tuple[Path, list[Path]]:
     return parent, created
 
 
-def _clean_stale(parent: Path, name: str) -> None:
-    """Remove hidden siblings of OUTDIR left by interrupted runs (restore a lost old run)."""
-    outdir = parent / name
-    for sibling in sorted(parent.glob(f".{glob_escape(name)}.*")):
-        kind, pid = _sibling_kind(sibling.name[len(name) + 2 :])
-        if kind is None or not sibling.is_dir() or sibling.is_symlink():
-            continue
-        if pid is not None and pid != os.getpid() and _pid_alive(pid):
-            continue  # another ffplan is writing this run right now
-        if kind == _OLD and not outdir.exists() and is_run_directory(sibling):
-            with contextlib.suppress(OSError):  # killed between two renames: restore the run
+def _prefix(name: str, kind: str) -> str:
+    """``.NAME.ffplan-new-`` / ``.NAME.ffplan-old-``: the names of OUTDIR's temporaries."""
+    return f".{name}.{kind}-"
+
+
+def _restore_lost(outdir: Path) -> None:
+    """Bring back the run a kill between the two renames of a swap left aside (removes nothing)."""
+    if os.path.lexists(outdir):
+        return
+    prefix = _prefix(outdir.name, _OLD)
+    with contextlib.suppress(OSError):
+        for sibling in sorted(outdir.parent.iterdir()):
+            if (sibling.name.startswith(prefix) and is_stale(sibling, prefix)
+                    and is_run_directory(sibling)):
                 sibling.rename(outdir)
-            continue
-        if all(p.name in RUN_ENTRIES for p in sibling.iterdir()):
-            shutil.rmtree(sibling, ignore_errors=True)
-
-
-def glob_escape(text: str) -> str:
-    """``text`` with glob metacharacters taken literally."""
-    return "".join(f"[{c}]" if c in "*?[" else c for c in text)
-
-
-def _sibling_kind(tail: str) -> tuple[str | None, int | None]:
-    """(ffplan-new | ffplan-old | None, writer pid) of a sibling name after ``.NAME.``."""
-    for kind in (_NEW, _OLD):
-        if tail.startswith(f"{kind}-"):
-            pid = tail[len(kind) + 1 :].split("-", 1)[0]
-            return kind, int(pid) if pid.isdigit() else None
-    # siblings of ffplan before 0.2: ".NAME.XXXXXXXX" and ".NAME.old.XXXXXXXX" (mkdtemp)
-    if len(tail) == 8 and tail.replace("_", "").isalnum():
-        return _NEW, None
-    if tail.startswith("old.") and len(tail) == 12:
-        return _OLD, None
-    return None, None
+                drop_marker(outdir)
+                return
 
 
 _RENAME_EXCHANGE = 2
@@ -237,7 +212,8 @@ _AT_FDCWD = -100
 
 
 def _exchange(new: Path, outdir: Path) -> Path:
-    """Swap ``new`` into ``outdir``; returns the path that now holds the old run."""
+    """Swap ``new`` into ``outdir``; returns the path that now holds the old run (marked)."""
+    os.rename(new / MARKER, outdir / MARKER)  # the old run becomes the marked temporary
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         renameat2 = libc.renameat2
@@ -250,17 +226,20 @@ def _exchange(new: Path, outdir: Path) -> Path:
     except (AttributeError, OSError):  # not glibc / not Linux
         code = errno.ENOSYS
     if code not in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP):
+        drop_marker(outdir)
         raise OutputError(f"cannot replace {outdir}: {os.strerror(code)}")
-    # two renames; an interrupt in between is blocked, a kill is undone by _clean_stale
-    old = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.{_OLD}-{os.getpid()}-",
+    # two renames; an interrupt in between is blocked, a kill is undone by _restore_lost
+    old = Path(tempfile.mkdtemp(prefix=f"{_prefix(outdir.name, _OLD)}{os.getpid()}-",
                                 dir=outdir.parent))
     old.rmdir()
     try:
+        write_marker(outdir, old.name)
         outdir.rename(old)
         new.rename(outdir)
     except OSError as err:
         if old.exists() and not outdir.exists():
             old.rename(outdir)
+        drop_marker(outdir)
         raise OutputError(f"cannot replace {outdir}: {err.strerror or err}") from err
     return old
 
