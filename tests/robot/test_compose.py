@@ -47,7 +47,7 @@ def check_collision_meshes(chaser, urdf: Path) -> None:
         assert Path(obj.meshPath).is_file(), obj.meshPath
     for mesh in declared:
         name = mesh.get("filename", "")
-        assert name.startswith("package://") or Path(name).is_absolute(), name
+        assert name.startswith("package://") or (urdf.parent / name).is_file(), name
 
 
 @pytest.mark.parametrize("arm", sorted(ARMS))
@@ -88,7 +88,10 @@ def test_panda_fingers_frozen_by_default_and_on_request(tmp_path: Path) -> None:
     assert joints["panda_finger_joint2"].find("mimic") is None
 
     free = compose_chaser("panda", tmp_path / "f.urdf", satellite=BODY, freeze_joints=[])
-    assert load_chaser(free, load_visuals=False).n_joints == 9
+    with pytest.raises(ModelError, match="joint 'panda_finger_joint2' mimics another joint"):
+        load_chaser(free, load_visuals=False)  # issue 20: a mimic joint is refused, not ignored
+    one = compose_chaser("panda", tmp_path / "o.urdf", freeze_joints=["panda_finger_joint2"])
+    assert load_chaser(one, load_visuals=False).n_joints == 8
     some = ["panda_joint7", "panda_finger_joint1", "panda_finger_joint2"]
     six = compose_chaser("panda", tmp_path / "s.urdf", freeze_joints=some)
     assert load_chaser(six, load_visuals=False).n_joints == 6
@@ -114,7 +117,10 @@ def test_continuous_joint_and_relative_mesh(tmp_path: Path) -> None:
     <collision><geometry><mesh filename="meshes/base.stl"/></geometry></collision></link>
 </robot>"""
     )
-    out = compose_chaser(urdf, tmp_path / "out" / "toy_chaser.urdf", satellite=BODY)
+    with pytest.raises(ModelError, match="lies outside .*out, the folder of the chaser URDF"):
+        compose_chaser(urdf, tmp_path / "out" / "toy_chaser.urdf", satellite=BODY)
+    out = compose_chaser(urdf, tmp_path / "toy_chaser.urdf", satellite=BODY)
+    assert 'filename="src/meshes/base.stl"' in out.read_text()  # relative: the folder moves
     chaser = load_chaser(out, load_visuals=False)
     assert chaser.joint_names == ["spin"]
     assert chaser.lower_limits[0] == pytest.approx(-2 * math.pi)

@@ -15,8 +15,9 @@ from ffplan.bases import FREE_FLYER, PLANAR, BaseKind, base_kind
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import BUNDLED_MODELS, models_dir, package_dirs
 from ffplan.robot.inertia import apply_base_overrides, set_base_inertia
+from ffplan.robot.urdf_check import check_bodies, check_urdf
 
-__all__ = ["ChaserModel", "apply_base_overrides", "detect_base", "load_chaser",
+__all__ = ["ChaserModel", "apply_base_overrides", "detect_base", "frame_index", "load_chaser",
            "resolve_model", "root_joint", "set_base_inertia"]
 
 #: Joint types the planner's kinematics handle (one position and one velocity coordinate).
@@ -83,8 +84,8 @@ class ChaserModel:
 
     @property
     def ee_frame_id(self) -> int:
-        """Pinocchio frame index of the end effector."""
-        return int(self.model.getFrameId(self.end_effector_frame))
+        """Pinocchio frame index of the end effector (:func:`frame_index`)."""
+        return frame_index(self.model, self.end_effector_frame)
 
     @property
     def lower_limits(self) -> FloatArray:
@@ -117,6 +118,24 @@ class ChaserModel:
         if theta is not None:
             q[self.nq_base :] = theta
         return q
+
+
+def frame_index(model: pin.Model, name: str, where: Path | None = None) -> int:
+    """The index of the frame ``name``; of several (a joint and a link), the link's.
+
+    A URDF may give a fixed joint and its child link one name (Z1's ``gripperStator``); the
+    link's body frame is the one a tool frame means.
+
+    Raises:
+        ModelError: no frame has that name.
+    """
+    found = [i for i, f in enumerate(model.frames) if f.name == name]
+    if not found:
+        names = ", ".join(dict.fromkeys(f.name for f in model.frames if f.name != "universe"))
+        raise ModelError(f"unknown frame '{name}'{f' in {where}' if where else ''}; "
+                         f"frames are: {names}")
+    bodies = [i for i in found if model.frames[i].type == pin.FrameType.BODY]
+    return (bodies or found)[0]
 
 
 def root_joint(base: BaseKind | str) -> pin.JointModel:
@@ -183,14 +202,13 @@ def load_chaser(
     path, default_base, default_ee = resolve_model(name_or_path)
     kind = base_kind(base or default_base or detect_base(path))
     dirs = [str(path.parent), *package_dirs()]
+    check_urdf(path, dirs)
     model = _build_model(path, kind.root_joint())
     _check_floating(model, path, kind)
     model.gravity.setZero()
     collision, visual = _load_geometry(model, path, dirs, load_visuals)
     frame = end_effector or default_ee or model.frames[len(model.frames) - 1].name
-    if not model.existFrame(frame):
-        names = ", ".join(f.name for f in model.frames if f.name not in ("universe",))
-        raise ModelError(f"unknown frame '{frame}' in {path}; frames are: {names}")
+    frame_index(model, frame, path)
     joint_names = [model.names[j] for j in range(2, model.njoints)]
     chaser = ChaserModel(
         model=model,
@@ -263,9 +281,12 @@ def detect_base(path: Path) -> BaseKind:
     in a plane, as the paper's), free-flyer otherwise.
 
     Raises:
-        ModelError: the URDF cannot be parsed.
+        ModelError: the URDF cannot be parsed or is refused by
+            :func:`ffplan.robot.urdf_check.check_urdf`.
     """
+    check_urdf(path, [str(path.parent), *package_dirs()])
     model = _build_model(path)
+    check_bodies(model, path, 1)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
     joints = range(1, model.njoints)
@@ -283,6 +304,7 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
             f"the root link of {path} ('{model.frames[2].name}') {what}: its root must be"
             " the satellite body (a link with a positive inertial mass) so that it can float"
         )
+    check_bodies(model, path, 2)
     for j in range(2, model.njoints):
         short = model.joints[j].shortname()
         if short not in SUPPORTED_JOINTS:

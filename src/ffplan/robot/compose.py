@@ -147,7 +147,8 @@ def compose_chaser(
 
     A massless, geometry-free root of the arm (``world``) is dropped, its fixed joint folded
     into the mount pose. Mesh URIs stay ``package://`` (rewritten, if needed, to a form that
-    :func:`ffplan.robot.bundled.package_dirs` resolves); relative mesh paths become absolute.
+    :func:`ffplan.robot.bundled.package_dirs` resolves); other meshes are named relative to the
+    output's folder, which must hold them (meshes of the installed packages: absolute).
 
     Args:
         arm: a name of :data:`KNOWN_ARMS` (``"ur5"``, ``"panda"``, ...) or a URDF path.
@@ -167,7 +168,7 @@ def compose_chaser(
     Raises:
         ModelError: unknown arm, missing or unparsable file, unknown joint to freeze,
             unsupported joint type, name clash with ``satellite``/``arm_mount``, or a mesh
-            that cannot be found.
+            that cannot be found or lies outside the output's folder.
     """
     source = arm_urdf(arm)
     src = parse_urdf(source)
@@ -181,7 +182,7 @@ def compose_chaser(
     out.append(ET.Comment(_header(arm, source, satellite, mount, frozen)))
     out.append(_satellite_link(satellite))
     out.append(_mount_joint(arm_root, mount))
-    _copy_arm(src, out, source, frozen, dropped)
+    _copy_arm(src, out, source, frozen, dropped, Path(output).expanduser().resolve().parent)
     return _write(out, output)
 
 
@@ -251,6 +252,7 @@ def _copy_arm(
     source: Path,
     frozen: list[str],
     dropped: set[tuple[str, str | None]],
+    out_dir: Path,
 ) -> None:
     """Append the arm's links, joints and materials to ``out``, fixed up for the planner."""
     for element in src:
@@ -260,7 +262,7 @@ def _copy_arm(
             fix_joint(element, element.get("name", "") in frozen, source)
         elif element.tag == "link":
             for mesh in element.iter("mesh"):
-                mesh.set("filename", mesh_uri(mesh.get("filename", ""), source))
+                mesh.set("filename", mesh_uri(mesh.get("filename", ""), source, out_dir))
         out.append(element)
 
 

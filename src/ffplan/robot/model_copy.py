@@ -5,7 +5,9 @@ The copy carries the scenario's base overrides (``base_mass``, ``base_inertia``,
 was planned with. Mesh URIs that resolve into the installed packages (``package://`` into
 ffplan's bundled models or example-robot-data, as the bundled URDFs write them) are kept; every
 other mesh (relative or absolute paths, ``file://``) is copied next to it under ``meshes/`` and
-referenced by a relative path, so a run directory copied elsewhere still loads.
+referenced by a relative path, so a run directory copied elsewhere still loads. Only mesh files
+of the URDF's own folder are copied (:mod:`ffplan.robot.mesh_refs`): a ``/etc/passwd`` named as a
+mesh is refused, never copied.
 """
 
 from __future__ import annotations
@@ -19,8 +21,9 @@ import pinocchio as pin
 
 from ffplan._quiet import quiet_stderr
 from ffplan.errors import ModelError
-from ffplan.robot.bundled import example_robot_data_dir, models_dir
 from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.mesh_refs import mesh_refs
+from ffplan.robot.urdf_check import read_urdf
 
 #: file name of the model inside a run directory
 MODEL_FILE = "model.urdf"
@@ -41,29 +44,6 @@ class ModelCopy:
     files: dict[str, Path] = field(default_factory=dict)
 
 
-def installed_mesh_roots() -> list[Path]:
-    """Folders whose meshes a copied URDF may keep referencing (``package://``)."""
-    roots = [models_dir().resolve()]
-    erd = example_robot_data_dir()
-    if erd is not None:
-        roots.append(erd.resolve())
-    return roots
-
-
-def resolve_mesh(uri: str, urdf_dir: Path, package_dirs: list[str]) -> Path | None:
-    """The file a URDF mesh URI names (as Pinocchio resolves it), or None."""
-    if uri.startswith("package://"):
-        rest = uri[len("package://") :]
-        for d in package_dirs:
-            candidate = Path(d) / rest
-            if candidate.is_file():
-                return candidate.resolve()
-        return None
-    path = Path(uri[len("file://") :] if uri.startswith("file://") else uri)
-    path = path if path.is_absolute() else urdf_dir / path
-    return path.resolve() if path.is_file() else None
-
-
 def model_copy(chaser: ChaserModel) -> ModelCopy:
     """The run directory's copy of the chaser's URDF (overrides applied, meshes portable).
 
@@ -71,12 +51,7 @@ def model_copy(chaser: ChaserModel) -> ModelCopy:
         ModelError: the URDF cannot be read back, a mesh cannot be found, or the copy would not
             load as the planned model.
     """
-    source = chaser.urdf_path
-    try:
-        root = ET.fromstring(source.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ET.ParseError) as err:
-        raise ModelError(f"cannot read {source} to copy it into the run directory: {err}"
-                         ) from err
+    root = read_urdf(chaser.urdf_path)
     _set_base_inertial(root, chaser)
     files = _portable_meshes(root, chaser)
     ET.indent(root)
@@ -86,20 +61,20 @@ def model_copy(chaser: ChaserModel) -> ModelCopy:
 
 
 def _portable_meshes(root: ET.Element, chaser: ChaserModel) -> dict[str, Path]:
-    installed = installed_mesh_roots()
+    """Rewrite every mesh that is not a package's to its copy under meshes/; the copies.
+
+    Only meshes that :func:`~ffplan.robot.mesh_refs.mesh_refs` accepts are copied: mesh files
+    of the URDF's folder (checked again here, as they are copied) or the installed packages.
+    """
     files: dict[str, Path] = {}
     copied: dict[Path, str] = {}
-    for mesh in root.iter("mesh"):
-        uri = mesh.get("filename", "")
-        path = resolve_mesh(uri, chaser.urdf_path.parent, chaser.package_dirs)
-        if path is None:
-            raise ModelError(f"mesh {uri} of {chaser.urdf_path} not found")
-        if uri.startswith("package://") and any(path.is_relative_to(r) for r in installed):
+    for ref in mesh_refs(root, chaser.urdf_path, chaser.package_dirs):
+        if ref.installed and ref.element.get("filename", "").startswith("package://"):
             continue
-        if path not in copied:
-            copied[path] = f"{MESH_DIR}/{len(copied) + 1:03d}_{path.name}"
-            files[copied[path]] = path
-        mesh.set("filename", copied[path])
+        if ref.path not in copied:
+            copied[ref.path] = f"{MESH_DIR}/{len(copied) + 1:03d}_{ref.path.name}"
+            files[copied[ref.path]] = ref.path
+        ref.element.set("filename", copied[ref.path])
     return files
 
 

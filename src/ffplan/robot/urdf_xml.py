@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -11,22 +12,18 @@ import pinocchio as pin
 
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import package_dirs
+from ffplan.robot.mesh_refs import installed_mesh_roots, resolve_mesh
+from ffplan.robot.urdf_check import read_urdf
 
 #: Limits (rad) given to continuous joints, which the planner needs bounded.
 CONTINUOUS_LIMIT = 2.0 * math.pi
 
 
 def parse_urdf(path: Path) -> ET.Element:
-    """The ``<robot>`` root element of the URDF file ``path``."""
+    """The ``<robot>`` root element of the URDF file ``path`` (a DTD refused: :func:`read_urdf`)."""
     if not path.is_file():
         raise ModelError(f"URDF file not found: {path}")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as err:
-        raise ModelError(f"cannot parse URDF {path}: {err}") from err
-    if root.tag != "robot":
-        raise ModelError(f"{path} is not a URDF: root element <{root.tag}>, expected <robot>")
-    return root
+    return read_urdf(path)
 
 
 def joint_ref(joint: ET.Element, tag: str) -> str:
@@ -109,8 +106,16 @@ def fix_joint(joint: ET.Element, freeze: bool, source: Path) -> None:
         )
 
 
-def mesh_uri(uri: str, source: Path) -> str:
-    """Keep a mesh URI that resolves offline: package URIs through package_dirs()."""
+def mesh_uri(uri: str, source: Path, out_dir: Path) -> str:
+    """A mesh URI of ``source`` as a URDF written into ``out_dir`` names it.
+
+    ``package://`` URIs stay, rewritten to resolve through package_dirs(); a mesh file of the
+    installed packages keeps its absolute path; any other mesh is named relative to
+    ``out_dir``, which must hold it (ffplan reads a URDF's meshes only from its own folder).
+
+    Raises:
+        ModelError: the mesh is missing or lies outside ``out_dir`` and the packages.
+    """
     if uri.startswith("package://"):
         parts = uri[len("package://") :].split("/")
         dirs = [Path(d) for d in package_dirs()]
@@ -122,9 +127,13 @@ def mesh_uri(uri: str, source: Path) -> str:
             f"mesh {uri} of {source} is not found under the package directories"
             f" {', '.join(map(str, dirs))}"
         )
-    if uri.startswith("file://") or Path(uri).is_absolute():
-        return uri
-    path = (source.parent / uri).resolve()
-    if not path.is_file():
-        raise ModelError(f"mesh {uri} of {source} not found (looked for {path})")
-    return str(path)
+    path = resolve_mesh(uri, source.parent, [])
+    if path is None:
+        raise ModelError(f"mesh {uri} of {source} not found")
+    if any(path.is_relative_to(r) for r in installed_mesh_roots()):
+        return str(path)
+    if not path.is_relative_to(out_dir.resolve()):
+        raise ModelError(f"mesh {uri} of {source} lies outside {out_dir}, the folder of the "
+                         "chaser URDF, and ffplan reads a URDF's meshes only from its own "
+                         f"folder: write the chaser into a folder that holds {path.name}")
+    return os.path.relpath(path, out_dir.resolve())

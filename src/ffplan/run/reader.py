@@ -10,14 +10,13 @@ as a mesh, is refused before it is read, so a replay page can never carry it.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from ffplan.collision.obstacles import MESH_SUFFIXES
-from ffplan.errors import FfplanError, OutputError
+from ffplan.errors import FfplanError, ModelError, OutputError
 from ffplan.robot.bundled import BUNDLED_MODELS, package_dirs
-from ffplan.robot.model_copy import installed_mesh_roots, resolve_mesh
+from ffplan.robot.mesh_refs import mesh_refs
+from ffplan.robot.urdf_check import read_urdf
 from ffplan.scenario import Scenario, parse_scenario, read_toml
 
 
@@ -69,22 +68,10 @@ def check_model_meshes(outdir: Path, urdf: Path) -> None:
     """Every mesh of a run directory's URDF is a mesh file inside it or an installed package.
 
     Raises:
-        OutputError: a mesh reference points elsewhere or is not an STL/OBJ/DAE file.
+        OutputError: a mesh reference points elsewhere, is not an STL/OBJ/DAE file or does not
+            parse as one.
     """
     try:
-        root = ET.fromstring(urdf.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ET.ParseError) as err:
-        raise OutputError(f"{urdf}: not a readable URDF: {err}") from err
-    allowed = [outdir.resolve(), *installed_mesh_roots()]
-    dirs = [str(outdir), *package_dirs()]
-    for mesh in root.iter("mesh"):
-        uri = mesh.get("filename", "")
-        resolved = resolve_mesh(uri, outdir, dirs)
-        if resolved is None:
-            raise OutputError(f"{urdf}: mesh {uri} is not in the run directory or the "
-                              "installed model packages")
-        if not any(resolved.is_relative_to(a) for a in allowed):
-            raise OutputError(f"{urdf}: mesh {uri} lies outside the run directory and the "
-                              "installed model packages")
-        if resolved.suffix.lower() not in MESH_SUFFIXES:
-            raise OutputError(f"{urdf}: mesh {uri} is not an STL, OBJ or DAE file")
+        mesh_refs(read_urdf(urdf), urdf, [str(urdf.parent), *package_dirs()], tree=outdir)
+    except ModelError as err:
+        raise OutputError(str(err)) from err

@@ -1,0 +1,131 @@
+"""The mesh files a URDF names, resolved and checked before anything reads or copies them.
+
+A URDF's ``<mesh filename=...>`` may name any file: ``/etc/passwd``, ``package://../../x`` or
+a private key dressed up as a mesh. ffplan reads (and copies into a run directory) only
+
+- files under the URDF's own directory tree (the run directory, for its ``model.urdf``) that
+  coal parses as an STL, OBJ or DAE mesh with at least one finite triangle (a collision mesh
+  also spans a volume: its convex hull needs four points off one plane), and
+- files of the installed model packages (ffplan's bundled models, example-robot-data).
+
+Anything else is refused with a :class:`~ffplan.errors.ModelError` naming the link and the
+URI, never the file's content.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import coal
+import numpy as np
+
+from ffplan._quiet import quiet_stderr
+from ffplan.errors import ModelError
+from ffplan.robot.bundled import example_robot_data_dir, models_dir
+
+#: file name endings of the meshes ffplan reads
+MESH_SUFFIXES = (".stl", ".obj", ".dae")
+
+
+@dataclass(frozen=True)
+class MeshRef:
+    """One ``<mesh>`` of a URDF, resolved.
+
+    Attributes:
+        element: the ``<mesh>`` element (its ``filename`` is the URI).
+        link: the name of the link that carries it.
+        path: the file it names (symlinks resolved).
+        installed: whether the file lies in an installed model package (kept as a reference
+            in a run directory's copy of the URDF; every other mesh is copied).
+    """
+
+    element: ET.Element
+    link: str
+    path: Path
+    installed: bool
+
+
+def installed_mesh_roots() -> list[Path]:
+    """Folders whose meshes a copied URDF may keep referencing (``package://``)."""
+    roots = [models_dir().resolve()]
+    erd = example_robot_data_dir()
+    if erd is not None:
+        roots.append(erd.resolve())
+    return roots
+
+
+def resolve_mesh(uri: str, urdf_dir: Path, package_dirs: list[str]) -> Path | None:
+    """The file a URDF mesh URI names (as Pinocchio resolves it), symlinks resolved, or None."""
+    if uri.startswith("package://"):
+        rest = uri[len("package://") :]
+        for d in package_dirs:
+            candidate = Path(d) / rest
+            if candidate.is_file():
+                return candidate.resolve()
+        return None
+    path = Path(uri[len("file://") :] if uri.startswith("file://") else uri)
+    path = path if path.is_absolute() else urdf_dir / path
+    return path.resolve() if path.is_file() else None
+
+
+def mesh_refs(root: ET.Element, urdf: Path, package_dirs: list[str],
+              tree: Path | None = None) -> list[MeshRef]:
+    """Every mesh of a URDF, each checked to be a mesh file ffplan may read.
+
+    Args:
+        root: the URDF's ``<robot>`` element.
+        urdf: the URDF file (relative URIs are relative to its folder; messages name it).
+        package_dirs: where ``package://`` URIs are looked up.
+        tree: the folder whose files may be read; default: the URDF's folder.
+
+    Raises:
+        ModelError: a mesh is missing, lies outside ``tree`` and the installed packages, is
+            not named ``.stl``, ``.obj`` or ``.dae``, or does not parse as such a mesh.
+    """
+    allowed = (tree or urdf.parent).resolve()
+    installed = installed_mesh_roots()
+    collision = {id(m) for c in root.iter("collision") for m in c.iter("mesh")}
+    refs: list[MeshRef] = []
+    for link in root.iter("link"):
+        for mesh in link.iter("mesh"):
+            where = f"{urdf}: link '{link.get('name')}': mesh {_short(mesh.get('filename', ''))}"
+            path = resolve_mesh(mesh.get("filename", ""), urdf.parent, package_dirs)
+            if path is None:
+                raise ModelError(f"{where} not found")
+            in_package = any(path.is_relative_to(r) for r in installed)
+            if not (in_package or path.is_relative_to(allowed)):
+                raise ModelError(f"{where} lies outside the URDF's folder ({allowed}) and the "
+                                 "installed model packages; ffplan reads meshes only there")
+            if path.suffix.lower() not in MESH_SUFFIXES:
+                raise ModelError(f"{where} is not an STL, OBJ or DAE file")
+            if not in_package:
+                check_mesh_file(path, where, volume=id(mesh) in collision)
+            refs.append(MeshRef(mesh, str(link.get("name")), path, in_package))
+    return refs
+
+
+def check_mesh_file(path: Path, where: str, volume: bool = False) -> None:
+    """A file coal parses as a mesh of finite triangles (spanning a volume if ``volume``).
+
+    Raises:
+        ModelError: ``where`` and what is wrong (never the file's content).
+    """
+    with quiet_stderr():
+        try:
+            mesh = coal.MeshLoader().load(str(path), np.ones(3))
+        except Exception as err:  # noqa: BLE001 - assimp's errors come as long C++ text
+            raise ModelError(f"{where} is not a mesh (it does not parse as STL, OBJ or DAE)"
+                             ) from err
+    vertices = np.asarray(mesh.vertices(), dtype=float).reshape(-1, 3)
+    if mesh.num_tris < 1 or not np.all(np.isfinite(vertices)):
+        raise ModelError(f"{where} holds no triangle of finite vertices")
+    if volume and (len(vertices) < 4 or np.linalg.matrix_rank(
+            vertices - vertices.mean(axis=0), tol=1e-12 * max(1.0, np.abs(vertices).max())) < 3):
+        raise ModelError(f"{where} is flat (all its vertices lie in one plane); a collision "
+                         "mesh needs a volume (its convex hull is used)")
+
+
+def _short(uri: str) -> str:
+    return repr(uri if len(uri) <= 120 else uri[:117] + "...")

@@ -1,0 +1,212 @@
+"""Custom URDFs that Pinocchio accepts but no satellite arm is: refused before planning, exit 2.
+
+Issue 20: a mesh named ``/etc/passwd`` was copied into the run directory (item 6); ``izz="inf"``,
+negative inertias, massless moving links and ``<mimic>`` joints were planned as successes
+(items 9, 13); continuous, floating, zero-axis and fixed-only URDFs were reported as
+``[start] base_attitude`` (item 15); a DTD was refused only after planning (item 15); a
+one-triangle collision mesh ended in an internal error (item 13); the composed Z1's tool frame
+``gripperStator`` (a joint and a link) ended in "several frames match" (item 17).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
+
+from ffplan.cli import main
+from ffplan.robot import load_chaser
+from ffplan.robot.bundled import example_robot_data_dir
+
+ROOT = Path(__file__).resolve().parents[2]
+URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
+SCENARIO = """
+name = "custom"
+[robot]
+urdf = "arm.urdf"
+[start]
+joints = [0.982, -2.608]
+base_attitude = [0.0]
+[goal]
+joints = [0.9, -2.4]
+base_attitude = [0.01]
+[planner]
+n_vertices = 40
+"""
+SAT_VISUAL = '<visual>\n      <geometry><box size="0.5 0.5 0.1"/></geometry>'
+SAT_COLLISION = '<collision>\n      <geometry><box size="0.5 0.5 0.1"/></geometry>'
+LINK_1_INERTIAL = URDF[URDF.index("<inertial>", URDF.index('<link name="link_1">')):
+                       URDF.index("</inertial>", URDF.index('<link name="link_1">')) + 11]
+SECRET = "password=hunter2"
+
+
+def _plan(tmp_path: Path, urdf: str, capsys: pytest.CaptureFixture[str],
+          scenario: str = SCENARIO) -> str:
+    """``ffplan plan`` of the scenario on ``urdf``: exit 2, one line, nothing written."""
+    (tmp_path / "arm.urdf").write_text(urdf)
+    (tmp_path / "s.toml").write_text(scenario)
+    capsys.readouterr()
+    assert main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert not (tmp_path / "run").exists()
+    assert SECRET not in err[0] and "Traceback" not in err[0]
+    return err[0]
+
+
+def _edit(old: str, new: str) -> str:
+    assert URDF.count(old) >= 1, old
+    return URDF.replace(old, new, 1)
+
+
+def _mesh(uri: str, where: str = SAT_VISUAL) -> str:
+    tag = where.split(">")[0] + ">"
+    return _edit(where, f'{tag}\n      <geometry><mesh filename="{uri}"/></geometry>')
+
+
+@pytest.mark.parametrize("uri", ["/etc/passwd", "file:///etc/passwd", "../outside/key.obj",
+                                 "package://../../../../../../../../etc/passwd"])
+def test_a_mesh_outside_the_urdf_folder_is_refused_not_copied(
+        tmp_path: Path, uri: str, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "outside").mkdir()
+    (tmp_path / "outside" / "key.obj").write_text(CUBE_OBJ)
+    here = tmp_path / "here"
+    here.mkdir()
+    err = _plan(here, _mesh(uri), capsys)
+    assert "link 'satellite'" in err and uri in err and "outside the URDF's folder" in err
+
+
+def test_a_symlinked_mesh_that_leaves_the_folder_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "secret.obj").write_text(CUBE_OBJ)
+    here = tmp_path / "here"
+    here.mkdir()
+    (here / "part.obj").symlink_to(tmp_path / "secret.obj")
+    assert "outside the URDF's folder" in _plan(here, _mesh("part.obj"), capsys)
+
+
+@pytest.mark.parametrize("name, content, expect", [
+    ("key.stl", SECRET + "\n", "not a mesh"),
+    ("key.obj", SECRET + "\n", "not a mesh"),
+    ("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "no triangle of finite"),
+    ("key.txt", CUBE_OBJ, "not an STL, OBJ or DAE file"),
+])
+def test_a_file_that_is_not_a_mesh_is_refused(tmp_path: Path, name: str, content: str,
+                                              expect: str, capsys: pytest.CaptureFixture[str]
+                                              ) -> None:
+    (tmp_path / name).write_text(content)
+    err = _plan(tmp_path, _mesh(name), capsys)
+    assert "link 'satellite'" in err and name in err and expect in err
+
+
+def test_a_one_triangle_collision_mesh_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "tri.obj").write_text(TRIANGLE_OBJ)
+    err = _plan(tmp_path, _mesh("tri.obj", SAT_COLLISION), capsys)
+    assert "[robot] urdf" in err and "tri.obj" in err and "flat" in err
+
+
+def _no_inertial(link: str) -> str:
+    start = URDF.index(f'<link name="{link}">')
+    a, b = URDF.index("<inertial>", start), URDF.index("</inertial>", start) + len("</inertial>")
+    return URDF[:a] + URDF[b:]
+
+
+@pytest.mark.parametrize("urdf, expect", [
+    (_edit('izz="0.135"', 'izz="inf"'), "link 'link_1' <inertia>: izz is not finite"),
+    (_edit('izz="0.135"', 'izz="nan"'), "izz is not finite"),
+    (_edit('izz="0.135"', 'izz="-0.135"'), "not positive semi-definite"),
+    (_edit('iyy="0.135" iyz="0" izz="0.135"', 'iyy="0.135" iyz="0" izz="5"'),
+     "triangle inequality"),
+    (_edit('<mass value="4.5"/>', '<mass value="-4.5"/>'), "link 'link_1': negative mass"),
+    (_edit('<mass value="4.5"/>', '<mass value="1e999"/>'), "not finite"),
+    (_edit('<mass value="4.5"/>', '<mass value="heavy"/>'), "not a number"),
+    (_edit(LINK_1_INERTIAL, '<inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" '
+                            'iyy="0" iyz="0" izz="0"/></inertial>'),
+     "joint 'joint_1' moves link 'link_1'"),
+    (_edit('<mass value="4.5"/>', '<mass value="0"/>'), "which has no mass"),
+    (_no_inertial("link_1"), "joint 'joint_1' moves link 'link_1'"),
+    (_no_inertial("link_2"), "joint 'joint_2' moves link 'link_2'"),
+])
+def test_unphysical_inertias_are_refused(tmp_path: Path, urdf: str, expect: str,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan(tmp_path, urdf, capsys)
+    assert "[robot] urdf" in err and expect in err
+
+
+JOINT_2 = '<joint name="joint_2" type="revolute">'
+AXIS_2 = '<axis xyz="0 0 1"/>\n    <limit lower="-2.9670597283903604"'
+
+
+@pytest.mark.parametrize("urdf, expect", [
+    (_edit(JOINT_2, '<joint name="joint_2" type="continuous">'), "joint 'joint_2' is continuous"),
+    (_edit(JOINT_2, '<joint name="joint_2" type="floating">'), "joint 'joint_2' is floating"),
+    (_edit(JOINT_2, '<joint name="joint_2" type="planar">'), "joint 'joint_2' is planar"),
+    (_edit(AXIS_2, '<axis xyz="0 0 0"/>\n    <limit lower="-2.9670597283903604"'),
+     "joint 'joint_2': <axis xyz> must be three finite numbers, not all zero"),
+    (URDF.replace('type="revolute"', 'type="fixed"'), "has no movable joint"),
+    (_edit(AXIS_2, '<mimic joint="joint_1"/>' + AXIS_2), "joint 'joint_2' mimics another"),
+    (_edit('<robot name="paper_planar_2dof">',
+           '<!DOCTYPE robot [<!ENTITY m "4.5">]>\n<robot name="paper_planar_2dof">'
+           ).replace('<mass value="4.5"/>', '<mass value="&m;"/>'), "with a DTD"),
+    (_edit("</robot>", "<robot"), "not well-formed XML at line"),
+])
+def test_joints_ffplan_cannot_plan_are_named(tmp_path: Path, urdf: str, expect: str,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan(tmp_path, urdf, capsys)
+    assert "[robot] urdf" in err and "arm.urdf" in err and expect in err
+    assert "base_attitude" not in err
+
+
+def test_refused_also_with_the_base_given(tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """``[robot] base`` skips the base detection; the checks still run before planning."""
+    scenario = SCENARIO.replace('urdf = "arm.urdf"', 'urdf = "arm.urdf"\nbase = "planar"')
+    err = _plan(tmp_path, _edit('izz="0.135"', 'izz="inf"'), capsys, scenario)
+    assert "izz is not finite" in err
+
+
+def test_a_mesh_in_the_urdf_folder_is_accepted(tmp_path: Path) -> None:
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "cube.obj").write_text(CUBE_OBJ)
+    (tmp_path / "arm.urdf").write_text(_mesh("parts/cube.obj", SAT_COLLISION))
+    chaser = load_chaser(tmp_path / "arm.urdf", load_visuals=False)
+    assert chaser.collision_model.ngeoms == 3
+
+
+Z1_SCENARIO = """
+name = "z1"
+[robot]
+urdf = "z1.urdf"
+end_effector = "gripperStator"
+[start]
+joints = [0.0, 0.5, -0.5, 0.0, 0.0, 0.0]
+base_attitude = [0.0, 0.0, 0.0]
+[goal]
+joints = [0.1, 0.6, -0.6, 0.1, 0.1, 0.1]
+base_attitude = [0.01, 0.0, 0.0]
+[tolerance]
+end_effector = 0.05
+base_attitude = 5.0
+[planner]
+n_vertices = 40
+batch_size = 8
+g_rrt = -0.09
+exact_arrival = false
+"""
+
+
+@pytest.mark.slow
+def test_composed_z1_plans_with_its_tool_frame(tmp_path: Path) -> None:
+    """A fixed joint and its child link are both 'gripperStator': the link's frame is meant."""
+    if example_robot_data_dir() is None:
+        pytest.skip("needs example-robot-data")
+    assert main(["compose", "--arm", "z1", "-o", str(tmp_path / "z1.urdf")]) == 0
+    (tmp_path / "s.toml").write_text(Z1_SCENARIO)
+    assert main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet"]) in (0, 1)
+    assert (tmp_path / "run" / "summary.json").is_file()
+    chaser = load_chaser(tmp_path / "z1.urdf", end_effector="gripperStator", load_visuals=False)
+    assert [f.name for f in chaser.model.frames].count("gripperStator") == 2
+    frame = chaser.model.frames[chaser.ee_frame_id]
+    assert frame.name == "gripperStator" and frame.type.name == "BODY"
