@@ -23,7 +23,7 @@ from ffplan.cli_support import (
     positive,
     sigterm_as_interrupt,
 )
-from ffplan.errors import FfplanError
+from ffplan.errors import FfplanError, OptionError
 from ffplan.scenario.settings import planner_names
 
 if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
@@ -108,12 +108,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from ffplan.scenario import load_scenario
     from ffplan.scenario.preflight import preflight
 
-    for name, value, least in (("--seed", args.seed, 0), ("--n-vertices", args.n_vertices, 2)):
-        if value is not None and value < least:
-            return fail(f"{name} must be ≥ {least}, got {value}")
     scenario = load_scenario(args.scenario)
-    scenario = scenario.with_overrides(seed=args.seed, n_vertices=args.n_vertices,
-                                       algorithm=args.planner)
+    for flag, key, value in (("--seed", "seed", args.seed),
+                             ("--n-vertices", "n_vertices", args.n_vertices),
+                             ("--planner", "algorithm", args.planner)):
+        try:  # the same checks as the scenario's [planner] key
+            scenario = scenario.with_overrides(**{key: value})
+        except OptionError as err:
+            return fail(f"{flag} {err.message}")
     with in_scenario(scenario.path, scenario.model):
         est = preflight(scenario)
     outdir = args.outdir or Path("runs") / f"{args.scenario.stem}-{time.strftime('%Y%m%d-%H%M%S')}"

@@ -54,6 +54,7 @@ class Case:
 
 
 LONG = "x" * 300
+DIGITS_400 = "9" * 400
 CASES: dict[str, Case] = {
     # the scenario file itself
     "missing file": Case(None, ("not found",)),
@@ -243,10 +244,38 @@ CASES: dict[str, Case] = {
     "sample_dt 1e-9": Case(BASE + "\n[trajectory]\nsample_dt = 1e-9\n",
                            ("[trajectory] sample_dt", "memory")),
     "name a number": Case(sub('name = "paper_planar"', "name = 5"), ("name",)),
+    # numbers too large for the float arithmetic behind them (issue 20, item 13)
+    "400-digit n_vertices": Case(sub("n_vertices = 50", f"n_vertices = {DIGITS_400}"),
+                                 ("[planner] n_vertices", "2**53", "400-digit")),
+    "400-digit t_rk": Case(sub("t_rk = 0.01", f"t_rk = {DIGITS_400}"), ("[planner] t_rk", "≤ 1")),
+    "400-digit base_inertia": Case(sub("[robot]", f"[robot]\nbase_inertia = {DIGITS_400}"),
+                                   ("[robot] base_inertia", "finite")),
+    "400-digit start joint": Case(sub("joints = [0.982, -2.608]",
+                                      f"joints = [0.982, {DIGITS_400}]"), ("[start] joints",)),
+    "t_rk 1e300": Case(sub("t_rk = 0.01", "t_rk = 1e300"), ("[planner] t_rk", "≤ 1 (s)")),
+    "duration 1e300": Case(BASE + "\n[trajectory]\nduration = 1e300\n",
+                           ("[trajectory] duration", "≤ 600 (s)")),
+    "zeta 1e308": Case(sub("zeta = [0.0, 0.0, 1.0, 1.0]", "zeta = [0, 0, 1e308, 1e308]"),
+                       ("[planner] zeta", "≤ 1e+06")),
+    "joint rate range 1e300": Case(planner("joint_rate_range = 1e300"),
+                                   ("[planner] joint_rate_range", "≤ 1000")),
+    "sample_dt 1e300": Case(BASE + "\n[trajectory]\nsample_dt = 1e300\n",
+                            ("[trajectory] sample_dt", "≤ 0.1 (s)")),
+    "start attitude 1e300": Case(sub("base_attitude = [0.0]", "base_attitude = [1e300]"),
+                                 ("[start] base_attitude", "±1000 rad")),
+    "goal attitude 1e300": Case(sub("base_attitude = [0.349]", "base_attitude = [-1e300]"),
+                                ("[goal] base_attitude", "±1000 rad")),
+    "obstacle rotation 1e300": Case(sub("size = [0.1, 0.1]", "size = [0.1, 0.1]\nrotation = 1e300"),
+                                    ("[obstacles #1] rotation",)),
+    "TOML nested 500 deep": Case("x = " + "[" * 500 + "]" * 500 + "\n" + BASE,
+                                 ("malformed TOML", "nested")),
     # the command line and the output location
     "negative --seed": Case(BASE, ("--seed",), args=("--seed", "-1")),
     "zero --n-vertices": Case(BASE, ("--n-vertices",), args=("--n-vertices", "0")),
     "one --n-vertices": Case(BASE, ("--n-vertices", "≥ 2"), args=("--n-vertices", "1")),
+    "--seed of 31 digits": Case(BASE, ("--seed", "2**53"), args=("--seed", "1" + "0" * 30)),
+    "--n-vertices of 31 digits": Case(BASE, ("--n-vertices", "2**53"),
+                                      args=("--n-vertices", "1" + "0" * 30)),
     "one vertex per tree": Case(sub("n_vertices = 50", "n_vertices = 1"),
                                 ("[planner] n_vertices", "≥ 2")),
     "--seed not a number": Case(BASE, ("--seed",), args=("--seed", "abc")),

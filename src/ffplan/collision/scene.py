@@ -8,7 +8,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import BoolArray, FloatArray
+from ffplan._types import BoolArray, FloatArray, IntArray
+from ffplan.bounds import Bound, bounded, check_fields
 from ffplan.collision.obstacles import Obstacle
 from ffplan.collision.point_method import box_frames, link_points, points_in_boxes
 from ffplan.errors import OptionError
@@ -39,14 +40,15 @@ class CollisionOptions:
     """
 
     method: str = "coal"
-    h_rrt: int = 10
-    self_collision: bool | None = None
+    h_rrt: int = bounded(10, Bound(int, above=0))
+    self_collision: bool | None = bounded(None, Bound(bool, optional=True))
     base_vs_obstacles: bool = True
-    margin_m: float = 0.005
+    margin_m: float = bounded(0.005, Bound(minimum=0.0, unit="m"))
     convex_hulls: bool = True
 
     def __post_init__(self) -> None:
         if self.method not in COLLISION_METHODS:
+        check_fields(self)
             raise OptionError("method", f"unknown method {self.method!r}; valid: "
                               f"{', '.join(COLLISION_METHODS)}")
 

@@ -20,12 +20,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan._types import BoolArray, FloatArray
+from ffplan.bounds import Bound, bounded, check_fields
 from ffplan.collision.scene import CollisionScene
 from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
 from ffplan.errors import OptionError
 from ffplan.planning.roles import EmbeddingSpec
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
+
+
+#: RK4 steps per extension beyond which a plan is refused (the paper uses 10)
+MAX_K_RK = 10_000
+#: the largest RK4 step (s; the paper's is 0.01 s)
+MAX_T_RK_S = 1.0
+#: the largest eq. 21 weight (larger ones overflow the squared distances)
+MAX_WEIGHT = 1e6
+#: the largest sampling range of joint and satellite rates (rad/s)
+MAX_RATE = 1e3
+
+
+def _zeta(value: tuple[float, ...]) -> str | None:
+    ok = all(z >= 0 for z in value) and any(z > 0 for z in value[2:])
+    return None if ok else "weights must be ≥ 0 with ζ3 or ζ4 > 0"
 
 
 @dataclass(frozen=True)
@@ -46,17 +62,19 @@ class SystemOptions:
             extension instead of all 2^n (drawn from the planner's generator).
     """
 
-    k_rk: int = 10
-    t_rk_s: float = 0.01
-    u_rrt_nm: float = 0.5
-    g_rrt: float = -5.0
-    zeta: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0)
-    attitude_range_deg: float = 60.0
-    joint_rate_range: float = 1.0
-    omega_range: float = 0.1
-    control_subset: int = 0
+    k_rk: int = bounded(10, Bound(int, above=0, maximum=MAX_K_RK))
+    t_rk_s: float = bounded(0.01, Bound(above=0.0, maximum=MAX_T_RK_S, unit="s"))
+    u_rrt_nm: float = bounded(0.5, Bound(above=0.0, unit="N·m"))
+    g_rrt: float = bounded(-5.0, Bound(below=0.0, why="a damping gain"))
+    zeta: tuple[float, float, float, float] = bounded(
+        (0.0, 0.0, 1.0, 1.0), Bound(length=4, maximum=MAX_WEIGHT, check=_zeta))
+    attitude_range_deg: float = bounded(60.0, Bound(above=0.0, maximum=180.0, unit="deg"))
+    joint_rate_range: float = bounded(1.0, Bound(above=0.0, maximum=MAX_RATE, unit="rad/s"))
+    omega_range: float = bounded(0.1, Bound(above=0.0, maximum=MAX_RATE, unit="rad/s"))
+    control_subset: int = bounded(0, Bound(int, minimum=0))
 
     def __post_init__(self) -> None:
+        check_fields(self)
         if self.k_rk % 2:
             raise OptionError("k_rk", f"must be even (half bang-bang, half damping), got "
                               f"{self.k_rk}")

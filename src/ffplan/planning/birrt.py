@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.bounds import ONE_VERTEX, Bound, bounded, check_fields
 from ffplan.planning.extend import choose_candidates, extend, propagate_unexpanded
 from ffplan.planning.planner import (
     PlannerResult,
@@ -65,11 +66,14 @@ class BiRRTOptions:
         max_iterations_factor: give up after this many × n_vertices iterations.
     """
 
-    n_vertices: int = 50_000
-    k_bi: int = 2
-    batch_size: int = 32
-    seed: int = 1
-    max_iterations_factor: int = 20
+    n_vertices: int = bounded(50_000, Bound(int, minimum=2, why=ONE_VERTEX))
+    k_bi: int = bounded(2, Bound(int, minimum=0))
+    batch_size: int = bounded(32, Bound(int, above=0))
+    seed: int = bounded(1, Bound(int, minimum=0))
+    max_iterations_factor: int = bounded(20, Bound(int, above=0))
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
 
 class _PairHeap:

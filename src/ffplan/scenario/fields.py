@@ -7,7 +7,6 @@ the base inertia) and the obstacles (a mesh must be one coal parses).
 
 from __future__ import annotations
 
-import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -17,10 +16,16 @@ import numpy as np
 from ffplan._types import FloatArray
 from ffplan.bases import BaseKind, base_kind
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
+from ffplan.bounds import Bound
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
-MAX_INTEGER = 2**53  # integer settings beyond this overflow numpy's int64 arithmetic somewhere
+#: the longest motion (s): ``verify`` simulates the torques at 1 ms steps
+MAX_DURATION_S = 600.0
+#: the widest spacing of trajectory.csv rows in the planner's own timing (s)
+MAX_SAMPLE_DT_S = 0.1
+#: angles (rad) beyond this in size lose the precision of sin and cos
+MAX_ANGLE_RAD = 1000.0
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
                  "name"}
@@ -46,28 +51,24 @@ class FieldReader:
         return value
 
     def number(self, table: dict[str, Any], sect: str, key: str, default: Any = None,
-               *, positive: bool = False, integer: bool = False) -> Any:
-        """A finite number (``default`` when absent; ``...`` makes it required)."""
+               *, positive: bool = False, bound: Bound | None = None) -> Any:
+        """A finite number within ``bound`` (> 0 if ``positive``); ``default`` when absent
+        (``...`` makes it required)."""
         if key not in table:
             if default is ...:
                 raise self.fail(f"[{sect}] {key}", "missing (required)")
             return default
-        v = table[key]
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.fail(f"[{sect}] {key}", f"expected a number, got {v!r}")
-        if integer and (not float(v).is_integer()):
-            raise self.fail(f"[{sect}] {key}", f"expected an integer, got {v!r}")
-        if not math.isfinite(float(v)):
-            raise self.fail(f"[{sect}] {key}", f"expected a finite number, got {v!r}")
-        if positive and v <= 0:
-            raise self.fail(f"[{sect}] {key}", f"must be > 0, got {v!r}")
-        if integer and abs(v) > MAX_INTEGER:
-            raise self.fail(f"[{sect}] {key}", f"must be at most 2**53 in size, got {v!r}")
-        return int(v) if integer else float(v)
+        try:
+            return (bound or Bound(above=0.0 if positive else None)).accept(table[key])
+        except ValueError as err:
+            raise self.fail(f"[{sect}] {key}", str(err)) from err
 
     def vector(self, table: dict[str, Any], sect: str, key: str, length: int | None = None,
-               *, required: bool = False) -> FloatArray | None:
-        """A list of finite numbers (a scalar for length 1), of ``length`` if given."""
+               *, required: bool = False, angles: bool = False) -> FloatArray | None:
+        """A list of finite numbers (a scalar for length 1), of ``length`` if given.
+
+        ``angles``: each within ±:data:`MAX_ANGLE_RAD`.
+        """
         if key not in table:
             if required:
                 raise self.fail(f"[{sect}] {key}", "missing (required)")
@@ -79,12 +80,24 @@ class FieldReader:
             isinstance(x, int | float) and not isinstance(x, bool) for x in v
         ):
             raise self.fail(f"[{sect}] {key}", f"expected a list of numbers, got {v!r}")
-        arr = np.asarray(v, dtype=float)
-        if length is not None and arr.shape != (length,):
+        if length is not None and len(v) != length:
             raise self.fail(f"[{sect}] {key}", f"expected {length} values, got {len(v)}")
-        if not np.all(np.isfinite(arr)):
+        arr = finite_array(v)
+        if arr is None:
             raise self.fail(f"[{sect}] {key}", "values must be finite")
+        if angles and np.any(np.abs(arr) > MAX_ANGLE_RAD):
+            raise self.fail(f"[{sect}] {key}", f"angles must be within ±{MAX_ANGLE_RAD:g} rad "
+                            f"(larger ones lose the precision of sin and cos), got {v!r}")
         return arr
+
+
+def finite_array(values: list[Any]) -> FloatArray | None:
+    """The numbers as floats, None if one is not finite (or too large for a float)."""
+    try:
+        arr = np.asarray(values, dtype=float)
+    except OverflowError:  # an integer of hundreds of digits
+        return None
+    return arr if np.all(np.isfinite(arr)) else None
 
 
 def read_toml(p: Path, kind: str) -> dict[str, Any]:
@@ -111,6 +124,9 @@ def read_toml(p: Path, kind: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{p}: malformed TOML: {err}") from err
+    except RecursionError as err:  # the parser recurses once per level of nesting
+        raise ScenarioError(f"{p}: malformed TOML: arrays or inline tables nested too deep "
+                            "(hundreds of levels)") from err
 
 
 def short(text: str, n: int = 80) -> str:
@@ -153,7 +169,7 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     dim = 2 if planar else 3
     center = r.vector(item, sect, "center", dim, required=True)
     assert center is not None
-    rot = r.vector(item, sect, "rotation", 1 if planar else 3)
+    rot = r.vector(item, sect, "rotation", 1 if planar else 3, angles=True)
     rot_zyx = np.zeros(3) if rot is None else (
         np.array([rot[0], 0.0, 0.0]) if planar else rot)
     if planar and shape == "capsule":
@@ -243,9 +259,9 @@ def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
     flat = [x for row in rows for x in (row if isinstance(row, list) else [row])]
     if not flat or not all(number(x) for x in flat):
         raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
-    if not all(math.isfinite(float(x)) for x in flat):
+    arr = finite_array(flat)
+    if arr is None:
         raise r.fail(key, "values must be finite")
-    arr = np.asarray(flat, dtype=float)
     if number(value) and planar:
         matrix = np.diag([1.0, 1.0, float(value)])
     elif isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):

@@ -48,7 +48,14 @@ class Scenario:
     description: str = ""
 
     def with_overrides(self, **planner: Any) -> Scenario:
-        """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored)."""
+        """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored).
+
+        Each value meets the checks of the scenario file's key (its options' bounds).
+
+        Raises:
+            KeyError: not a ``[planner]`` key.
+            OptionError: a value the key does not allow (``err.field`` names the key).
+        """
         return replace(self, planner=self.planner.with_values(**planner))
 
 

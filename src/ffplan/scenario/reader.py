@@ -15,7 +15,10 @@ import numpy as np
 from ffplan.bases import BASE_KINDS, BaseKind
 from ffplan.errors import OptionError
 from ffplan.robot.bundled import BUNDLED_MODELS
+from ffplan.bounds import Bound
 from ffplan.scenario.fields import (
+    MAX_DURATION_S,
+    MAX_SAMPLE_DT_S,
     FieldReader,
     read_base_inertia,
     read_base_kind,
@@ -24,7 +27,7 @@ from ffplan.scenario.fields import (
     read_urdf_path,
 )
 from ffplan.scenario.model import Scenario
-from ffplan.scenario.settings import PLANNER_KEYS, PlannerKey, PlannerSettings
+from ffplan.scenario.settings import PLANNER_KEYS, PlannerSettings
 
 #: the keys of every section (``[planner]``'s from :data:`PLANNER_KEYS`)
 SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
@@ -40,6 +43,20 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
     "description": (),
     "obstacles": (),
 }
+
+#: what the numeric keys outside ``[planner]`` accept (``[planner]``'s: its options' fields)
+BOUNDS: dict[str, Bound] = {
+    "[robot] base_mass": Bound(above=0.0, unit="kg"),
+    "[robot] base_mass_scale": Bound(above=0.0),
+    "[tolerance] end_effector": Bound(above=0.0, unit="m"),
+    "[tolerance] base_attitude": Bound(above=0.0, unit="deg"),
+    "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, unit="s"),
+    "[trajectory] sample_dt": Bound(above=0.0, maximum=MAX_SAMPLE_DT_S, unit="s"),
+}
+
+
+def _number(r: FieldReader, sect: str, key: str, default: Any) -> Any:
+    return r.number(r.table(sect), sect, key, default, bound=BOUNDS[f"[{sect}] {key}"])
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -60,12 +77,10 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     robot = _robot(r, base_dir)
     kind: BaseKind = robot["kind"]
     start_joints, start_att, goal = _start_and_goal(r, kind)
-    tol = r.table("tolerance")
     limits = r.table("limits")
     torque = r.vector(limits, "limits", "torque", start_joints.size)
     if torque is not None and np.any(torque <= 0):
         raise r.fail("[limits] torque", "limits must be > 0")
-    traj = r.table("trajectory")
     obstacles = read_obstacles(r, data.get("obstacles", []), kind, base_dir)
     planner = read_planner(r, r.table("planner"))
     _check_point_method(r, planner, obstacles)
@@ -82,11 +97,11 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         start_joints=start_joints, start_attitude=start_att, goal_end_effector=goal["ee"],
         goal_end_effector_attitude=goal["ee_att"], goal_joints=goal["joints"],
         goal_attitude=goal["att"],
-        tol_end_effector_m=r.number(tol, "tolerance", "end_effector", 0.01, positive=True),
-        tol_attitude_deg=r.number(tol, "tolerance", "base_attitude", 0.5, positive=True),
+        tol_end_effector_m=_number(r, "tolerance", "end_effector", 0.01),
+        tol_attitude_deg=_number(r, "tolerance", "base_attitude", 0.5),
         obstacles=obstacles, planner=planner, torque_limits=torque,
-        duration_s=r.number(traj, "trajectory", "duration", None, positive=True),
-        sample_dt_s=r.number(traj, "trajectory", "sample_dt", 0.0025, positive=True),
+        duration_s=_number(r, "trajectory", "duration", None),
+        sample_dt_s=_number(r, "trajectory", "sample_dt", 0.0025),
         description=description, kind=kind,
     )
 
@@ -141,8 +156,8 @@ def _robot(r: FieldReader, base_dir: Path) -> dict[str, Any]:
     kind = read_base_kind(r, model, base)
     return {
         "model": model, "base": base, "end_effector": ee, "kind": kind,
-        "base_mass": r.number(robot, "robot", "base_mass", None, positive=True),
-        "scale": r.number(robot, "robot", "base_mass_scale", 1.0, positive=True),
+        "base_mass": _number(r, "robot", "base_mass", None),
+        "scale": _number(r, "robot", "base_mass_scale", 1.0),
         "base_inertia": read_base_inertia(r, robot.get("base_inertia"), kind),
     }
 
@@ -152,11 +167,11 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     n_att, dim = kind.n_interface, kind.workspace_dim
     start = r.table("start")
     start_joints = r.vector(start, "start", "joints", required=True)
-    start_att = r.vector(start, "start", "base_attitude", n_att)
+    start_att = r.vector(start, "start", "base_attitude", n_att, angles=True)
     start_att = start_att if start_att is not None else np.zeros(n_att)
     goal = r.table("goal")
     ee = r.vector(goal, "goal", "end_effector", dim)
-    ee_att = r.vector(goal, "goal", "end_effector_attitude", n_att)
+    ee_att = r.vector(goal, "goal", "end_effector_attitude", n_att, angles=True)
     joints = r.vector(goal, "goal", "joints")
     if ee is None and joints is None:
         raise r.fail("[goal]", "give end_effector (a position) or joints")
@@ -166,7 +181,7 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     if joints is not None and ee_att is not None:
         raise r.fail("[goal] end_effector_attitude", "needs [goal] end_effector, not joints "
                      "(the joints fix the end effector's attitude)")
-    att = r.vector(goal, "goal", "base_attitude", n_att, required=True)
+    att = r.vector(goal, "goal", "base_attitude", n_att, required=True, angles=True)
     assert start_joints is not None and att is not None
     if joints is not None and joints.shape != start_joints.shape:
         raise r.fail("[goal] joints", f"expected {start_joints.size} values like [start] joints")
@@ -175,49 +190,12 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
 
 
 def read_planner(r: FieldReader, table: dict[str, Any]) -> PlannerSettings:
-    """``[planner]``: every key read and checked as :data:`PLANNER_KEYS` says."""
+    """``[planner]``: every key set as :data:`PLANNER_KEYS` says, checked by its options."""
     settings = PlannerSettings()
-    for key, spec in PLANNER_KEYS.items():
+    for key in PLANNER_KEYS:
         if key in table:
-            value = _planner_value(r, table, key, spec)
-            try:  # the options check their own fields (an even k_rk, a known method)
-                settings = settings.with_values(**{key: value})
+            try:  # the options check their own fields (bounds, an even k_rk, a known method)
+                settings = settings.with_values(**{key: table[key]})
             except OptionError as err:
                 raise r.fail(f"[planner] {key}", err.message) from err
     return settings
-
-
-def _planner_value(r: FieldReader, table: dict[str, Any], key: str, spec: PlannerKey) -> Any:
-    where = f"[planner] {key}"
-    if spec.kind is bool:
-        if not isinstance(table[key], bool):
-            raise r.fail(where, f"expected true or false, got {table[key]!r}")
-        return table[key]
-    if spec.kind is str:
-        value = table[key]
-        if not isinstance(value, str):
-            raise r.fail(where, f"expected a string, got {value!r}")
-        valid = spec.choices() if spec.choices else None
-        if valid is not None and value not in valid:
-            raise r.fail(where, f"unknown planner {value!r}; valid: {', '.join(valid)}")
-        return value
-    if spec.kind == "weights":
-        value = r.vector(table, "planner", key, 4)
-    else:
-        value = r.number(table, "planner", key, None, positive=spec.positive,
-                         integer=spec.kind is int)
-    _check_bounds(r, where, spec, value)
-    message = spec.check(tuple(value) if spec.kind == "weights" else value) \
-        if spec.check else None
-    if message:
-        raise r.fail(where, message)
-    return list(value) if spec.kind == "weights" else value
-
-
-def _check_bounds(r: FieldReader, where: str, spec: PlannerKey, value: Any) -> None:
-    if spec.minimum is not None and value < spec.minimum:
-        why = f" ({spec.why or spec.unit})" if spec.why or spec.unit else ""
-        raise r.fail(where, f"must be ≥ {spec.minimum:g}{why}, got {value!r}")
-    if spec.maximum is not None and value > spec.maximum:
-        raise r.fail(where, f"must be ≤ {spec.maximum:g}, got {value!r}")
-

@@ -4,23 +4,23 @@
 (:class:`~ffplan.planning.birrt.BiRRTOptions`), the system's
 (:class:`~ffplan.dynamics.system.SystemOptions`) and the collision checker's
 (:class:`~ffplan.collision.CollisionOptions`). Their dataclass defaults are the only defaults.
-:data:`PLANNER_KEYS` says, once, which scenario key sets which field, in which unit and how it
-is validated; the scenario reader, the writer of the resolved scenario, campaign grids and the
-CLI overrides all read it.
+:data:`PLANNER_KEYS` says, once, which scenario key sets which field; the scenario reader, the
+writer of the resolved scenario, campaign grids and the CLI overrides all read it. Each field
+declares what it accepts (:mod:`ffplan.bounds`) and its options check it when they are made,
+so a file, a CLI override, :meth:`PlannerSettings.with_values` and options built directly
+meet the same checks.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 from typing import Any
 
+from ffplan.bounds import ONE_VERTEX, Bound, bounded, check_fields
 from ffplan.collision import CollisionOptions
 from ffplan.dynamics.system import SystemOptions
+from ffplan.errors import OptionError
 from ffplan.planning.birrt import BiRRTOptions
-
-#: RK4 steps per extension beyond which a plan is refused (the paper uses 10)
-MAX_K_RK = 10_000
 
 
 def planner_names() -> tuple[str, ...]:
@@ -44,13 +44,17 @@ class PlannerSettings:
         rrt_n_vertices: vertices of the one-directional RRT (default: ``tree.n_vertices``).
     """
 
-    algorithm: str = "birrt"
+    algorithm: str = bounded("birrt", Bound(str, choices=planner_names, noun="planner"))
     tree: BiRRTOptions = field(default_factory=BiRRTOptions)
     system: SystemOptions = field(default_factory=SystemOptions)
     collision: CollisionOptions = field(default_factory=CollisionOptions)
-    smoothing_window: int = 25
-    exact_arrival: bool = True
-    rrt_n_vertices: int | None = None
+    smoothing_window: int = bounded(25, Bound(int, above=0))
+    exact_arrival: bool = bounded(True, Bound(bool))
+    rrt_n_vertices: int | None = bounded(None, Bound(int, minimum=2, optional=True,
+                                                     why=ONE_VERTEX))
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     @property
     def seed(self) -> int:
@@ -68,7 +72,12 @@ class PlannerSettings:
         return _get(self, spec.path)
 
     def with_values(self, **values: Any) -> PlannerSettings:
-        """A copy with scenario keys replaced (``None`` values are ignored)."""
+        """A copy with scenario keys replaced (``None`` values are ignored).
+
+        Raises:
+            KeyError: not a ``[planner]`` key.
+            OptionError: a value its field does not allow, naming the scenario key.
+        """
         out = self
         for key, value in values.items():
             if value is None:
@@ -76,8 +85,10 @@ class PlannerSettings:
             if key not in PLANNER_KEYS:
                 raise KeyError(f"unknown [planner] key {key!r}; valid: "
                                f"{', '.join(sorted(PLANNER_KEYS))}")
-            spec = PLANNER_KEYS[key]
-            out = _set(out, spec.path, spec.from_scenario(value))
+            try:  # the options check their own fields (bounds, an even k_rk, a known method)
+                out = _set(out, PLANNER_KEYS[key].path, value)
+            except OptionError as err:
+                raise OptionError(key, err.message) from None
         return out
 
     def scenario_table(self) -> dict[str, Any]:
@@ -92,71 +103,43 @@ class PlannerSettings:
 
 @dataclass(frozen=True)
 class PlannerKey:
-    """One scenario key of ``[planner]``: where it goes, its unit and its checks.
+    """One scenario key of ``[planner]``: the option field it sets.
+
+    The field declares what it accepts (its :class:`~ffplan.bounds.Bound`: type, bounds,
+    unit), so a value is checked the same way from a file, the CLI or the API.
 
     Attributes:
         path: the field it sets, dotted (``system.t_rk_s``).
-        kind: ``int``, ``float``, ``bool``, ``str`` or ``"weights"`` (four numbers).
-        unit: the scenario's unit, for messages and docs.
-        positive: must be > 0.
-        minimum / maximum: bounds (inclusive).
-        choices: gives the valid values (known only at run time: the registry's planners).
-        check: one more rule: returns a message when the value breaks it.
-        why: the reason for the bounds, said with a value outside them.
     """
 
     path: str
-    kind: Any
-    unit: str = ""
-    positive: bool = False
-    minimum: float | None = None
-    maximum: float | None = None
-    choices: Callable[[], tuple[str, ...]] | None = None
-    check: Callable[[Any], str | None] | None = None
-    why: str = ""
-
-    def from_scenario(self, value: Any) -> Any:
-        """Field value of a scenario value (lists become tuples: the options are frozen)."""
-        return tuple(float(x) for x in value) if isinstance(value, list) else value
 
 
-def _zeta(value: tuple[float, ...]) -> str | None:
-    ok = all(z >= 0 for z in value) and any(z > 0 for z in value[2:])
-    return None if ok else "weights must be ≥ 0 with ζ3 or ζ4 > 0"
-
-
-def _negative(value: float) -> str | None:
-    return None if value < 0 else f"must be < 0 (a damping gain), got {value}"
-
-
-_ONE_VERTEX = "a tree of one vertex is only its root"
-
-#: every ``[planner]`` key: the field it sets, its unit and its checks
-PLANNER_KEYS: dict[str, PlannerKey] = {
-    "algorithm": PlannerKey("algorithm", str, choices=planner_names),
-    "n_vertices": PlannerKey("tree.n_vertices", int, minimum=2, why=_ONE_VERTEX),
-    "k_bi": PlannerKey("tree.k_bi", int, minimum=0),
-    "batch_size": PlannerKey("tree.batch_size", int, positive=True),
-    "seed": PlannerKey("tree.seed", int, minimum=0),
-    "max_iterations_factor": PlannerKey("tree.max_iterations_factor", int, positive=True),
-    "k_rk": PlannerKey("system.k_rk", int, positive=True, maximum=MAX_K_RK),
-    "t_rk": PlannerKey("system.t_rk_s", float, "s", positive=True),
-    "u_rrt": PlannerKey("system.u_rrt_nm", float, "N·m", positive=True),
-    "g_rrt": PlannerKey("system.g_rrt", float, "N·m·s/rad", check=_negative),
-    "zeta": PlannerKey("system.zeta", "weights", check=_zeta),
-    "attitude_range_deg": PlannerKey("system.attitude_range_deg", float, "deg", positive=True,
-                                     maximum=180.0),
-    "joint_rate_range": PlannerKey("system.joint_rate_range", float, "rad/s", positive=True),
-    "omega_range": PlannerKey("system.omega_range", float, "rad/s", positive=True),
-    "control_subset": PlannerKey("system.control_subset", int, minimum=0),
-    "collision": PlannerKey("collision.method", str),
-    "h_rrt": PlannerKey("collision.h_rrt", int, positive=True),
-    "self_collision": PlannerKey("collision.self_collision", bool),
-    "clearance": PlannerKey("collision.margin_m", float, "m", minimum=0.0),
-    "smoothing_window": PlannerKey("smoothing_window", int, positive=True),
-    "exact_arrival": PlannerKey("exact_arrival", bool),
-    "rrt_n_vertices": PlannerKey("rrt_n_vertices", int, minimum=2, why=_ONE_VERTEX),
-}
+#: every ``[planner]`` key and the field it sets (the field holds its unit and its checks)
+PLANNER_KEYS: dict[str, PlannerKey] = {key: PlannerKey(path) for key, path in (
+    ("algorithm", "algorithm"),
+    ("n_vertices", "tree.n_vertices"),
+    ("k_bi", "tree.k_bi"),
+    ("batch_size", "tree.batch_size"),
+    ("seed", "tree.seed"),
+    ("max_iterations_factor", "tree.max_iterations_factor"),
+    ("k_rk", "system.k_rk"),
+    ("t_rk", "system.t_rk_s"),
+    ("u_rrt", "system.u_rrt_nm"),
+    ("g_rrt", "system.g_rrt"),
+    ("zeta", "system.zeta"),
+    ("attitude_range_deg", "system.attitude_range_deg"),
+    ("joint_rate_range", "system.joint_rate_range"),
+    ("omega_range", "system.omega_range"),
+    ("control_subset", "system.control_subset"),
+    ("collision", "collision.method"),
+    ("h_rrt", "collision.h_rrt"),
+    ("self_collision", "collision.self_collision"),
+    ("clearance", "collision.margin_m"),
+    ("smoothing_window", "smoothing_window"),
+    ("exact_arrival", "exact_arrival"),
+    ("rrt_n_vertices", "rrt_n_vertices"),
+)}
 
 #: fields of the nested options that are not scenario keys (set by the code, not the user)
 INTERNAL_FIELDS = ("collision.base_vs_obstacles", "collision.convex_hulls")
