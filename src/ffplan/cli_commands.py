@@ -78,6 +78,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """``ffplan replay``: Meshcat live on 127.0.0.1, or a static HTML page with ``--html``."""
     import webbrowser
 
+    from ffplan.run.owned import check_replaceable, write_atomic
     from ffplan.viz.replay import replay_html, serve_replay
     from ffplan.viz.scene import ReplayOptions
 
@@ -85,15 +86,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if args.html is None:
         serve_replay(args.outdir, options, open_browser=args.open)
         return EXIT_OK
-    page = replay_html(args.outdir, options)
     html = args.outdir / "replay.html" if args.html == Path() else args.html
-    tmp = html.with_name(f".{html.name}.tmp")
-    try:
-        tmp.write_text(page, encoding="utf-8")
-        tmp.replace(html)
-    except OSError as err:
-        tmp.unlink(missing_ok=True)
-        return fail(f"cannot write {html}: {err.strerror or err}")
+    check_replaceable(html)  # a link or a folder is refused before the page is built
+    write_atomic(html, replay_html(args.outdir, options).encode("utf-8"))
     print(html)
     if args.open:
         webbrowser.open(html.resolve().as_uri(), new=2)
@@ -103,6 +98,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_figures(args: argparse.Namespace) -> int:
     """``ffplan figures``: the paper's figures of a run as PNG files in OUTDIR/figures/."""
     from ffplan.viz.figures import figure_numbers, paper_figures
+    from ffplan.viz.plotting import write_pngs
     from ffplan.viz.run_data import load_run_data
 
     try:
@@ -116,15 +112,6 @@ def cmd_figures(args: argparse.Namespace) -> int:
             return fail(f"--compare {other.outdir}: a {other.chaser.base} run with "
                          f"{other.n_joints} joints cannot be overlaid on {args.outdir} "
                          f"({run.chaser.base}, {run.n_joints} joints)")
-    figures = paper_figures(run, compare, numbers)
-    outdir = args.outdir / "figures"
-    try:
-        outdir.mkdir(exist_ok=True)
-        for name, fig in figures.items():
-            tmp = outdir / f".{name}.png.tmp"
-            fig.savefig(tmp, format="png")
-            tmp.replace(outdir / f"{name}.png")
-            print(outdir / f"{name}.png")
-    except OSError as err:
-        return fail(f"cannot write the figures into {outdir}: {err.strerror or err}")
+    for path in write_pngs(paper_figures(run, compare, numbers), args.outdir / "figures"):
+        print(path)
     return EXIT_OK

@@ -16,6 +16,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ffplan.viz.plotting import write_pngs
+
 _COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
 _EE, _ATT = "final_end_effector_error_m", "final_base_attitude_error_deg"
 _UEE, _UATT = "uncorrected_end_effector_error_m", "uncorrected_base_attitude_error_deg"
@@ -78,9 +80,10 @@ def write_campaign_figures(points: Sequence[Point], outdir: Path) -> list[Path]:
             (``final_end_effector_error_m``, ``final_base_attitude_error_deg``; optionally the
             ``uncorrected_…`` ones).
         outdir: folder for the PNG files (created).
+
+    Raises:
+        OutputError: the folder or a file is a link or not what it should be, or unwritable.
     """
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
     groups = _groups(points)
 
     fig = _figure()
@@ -92,8 +95,7 @@ def write_campaign_figures(points: Sequence[Point], outdir: Path) -> list[Path]:
     right.set_xlabel("end-effector position error (m)")
     right.set_ylabel("chaser satellite orientation error (°)")
     right.legend(fontsize="small")
-    fig14 = outdir / "fig14.png"
-    fig.savefig(fig14)
+    fig14 = fig
 
     fig = _figure()
     left, right = fig.subplots(1, 2)
@@ -104,6 +106,4 @@ def write_campaign_figures(points: Sequence[Point], outdir: Path) -> list[Path]:
     right.set_xlabel("d_AB (eq. 21)")
     right.set_ylabel("chaser satellite orientation error (°)")
     right.legend(fontsize="small")
-    fig15 = outdir / "fig15.png"
-    fig.savefig(fig15)
-    return [fig14, fig15]
+    return write_pngs({"fig14": fig14, "fig15": fig}, Path(outdir))

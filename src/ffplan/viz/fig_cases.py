@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 from ffplan.errors import FfplanError
 from ffplan.robot.chaser import ChaserModel, load_chaser
 from ffplan.viz.fig_motion import end_effector_figure, joints_figure, path_attitude_figure
+from ffplan.viz.plotting import write_pngs
 from ffplan.viz.run_data import RunData, load_run_data
 
 #: file stems of the three figures
@@ -136,14 +137,6 @@ def write_case_figures(run_dirs: Sequence[Path], outdir: Path) -> list[Path]:
     """Write Figs. 16–18 of run directories as ``outdir/fig16_joints.png`` etc.; their paths.
 
     Raises:
-        OutputError: a run directory cannot be read.
+        OutputError: a run directory cannot be read, or a PNG not written (``write_pngs``).
     """
-    figs = mass_case_figures([load_run_data(d) for d in run_dirs])
-    outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for stem, fig in figs.items():
-        path = outdir / f"{stem}.png"
-        fig.savefig(path)
-        paths.append(path)
-    return paths
+    return write_pngs(mass_case_figures([load_run_data(d) for d in run_dirs]), Path(outdir))

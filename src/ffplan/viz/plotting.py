@@ -1,8 +1,9 @@
-"""Shared matplotlib pieces of the figures: Agg figures, obstacle outlines, markers."""
+"""Shared matplotlib pieces of the figures: Agg figures, PNG files, obstacle outlines, markers."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -13,6 +14,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from ffplan._types import FloatArray
 from ffplan.collision.obstacles import Obstacle
+from ffplan.run.owned import real_dir, write_atomic
 
 TREE_COLORS = {"A": "#1f77b4", "B": "#ff7f0e"}
 PATH_COLOR = "#2ca02c"
@@ -29,6 +31,22 @@ def new_figure(width_in: float = 10.0, height_in: float = 4.0) -> Figure:
     fig = Figure(figsize=(width_in, height_in), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
+
+
+def write_pngs(figures: Mapping[str, Figure], folder: Path) -> list[Path]:
+    """Write ``folder/<stem>.png`` for every figure (folder made if missing); their paths.
+
+    Each file is written atomically and never through a link (``ffplan.run.owned``).
+
+    Raises:
+        OutputError: the folder or a file is a link or not what it should be, or unwritable.
+    """
+    real_dir(Path(folder), create=True)
+    paths = []
+    for stem, fig in figures.items():
+        paths.append(write_atomic(Path(folder) / f"{stem}.png",
+                                  lambda fh, fig=fig: fig.savefig(fh, format="png")))
+    return paths
 
 
 def obstacle_outline(ob: Obstacle, axes: tuple[int, int] = (0, 1)) -> FloatArray | None:
