@@ -16,6 +16,7 @@ import pytest
 from ffplan.campaign.report import write_reports
 from ffplan.campaign.spec import load_campaign
 from ffplan.campaign.store import CampaignStore
+from ffplan.run.owned import write_marker
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "models" / "scenarios" / "paper_planar.toml"
@@ -174,8 +175,9 @@ def test_ompl_log_parses_with_ompls_converter(campaign, tmp_path):
 
 def test_stale_temporaries_are_removed_and_changed_scenarios_refused(campaign, tmp_path):
     spec, store = campaign
-    stale = store.runs_dir / ".birrt-seed001.abc"
+    stale = store.runs_dir / ".ffplan-run-4206549-birrt-seed001-abc"  # pid above pid_max: gone
     stale.mkdir()
+    write_marker(stale)
     store.prepare(spec)
     assert not stale.exists()
     other = tmp_path / "c2.toml"

@@ -23,6 +23,7 @@ from typing import Any
 
 from ffplan.campaign.results import RunRecord
 from ffplan.campaign.spec import CampaignSpec
+from ffplan.run.owned import write_atomic
 
 # (property name, type, summary getter); names use letters, digits, spaces and underscores only
 # because the converter turns them into SQL column names
@@ -119,7 +120,4 @@ def write_ompl_log(spec: CampaignSpec, records: list[RunRecord], path: Path) -> 
     """Write the log file (atomically) and return its path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(ompl_log_text(spec, records))
-    os.replace(tmp, path)
-    return path
+    return write_atomic(path, ompl_log_text(spec, records).encode())

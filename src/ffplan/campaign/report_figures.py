@@ -87,15 +87,14 @@ def write_report_figures(spec: CampaignSpec, store: CampaignStore,
         from ffplan.viz.campaign_figures import write_campaign_figures
         from ffplan.viz.fig_cases import write_case_figures
         from ffplan.viz.planner_figures import planner_figure
+        from ffplan.viz.plotting import write_pngs
     except ImportError as err:
         return [FigureSet(planners.title, [], planners.note, table=planners.table),
                 FigureSet("Figures", [], f"Figures skipped: {err} (pip install 'ffplan[viz]').")]
     outdir = store.root / "figures"
-    outdir.mkdir(parents=True, exist_ok=True)
     sets = [planners]
     if configs:
-        planner_figure(configs).savefig(outdir / "planners.png")
-        planners.paths.append(outdir / "planners.png")
+        planners.paths.extend(write_pngs({"planners": planner_figure(configs)}, outdir))
     points = figure_points(records)
     if points:
         sets.append(FigureSet("Figs 14–15", write_campaign_figures(points, outdir),

@@ -16,6 +16,8 @@ Grid and override keys name scenario entries: a ``[planner]`` key (``n_vertices`
 give), one of the ``[robot]`` mass keys (``base_mass_scale``, ``base_mass``,
 ``base_inertia``), or any ``section.key`` (``tolerance.end_effector``, ``trajectory.duration``).
 Every run's scenario is validated when the campaign is loaded, so a bad value fails at once.
+A campaign holds at most ``MAX_RUNS`` runs (planners × seeds × grid points); more is refused,
+naming the key with the most values, before any run is built.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +38,8 @@ from ffplan.scenario import SCENARIO_KEYS, Scenario, parse_scenario, planner_nam
 _TOP_KEYS = {"scenario", "planners", "seeds", "grid", "overrides", "name", "description"}
 _ROBOT_KEYS = ("base_mass_scale", "base_mass", "base_inertia")
 _RUN_PLANNER_KEYS = ("algorithm", "seed")
+#: runs in one campaign at most (table4, the largest of the paper's, has 88)
+MAX_RUNS = 10_000
 
 
 @dataclass(frozen=True)
@@ -171,6 +176,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     name = data.get("name", p.stem)
     if not isinstance(name, str):
         raise ScenarioError(f"{p}: name: expected a string")
+    _check_size(p, planners, seeds, grid)
     spec = CampaignSpec(p.resolve(), name, scenario_path, planners, seeds, grid,
                         dict(overrides))
     spec.runs.extend(_runs(p, spec, base_raw))
@@ -246,12 +252,27 @@ def _runs(p: Path, spec: CampaignSpec, base_raw: dict[str, Any]) -> list[RunSpec
     return runs
 
 
+def _check_size(p: Path, planners: list[str], seeds: list[int],
+                grid: dict[str, list[Any]]) -> None:
+    """Refuse more than ``MAX_RUNS`` runs, naming the key with the most values."""
+    sizes = {"planners": len(planners), "seeds": len(seeds)} | {
+        f"[grid] {k}": len(v) for k, v in grid.items()}
+    total = math.prod(sizes.values())
+    if total > MAX_RUNS:
+        key = max(sizes, key=lambda k: sizes[k])
+        shown = " × ".join(f"{n} ({k})" for k, n in sizes.items())
+        raise ScenarioError(f"{p}: {key}: {shown} = {total} runs; a campaign holds at most "
+                            f"{MAX_RUNS}")
+
+
 def _seeds(value: Any, p: Path) -> list[int]:
     if isinstance(value, bool):
         raise ScenarioError(f"{p}: seeds: expected a count or a list of integers")
     if isinstance(value, int):
-        if value < 1:
-            raise ScenarioError(f"{p}: seeds: the count must be ≥ 1, got {value}")
+        if not 1 <= value <= MAX_RUNS:
+            got = str(value) if abs(value) < 10**12 else "a count beyond ±10^12"
+            raise ScenarioError(f"{p}: seeds: the count must be between 1 and {MAX_RUNS} (the "
+                                f"runs of one campaign at most), got {got}")
         return list(range(1, value + 1))
     if (isinstance(value, list) and value
             and all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in value)):

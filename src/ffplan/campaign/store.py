@@ -1,13 +1,19 @@
 """The campaign directory: DIR/runs/<run-id>/ (normal run directories), the manifest, errors.
 
-A run is finished exactly when DIR/runs/<run-id>/summary.json is an ffplan summary (a JSON
-object with the ffplan version). Runs are installed atomically: written into a hidden temporary
-sibling, then renamed into place, so a campaign killed at any moment leaves finished runs and
-at most some hidden temporary folders (removed on the next start). A run directory whose
-summary.json is not a summary (truncated, edited, ``[]``) is moved to DIR/corrupt/ on the next
-start, said so, and planned again. DIR/campaign.json maps every run ever planned here to the
-fingerprint of its resolved scenario, so a rerun with a changed scenario refuses to mix old and
-new results. DIR/.lock keeps a second campaign from running in the same DIR at the same time.
+DIR is a campaign directory exactly when it holds ffplan's campaign record DIR/campaign.json;
+anything else that is not empty (a folder with ``runs/`` and a user's report.html, say) is
+refused before anything is written. A run is finished exactly when
+DIR/runs/<run-id>/summary.json is an ffplan summary (a JSON object with the ffplan version).
+Runs are installed atomically: written into a marked temporary folder
+``DIR/runs/.ffplan-run-<pid>-<run-id>-*`` (``ffplan.run.owned``), then renamed into place, so a
+campaign killed at any moment leaves finished runs and at most some marked temporary folders
+(removed on the next start; other dot-folders under DIR/runs/ are never touched). A run
+directory that is not a finished run (a summary.json truncated, edited, ``[]``, or none) is
+moved to DIR/corrupt/ on the next start, said so, and planned again. DIR/campaign.json maps
+every run ever planned here to the fingerprint of its resolved scenario, so a rerun with a
+changed scenario refuses to mix old and new results. DIR/.lock keeps a second campaign from
+running in the same DIR at the same time. Nothing is written through a link: the lock, the
+reports and the folders ffplan writes into must not be links (refused, naming the path).
 """
 
 from __future__ import annotations
@@ -17,19 +23,30 @@ import fcntl
 import json
 import os
 import shutil
-import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from ffplan.campaign.spec import CampaignSpec
 from ffplan.errors import OutputError, ScenarioError
-from ffplan.run.outdir import honour_umask, is_run_directory
+from ffplan.run.outdir import is_run_directory
+from ffplan.run.owned import (
+    check_replaceable,
+    drop_marker,
+    make_owned_dir,
+    real_dir,
+    remove_stale,
+    write_atomic,
+)
 from ffplan.run.summary import RunSummary
+from ffplan.versions import versions
 
 MANIFEST = "campaign.json"
 LOCK = ".lock"
+#: the files a start rewrites in DIR (checked before anything is planned)
+REPORT_FILES = (MANIFEST, "results.csv", "report.md", "report.html")
+_TMP_PREFIX = ".ffplan-run-"
 
 
 class CampaignStore:
@@ -55,9 +72,11 @@ class CampaignStore:
             OutputError: another campaign holds it, or DIR cannot be created.
         """
         created = not self.root.exists()
+        if not created:
+            self.check_campaign_dir()
         try:
             self.root.mkdir(parents=True, exist_ok=True)
-            fh = open(self.root / LOCK, "a+", encoding="utf-8")
+            fh = self._open_lock()
         except OSError as err:
             raise OutputError(f"cannot create the campaign directory {self.root}: "
                               f"{err.strerror or err}") from err
@@ -79,25 +98,54 @@ class CampaignStore:
                 shutil.rmtree(self.root, ignore_errors=True)  # nothing came of it: no DIR
             fh.close()  # releases the lock
 
+    def _open_lock(self) -> IO[str]:
+        """DIR/.lock opened for reading and writing, never through a link."""
+        path = self.root / LOCK
+        check_replaceable(path)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o666)
+        return os.fdopen(fd, "r+", encoding="utf-8")
+
+    def is_campaign_dir(self) -> bool:
+        """Whether DIR holds ffplan's campaign record (campaign.json with its runs)."""
+        try:
+            check_replaceable(self.root / MANIFEST)
+            data = json.loads((self.root / MANIFEST).read_text(encoding="utf-8"))
+        except (OSError, ValueError, OutputError):
+            return False
+        return (isinstance(data, dict) and isinstance(data.get("runs"), dict)
+                and isinstance(data.get("campaign_file"), str))
+
+    def check_campaign_dir(self) -> None:
+        """Refuse a DIR that is neither missing, empty, nor an ffplan campaign directory.
+
+        Raises:
+            OutputError: naming DIR (or the entry of it that ffplan cannot replace).
+        """
+        try:
+            entries = set(os.listdir(self.root)) - {LOCK} if self.root.is_dir() else set()
+        except OSError as err:
+            raise OutputError(f"campaign output {self.root}: {err.strerror or err}") from err
+        if entries and not self.is_campaign_dir():
+            raise OutputError(f"{self.root} exists, is not empty and is not an ffplan campaign "
+                              f"directory (no {MANIFEST} written by ffplan campaign); give a "
+                              "new or empty directory")
+        for name in REPORT_FILES:
+            check_replaceable(self.root / name)
+        for folder in (self.runs_dir, self.errors_dir, self.corrupt_dir, self.root / "figures"):
+            if os.path.lexists(folder):
+                real_dir(folder)
+
     def prepare(self, spec: CampaignSpec) -> list[str]:
-        """Create the folders, drop stale temporaries, set corrupt runs aside, check the manifest.
+        """Check DIR, write the manifest, drop stale temporaries, set unfinished runs aside.
 
         Returns:
             One message per run directory that was set aside to be planned again.
 
         Raises:
             ScenarioError: a finished run in DIR was planned from a different scenario.
-            OutputError: DIR holds something that is not a campaign.
+            OutputError: DIR holds something that is not a campaign, or a link.
         """
-        entries = [p.name for p in self.root.iterdir()] if self.root.is_dir() else []
-        if set(entries) - {LOCK} and not (
-            (self.root / MANIFEST).is_file() or self.runs_dir.is_dir()
-        ):
-            raise OutputError(f"{self.root} exists, is not empty and is not a campaign directory")
-        self.runs_dir.mkdir(parents=True, exist_ok=True)
-        for stale in self.runs_dir.glob(".*"):
-            shutil.rmtree(stale, ignore_errors=True)
-        notes = self._set_aside_corrupt(spec)
+        self.check_campaign_dir()
         manifest = self.read_manifest()
         known: dict[str, str] = manifest.get("runs", {})
         for run in spec.runs:
@@ -108,25 +156,36 @@ class CampaignStore:
                     f"(the scenario or [overrides] changed); use another output directory")
             known[run.run_id] = run.fingerprint
         manifest.update({"name": spec.name, "campaign_file": str(spec.path),
-                         "scenario": str(spec.scenario_path), "runs": known})
-        self._write_json(self.root / MANIFEST, manifest)
-        return notes
+                         "scenario": str(spec.scenario_path), "runs": known,
+                         "ffplan": versions()["ffplan"]})
+        self.root.mkdir(parents=True, exist_ok=True)
+        self.write_text(MANIFEST, json.dumps(manifest, indent=2) + "\n")
+        real_dir(self.runs_dir, create=True)
+        remove_stale(self.runs_dir, _TMP_PREFIX)
+        return self._set_aside_unfinished(spec)
 
-    def _set_aside_corrupt(self, spec: CampaignSpec) -> list[str]:
-        """Move run directories whose summary.json is not a summary to DIR/corrupt/."""
+    def _set_aside_unfinished(self, spec: CampaignSpec) -> list[str]:
+        """Move what is in the place of a run but not a finished run to DIR/corrupt/."""
         notes = []
         for run in spec.runs:
             path = self.run_dir(run.run_id)
-            if not path.exists() or self.is_finished(run.run_id):
+            if not os.path.lexists(path) or self.is_finished(run.run_id):
                 continue
-            if not (path / "summary.json").exists():
-                continue  # an incomplete directory from elsewhere: install() replaces it
-            self.corrupt_dir.mkdir(exist_ok=True)
-            aside = self.corrupt_dir / f"{run.run_id}-{time.strftime('%Y%m%d-%H%M%S')}"
-            path.rename(aside)
-            notes.append(f"run {run.run_id}: summary.json is not an ffplan summary (truncated "
-                         f"or edited); moved to {aside} and planned again")
+            aside = self._set_aside(path)
+            why = ("summary.json is not an ffplan summary (truncated or edited)"
+                   if os.path.lexists(aside / "summary.json") else "not a finished run")
+            notes.append(f"run {run.run_id}: {why}; moved to {aside} and planned again")
         return notes
+
+    def _set_aside(self, path: Path) -> Path:
+        """Move ``path`` to DIR/corrupt/<name>-<time>[-k] (nothing of it is removed)."""
+        real_dir(self.corrupt_dir, create=True)
+        stem = f"{path.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+        aside, k = self.corrupt_dir / stem, 1
+        while os.path.lexists(aside):
+            aside, k = self.corrupt_dir / f"{stem}-{k}", k + 1
+        path.rename(aside)
+        return aside
 
     def read_manifest(self) -> dict[str, Any]:
         """DIR/campaign.json, or an empty dict."""
@@ -171,23 +230,24 @@ class CampaignStore:
         dest = self.run_dir(run_id)
         if self.is_finished(run_id):
             return dest
-        tmp = Path(tempfile.mkdtemp(prefix=f".{run_id}.", dir=self.runs_dir))
+        tmp = make_owned_dir(real_dir(self.runs_dir, create=True), _TMP_PREFIX, f"{run_id}-")
         try:
-            honour_umask(tmp)
             for rel, content in files.items():
                 target = tmp / rel
                 target.parent.mkdir(parents=True, exist_ok=True)
-                with open(target, "wb") as fh:
+                with open(target, "xb") as fh:
                     fh.write(content)
                     fh.flush()
                     os.fsync(fh.fileno())
-            if dest.exists():  # an incomplete directory from elsewhere: replace it
-                shutil.rmtree(dest)
+            if os.path.lexists(dest):  # something else came in its place meanwhile
+                self._set_aside(dest)
             tmp.rename(dest)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
-        self.error_path(run_id).unlink(missing_ok=True)
+        drop_marker(dest)
+        with contextlib.suppress(FileNotFoundError, NotADirectoryError):
+            os.unlink(self.error_path(run_id))
         return dest
 
     def error_path(self, run_id: str) -> Path:
@@ -196,8 +256,8 @@ class CampaignStore:
 
     def record_error(self, run_id: str, message: str) -> None:
         """Keep the message of a failed run (it is retried on the next start)."""
-        self.errors_dir.mkdir(parents=True, exist_ok=True)
-        self.error_path(run_id).write_text(message.rstrip() + "\n")
+        real_dir(self.errors_dir, create=True)
+        write_atomic(self.error_path(run_id), (message.rstrip() + "\n").encode())
 
     def errors(self) -> dict[str, str]:
         """Messages of failed runs that have not succeeded since."""
@@ -206,16 +266,10 @@ class CampaignStore:
         return {p.stem: p.read_text().strip() for p in sorted(self.errors_dir.glob("*.txt"))
                 if not self.is_finished(p.stem)}
 
-    @staticmethod
-    def _write_json(path: Path, data: dict[str, Any]) -> None:
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(json.dumps(data, indent=2) + "\n")
-        os.replace(tmp, path)
-
     def write_text(self, name: str, text: str) -> Path:
-        """Write a report file atomically."""
-        path = self.root / name
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
-        return path
+        """Write a file of DIR atomically, never through a link.
+
+        Raises:
+            OutputError: DIR/name is a link or not a regular file, or cannot be written.
+        """
+        return write_atomic(self.root / name, text.encode())

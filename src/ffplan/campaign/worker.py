@@ -5,10 +5,12 @@ temporary folder and sends the files back as bytes, so the client alone writes i
 campaign directory (a Dask worker need not share its filesystem). Every failure comes back as
 a message, never as an exception that would stop the other runs.
 
-The private folder (``ffplan-<pid>-<run-id>-*`` in the temporary directory) is removed when the
-run ends, when a local worker is terminated (SIGTERM, as on Ctrl-C) and when the client it
-serves is gone; a worker killed outright leaves it, and the next run on that machine removes
-the folders of processes that no longer exist.
+The private folder (``ffplan-<pid>-<run-id>-*`` in the temporary directory, holding ffplan's
+marker file, ``ffplan.run.owned``) is removed when the run ends, when a local worker is
+terminated (SIGTERM, as on Ctrl-C) and when the client it serves is gone; a worker killed
+outright leaves it, and the next run on that machine removes the marked folders of processes
+that no longer exist. A folder without the marker (``/tmp/ffplan-20250101-notes``) is never
+touched, whatever its name.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ffplan.campaign.spec import RunSpec
+from ffplan.run.owned import make_owned_dir, remove_stale
 from ffplan.run.summary import RunSummary
 
 _PREFIX = "ffplan-"
@@ -75,7 +78,7 @@ def execute_run(task: RunTask) -> RunPayload:
     t0 = time.perf_counter()
     spec = task.spec
     remove_stale_folders()
-    tmp = Path(tempfile.mkdtemp(prefix=f"{_PREFIX}{os.getpid()}-{spec.run_id}-"))
+    tmp = make_owned_dir(Path(tempfile.gettempdir()), _PREFIX, tag=f"{spec.run_id}-")
     _current_tmp.append(tmp)
     try:
         scenario = spec.scenario()
@@ -98,17 +101,8 @@ def execute_run(task: RunTask) -> RunPayload:
 
 
 def remove_stale_folders() -> None:
-    """Remove the private folders of runs whose process no longer exists."""
-    for folder in Path(tempfile.gettempdir()).glob(f"{_PREFIX}*-*"):
-        pid = folder.name[len(_PREFIX):].split("-", 1)[0]
-        if not pid.isdigit() or int(pid) == os.getpid() or not folder.is_dir():
-            continue
-        try:
-            os.kill(int(pid), 0)
-        except ProcessLookupError:
-            shutil.rmtree(folder, ignore_errors=True)
-        except PermissionError:  # another user's process
-            continue
+    """Remove the marked private folders of runs whose process no longer exists."""
+    remove_stale(Path(tempfile.gettempdir()), _PREFIX)
 
 
 def _remove_current() -> None:
