@@ -3,6 +3,16 @@
     python benchmarks/suite.py                       # models/scenarios/suite/*.toml, 5 seeds
     python benchmarks/suite.py --seeds 2 --planners optimize
     python benchmarks/suite.py models/scenarios/paper_planar.toml --seeds 5
+    python benchmarks/suite.py --planners optimize --clearance 0.02      # a 2 cm keep-out
+    python benchmarks/suite.py --planners optimize --desired-clearance 0.05
+
+``--clearance C`` sets ``[planner] clearance`` (the hard distance from every obstacle) to C,
+a mission-like keep-out around the target's panels and bodies; an obstacle that the start or
+the goal pose is already closer to than C (the grasp fixture) keeps its own ``clearance``: half
+of that distance, rounded down to the millimetre. ``--desired-clearance D`` sets the soft
+``[planner] desired_clearance``. The table reports the smallest obstacle distance of the
+continuous verdict (``summary.json`` ``clearance``) and the joint motion (sum over the rows of
+the joint steps' 2-norm, rad).
 
 Each run is planned in this process (``ffplan.run.plan.plan``), written as a run directory and
 checked by ``ffplan verify``'s replay of trajectory.csv (no forward simulation: that is the
@@ -24,10 +34,40 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> dict[str, Any]:
+def keep_out(sc: Any, clearance: float) -> Any:
+    """The scenario with a hard clearance C from every obstacle but the grasp fixture."""
+    import dataclasses
+
+    from ffplan.scenario.problem import load_problem
+
+    problem = load_problem(sc, n_threads=1)
+    scene, chaser, kind = problem.scene, problem.chaser, problem.chaser.kind
+    near = np.full(len(sc.obstacles), np.inf)
+    for theta, att in ((problem.start_joints, problem.start_att),
+                       (problem.goal_joints, problem.goal_att)):
+        q = kind.configuration(chaser.model, theta, kind.element(att), problem.r_cm)
+        for k, (_, _, d, _, _) in enumerate(scene.pair_distances(q)):
+            j = scene.pair_obstacle[k]
+            if j >= 0:
+                near[j] = min(near[j], d)
+    obstacles = [ob if near[j] >= clearance else dataclasses.replace(
+        ob, clearance_m=float(np.floor(500.0 * near[j]) / 1000.0))
+        for j, ob in enumerate(sc.obstacles)]
+    return dataclasses.replace(sc, obstacles=obstacles)
+
+
+def joint_motion(theta: Any) -> float:
+    """Sum over the rows of the joint steps' 2-norm (rad)."""
+    return float(np.sum(np.linalg.norm(np.diff(np.asarray(theta), axis=0), axis=1)))
+
+
+def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
+            clearance: float | None = None, desired: float | None = None) -> dict[str, Any]:
     from ffplan.errors import FfplanError
     from ffplan.run.plan import plan
     from ffplan.run.rundir import write_run
@@ -38,7 +78,10 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> 
     row: dict[str, Any] = {"task": scenario.stem, "planner": planner, "seed": seed}
     try:
         sc = load_scenario(scenario).with_overrides(algorithm=planner, seed=seed,
-                                                    n_vertices=n_vertices)
+                                                    n_vertices=n_vertices, clearance=clearance,
+                                                    desired_clearance=desired)
+        if clearance is not None:
+            sc = keep_out(sc, clearance)
         out = plan(sc)
         with tempfile.TemporaryDirectory() as tmp:
             run = write_run(out, Path(tmp) / "run")
@@ -63,6 +106,11 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None) -> 
         min_clearance_m=steering.get("min_clearance_m"),
         largest_joint_deviation_rad=steering.get("largest_joint_deviation_rad"),
         seed_path=steering.get("seed"),
+        min_obstacle_distance_m=(s.clearance or {}).get("min_obstacle_distance_m"),
+        min_self_distance_m=((s.clearance or {}).get("self") or {}).get("min_distance_m"),
+        fixtures={o["name"]: o["clearance_m"] for o in (s.clearance or {}).get("obstacles", [])
+                  if clearance is not None and o["clearance_m"] < clearance},
+        joint_motion_rad=joint_motion(out.trajectory.theta),
     )
     return row
 
@@ -95,15 +143,27 @@ def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "largest_joint_deviation_rad": max((r["largest_joint_deviation_rad"] for r in ok
                                                 if r.get("largest_joint_deviation_rad")
                                                 is not None), default=None),
+            "median_min_obstacle_distance_m": _median([r.get("min_obstacle_distance_m")
+                                                       for r in ok]),
+            "min_self_distance_m": min((r["min_self_distance_m"] for r in ok
+                                        if r.get("min_self_distance_m") is not None),
+                                       default=None),
+            "median_joint_motion_rad": _median([r.get("joint_motion_rad") for r in ok]),
         })
     return out
+
+
+def _median(values: list[Any]) -> float | None:
+    vals = [v for v in values if v is not None]
+    return statistics.median(vals) if vals else None
 
 
 def print_table(summary: list[dict[str, Any]]) -> None:
     print("| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
           "median plan (s) | worst ee error (m) | worst attitude error (°) | min clearance (m) | "
-          "largest joint deviation (rad) |")
-    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "largest joint deviation (rad) | median min obstacle distance (m) | "
+          "min self distance (m) | median joint motion (rad) |")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for g in summary:
         print(f"| {g['task']} | {_fmt(g['gap_deg'], '.2f')} | {g['planner']} | "
               f"{g['successes']}/{g['runs']} | {_fmt(g['median_time_s'], '.2f')} | "
@@ -111,11 +171,19 @@ def print_table(summary: list[dict[str, Any]]) -> None:
               f"{_fmt(g['worst_ee_error_m'], '.1e')} | "
               f"{_fmt(g['worst_attitude_error_deg'], '.1e')} | "
               f"{_fmt(g['min_clearance_m'], '.4f')} | "
-              f"{_fmt(g['largest_joint_deviation_rad'], '.2f')} |")
+              f"{_fmt(g['largest_joint_deviation_rad'], '.2f')} | "
+              f"{_fmt(g['median_min_obstacle_distance_m'], '.4f')} | "
+              f"{_fmt(g['min_self_distance_m'], '.4f')} | "
+              f"{_fmt(g['median_joint_motion_rad'], '.2f')} |")
     runs = sum(g["runs"] for g in summary if g["planner"] == "optimize")
     ok = sum(g["successes"] for g in summary if g["planner"] == "optimize")
     if runs:
         print(f"\noptimize: {ok}/{runs} task × seed runs succeed ({100 * ok / runs:.0f} %)")
+        times = [g["median_time_s"] for g in summary if g["planner"] == "optimize"
+                 and g["median_time_s"] is not None]
+        if times:
+            print(f"median of the task medians {statistics.median(times):.2f} s, worst "
+                  f"{max(g['worst_time_s'] or 0.0 for g in summary):.2f} s")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,6 +194,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planners", nargs="+", default=["optimize", "birrt"])
     ap.add_argument("--n-vertices", type=int, default=None,
                     help="birrt vertices per tree (default: the scenario's)")
+    ap.add_argument("--clearance", type=float, default=None,
+                    help="[planner] clearance for every obstacle but the grasp fixture (m)")
+    ap.add_argument("--desired-clearance", type=float, default=None,
+                    help="[planner] desired_clearance (m)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "suite.json")
     args = ap.parse_args(argv)
     files = args.scenarios or sorted((ROOT / "models" / "scenarios" / "suite").glob("*.toml"))
@@ -136,7 +208,8 @@ def main(argv: list[str] | None = None) -> int:
     for f in files:
         for planner in args.planners:
             for seed in range(1, args.seeds + 1):
-                r = run_one(f, planner, seed, args.n_vertices if planner != "optimize" else None)
+                r = run_one(f, planner, seed, args.n_vertices if planner != "optimize" else None,
+                            args.clearance, args.desired_clearance)
                 rows.append(r)
                 print(f"  {r['task']:<28} {planner:<9} seed {seed}: "
                       f"{'ok ' if r['success'] else 'FAIL'} {r['time_s']:6.2f} s "

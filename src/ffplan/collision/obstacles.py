@@ -40,6 +40,8 @@ class Obstacle:
             their extent (m) across the plane, as prisms. A sphere becomes a disc of this
             height (boxes and cylinders carry it in ``size`` and ``length``). None: a 3D
             obstacle.
+        clearance_m: this obstacle's own hard clearance (m; ``[[obstacles]] clearance``), or
+            None for the planner's ``clearance``.
     """
 
     shape: str
@@ -52,6 +54,7 @@ class Obstacle:
     scale: FloatArray | None = None
     name: str = "obstacle"
     prism_height_m: float | None = None
+    clearance_m: float | None = None
 
     @property
     def rotation(self) -> FloatArray:

@@ -45,10 +45,11 @@ class CollisionOptions:
     base_vs_obstacles: bool = True
     margin_m: float = bounded(0.005, Bound(minimum=0.0, unit="m"))
     convex_hulls: bool = True
+    self_margin_m: float = bounded(0.0, Bound(minimum=0.0, unit="m"))
 
     def __post_init__(self) -> None:
-        if self.method not in COLLISION_METHODS:
         check_fields(self)
+        if self.method not in COLLISION_METHODS:
             raise OptionError("method", f"unknown method {self.method!r}; valid: "
                               f"{', '.join(COLLISION_METHODS)}")
 
@@ -91,7 +92,8 @@ class CollisionScene:
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm
         self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
-        self.margin_pool = self._margin_pool() if self.options.margin_m > 0.0 else None
+        self.pair_margins = self._pair_margins()
+        self.margin_pool = self._margin_pool() if np.any(self.pair_margins > 0.0) else None
         self.data = model.createData()
         self.geometry_data = gm.createData()
         self.kinematics = BatchKinematics(model, chaser.kind)
@@ -131,18 +133,54 @@ class CollisionScene:
                         gm.addCollisionPair(pin.CollisionPair(a, b))
         return gm, obstacle_ids
 
+    def _pair_margins(self) -> FloatArray:
+        """The hard clearance (m) of every collision pair.
+
+        Obstacle pairs: the obstacle's own ``clearance`` or ``margin_m``; self pairs:
+        ``self_margin_m``.
+        """
+        gm = self.geometry_model
+        own = {gid: ob.clearance_m for gid, ob in zip(self.obstacle_ids, self.obstacles,
+                                                       strict=True)}
+        out = np.empty(len(gm.collisionPairs))
+        for k, pair in enumerate(gm.collisionPairs):
+            if pair.second in own:
+                mine = own[pair.second]
+                out[k] = self.options.margin_m if mine is None else mine
+            else:
+                out[k] = self.options.self_margin_m
+        return out
+
+    @property
+    def pair_obstacle(self) -> IntArray:
+        """(P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs."""
+        index = {gid: k for k, gid in enumerate(self.obstacle_ids)}
+        return np.array([index.get(p.second, -1) for p in self.geometry_model.collisionPairs],
+                        dtype=int)
+
+    def pair_label(self, pair: int) -> str:
+        """Names of the two geometries of a pair, without the ``_k`` suffixes."""
+        objs = self.geometry_model.geometryObjects
+        p = self.geometry_model.collisionPairs[pair]
+        return "–".join(objs[i].name.rsplit("_", 1)[0] for i in (p.first, p.second))
+
     def _margin_pool(self) -> pin.GeometryPool:
-        """A pool whose obstacle pairs count distances below ``margin_m`` as collisions."""
+        """A pool whose pairs count distances below their hard clearance as collisions."""
         gm = self.geometry_model
         pool = pin.GeometryPool(self.chaser.model, gm, max(1, self.n_threads))
-        obstacle_set = set(self.obstacle_ids)
-        near_obstacle = [pair.first in obstacle_set or pair.second in obstacle_set
-                         for pair in gm.collisionPairs]
         for gd in pool.getGeometryDatas():
-            # the clearance is kept from obstacles only; self-collision pairs use none
-            for req, keep in zip(gd.collisionRequests, near_obstacle, strict=True):
-                req.security_margin = self.options.margin_m if keep else 0.0
+            for req, margin in zip(gd.collisionRequests, self.pair_margins, strict=True):
+                req.security_margin = float(margin)
         return pool
+
+    def closer_than_margins(self, q: FloatArray) -> list[str]:
+        """Pairs closer than their hard clearance at one configuration: 'a–b (d < m m)'."""
+        out = []
+        for k, (_, _, d, _, _) in enumerate(self.pair_distances(q)):
+            if d < self.pair_margins[k]:
+                out.append(f"{self.pair_label(k)} ({max(d, 0.0):.4g} m < "
+                           f"{self.pair_margins[k]:.4g} m)")
+        return out
 
     @property
     def n_pairs(self) -> int:

@@ -14,43 +14,26 @@ constraint row at once.
 
 coal 3.0.3's penetration depth is unreliable for cylinders (measured against MuJoCo: off by
 up to 0.31 m, sometimes −1.8e308, while its separation distances agree to 2e-8 m): the optimiser
-sees every cylinder as the circumscribed 24-sided prism (a convex hull: GJK/EPA give reliable
+sees every cylinder as the circumscribed 24-sided prism
+(:func:`ffplan.collision.distance.distance_geometry`: a convex hull, so GJK/EPA give reliable
 depths and normals; it contains the cylinder, so its distances are a little conservative), and
-distances below ``-PENETRATION_CAP`` are capped there. The output samples are checked on the
-scene's own geometry.
+distances below ``-PENETRATION_CAP`` are capped there.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.collision.distance import distance_geometry
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
 
 #: deepest penetration (m) taken at face value
 PENETRATION_CAP = 0.05
-#: sides of the prism that stands for a cylinder
-PRISM_SIDES = 24
-
-
-def circumscribed_prism(cylinder: coal.Cylinder) -> coal.Convex:
-    """The convex ``PRISM_SIDES``-gon prism that contains a coal cylinder (same axis, z)."""
-    r = float(cylinder.radius) / np.cos(np.pi / PRISM_SIDES)
-    half = float(cylinder.halfLength)
-    ang = 2.0 * np.pi * np.arange(PRISM_SIDES) / PRISM_SIDES
-    ring = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
-    pts = np.vstack([np.column_stack([ring, np.full(PRISM_SIDES, z)]) for z in (-half, half)])
-    mesh = coal.BVHModelOBBRSS()
-    mesh.beginModel(0, pts.shape[0])
-    mesh.addVertices(pts)
-    mesh.endModel()
-    mesh.buildConvexHull(True, "Qt")
-    return mesh.convex
 
 
 @dataclass(frozen=True)
@@ -87,11 +70,10 @@ class ClearanceModel:
         self.scene = scene
         self.kin = kin
         self.kind = scene.chaser.kind
-        gm = scene.geometry_model.copy()
-        for go in gm.geometryObjects:
-            if isinstance(go.geometry, coal.Cylinder):
-                go.geometry = circumscribed_prism(go.geometry)
+        gm = distance_geometry(scene.geometry_model)
         self.geometry_model = gm
+        #: (P,) hard clearance of every pair (m), as the scene sets it
+        self.margins = np.asarray(scene.pair_margins, dtype=float)
         objs = gm.geometryObjects
         self.joint_a = np.array([objs[p.first].parentJoint for p in gm.collisionPairs], dtype=int)
         self.joint_b = np.array([objs[p.second].parentJoint for p in gm.collisionPairs],

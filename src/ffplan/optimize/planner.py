@@ -66,7 +66,7 @@ def steer_target(problem: Problem) -> SteerTarget:
 
 def steer_options(problem: Problem) -> SteerOptions:
     """Optimiser settings from the scenario."""
-    return SteerOptions(margin_m=problem.scenario.planner.collision.margin_m)
+    return SteerOptions(desired_m=problem.scenario.planner.desired_clearance_m)
 
 
 def _branches(problem: Problem) -> list[FloatArray]:

@@ -2,19 +2,18 @@
 
 The optimiser works on a few hundred constraint samples; trajectory.csv holds many more. On
 exactly those output samples (the replay's own integration scheme) the final residuals are
-polished by minimum-norm Newton steps to ~1e-12, and every sample is checked with coal at the
-planning clearance (:func:`below_margin`).
+polished by minimum-norm Newton steps to ~1e-12, and the continuous motion through them is
+certified to keep the hard clearances (:func:`unproven_samples`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ffplan._types import FloatArray, IntArray
-from ffplan.collision.scene import CollisionScene
+from ffplan._types import FloatArray
 from ffplan.optimize.problem import SteerProblem
-from ffplan.robot.chaser import ChaserModel
-from ffplan.simulation.replay import attitude_along, final_attitude, place_along
+from ffplan.simulation.certify import MotionCertifier
+from ffplan.simulation.replay import attitude_along, final_attitude
 
 
 def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
@@ -67,14 +66,20 @@ def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
     return X, bool(np.max(np.abs(r)) < 1e3 * tol)
 
 
-def below_margin(chaser: ChaserModel, scene: CollisionScene | None, prob: SteerProblem,
-                 theta: FloatArray) -> IntArray:
-    """Indices of output samples closer than the clearance to an obstacle (or colliding)."""
-    if scene is None or scene.n_pairs == 0:
-        return np.zeros(0, dtype=int)
+def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,
+                     theta: FloatArray, u: FloatArray) -> FloatArray:
+    """Path parameters to add where the hard clearances are not proven along the output path.
+
+    The output samples theta (at parameters u) are replayed (the attitude by the replay's
+    scheme) and the continuous motion through them certified; for every segment where the
+    proof fails, its two ends and its middle are returned (empty: proven).
+    """
+    if certifier is None:
+        return np.zeros(0)
     att = attitude_along(prob.kin, theta, prob.att0)
-    q = place_along(chaser, prob.kin, theta, att, prob.target.r_cm).q
-    hit = np.asarray(scene.collides(q), dtype=bool)
-    if scene.options.margin_m > 0.0:
-        hit |= np.asarray(scene.collides(q, with_margin=True), dtype=bool)
-    return np.flatnonzero(hit)
+    verdict = certifier.certify(theta, att, prob.target.r_cm)
+    if verdict.collision_free:
+        return np.zeros(0)
+    seg = verdict.failed_segments
+    seg = seg[seg < u.size - 1]
+    return np.unique(np.concatenate([u[seg], u[seg + 1], 0.5 * (u[seg] + u[seg + 1])]))

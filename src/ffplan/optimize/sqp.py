@@ -25,6 +25,7 @@ from ffplan.optimize.subproblem import (
     Merit,
     QPMetric,
     linearise,
+    per_pair,
     qp_metric,
     qp_step,
 )
@@ -35,9 +36,11 @@ class SQPOptions:
     """Settings of :func:`solve_sqp`.
 
     Attributes:
-        margin_m: clearance the clearance rows aim at (m), from obstacles and between bodies.
-        accept_margin_m: clearance that counts as met at the samples (m; default margin_m):
-            a little less than the aim, so that the solve ends once it is safely clear.
+        margin_m: clearance the clearance rows aim at (m): one for every pair, or one per pair
+            of the scene (P,) (obstacle pairs and self pairs have their own).
+        accept_margin_m: clearance that counts as met at the samples (m, one or per pair;
+            default margin_m): a little less than the aim, so that the solve ends once it is
+            safely clear.
         max_iterations: QP solves in all.
         trust_radius_rad: initial trust region (∞-norm of the control-point step, rad).
         min_trust_radius_rad: the solve stops when the trust region shrinks below this.
@@ -57,11 +60,10 @@ class SQPOptions:
             samples takes both residuals to ~1e-12.
         limit_margin_rad: control points stay this far inside the joint limits (rad).
         max_rows_per_pair: clearance rows per pair (the closest minima first).
-        time_limit_s: wall-time budget of one solve (s).
     """
 
-    margin_m: float = 0.005
-    accept_margin_m: float | None = None
+    margin_m: FloatArray | float = 0.005
+    accept_margin_m: FloatArray | float | None = None
     max_iterations: int = 80
     trust_radius_rad: float = 0.3
     min_trust_radius_rad: float = 1e-6
@@ -75,7 +77,6 @@ class SQPOptions:
     tol_ee: float = 1e-6
     limit_margin_rad: float = 1e-3
     max_rows_per_pair: int = 12
-    time_limit_s: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -118,9 +119,11 @@ class _Iterate:
     last_drop: float = np.inf  # relative energy drop of the last accepted step
 
 
-def _met(e: Evaluation, accept_m: float, tol_att: float, tol_ee: float) -> bool:
+def _met(e: Evaluation, accept_m: FloatArray, tol_att: float, tol_ee: float) -> bool:
     """Whether the clearance, end-effector and attitude residuals are within the tolerances."""
-    dist_ok = (not e.prox.distance.size) or bool(e.prox.distance.min() >= accept_m - 1e-9)
+    prox = e.prox
+    dist_ok = (not prox.distance.size) or bool(np.all(prox.distance
+                                                      >= accept_m[prox.pair] - 1e-9))
     ee_ok = (not e.r_ee.size) or float(np.max(np.abs(e.r_ee))) <= tol_ee
     return bool(np.max(np.abs(e.r_att)) <= tol_att and ee_ok and dist_ok)
 
@@ -144,7 +147,8 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
         p.clearance.reset()  # every pair at the first evaluation
     X = np.array(X0, dtype=float)
     st = _Iterate(X, p.evaluate(X), o.penalty, o.trust_radius_rad)
-    accept = o.margin_m if o.accept_margin_m is None else o.accept_margin_m
+    aim = per_pair(p, o.margin_m)
+    accept = aim if o.accept_margin_m is None else per_pair(p, o.accept_margin_m)
 
     def ok(e: Evaluation) -> bool:
         return _met(e, accept, o.tol_att_rad, o.tol_ee)
@@ -152,7 +156,7 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
     def restoring(e: Evaluation) -> bool:
         return _met(e, accept, o.restore_att_rad, 10.0 * o.tol_ee)
 
-    while st.it < o.max_iterations and time.perf_counter() - t0 < o.time_limit_s:
+    while st.it < o.max_iterations:
         if ok(st.ev) and (st.last_drop < o.energy_rtol or restoring(st.ev)):
             break
         if o.max_sample_step_rad > 0 and _refine_grid(p, st.ev, o):
@@ -163,7 +167,7 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
         # has to stay above the accepted margin (measured against the aim, GJK's last digits
         # would be noise in the merit)
         w = 0.0 if restoring(st.ev) else 1.0
-        merit.margin_m = accept - 1e-9 if w == 0.0 else o.margin_m
+        merit.margin = accept - 1e-9 if w == 0.0 else aim
         lin = linearise(p, st.ev, o.max_rows_per_pair)
         if _trust_region_step(p, merit, metric, lin, st, o, w, callback):
             continue

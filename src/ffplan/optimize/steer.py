@@ -10,8 +10,14 @@ For each seed path (in order) and each spline resolution:
 4. polish on the output samples: minimum-norm Newton steps on the final attitude (the replay's
    own integration scheme on exactly the samples trajectory.csv will hold), to ~1e-12
    (:mod:`.polish`);
-5. check every output sample with coal at the planning clearance; samples that dip below it
-   (between the optimiser's samples) join the constraint samples and the solve is repeated.
+5. prove the hard clearances along the continuous motion through the output samples
+   (:class:`~ffplan.simulation.certify.MotionCertifier`); where the proof fails, the
+   segments' samples join the constraint samples and the solve is repeated.
+
+Every pair has its own hard clearance (the scene's ``pair_margins``: obstacles, an
+obstacle's own, self pairs); the optimiser aims a little beyond it (:func:`aims`). The budget
+is counted (seeds, resolutions, QP iterations), never timed: the same input gives the same
+plan on any machine.
 
 The first path that passes is returned; otherwise the best attempt and why it failed.
 """
@@ -29,11 +35,12 @@ from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.path import SplinePath
-from ffplan.optimize.polish import below_margin, output_parameters, polish
+from ffplan.optimize.polish import output_parameters, polish, unproven_samples
 from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
 from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, SQPResult, solve_sqp
 from ffplan.robot.chaser import ChaserModel
+from ffplan.simulation.certify import MotionCertifier
 
 
 @dataclass(frozen=True)
@@ -43,24 +50,29 @@ class SteerOptions:
     Attributes:
         n_free: free control points per joint, tried in order for every seed.
         n_samples: constraint samples along the path.
-        margin_m: clearance every output sample keeps (m): the planning clearance.
-        margin_factor: the optimiser aims at ``margin_factor × margin_m`` at its samples.
-        active_m: pairs closer than this become constraint rows (m).
+        margin_factor: the optimiser aims at ``margin_factor ×`` each pair's hard clearance
+            at its samples, and at least ``aim_buffer_m`` beyond it.
+        aim_buffer_m: smallest distance (m) the aim keeps beyond a hard clearance.
+        active_m: pairs closer than this become constraint rows (m; at least the largest aim
+            plus 3 cm).
         continuation: fractions of the attitude gap aimed at when the direct solve stalls.
-        max_refinements: rounds of adding output samples that dip below the margin.
+        max_refinements: rounds of adding output samples where the continuous proof fails.
         tol_rad: final attitude residual of the polish (rad).
-        time_limit_s: budget of one call (s).
+        max_iterations: QP iterations of one call, over all seeds (a counted budget).
+        desired_m: the soft clearance from obstacles (m; ``[planner] desired_clearance``),
+            or None.
     """
 
     n_free: tuple[int, ...] = (12, 20)
     n_samples: int = 121
-    margin_m: float = 0.005
     margin_factor: float = 1.25
+    aim_buffer_m: float = 1e-3
     active_m: float = 0.05
     continuation: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
     max_refinements: int = 5
     tol_rad: float = 1e-12
-    time_limit_s: float = 120.0
+    max_iterations: int = 6000
+    desired_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -107,6 +119,27 @@ class _Best:
     theta: FloatArray | None = None
 
 
+@dataclass
+class _Context:
+    """What every attempt of one call shares."""
+
+    scene: CollisionScene | None
+    clearance: ClearanceModel | None
+    certifier: MotionCertifier | None
+    aim: FloatArray
+    accept: FloatArray
+    sample_dt: float
+    max_joint_step_rad: float
+    iterations: int = 0
+
+
+def aims(margins: FloatArray, o: SteerOptions) -> tuple[FloatArray, FloatArray]:
+    """(aim, accepted) clearance per pair (m): a little beyond each hard clearance."""
+    m = np.asarray(margins, dtype=float)
+    aim = np.maximum(o.margin_factor * m, m + o.aim_buffer_m)
+    return aim, 0.5 * (m + aim)
+
+
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
           seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
           max_joint_step_rad: float = 4e-3) -> SteerResult:
@@ -127,51 +160,46 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     t0 = time.perf_counter()
     best = _Best()
     shared = clearance_model(chaser, scene)  # one geometry copy for every attempt
+    margins = shared.margins if shared is not None else np.zeros(0)
+    aim, accept = aims(margins, o)
+    certifier = MotionCertifier(scene) if scene is not None and scene.n_pairs else None
+    ctx = _Context(scene, shared, certifier, aim, accept, sample_dt, max_joint_step_rad)
     tried: list[str] = []
     seed_times: list[float] = []  # per seed: building it and steering it (s)
-    iterations = 0
     t_seed = t0
     for seed in seeds:
         tried.append(seed.name)
-        res, its, best = _steer_seed(chaser, scene, target, seed, o, sample_dt,
-                                     max_joint_step_rad, t0, shared, best)
-        iterations += its
+        res, best = _steer_seed(chaser, target, seed, o, ctx, best)
         seed_times.append(time.perf_counter() - t_seed)
         if res is not None:
             res.report.update({"seed": seed.name, "seeds_tried": tried,
-                               "seed_times_s": seed_times,
-                               "iterations": iterations,
+                               "seed_times_s": seed_times, "iterations": ctx.iterations,
                                "time_s": time.perf_counter() - t0})
             return res
         t_seed = time.perf_counter()
-        if time.perf_counter() - t0 > o.time_limit_s:
+        if ctx.iterations >= o.max_iterations:
+            best.limiter = best.limiter or "the iteration budget ran out"
             break
-    return _failure(target, best, tried, seed_times, iterations, t0)
+    return _failure(target, best, tried, seed_times, ctx.iterations, t0)
 
 
-def _steer_seed(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-                seed: Seed, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
-                t0: float, shared: ClearanceModel | None, best: _Best
-                ) -> tuple[SteerResult | None, int, _Best]:
-    """One seed at each resolution in turn: (result or None, iterations, best attempt so far)."""
+def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOptions,
+                ctx: _Context, best: _Best) -> tuple[SteerResult | None, _Best]:
+    """One seed at each resolution in turn: (result or None, best attempt so far)."""
     tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
                       target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
     used: set[int] = set()  # control-point counts tried (fits may add some)
-    iterations = 0
     for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
-        if time.perf_counter() - t0 > o.time_limit_s:
+        if ctx.iterations >= o.max_iterations:
             break
-        res, its, why = _attempt(chaser, scene, tgt, seed, n_free, o, sample_dt,
-                                 max_joint_step_rad, t0, used, shared)
+        res, why = _attempt(chaser, tgt, seed, n_free, o, ctx, used)
         if why[1] == _SKIPPED:
             continue
-        iterations += its
         if res is not None:
-            return res, iterations, best
+            return res, best
         if why[0] < best.residual_deg:
             best = _Best(why[0], why[1], seed.name, why[2], why[3])
-    return None, iterations, best
-
+    return None, best
 
 def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
              iterations: int, t0: float) -> SteerResult:
@@ -193,42 +221,41 @@ def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: lis
                         "best_attitude_residual_deg": best.residual_deg})
 
 
-def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget, seed: Seed,
-             n_free: int, o: SteerOptions, sample_dt: float, max_joint_step_rad: float,
-             t0: float, used: set[int], shared: ClearanceModel | None
-             ) -> tuple[SteerResult | None, int, tuple[Any, ...]]:
-    """One seed at one resolution: (result or None, iterations, (residual °, limiter, u, θ))."""
+def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
+             o: SteerOptions, ctx: _Context, used: set[int]
+             ) -> tuple[SteerResult | None, tuple[Any, ...]]:
+    """One seed at one resolution: (result or None, (residual °, limiter, u, θ))."""
     u = np.linspace(0.0, 1.0, o.n_samples)
-    prob, X0 = _fitted_seed(chaser, scene, target, seed, n_free, u, o, shared)
+    prob, X0 = _fitted_seed(chaser, ctx, target, seed, n_free, u, o)
     if prob.path.n_free in used:
-        return None, 0, (np.inf, _SKIPPED, None, None)
+        return None, (np.inf, _SKIPPED, None, None)
     used.add(prob.path.n_free)
     n_u = _sample_count(prob.smp.theta(X0), o)
     if n_u > u.size:
         prob.set_samples(np.linspace(0.0, 1.0, n_u))
-    sqp_opts = SQPOptions(margin_m=o.margin_factor * o.margin_m,
-                          accept_margin_m=0.5 * (1.0 + o.margin_factor) * o.margin_m,
-                          time_limit_s=max(1.0, o.time_limit_s - (time.perf_counter() - t0)))
-    its = 0
+    sqp_opts = SQPOptions(margin_m=ctx.aim, accept_margin_m=ctx.accept,
+                          max_iterations=max(1, min(SQPOptions.max_iterations,
+                                                    o.max_iterations - ctx.iterations)))
     res = solve_sqp(prob, X0, sqp_opts)
-    its += res.iterations
+    ctx.iterations += res.iterations
     if not res.feasible:
         res, more = _continuation(prob, X0, sqp_opts, o)
-        its += more
+        ctx.iterations += more
     for _ in range(o.max_refinements + 1):
         if not res.feasible:
             ev = prob.evaluate(res.X, proximity=False)  # against the goal, not an aim
-            return None, its, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
-                               _limiter(prob, res, o), prob.u, ev.theta)
-        u_out, T0 = output_parameters(prob.smp.theta(res.X), sample_dt, max_joint_step_rad)
+            return None, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
+                          _limiter(prob, res, ctx.aim), prob.u, ev.theta)
+        u_out, T0 = output_parameters(prob.smp.theta(res.X), ctx.sample_dt,
+                                      ctx.max_joint_step_rad)
         X, ok_polish = polish(prob, res.X, u_out, o.tol_rad)
         if not ok_polish:
-            return None, its, (np.rad2deg(res.attitude_residual_rad),
-                               "the polish on the output samples did not converge", None, None)
+            return None, (np.rad2deg(res.attitude_residual_rad),
+                          "the polish on the output samples did not converge", None, None)
         fine = prob.path.sample(u_out)
         theta_f = fine.theta(X)
-        dips = below_margin(chaser, scene, prob, theta_f)
-        if not dips.size:
+        extra = unproven_samples(ctx.certifier, prob, theta_f, u_out)
+        if not extra.size:
             dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
             goal = target.goal_joints + X[-1]
             report = {"largest_joint_deviation_rad": dev, "n_free": prob.path.n_free,
@@ -237,15 +264,16 @@ def _attempt(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTar
                       "constraint_samples": int(prob.u.size),
                       "output_samples": int(u_out.size),
                       "goal_joints": [float(x) for x in goal]}
-            return SteerResult(True, "", u_out, theta_f, goal, report), its, (0.0, "", None, None)
-        # samples between the optimiser's that dip below the margin join the constraints, and
-        # the uniform grid is made finer where the path has grown (up to MAX_SAMPLES)
+            return SteerResult(True, "", u_out, theta_f, goal, report), (0.0, "", None, None)
+        # where the proof fails between the optimiser's samples, the segments' samples join
+        # the constraints, and the uniform grid is made finer where the path has grown
         grid = np.linspace(0.0, 1.0, _sample_count(prob.smp.theta(X), o))
-        prob.set_samples(np.unique(np.concatenate([prob.u, grid, u_out[dips]])))
+        prob.set_samples(np.unique(np.concatenate([prob.u, grid, extra])))
         res = solve_sqp(prob, X, sqp_opts)
-        its += res.iterations
-    return None, its, (np.rad2deg(res.attitude_residual_rad),
-                       "output samples keep dipping below the clearance", None, None)
+        ctx.iterations += res.iterations
+    return None, (np.rad2deg(res.attitude_residual_rad),
+                  "the clearances between the output samples could not be proven", None,
+                  None)
 
 
 #: most free control points a seed fit may use
@@ -263,15 +291,16 @@ def _sample_count(theta: FloatArray, o: SteerOptions) -> int:
     return int(np.clip(np.ceil(rate / SAMPLE_STEP_RAD) + 1, o.n_samples, MAX_SAMPLES))
 
 
-def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-                 seed: Seed, n_free: int, u: FloatArray, o: SteerOptions,
-                 shared: ClearanceModel | None) -> tuple[SteerProblem, FloatArray]:
+def _fitted_seed(chaser: ChaserModel, ctx: _Context, target: SteerTarget, seed: Seed,
+                 n_free: int, u: FloatArray, o: SteerOptions) -> tuple[SteerProblem, FloatArray]:
     """The problem and the seed's spline fit, with control points added until the fit is clear.
 
     A collision-free waypoint path can lose its clearance where a few control points cut its
     corners; more control points follow it closer (the optimiser does not need to push out of
     penetrations it cannot measure well).
     """
+    active = max(o.active_m, float(np.max(ctx.aim, initial=0.0)) + 0.03,
+                 (o.desired_m or 0.0) + 0.03)
     while True:
         path = SplinePath(target.start_joints, target.goal_joints, n_free)
         if seed.waypoints.shape[0] == 2:
@@ -280,12 +309,12 @@ def _fitted_seed(chaser: ChaserModel, scene: CollisionScene | None, target: Stee
             u_s, th_s = resample(seed.waypoints, max(400, 8 * n_free))
             X0 = path.fit(u_s, th_s)
         X0 = _clip_to_limits(chaser, X0, target)
-        prob = SteerProblem(chaser, scene, target, path, u, o.active_m, shared)
+        prob = SteerProblem(chaser, ctx.scene, target, path, u, active, ctx.clearance)
         cap = max(MAX_FREE, 2 * seed.min_free)
         if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= cap:
             return prob, X0
-        dmin = prob.evaluate(X0).prox.min_per_sample.min()
-        if dmin >= 0.5 * o.margin_m:
+        prox = prob.evaluate(X0).prox
+        if np.all(prox.distance >= 0.5 * prob.clearance.margins[prox.pair]):
             return prob, X0
         n_free = min(cap, int(np.ceil(1.5 * n_free)))
 
@@ -320,14 +349,17 @@ def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: S
     return res, its
 
 
-def _limiter(prob: SteerProblem, res: SQPResult, o: SteerOptions) -> str:
-    """What held the attitude back: the closest pair at the margin, or the joint limits."""
+def _limiter(prob: SteerProblem, res: SQPResult, aim: FloatArray) -> str:
+    """What held the attitude back: the closest pair at its aim, or the joint limits."""
     ev = res.evaluation
-    tight = o.margin_factor * o.margin_m + 1e-4
-    if prob.clearance is not None and ev.prox.distance.size and ev.prox.distance.min() < tight:
-        pair = int(ev.prox.pair[int(np.argmin(ev.prox.distance))])
-        return (f"the attitude goal needs joint excursions that collide "
-                f"({prob.clearance.pair_label(pair)})")
+    prox = ev.prox
+    if prob.clearance is not None and prox.distance.size:
+        tight = prox.distance < aim[prox.pair] + 1e-4
+        if np.any(tight):
+            rows = np.flatnonzero(tight)
+            pair = int(prox.pair[rows[np.argmin(prox.distance[rows] - aim[prox.pair[rows]])]])
+            return (f"the attitude goal needs joint excursions that collide "
+                    f"({prob.clearance.pair_label(pair)})")
     P = prob.path.control_points(res.X)
     lo, hi = prob.chaser.lower_limits, prob.chaser.upper_limits
     at = np.flatnonzero(np.any((P <= lo + 2e-3) | (P >= hi - 2e-3), axis=0))

@@ -33,13 +33,14 @@ class Merit:
 
     Args:
         problem: the steering problem.
-        margin_m: the clearance the penalty measures against (m; the solve may change it).
+        margin_m: the clearance the penalty measures against, per pair (P,) or one for all
+            (m; the solve may change it).
     """
 
-    def __init__(self, problem: SteerProblem, margin_m: float) -> None:
+    def __init__(self, problem: SteerProblem, margin_m: FloatArray | float) -> None:
         self.p = problem
         self.Q, self.B = problem.path.energy_matrices()
-        self.margin_m = margin_m
+        self.margin = per_pair(problem, margin_m)
 
     def energy(self, X: FloatArray) -> float:
         """The path energy of variables X (up to a constant)."""
@@ -59,7 +60,7 @@ class Merit:
         prox = ev.prox
         if not prox.distance.size:
             return 0.0
-        short = np.maximum(0.0, self.margin_m - prox.distance)
+        short = np.maximum(0.0, self.margin[prox.pair] - prox.distance)
         worst = np.zeros(self.p.clearance.n_pairs if self.p.clearance else 0)
         np.maximum.at(worst, prox.pair, short)
         return float(worst.sum() / DIST_SCALE_M)
@@ -77,6 +78,7 @@ class Linearised:
         J_att, J_ee: (d, K·n) attitude and (e, K·n) end-effector rows.
         J_d: (m, K·n) the kept clearance rows; d_rows: (m,) their distances (m).
         pair_index: (m,) each row's index among the kept pairs; n_pairs: their number.
+        pair: (m,) each row's pair (index into the scene's pairs).
     """
 
     J_att: FloatArray
@@ -85,6 +87,7 @@ class Linearised:
     d_rows: FloatArray
     pair_index: IntArray
     n_pairs: int
+    pair: IntArray
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,12 @@ class QPMetric:
     nx: int
     lo: FloatArray
     hi: FloatArray
+
+
+def per_pair(p: SteerProblem, margin_m: FloatArray | float) -> FloatArray:
+    """A clearance per pair of the problem's scene (m) from one value or one per pair."""
+    n = p.clearance.n_pairs if p.clearance is not None else 0
+    return np.array(np.broadcast_to(np.asarray(margin_m, dtype=float), (n,)))
 
 
 def qp_metric(p: SteerProblem, merit: Merit, limit_margin_rad: float) -> QPMetric:
@@ -129,7 +138,7 @@ def linearise(p: SteerProblem, ev: Evaluation, max_rows_per_pair: int) -> Linear
     J_d, d_rows = J_d[rows], ev.prox.distance[rows]
     pair_of_row = ev.prox.pair[rows]
     pairs, pair_index = np.unique(pair_of_row, return_inverse=True)
-    return Linearised(J_att, J_ee, J_d, d_rows, pair_index, pairs.size)
+    return Linearised(J_att, J_ee, J_d, d_rows, pair_index, pairs.size, pair_of_row)
 
 
 def select_rows(ev: Evaluation, max_rows: int) -> IntArray:
@@ -171,7 +180,7 @@ def qp_step(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, p: 
     g = np.zeros(nf + ns)
     g[:nf] = w * merit.energy_gradient(ev.X).reshape(-1)[metric.free_idx]
     g[nf:] = mu  # slacks in units of their scales (mrad, mm)
-    C, u = _penalty_rows(ev, lin, metric.free_idx, ns, merit.margin_m)
+    C, u = _penalty_rows(ev, lin, metric.free_idx, ns, merit.margin[lin.pair])
     lb, ub = _boxes(p, ev, metric, rho, ns)
     # DAQP: the first nz bounds are simple bounds on z, the rest bound the rows of C
     m_in = C.shape[0]
@@ -187,7 +196,7 @@ def qp_step(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, p: 
 
 
 def _penalty_rows(ev: Evaluation, lin: Linearised, free_idx: IntArray, ns: int,
-                  margin_m: float) -> tuple[FloatArray, FloatArray]:
+                  margin_m: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(C, u) of the rows C·z ≤ u: |r + JΔ| ≤ s per equality, margin − (d + gΔ) ≤ s_pair."""
     nf = free_idx.size
     da, de = lin.J_att.shape[0], lin.J_ee.shape[0]
@@ -244,7 +253,7 @@ def _model_drop(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric,
     viol_lin = (np.sum(np.abs(ev.r_att + Ja @ dz)) / ATT_SCALE_RAD
                 + (np.sum(np.abs(ev.r_ee + Je @ dz)) / EE_SCALE if Je.shape[0] else 0.0))
     if Jd.shape[0]:
-        short = np.maximum(0.0, merit.margin_m - (lin.d_rows + Jd @ dz))
+        short = np.maximum(0.0, merit.margin[lin.pair] - (lin.d_rows + Jd @ dz))
         worst = np.zeros(lin.n_pairs)
         np.maximum.at(worst, lin.pair_index, short)
         viol_lin += float(worst.sum() / DIST_SCALE_M)

@@ -6,6 +6,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.scenario.problem import Problem
+from ffplan.simulation.certify import ClearanceVerdict, MotionCertifier
 
 
 def end_effector_error_m(problem: Problem, ee: FloatArray) -> float:
@@ -24,10 +25,28 @@ def attitude_error_deg(problem: Problem, att: FloatArray) -> float:
                           kind.element(problem.goal_att))
 
 
-def check_trajectory(problem: Problem, theta: FloatArray, q: FloatArray) -> tuple[bool, bool]:
-    """(collision-free, within joint limits) at every sample of a replayed trajectory."""
+def clearance_verdict(problem: Problem, theta: FloatArray, q: FloatArray,
+                      t: FloatArray | None = None) -> ClearanceVerdict:
+    """Whether the continuous motion through the rows keeps every hard clearance (proven).
+
+    Args:
+        problem: the loaded problem (its scene holds the pairs and their clearances).
+        theta: (N, n) joint rows.
+        q: (N, nq) their replayed configurations.
+        t: (N,) times of the rows (s), for the report.
+    """
+    att = problem.chaser.kind.split_q(np.atleast_2d(q))[1]
+    return MotionCertifier(problem.scene).certify(theta, att, problem.r_cm, t)
+
+
+def check_trajectory(problem: Problem, theta: FloatArray, q: FloatArray,
+                     t: FloatArray | None = None) -> tuple[bool, bool]:
+    """(keeps its clearances along the continuous motion, within joint limits at every row).
+
+    Joints move linearly between rows, so the limits hold between them when they hold at them.
+    """
     chaser = problem.chaser
     lo, hi = chaser.lower_limits, chaser.upper_limits
     within = bool(np.all((theta >= lo) & (theta <= hi)))
-    free = not bool(np.any(problem.scene.collides(q)))
+    free = clearance_verdict(problem, theta, q, t).collision_free
     return free, within

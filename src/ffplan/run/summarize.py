@@ -11,9 +11,10 @@ import numpy as np
 from ffplan.optimize.gap import straight_path_gap_deg
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import PlannerResult
-from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effector_error_m
+from ffplan.run.metrics import attitude_error_deg, clearance_verdict, end_effector_error_m
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.problem import Problem
+from ffplan.simulation.certify import ClearanceVerdict
 from ffplan.simulation.replay import ReplayResult
 from ffplan.trajectory import ArrivalResult, TimedTrajectory
 from ffplan.versions import versions
@@ -39,8 +40,11 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     ee = replay.ee_position[-1]
     ee_err = end_effector_error_m(problem, ee)
     att_err = attitude_error_deg(problem, kind.coords(replay.att[-1]))
-    free, within = check_trajectory(problem, traj.theta, replay.q)
-    reasons = _tolerance_reasons(problem, result, ee_err, att_err, free, within)
+    verdict = clearance_verdict(problem, traj.theta, replay.q, traj.t)
+    lo, hi = chaser.lower_limits, chaser.upper_limits
+    within = bool(np.all((traj.theta >= lo) & (traj.theta <= hi)))
+    free = verdict.collision_free
+    reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
     success = not reasons
     arrival, steering = stages.arrival, stages.steering
     if arrival is not None and not arrival.converged and arrival.reason:
@@ -80,7 +84,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
         straight_path_gap_deg=straight_path_gap_deg(
             chaser, problem.start_joints, problem.goal_joints, problem.start_att,
             problem.goal_att),
-        steering=_steering(steering), apf=stages.apf,
+        steering=_steering(steering), apf=stages.apf, clearance=verdict.to_json(),
     )
 
 
@@ -92,7 +96,7 @@ def tree_sizes(result: PlannerResult) -> list[int]:
 
 
 def _tolerance_reasons(problem: Problem, result: PlannerResult, ee_err: float, att_err: float,
-                       free: bool, within: bool) -> list[str]:
+                       verdict: ClearanceVerdict, within: bool) -> list[str]:
     sc = problem.scenario
     reasons = [] if result.success else [result.reason]
     if ee_err > sc.tol_end_effector_m:
@@ -101,8 +105,8 @@ def _tolerance_reasons(problem: Problem, result: PlannerResult, ee_err: float, a
     if att_err > sc.tol_attitude_deg:
         reasons.append(f"base attitude error {att_err:.4g}° exceeds the tolerance "
                        f"{sc.tol_attitude_deg}°")
-    if not free:
-        reasons.append("the smoothed trajectory collides")
+    if not verdict.collision_free:
+        reasons.append(f"the trajectory does not keep its clearances: {verdict.reason}")
     if not within:
         reasons.append("the smoothed trajectory leaves the joint limits")
     return reasons

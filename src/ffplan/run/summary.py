@@ -17,7 +17,7 @@ from ffplan.errors import OutputError
 SUMMARY_VERSION = 2
 
 #: optional blocks that are left out of summary.json when a run has none
-_OMIT_WHEN_NONE = ("apf", "model_source")
+_OMIT_WHEN_NONE = ("apf", "model_source", "clearance")
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,9 @@ class RunSummary:
         final_base_attitude_error_deg: eq. 27 (3D: the geodesic angle).
         max_abs_torque_nm: largest joint torque along the trajectory.
         duration_s: duration of the trajectory.
-        collision_free: no sample of the replay collides (zero margin).
+        collision_free: the continuous motion keeps every hard clearance (``clearance``,
+            ``self_clearance``, the obstacles' own), proven between the rows
+            (:mod:`ffplan.simulation.certify`).
         within_joint_limits: every sample within the joint limits.
         model_urdf: the URDF planned with, relative to the run directory.
         joint_names: the order of the theta columns.
@@ -63,6 +65,9 @@ class RunSummary:
         steering: the optimiser's report (``enabled``, seed, iterations, deviation, clearance).
         apf: the APF baseline's report (escapes, simulated steps, distances), APF runs only.
         model_source: the model and overrides model.urdf was made from (run directories).
+        clearance: the continuous verdict's report: proven, the minimum distance per
+            obstacle and over the self pairs (pair, time), evaluations (None in summaries
+            written before it existed).
         summary_version: :data:`SUMMARY_VERSION` of the layout.
         extra: keys this version does not know (kept when a summary is read and rewritten).
     """
@@ -104,6 +109,7 @@ class RunSummary:
     steering: dict[str, Any]
     apf: dict[str, Any] | None = None
     model_source: dict[str, Any] | None = None
+    clearance: dict[str, Any] | None = None
     summary_version: int = SUMMARY_VERSION
     extra: dict[str, Any] = field(default_factory=dict)
 

@@ -87,10 +87,12 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     x_goal = system.pack(goal_joints, zeros, goal_att)
     for key, x in (("[start]", x_start), ("[goal]", x_goal)):
         if not bool(system.is_valid(x[None, :])[0]):
+            close = scene.closer_than_margins(system.configurations(x[None, :])[0])
+            pairs = f": {', '.join(close[:3])}" if close else ""
             raise InfeasibleStartError(
-                f"{where}: {key}: the configuration is closer than the planning clearance "
-                f"({scenario.planner.collision.margin_m} m) to an obstacle, so its tree cannot "
-                "grow; move it or lower [planner] clearance")
+                f"{where}: {key}: the configuration is closer than its clearance{pairs}, so "
+                "its tree cannot grow; move it or lower [planner] clearance, "
+                "self_clearance or the obstacle's clearance")
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
                    goal_ee, x_start, x_goal)

@@ -1,0 +1,82 @@
+"""Signed distances of every pair of a scene, on geometry whose distances coal gets right.
+
+coal 3.0.3's penetration depth is unreliable for cylinders (measured against MuJoCo: off by
+up to 0.31 m, sometimes −1.8e308, while its separation distances agree to 2e-8 m), and its
+collide path with contact output off has a known false negative (a link through a disc's
+axis reported free). Distances here are therefore taken with coal's distance queries (GJK,
+EPA when the shapes overlap) on a copy of the scene's geometry in which every cylinder is
+replaced by its circumscribed ``PRISM_SIDES``-gon prism: a convex polytope that contains the
+cylinder, so a distance to it is never larger than the distance to the cylinder.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from ffplan._types import FloatArray
+
+#: sides of the prism that stands for a cylinder
+PRISM_SIDES = 24
+
+
+def circumscribed_prism(cylinder: coal.Cylinder) -> coal.Convex:
+    """The convex ``PRISM_SIDES``-gon prism that contains a coal cylinder (same axis, z)."""
+    r = float(cylinder.radius) / np.cos(np.pi / PRISM_SIDES)
+    half = float(cylinder.halfLength)
+    ang = 2.0 * np.pi * np.arange(PRISM_SIDES) / PRISM_SIDES
+    ring = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+    pts = np.vstack([np.column_stack([ring, np.full(PRISM_SIDES, z)]) for z in (-half, half)])
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(0, pts.shape[0])
+    mesh.addVertices(pts)
+    mesh.endModel()
+    mesh.buildConvexHull(True, "Qt")
+    return mesh.convex
+
+
+def distance_geometry(geometry_model: pin.GeometryModel) -> pin.GeometryModel:
+    """A copy of a geometry model with every cylinder replaced by its circumscribed prism."""
+    gm = geometry_model.copy()
+    for go in gm.geometryObjects:
+        if isinstance(go.geometry, coal.Cylinder):
+            go.geometry = circumscribed_prism(go.geometry)
+    return gm
+
+
+class PairDistances:
+    """Signed distances (m) of every collision pair of a geometry model, per configuration.
+
+    Args:
+        model: the Pinocchio model the geometry hangs on.
+        geometry_model: the scene's geometry with its collision pairs (copied, cylinders
+            replaced by prisms).
+    """
+
+    def __init__(self, model: pin.Model, geometry_model: pin.GeometryModel) -> None:
+        self.model = model
+        self.geometry_model = distance_geometry(geometry_model)
+        self.data = model.createData()
+        self.gdata = self.geometry_model.createData()
+        for req in self.gdata.distanceRequests:
+            req.enable_signed_distance = True
+        self.evaluations = 0
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of pairs."""
+        return len(self.geometry_model.collisionPairs)
+
+    def __call__(self, q: FloatArray) -> FloatArray:
+        """(B, P) signed distances at configurations q (B, nq); NaN is reported as −∞."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.empty((q.shape[0], self.n_pairs))
+        results = self.gdata.distanceResults
+        for i, qi in enumerate(q):
+            pin.updateGeometryPlacements(self.model, self.data, self.geometry_model,
+                                         self.gdata, qi)
+            pin.computeDistances(self.geometry_model, self.gdata)
+            out[i] = [r.min_distance for r in results]
+        self.evaluations += q.shape[0]
+        return np.where(np.isnan(out), -np.inf, out)

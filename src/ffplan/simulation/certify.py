@@ -1,0 +1,250 @@
+"""The continuous clearance verdict: proof that every pair keeps its hard clearance between rows.
+
+The motion is the one trajectory.csv describes: between two rows the joints move linearly and
+the base follows by zero momentum. For a piece [s0, s1] of a segment, every point of body i
+moves by at most δ_i·(s1 − s0) from where it is at either end (:class:`MotionBound`), and the
+distance of a pair moves by at most the motion of its points (1-Lipschitz), so along the piece
+
+    d(s) ≥ (d(s0) + d(s1) − λ·(s1 − s0)) / 2,   λ = δ_a (+ δ_b for a pair of chaser bodies).
+
+A piece whose bound reaches the pair's clearance is proven; otherwise it is halved and the
+configuration at its middle evaluated (joints interpolated, the attitude by one step of the
+replay's scheme from the segment's first row), down to ``max_depth`` halvings. A distance below
+the clearance at any evaluated configuration is a violation; a piece still unproven at the
+deepest level counts as one too (the verdict never guesses). Distances are coal's distance
+queries (:class:`PairDistances`), not its collide path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ffplan._types import FloatArray, IntArray
+from ffplan.collision.distance import PairDistances
+from ffplan.collision.scene import CollisionScene
+from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.motion_bound import MotionBound
+from ffplan.simulation.replay import place_along, segment_rates, segment_steps
+
+#: halvings of a segment before a piece that cannot be proven counts as a violation
+MAX_DEPTH = 14
+#: distances are compared with the clearances to this tolerance (m)
+TOLERANCE_M = 1e-9
+
+
+@dataclass(frozen=True)
+class PairMinimum:
+    """The smallest distance of a group of pairs (one obstacle, or the chaser's self pairs).
+
+    Attributes:
+        name: the obstacle's name, or ``"self"``.
+        clearance_m: its hard clearance (m).
+        min_distance_m: the smallest distance at the evaluated configurations (m).
+        pair: the pair where it occurs (``link–obstacle``).
+        t_s: when (s).
+    """
+
+    name: str
+    clearance_m: float
+    min_distance_m: float
+    pair: str
+    t_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        """The summary's record."""
+        return {"name": self.name, "clearance_m": self.clearance_m,
+                "min_distance_m": self.min_distance_m, "pair": self.pair, "t_s": self.t_s}
+
+
+@dataclass(frozen=True)
+class ClearanceVerdict:
+    """Outcome of :meth:`MotionCertifier.certify`.
+
+    Attributes:
+        collision_free: every pair keeps its hard clearance along the continuous motion.
+        reason: why not ("" when proven).
+        obstacles: the minimum per obstacle.
+        self_pairs: the minimum over the self pairs (None: none checked).
+        failed_segments: segments (row k to k + 1) where the proof failed.
+        evaluations: configurations whose distances were computed.
+    """
+
+    collision_free: bool
+    reason: str
+    obstacles: list[PairMinimum]
+    self_pairs: PairMinimum | None
+    failed_segments: IntArray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    evaluations: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        """The summary's ``clearance`` block."""
+        d = [o.min_distance_m for o in self.obstacles]
+        return {"method": "continuous", "proven": self.collision_free, "reason": self.reason,
+                "min_obstacle_distance_m": min(d) if d else None,
+                "obstacles": [o.to_json() for o in self.obstacles],
+                "self": None if self.self_pairs is None else self.self_pairs.to_json(),
+                "evaluations": self.evaluations}
+
+
+class MotionCertifier:
+    """Proves (or refutes) the hard clearances of a scene along joint paths.
+
+    Args:
+        scene: the collision scene: its pairs and their clearances (``pair_margins``).
+    """
+
+    def __init__(self, scene: CollisionScene, max_depth: int = MAX_DEPTH) -> None:
+        self.scene = scene
+        self.chaser = scene.chaser
+        self.kin = BatchKinematics(scene.chaser.model, scene.chaser.kind)
+        self.distances = PairDistances(scene.chaser.model, scene.geometry_model)
+        self.bound = MotionBound(scene.chaser, scene.geometry_model)
+        self.max_depth = max_depth
+        objs = scene.geometry_model.geometryObjects
+        pairs = scene.geometry_model.collisionPairs
+        self.margins = np.asarray(scene.pair_margins, dtype=float)
+        self.obstacle = scene.pair_obstacle
+        self.body_a = np.array([int(objs[p.first].parentJoint) - 1 for p in pairs], dtype=int)
+        self.body_b = np.array([int(objs[p.second].parentJoint) - 1 for p in pairs], dtype=int)
+        self.labels = [scene.pair_label(k) for k in range(len(pairs))]
+
+    def certify(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray,
+                t: FloatArray | None = None) -> ClearanceVerdict:
+        """The verdict for the motion through joint rows theta (N, n) with attitudes att.
+
+        Args:
+            theta: joint rows (rad).
+            att: the replay's base attitude at each row (yaw (N,) or quaternions (N, 4)).
+            r_cm: the fixed system CoM in CS_ine (m).
+            t: times of the rows (s; default: the row index).
+        """
+        theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        N = theta.shape[0]
+        t = np.arange(N, dtype=float) if t is None else np.asarray(t, dtype=float)
+        if self.distances.n_pairs == 0:
+            return ClearanceVerdict(True, "", [], None)
+        start = self.distances.evaluations
+        D = self.distances(place_along(self.chaser, self.kin, theta, att, r_cm).q)
+        track = _Minima(D, t, self.margins.size)
+        failures: list[tuple[int, str]] = []
+        rows_bad = np.flatnonzero(np.any(D < self.margins - TOLERANCE_M, axis=1))
+        for row in rows_bad[:1]:
+            failures.append((max(0, int(row) - 1), self._violation(D[row], t[row])))
+        if N >= 2:
+            self._bisect(theta, np.asarray(att), r_cm, t, D, track, failures)
+        bad_segments = np.unique(np.r_[[f[0] for f in failures],
+                                       np.clip(rows_bad - 1, 0, None),
+                                       np.clip(rows_bad, 0, max(N - 2, 0))]).astype(int)
+        ok = not failures and not rows_bad.size
+        reason = "" if ok else next(r for _, r in sorted(failures) if r)
+        return ClearanceVerdict(ok, reason, self._obstacle_minima(track),
+                                self._self_minimum(track), bad_segments,
+                                self.distances.evaluations - start)
+
+    def _bisect(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray, t: FloatArray,
+                D: FloatArray, track: _Minima, failures: list[tuple[int, str]]) -> None:
+        """Halve the pieces whose bound misses a clearance until all are proven or refuted."""
+        dtheta = np.diff(theta, axis=0)
+        delta = self.bound.body_motion(dtheta)  # (S, nb)
+        own = self.obstacle < 0
+        lam = delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
+                                                                                None)], 0.0)
+        m = self.margins[None, :] - TOLERANCE_M
+        seg = np.arange(theta.shape[0] - 1)
+        s0, s1 = np.zeros(seg.size), np.ones(seg.size)
+        d0, d1 = D[:-1], D[1:]
+        active = np.ones(d0.shape, dtype=bool)
+        for depth in range(self.max_depth + 1):
+            lower = 0.5 * (d0 + d1 - lam[seg] * (s1 - s0)[:, None])
+            need = active & (lower < m)
+            hit = need & ((d0 < m) | (d1 < m))
+            for i in np.flatnonzero(hit.any(axis=1))[:1]:
+                k = int(np.flatnonzero(hit[i])[0])
+                s = s0[i] if d0[i, k] < m[0, k] else s1[i]
+                tt = t[seg[i]] + s * (t[seg[i] + 1] - t[seg[i]])
+                failures.append((int(seg[i]), self._violation_of(k, min(d0[i, k], d1[i, k]),
+                                                                 tt)))
+            need &= ~hit.any(axis=1)[:, None]
+            keep = np.flatnonzero(need.any(axis=1))
+            if not keep.size:
+                return
+            if depth == self.max_depth:
+                i, k = int(keep[0]), int(np.flatnonzero(need[keep[0]])[0])
+                ta = t[seg[i]] + s0[i] * (t[seg[i] + 1] - t[seg[i]])
+                tb = t[seg[i]] + s1[i] * (t[seg[i] + 1] - t[seg[i]])
+                failures.extend((int(g), "") for g in np.unique(seg[keep])[1:])
+                failures.append((int(seg[i]), f"the clearance of {self.labels[k]} "
+                                 f"({self.margins[k]:.4g} m) could not be proven between "
+                                 f"t = {ta:.6g} s and {tb:.6g} s"))
+                return
+            seg, s0, s1, d0, d1, need = seg[keep], s0[keep], s1[keep], d0[keep], d1[keep], \
+                need[keep]
+            mid = 0.5 * (s0 + s1)
+            Dm = self.distances(self._configurations(theta, att, r_cm, seg, mid))
+            track.add(Dm, t[seg] + mid * (t[seg + 1] - t[seg]))
+            seg = np.r_[seg, seg]
+            s0, s1 = np.r_[s0, mid], np.r_[mid, s1]
+            d0, d1 = np.vstack([d0, Dm]), np.vstack([Dm, d1])
+            active = np.vstack([need, need])
+
+    def _configurations(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray,
+                        seg: IntArray, s: FloatArray) -> FloatArray:
+        """Configurations at fractions s of segments seg: one step of the replay's scheme."""
+        th_a = theta[seg]
+        th_s = th_a + s[:, None] * (theta[seg + 1] - th_a)
+        w0, wh, w1 = segment_rates(self.kin, np.stack([th_a, th_s], axis=1))
+        if self.chaser.kind.tangent_dim == 1:
+            a = att[seg] + (w0[:, 0, 0] + 4.0 * wh[:, 0, 0] + w1[:, 0, 0]) / 6.0
+        else:
+            q = np.einsum("bij,bj->bi", segment_steps(w0, wh, w1)[:, 0], att[seg])
+            a = q / np.linalg.norm(q, axis=1, keepdims=True)
+        return place_along(self.chaser, self.kin, th_s, a, r_cm).q
+
+    def _violation(self, d: FloatArray, t: float) -> str:
+        k = int(np.argmin(d - self.margins))
+        return self._violation_of(k, float(d[k]), t)
+
+    def _violation_of(self, k: int, d: float, t: float) -> str:
+        what = "collides" if d <= 0.0 else f"comes to {d:.4g} m"
+        return (f"{self.labels[k]} {what} at t = {t:.6g} s (its clearance: "
+                f"{self.margins[k]:.4g} m)")
+
+    def _obstacle_minima(self, track: _Minima) -> list[PairMinimum]:
+        out = []
+        for j, ob in enumerate(self.scene.obstacles):
+            pairs = np.flatnonzero(self.obstacle == j)
+            if pairs.size:
+                out.append(track.minimum(pairs, ob.name, self.labels, self.margins))
+        return out
+
+    def _self_minimum(self, track: _Minima) -> PairMinimum | None:
+        pairs = np.flatnonzero(self.obstacle < 0)
+        if not pairs.size:
+            return None
+        return track.minimum(pairs, "self", self.labels, self.margins)
+
+
+class _Minima:
+    """The smallest distance of every pair seen so far, and when."""
+
+    def __init__(self, D: FloatArray, t: FloatArray, n_pairs: int) -> None:
+        self.d = np.full(n_pairs, np.inf)
+        self.t = np.zeros(n_pairs)
+        self.add(D, t)
+
+    def add(self, D: FloatArray, t: FloatArray) -> None:
+        if not D.shape[0]:
+            return
+        row = np.argmin(D, axis=0)
+        d = D[row, np.arange(D.shape[1])]
+        better = d < self.d
+        self.d[better], self.t[better] = d[better], np.asarray(t)[row[better]]
+
+    def minimum(self, pairs: IntArray, name: str, labels: list[str], margins: FloatArray
+                ) -> PairMinimum:
+        k = int(pairs[np.argmin(self.d[pairs])])
+        return PairMinimum(name, float(np.min(margins[pairs])), float(self.d[k]), labels[k],
+                           float(self.t[k]))
