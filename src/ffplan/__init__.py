@@ -1,5 +1,6 @@
 """ffplan: motion planning for an arm on a free-floating satellite (bi-directional RRT)."""
 
+from ffplan.cli_support import exit_on_signal
 from ffplan.errors import (
     FfplanError,
     InfeasibleStartError,
@@ -8,11 +9,13 @@ from ffplan.errors import (
     ScenarioError,
     UnreachableGoalError,
 )
-from ffplan.planning import BiRRTOptions, PlannerResult
-from ffplan.run.plan import PlanOutcome, plan
-from ffplan.run.summary import RunSummary
-from ffplan.run.verify import Verification, verify_run
-from ffplan.scenario import Scenario, load_scenario
+
+with exit_on_signal():  # Ctrl-C or SIGTERM while the libraries load: one line, 130 / 143
+    from ffplan.planning import BiRRTOptions, PlannerResult
+    from ffplan.run.plan import PlanOutcome, plan
+    from ffplan.run.summary import RunSummary
+    from ffplan.run.verify import Verification, verify_run
+    from ffplan.scenario import Scenario, load_scenario
 
 __all__ = [
     "BiRRTOptions",

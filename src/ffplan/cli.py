@@ -9,13 +9,12 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ffplan.bases import BASE_KINDS
-from ffplan.cli_commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
 from ffplan.cli_support import (
     EXIT_INTERRUPTED,
     EXIT_MISSED,
     EXIT_OK,
     OneLineParser,
+    broken_pipe,
     fail,
     finite,
     in_scenario,
@@ -24,7 +23,6 @@ from ffplan.cli_support import (
     sigterm_as_interrupt,
 )
 from ffplan.errors import FfplanError, OptionError
-from ffplan.scenario.settings import planner_names
 
 if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
     from ffplan.run.plan import PlanOutcome
@@ -43,6 +41,16 @@ section and key; nothing written); 3 internal error (a short report: please repo
 def _parser() -> argparse.ArgumentParser:
     ap = OneLineParser(prog="ffplan", description=_DESCRIPTION, epilog=_EPILOG)
     sub = ap.add_subparsers(dest="command", required=True)
+    _planning_commands(sub)
+    _run_commands(sub)
+    return ap
+
+
+def _planning_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """``plan``, ``verify``, ``info``, ``compose``."""
+    from ffplan.bases import BASE_KINDS
+    from ffplan.scenario.settings import planner_names
+
     p = sub.add_parser("plan", help="plan a scenario and write a run directory")
     p.add_argument("scenario", type=Path)
     p.add_argument("-o", "--outdir", type=Path, default=None)
@@ -71,6 +79,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="arm base pose on the satellite: position (m), roll pitch yaw (rad)")
     c.add_argument("-o", "--output", type=Path, required=True)
     c.add_argument("--overwrite", action="store_true")
+
+
+def _run_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """``replay``, ``figures``, ``campaign``."""
     r = sub.add_parser("replay", help="replay a run directory in Meshcat (browser)")
     r.add_argument("outdir", type=Path)
     r.add_argument("--html", type=Path, nargs="?", const=Path(), default=None, metavar="FILE",
@@ -98,7 +110,6 @@ def _parser() -> argparse.ArgumentParser:
     k.add_argument("--ompl-log", type=Path, default=None, metavar="FILE",
                    help="also write the runs as an OMPL benchmark log (Planner Arena)")
     k.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    return ap
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -106,6 +117,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from ffplan.run.outdir import reserve_outdir
     from ffplan.run.rundir import write_run
     from ffplan.scenario import load_scenario
+    from ffplan.scenario.fields import short
     from ffplan.scenario.preflight import preflight
 
     scenario = load_scenario(args.scenario)
@@ -119,7 +131,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     with in_scenario(scenario.path, scenario.model):
         est = preflight(scenario)
     outdir = args.outdir or Path("runs") / f"{args.scenario.stem}-{time.strftime('%Y%m%d-%H%M%S')}"
-    location = reserve_outdir(outdir, args.overwrite)
+    try:
+        location = reserve_outdir(outdir, args.overwrite)
+    except OSError as err:  # a name longer than the file system allows, ...
+        return fail(f"-o {short(str(outdir))}: {err.strerror or err}")
     try:
         with in_scenario(scenario.path, scenario.model):
             outcome = _plan_with_progress(scenario, est.text(), args.quiet)
@@ -201,26 +216,43 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``ffplan`` console script."""
+    """Entry point of the ``ffplan`` console script.
+
+    The signal handlers come before the heavy imports (Pinocchio, coal, numba: about a
+    second), so that Ctrl-C or SIGTERM while they load exits 130 / 143 with one line too.
+    """
+    with sigterm_as_interrupt() as received:
+        try:
+            code = _run(argv, received)
+            sys.stdout.flush()  # here, so that a reader that left is seen (not at exit)
+            return code
+        except KeyboardInterrupt:
+            return _interrupted(bool(received))
+        except BrokenPipeError:  # ``ffplan info X | head``: the reader left; end quietly
+            return broken_pipe()
+
+
+def _run(argv: list[str] | None, received: list[int]) -> int:
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # --help (0) or a usage error, already reported in one line
         return int(exit_.code or 0)
+    from ffplan.cli_commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
+
     commands = {"plan": cmd_plan, "verify": cmd_verify, "info": cmd_info,
                 "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
                 "campaign": cmd_campaign}
-    with sigterm_as_interrupt() as received:
-        args.sigterm = received  # a command that handles its own interrupt reads it
-        try:
-            return commands[args.command](args)
-        except FfplanError as err:
-            return fail(" ".join(str(err).split("\n")))
-        except KeyboardInterrupt:
+    args.sigterm = received  # a command that handles its own interrupt reads it
+    try:
+        return commands[args.command](args)
+    except FfplanError as err:
+        return fail(" ".join(str(err).split("\n")))
+    except (KeyboardInterrupt, BrokenPipeError):
+        raise
+    except Exception as err:  # noqa: BLE001 - exit 3 with a short report, no traceback
+        if received or _raised_by_interrupt(err):  # e.g. a SystemError from numba
             return _interrupted(bool(received))
-        except Exception as err:  # noqa: BLE001 - exit 3 with a short report, no traceback
-            if received or _raised_by_interrupt(err):  # e.g. a SystemError from numba
-                return _interrupted(bool(received))
-            return internal_error(err)
+        return internal_error(err)
 
 
 def _interrupted(sigterm: bool) -> int:

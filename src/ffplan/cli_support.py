@@ -107,6 +107,44 @@ def sigterm_as_interrupt() -> Iterator[list[int]]:
         signal.signal(signal.SIGTERM, previous)
 
 
+@contextmanager
+def exit_on_signal() -> Iterator[None]:
+    """While Pinocchio, coal and numba load (about a second), Ctrl-C and SIGTERM end the
+    process at once with one line and exit 130 / 143 (nothing has been written yet).
+
+    Only where the default handlers are in place (a program's own handlers are left alone);
+    they are back when the block ends.
+    """
+    def leave(signum: int, frame: object) -> None:
+        name = "SIGTERM" if signum == signal.SIGTERM else "Ctrl-C"
+        os.write(2, f"ffplan: interrupted ({name}); nothing half-written was left\n".encode())
+        os._exit(128 + signum)
+
+    defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
+    previous = {}
+    try:
+        for signum, default in defaults.items():
+            if signal.getsignal(signum) is default:
+                previous[signum] = signal.signal(signum, leave)
+    except ValueError:  # not the main thread: signals are not ours to handle
+        pass
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def broken_pipe() -> int:
+    """Stdout's reader has gone (``| head``): no report, and no second error at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python flushes stdout again when it exits
+    except (OSError, ValueError):
+        pass
+    return 128 + signal.SIGPIPE
+
+
 def fail(message: str) -> int:
     """Report bad input in one line on stderr; the exit code of bad input."""
     print(f"ffplan: error: {message}", file=sys.stderr)

@@ -280,6 +280,7 @@ CASES: dict[str, Case] = {
                                 ("[planner] n_vertices", "≥ 2")),
     "--seed not a number": Case(BASE, ("--seed",), args=("--seed", "abc")),
     "--planner unknown": Case(BASE, ("--planner",), args=("--planner", "magic")),
+    "output name of 300 characters": Case(BASE, ("-o", "too long"), outdir=LONG),
     "output under /dev/null": Case(BASE, ("/dev/null",), outdir="/dev/null/x"),
     "output under a file": Case(BASE, ("not a directory",), outdir="afile/x",
                                 files={"afile": "mine"}),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from ffplan import cli
+from ffplan import cli, cli_commands
 
 
 def _compiled_call_interrupted(args: object) -> int:
@@ -17,7 +17,7 @@ def _compiled_call_interrupted(args: object) -> int:
 
 
 def test_a_systemerror_carrying_an_interrupt_exits_130_with_one_line(monkeypatch, capsys):
-    monkeypatch.setattr(cli, "cmd_info", _compiled_call_interrupted)
+    monkeypatch.setattr(cli_commands, "cmd_info", _compiled_call_interrupted)
     code = cli.main(["info", "paper_planar_2dof"])
     err = capsys.readouterr().err
     assert code == 130
@@ -29,7 +29,7 @@ def test_an_unrelated_systemerror_is_still_an_internal_error(monkeypatch, capsys
     def broken(args: object) -> int:
         raise SystemError("something else")
 
-    monkeypatch.setattr(cli, "cmd_info", broken)
+    monkeypatch.setattr(cli_commands, "cmd_info", broken)
     assert cli.main(["info", "paper_planar_2dof"]) == 3
     assert "internal error" in capsys.readouterr().err
 

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ffplan._jit import cached_njit
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def stage(x, h, c, k):
     """X + (c·h)·k, row-wise step h (B, 1)."""
     out = np.empty_like(x)
@@ -25,7 +26,7 @@ def stage(x, h, c, k):
     return out
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def aba_inputs(x, n, nv, nqb, nvb, q, vc, tau, tau_bang, damp, bang):
     """Fill the ABA inputs: q's joints = θ, vc = v (contiguous), joint torques.
 
@@ -43,7 +44,7 @@ def aba_inputs(x, n, nv, nqb, nvb, q, vc, tau, tau_bang, damp, bang):
                 tau[b, nvb + j] = damp[b, 0] * x[b, n + nvb + j]
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def derivative_rows(x, a, n, nv, nvb, planar):
     """d/dt of packed rows: [θ̇, v̇ = a, attitude rate] (ψ̇ = ω_z, or ½ q ⊗ (ω, 0))."""
     out = np.empty_like(x)
@@ -65,7 +66,7 @@ def derivative_rows(x, a, n, nv, nvb, planar):
     return out
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def combine(x, h, k1, k2, k3, k4, att_start, planar):
     """X + h/6·(k1 + 2·(k2 + k3) + k4), the quaternion part normalised."""
     out = np.empty_like(x)

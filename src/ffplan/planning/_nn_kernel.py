@@ -23,12 +23,13 @@ import math
 
 import numba
 import numpy as np
-from numba import njit
+
+from ffplan._jit import cached_njit
 
 EUCLIDEAN, CIRCLE, ROTATION = 0, 1, 2
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def _exact(x, emb, p, acc, gstart, kinds, scales):
     """Eq. 21 from the embeddings, given the squared chord of every group in ``acc``."""
     total = 0.0
@@ -47,7 +48,7 @@ def _exact(x, emb, p, acc, gstart, kinds, scales):
     return total
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def _rotation_angle(x, emb, p, s, k):
     """Angle of RaᵀRb from embedded rows (Ra = √k·x[s:s+9] as 3×3, Rb from emb[p])."""
     tr = 0.0
@@ -70,7 +71,7 @@ def _rotation_angle(x, emb, p, s, k):
     return math.atan2(0.5 * math.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
               ):
     """Lower best = [distance, index] by row p of emb, the point of index pid (ties: lowest).
@@ -94,7 +95,7 @@ def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
         best[1] = pid
 
 
-@njit(cache=True, inline="always")
+@cached_njit(inline="always")
 def _box_bound(x, lo, hi, node, gstart):
     """Σ_g dist(x_g, box_g) of one node."""
     total = 0.0
@@ -108,7 +109,7 @@ def _box_bound(x, lo, hi, node, gstart):
     return total
 
 
-@njit(cache=True, boundscheck=False, parallel=True)
+@cached_njit(boundscheck=False, parallel=True)
 def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf_end,
             leaf_emb, order, roots, gstart, kinds, scales, slack, n_chunks
             ):
@@ -171,7 +172,7 @@ def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf
     return out_i, out_d
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def pair_distances(a, b, gstart, kinds, scales):
     """Exact metric between rows of two embedding arrays of the same shape."""
     n_groups = kinds.shape[0]
@@ -210,7 +211,7 @@ def group_scales(row: np.ndarray, gstart: np.ndarray, kinds: np.ndarray) -> np.n
     return scales
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def _select(order, pts, axis, s, e, k):
     """Quickselect (three-way partition) of order[s:e] by key pts[·, axis].
 
@@ -241,7 +242,7 @@ def _select(order, pts, axis, s, e, k):
             return
 
 
-@njit(cache=True, boundscheck=False)
+@cached_njit(boundscheck=False)
 def build_order(pts, depth):
     """Leaf order and leaf boundaries of a balanced KD-tree of ``depth`` levels.
 

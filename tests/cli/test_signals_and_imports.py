@@ -1,0 +1,78 @@
+"""The command as a process: signals while it imports, a reader that leaves, no numba cache.
+
+Issue 20, item 16: SIGINT within the first second (the imports of Pinocchio, coal and numba)
+printed a KeyboardInterrupt traceback and SIGTERM killed the process (−2 / −15);
+``ffplan info X | head`` ended in "internal error: BrokenPipeError"; and numba's
+``cache=True`` raised at import where no cache directory could be written.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ffplan._jit import cached_njit
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = ROOT / "models" / "scenarios" / "paper_planar.toml"
+#: the console script's own code (pyproject: ffplan = "ffplan.cli:main")
+ENTRY = "import sys; from ffplan.cli import main; sys.exit(main())"
+
+
+def _start(args: list[str], cwd: Path, **kw: object) -> subprocess.Popen[bytes]:
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-c", ENTRY, *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+
+
+def test_importing_ffplan_leaves_a_programs_signal_handlers_as_they_were():
+    code = ("import signal; signal.signal(signal.SIGTERM, lambda *a: None); "
+            "before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)); "
+            "import ffplan; "
+            "print(before == (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "True"
+
+
+@pytest.mark.parametrize("signum,code,name", [(signal.SIGINT, 130, "Ctrl-C"),
+                                              (signal.SIGTERM, 143, "SIGTERM")])
+def test_a_signal_during_the_imports_exits_with_one_line(signum: int, code: int, name: str,
+                                                         tmp_path: Path):
+    proc = _start(["plan", str(SCENARIO), "-o", str(tmp_path / "out"), "--quiet"], tmp_path)
+    time.sleep(0.3)  # the interpreter is up; the planning libraries are still loading
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=120)
+    lines = err.decode().strip().splitlines()
+    assert proc.returncode == code, err.decode()
+    assert lines == [f"ffplan: interrupted ({name}); nothing half-written was left"]
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_reader_that_leaves_ends_the_command_quietly(tmp_path: Path):
+    proc = _start(["info", str(ROOT / "models" / "ur5_chaser.urdf")], tmp_path)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # as `| head` does once it has its lines
+    err = proc.stderr.read()
+    proc.wait(timeout=120)
+    assert err == b""
+    assert proc.returncode == 128 + signal.SIGPIPE
+
+
+def test_kernels_compile_without_a_cache_where_none_can_be_written():
+    """A function numba cannot find a cache directory for (here: no source file) still
+    compiles; plain ``cache=True`` raises at decoration, as on a read-only install."""
+    from numba import njit
+
+    namespace: dict[str, object] = {}
+    exec(compile("def add_one(x):\n    return x + 1\n", "<no file>", "exec"), namespace)
+    with pytest.raises(RuntimeError, match="no locator available"):
+        njit(cache=True)(namespace["add_one"])
+    kernel = cached_njit(boundscheck=False)(namespace["add_one"])
+    assert kernel(41) == 42
