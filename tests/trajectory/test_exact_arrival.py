@@ -166,6 +166,7 @@ class _JointWall:
     def __init__(self, nq_base: int, floor: float) -> None:
         self.nq_base, self.floor = nq_base, floor
         self.options = CollisionOptions()
+        self.has_margins = True  # collides(with_margin=True) is asked
 
     def collides(self, q: FloatArray, with_margin: bool = False) -> BoolArray:
         return np.atleast_2d(q)[:, self.nq_base + 1] < self.floor

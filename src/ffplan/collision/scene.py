@@ -183,6 +183,11 @@ class CollisionScene:
         return out
 
     @property
+    def has_margins(self) -> bool:
+        """Whether some pair has a hard clearance above zero (``collides(with_margin=True)``)."""
+        return self.margin_pool is not None
+
+    @property
     def n_pairs(self) -> int:
         """Number of collision pairs checked by coal."""
         return len(self.geometry_model.collisionPairs)

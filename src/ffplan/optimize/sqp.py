@@ -60,6 +60,13 @@ class SQPOptions:
             samples takes both residuals to ~1e-12.
         limit_margin_rad: control points stay this far inside the joint limits (rad).
         max_rows_per_pair: clearance rows per pair (the closest minima first).
+        soft_m: the soft clearance per pair (m, one or per pair; 0 or None: none): the
+            shortfall below it is added to the objective with ``soft_weight`` per mm (a
+            pair's largest shortfall counts), so the path moves away from obstacles where that
+            costs little energy. Hard constraints are never traded for it.
+        soft_weight: weight of the soft shortfall, in energy units per mm.
+        restoration: near feasibility, take steps that only cancel the violations (off for a
+            solve that starts feasible and pursues the soft clearance).
     """
 
     margin_m: FloatArray | float = 0.005
@@ -77,6 +84,9 @@ class SQPOptions:
     tol_ee: float = 1e-6
     limit_margin_rad: float = 1e-3
     max_rows_per_pair: int = 12
+    soft_m: FloatArray | float | None = None
+    soft_weight: float = 0.05
+    restoration: bool = True
 
 
 @dataclass(frozen=True)
@@ -154,7 +164,11 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
         return _met(e, accept, o.tol_att_rad, o.tol_ee)
 
     def restoring(e: Evaluation) -> bool:
-        return _met(e, accept, o.restore_att_rad, 10.0 * o.tol_ee)
+        return o.restoration and _met(e, accept, o.restore_att_rad, 10.0 * o.tol_ee)
+
+    if o.soft_m is not None:
+        merit.soft = per_pair(p, o.soft_m)
+        merit.soft_weight = o.soft_weight if np.any(merit.soft > 0) else 0.0
 
     while st.it < o.max_iterations:
         if ok(st.ev) and (st.last_drop < o.energy_rtol or restoring(st.ev)):
@@ -202,9 +216,9 @@ def _trust_region_step(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Lin
             step, ev_new, ratio = _corrected(p, merit, metric, lin, st, step, ev_new, ratio,
                                              model_drop, w)
         if ratio > 0.25:
-            e_old = merit.energy(st.X)
+            e_old = merit.objective(st.ev)
             st.X, st.ev = ev_new.X, ev_new
-            st.last_drop = (e_old - merit.energy(st.X)) / max(abs(e_old), 1e-12)
+            st.last_drop = (e_old - merit.objective(st.ev)) / max(abs(e_old), 1e-12)
             if ratio > 0.75 and np.max(np.abs(step)) > 0.9 * st.rho:
                 st.rho = min(2.0 * st.rho, 1.0)
             if callback is not None:

@@ -38,7 +38,8 @@ from ffplan.optimize.path import SplinePath
 from ffplan.optimize.polish import output_parameters, polish, unproven_samples
 from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
 from ffplan.optimize.seeds import resample
-from ffplan.optimize.sqp import SQPOptions, SQPResult, solve_sqp
+from ffplan.optimize.sqp import SQPOptions, solve_sqp
+from ffplan.optimize.stages import continuation, limiter, push_clear
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.certify import MotionCertifier
 
@@ -61,6 +62,7 @@ class SteerOptions:
         max_iterations: QP iterations of one call, over all seeds (a counted budget).
         desired_m: the soft clearance from obstacles (m; ``[planner] desired_clearance``),
             or None.
+        soft_weight: weight of the soft clearance's shortfall (energy units per mm).
     """
 
     n_free: tuple[int, ...] = (12, 20)
@@ -73,6 +75,7 @@ class SteerOptions:
     tol_rad: float = 1e-12
     max_iterations: int = 6000
     desired_m: float | None = None
+    soft_weight: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -239,13 +242,15 @@ def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
     res = solve_sqp(prob, X0, sqp_opts)
     ctx.iterations += res.iterations
     if not res.feasible:
-        res, more = _continuation(prob, X0, sqp_opts, o)
+        res, more = continuation(prob, X0, sqp_opts, o.continuation)
         ctx.iterations += more
     for _ in range(o.max_refinements + 1):
+        res, more = push_clear(prob, res, sqp_opts, o.desired_m, ctx.aim, o.soft_weight)
+        ctx.iterations += more
         if not res.feasible:
             ev = prob.evaluate(res.X, proximity=False)  # against the goal, not an aim
             return None, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
-                          _limiter(prob, res, ctx.aim), prob.u, ev.theta)
+                          limiter(prob, res, ctx.aim), prob.u, ev.theta)
         u_out, T0 = output_parameters(prob.smp.theta(res.X), ctx.sample_dt,
                                       ctx.max_joint_step_rad)
         X, ok_polish = polish(prob, res.X, u_out, o.tol_rad)
@@ -325,45 +330,3 @@ def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> 
     X = X.copy()
     X[:-1] = np.clip(X[:-1], lo, hi)
     return X
-
-
-def _continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions, o: SteerOptions
-                  ) -> tuple[SQPResult, int]:
-    """Aim at fractions of the gap between the seed's final attitude and the goal."""
-    kind = prob.kind
-    goal = np.asarray(prob.target.goal_att, dtype=float)
-    ev0 = prob.evaluate(X0, proximity=False)
-    start = ev0.attitude.att[-1]  # the element the seed reaches
-    X = X0
-    its = 0
-    res = None
-    for alpha in o.continuation:
-        prob.set_attitude_target(kind.coords(kind.interpolate(start, kind.element(goal), alpha)))
-        res = solve_sqp(prob, X, sqp_opts)
-        its += res.iterations
-        if not res.feasible:
-            break
-        X = res.X
-    prob.set_attitude_target(goal)
-    assert res is not None  # continuation has at least one fraction
-    return res, its
-
-
-def _limiter(prob: SteerProblem, res: SQPResult, aim: FloatArray) -> str:
-    """What held the attitude back: the closest pair at its aim, or the joint limits."""
-    ev = res.evaluation
-    prox = ev.prox
-    if prob.clearance is not None and prox.distance.size:
-        tight = prox.distance < aim[prox.pair] + 1e-4
-        if np.any(tight):
-            rows = np.flatnonzero(tight)
-            pair = int(prox.pair[rows[np.argmin(prox.distance[rows] - aim[prox.pair[rows]])]])
-            return (f"the attitude goal needs joint excursions that collide "
-                    f"({prob.clearance.pair_label(pair)})")
-    P = prob.path.control_points(res.X)
-    lo, hi = prob.chaser.lower_limits, prob.chaser.upper_limits
-    at = np.flatnonzero(np.any((P <= lo + 2e-3) | (P >= hi - 2e-3), axis=0))
-    if at.size:
-        names = ", ".join(prob.chaser.joint_names[j] for j in at)
-        return f"the attitude goal needs joint excursions past the joint limits ({names})"
-    return "the attitude goal could not be met within the iteration budget"

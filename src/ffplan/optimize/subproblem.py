@@ -41,6 +41,9 @@ class Merit:
         self.p = problem
         self.Q, self.B = problem.path.energy_matrices()
         self.margin = per_pair(problem, margin_m)
+        #: the soft clearance per pair (m; 0: none) and its weight per mm of shortfall
+        self.soft = np.zeros_like(self.margin)
+        self.soft_weight = 0.0
 
     def energy(self, X: FloatArray) -> float:
         """The path energy of variables X (up to a constant)."""
@@ -49,6 +52,20 @@ class Merit:
     def energy_gradient(self, X: FloatArray) -> FloatArray:
         """Gradient (K, n) of the energy."""
         return 2.0 * (self.Q @ X + self.B)
+
+    def objective(self, ev: Evaluation) -> float:
+        """What the solve minimises: the energy plus the weighted soft-clearance shortfall."""
+        return self.energy(ev.X) + self.soft_weight * self.soft_shortfall(ev)
+
+    def soft_shortfall(self, ev: Evaluation) -> float:
+        """Sum over the pairs of their largest shortfall below the soft clearance (mm)."""
+        prox = ev.prox
+        if not self.soft_weight or not prox.distance.size:
+            return 0.0
+        short = np.maximum(0.0, self.soft[prox.pair] - prox.distance)
+        worst = np.zeros(self.soft.size)
+        np.maximum.at(worst, prox.pair, short)
+        return float(worst.sum() / DIST_SCALE_M)
 
     def violation(self, ev: Evaluation) -> float:
         """Scaled ℓ1 violation of the equalities plus the clearance shortfall."""
@@ -66,8 +83,8 @@ class Merit:
         return float(worst.sum() / DIST_SCALE_M)
 
     def __call__(self, ev: Evaluation, mu: float, w: float = 1.0) -> float:
-        """The merit: w·energy + μ·violation."""
-        return w * self.energy(ev.X) + mu * self.violation(ev)
+        """The merit: w·(energy + soft shortfall) + μ·violation."""
+        return w * self.objective(ev) + mu * self.violation(ev)
 
 
 @dataclass(frozen=True)
@@ -170,21 +187,33 @@ def qp_step(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, p: 
             mu: float, rho: float, w: float = 1.0) -> tuple[FloatArray | None, float]:
     """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
 
-    ``w`` weighs the energy in the merit (0: restoration, the energy is only the metric).
+    ``w`` weighs the energy and the soft clearance in the merit (0: restoration, the energy is
+    only the metric).
     """
     nf = metric.free_idx.size
     ns = lin.J_att.shape[0] + lin.J_ee.shape[0] + lin.n_pairs  # slacks
-    H = np.zeros((nf + ns, nf + ns))
+    soft_rows, soft_index, n_soft = _soft_rows(merit, lin, w)
+    nz = nf + ns + n_soft
+    H = np.zeros((nz, nz))
     H[:nf, :nf] = metric.H_x
-    H[nf:, nf:] = 1e-8 * np.eye(ns)  # DAQP needs H ≻ 0; slacks are in mrad / mm
-    g = np.zeros(nf + ns)
+    H[nf:, nf:] = 1e-8 * np.eye(ns + n_soft)  # DAQP needs H ≻ 0; slacks are in mrad / mm
+    g = np.zeros(nz)
     g[:nf] = w * merit.energy_gradient(ev.X).reshape(-1)[metric.free_idx]
-    g[nf:] = mu  # slacks in units of their scales (mrad, mm)
+    g[nf : nf + ns] = mu  # slacks in units of their scales (mrad, mm)
+    g[nf + ns :] = w * merit.soft_weight
     C, u = _penalty_rows(ev, lin, metric.free_idx, ns, merit.margin[lin.pair])
-    lb, ub = _boxes(p, ev, metric, rho, ns)
+    C = np.hstack([C, np.zeros((C.shape[0], n_soft))])
+    if n_soft:
+        # soft − (d + gΔ) ≤ s_soft
+        Cs = np.zeros((soft_rows.size, nz))
+        Cs[:, :nf] = -lin.J_d[soft_rows][:, metric.free_idx]
+        Cs[np.arange(soft_rows.size), nf + ns + soft_index] = -DIST_SCALE_M
+        C = np.vstack([C, Cs])
+        u = np.r_[u, lin.d_rows[soft_rows] - merit.soft[lin.pair[soft_rows]]]
+    lb, ub = _boxes(p, ev, metric, rho, ns + n_soft)
     # DAQP: the first nz bounds are simple bounds on z, the rest bound the rows of C
     m_in = C.shape[0]
-    sense = np.zeros(nf + ns + m_in, dtype=np.int32)
+    sense = np.zeros(nz + m_in, dtype=np.int32)
     z, _, exitflag, _ = daqp.solve(H, g, C, np.r_[ub, u], np.r_[lb, np.full(m_in, -1e30)],
                                    sense)
     if exitflag < 1:
@@ -193,6 +222,15 @@ def qp_step(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, p: 
     dx = np.zeros(metric.nx)
     dx[metric.free_idx] = z[:nf]
     return dx, _model_drop(merit, ev, lin, metric, mu, z[:nf], w)
+
+
+def _soft_rows(merit: Merit, lin: Linearised, w: float) -> tuple[IntArray, IntArray, int]:
+    """(rows, their soft slack index, number of soft slacks) of the soft clearance."""
+    if not (w and merit.soft_weight) or not lin.d_rows.size:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int), 0
+    rows = np.flatnonzero(lin.d_rows < merit.soft[lin.pair])
+    pairs, index = np.unique(lin.pair[rows], return_inverse=True)
+    return rows, index, int(pairs.size)
 
 
 def _penalty_rows(ev: Evaluation, lin: Linearised, free_idx: IntArray, ns: int,
@@ -252,9 +290,18 @@ def _model_drop(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric,
     viol_now = merit.violation(ev)
     viol_lin = (np.sum(np.abs(ev.r_att + Ja @ dz)) / ATT_SCALE_RAD
                 + (np.sum(np.abs(ev.r_ee + Je @ dz)) / EE_SCALE if Je.shape[0] else 0.0))
+    soft_drop = 0.0
     if Jd.shape[0]:
-        short = np.maximum(0.0, merit.margin[lin.pair] - (lin.d_rows + Jd @ dz))
-        worst = np.zeros(lin.n_pairs)
-        np.maximum.at(worst, lin.pair_index, short)
-        viol_lin += float(worst.sum() / DIST_SCALE_M)
-    return float(-lin_e + mu * (viol_now - viol_lin))
+        d_lin = lin.d_rows + Jd @ dz
+        viol_lin += _worst_per_pair(merit.margin[lin.pair] - d_lin, lin)
+        if w and merit.soft_weight:
+            soft_lin = _worst_per_pair(merit.soft[lin.pair] - d_lin, lin)
+            soft_drop = w * merit.soft_weight * (merit.soft_shortfall(ev) - soft_lin)
+    return float(-lin_e + soft_drop + mu * (viol_now - viol_lin))
+
+
+def _worst_per_pair(short: FloatArray, lin: Linearised) -> float:
+    """Sum over the kept pairs of their largest positive shortfall (scaled)."""
+    worst = np.zeros(lin.n_pairs)
+    np.maximum.at(worst, lin.pair_index, np.maximum(0.0, short))
+    return float(worst.sum() / DIST_SCALE_M)

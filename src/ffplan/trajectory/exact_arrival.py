@@ -343,7 +343,7 @@ class _Checker:
         hit = np.asarray(self.scene.collides(q), dtype=bool)
         if hit.any():
             hit &= ~self._uncorrected(False)
-        if self.scene.margin_pool is not None:
+        if self.scene.has_margins:
             inside = np.asarray(self.scene.collides(q, with_margin=True), dtype=bool)
             if inside.any():
                 hit |= inside & ~self._uncorrected(True)
