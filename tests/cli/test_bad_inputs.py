@@ -153,6 +153,14 @@ CASES: dict[str, Case] = {
     "goal end-effector attitude with joints": Case(
         sub("end_effector = [1.2, -0.1]", "joints = [0.137, -1.521]\nend_effector_attitude = 0"),
         ("[goal] end_effector_attitude",)),
+    "goal joints are the start": Case(
+        sub("end_effector = [1.2, -0.1]", "joints = [0.982, -2.608]",
+            sub("base_attitude = [0.349]", "base_attitude = [0.0]")),
+        ("[goal] joints", "already meets the goal", "no motion")),
+    "goal end effector at the start": Case(
+        sub("end_effector = [1.2, -0.1]", "end_effector = [0.7001, -0.1001]",
+            sub("base_attitude = [0.349]", "base_attitude = [0.0]")),
+        ("[goal] end_effector", "already meets the goal")),
     # [tolerance]
     "zero tolerance": Case(sub("end_effector = 0.01", "end_effector = 0"),
                            ("[tolerance] end_effector", "> 0")),

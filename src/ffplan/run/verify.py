@@ -17,9 +17,11 @@ import numpy as np
 import pinocchio as pin
 
 from ffplan.dynamics.state import momentum_world
+from ffplan.errors import ScenarioError
 from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effector_error_m
 from ffplan.run.reader import load_run_scenario
 from ffplan.run.rundir import read_run, trajectory_columns
+from ffplan.scenario.fields import MAX_DURATION_S
 from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.forward import simulate_torques
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
@@ -37,6 +39,8 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     """Re-simulate a run directory and compare with its scenario's goal and tolerances."""
     outdir = Path(outdir)
     summary, header, rows = read_run(outdir)
+    if forward:  # checked before anything is simulated
+        _check_forward_length(outdir, float(rows[-1, 0]) if len(rows) else 0.0)
     scenario = load_run_scenario(outdir)
     problem = load_problem(scenario, n_threads=1)
     n = problem.chaser.n_joints
@@ -65,6 +69,15 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     report["summary_end_effector_error_m"] = summary.final_end_effector_error_m
     report["summary_base_attitude_error_deg"] = summary.final_base_attitude_error_deg
     return Verification(ok, report)
+
+
+def _check_forward_length(outdir: Path, duration_s: float) -> None:
+    """Refuse, before it starts, a torque simulation longer than the scenario's bound."""
+    if not duration_s <= MAX_DURATION_S:
+        raise ScenarioError(
+            f"{outdir / 'trajectory.csv'}: the trajectory lasts {duration_s:g} s; verify "
+            f"simulates its torques at 1 ms steps for at most {MAX_DURATION_S:g} s (the "
+            "bound of [trajectory] duration); use --no-forward to replay the joints only")
 
 
 def _forward(problem: Problem, rep: ReplayResult, t: np.ndarray, theta: np.ndarray,

@@ -79,6 +79,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     _check_damping(chaser, scenario, goal_joints, where)
     goal_ee = end_effector_pose(chaser, goal_joints, kind.matrix(kind.element(goal_att)),
                                 r_cm)[0]
+    _check_motion(scenario, chaser, goal_ee, start_att, goal_att, r_cm, where)
     center = kind.coords(kind.midpoint(kind.element(start_att), kind.element(goal_att)))
     system = FreeFloatingSystem(chaser, scene, r_cm, scenario.planner.system, center,
                                 n_threads=nt)
@@ -96,6 +97,25 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
                    goal_ee, x_start, x_goal)
+
+
+def _check_motion(scenario: Scenario, chaser: ChaserModel, goal_ee: FloatArray,
+                  start_att: FloatArray, goal_att: FloatArray, r_cm: FloatArray,
+                  where: str) -> None:
+    """Refuse a goal the start already meets: a plan of no motion has no duration to scale
+    (it came out as 4e-12 s with torques of 1e13 N·m)."""
+    kind = chaser.kind
+    start_ee = end_effector_pose(chaser, scenario.start_joints,
+                                 kind.matrix(kind.element(start_att)), r_cm)[0]
+    dim = kind.workspace_dim
+    ee_error = float(np.linalg.norm(start_ee[:dim] - goal_ee[:dim]))
+    att_error = kind.error_deg(kind.element(start_att), kind.element(goal_att))
+    if ee_error <= scenario.tol_end_effector_m and att_error <= scenario.tol_attitude_deg:
+        key = "[goal] joints" if scenario.goal_joints is not None else "[goal] end_effector"
+        raise ScenarioError(
+            f"{where}: {key}: the start already meets the goal (end effector {ee_error:.3g} m "
+            f"and satellite attitude {att_error:.3g} deg from it, within [tolerance]): there "
+            "is no motion to plan")
 
 
 def _com_at_start(chaser: ChaserModel, theta: FloatArray, start_att: FloatArray) -> FloatArray:
