@@ -44,7 +44,8 @@ def test_a_scenario_without_planner_settings_gets_the_documented_defaults():
         "max_iterations_factor": 20, "k_rk": 10, "t_rk": 0.01, "u_rrt": 0.5, "g_rrt": -5.0,
         "zeta": [0.0, 0.0, 1.0, 1.0], "attitude_range_deg": 60.0, "joint_rate_range": 1.0,
         "omega_range": 0.1, "control_subset": 0, "collision": "coal", "h_rrt": 10,
-        "clearance": 0.005, "smoothing_window": 25, "exact_arrival": True}
+        "clearance": 0.005, "self_clearance": 0.0, "smoothing_window": 25,
+        "exact_arrival": True}
     assert sc.planner.collision.self_collision is None  # the base kind decides
     assert sc.planner.system.attitude_range_rad == math.radians(60.0)
 

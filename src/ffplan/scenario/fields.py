@@ -28,7 +28,7 @@ MAX_SAMPLE_DT_S = 0.1
 MAX_ANGLE_RAD = 1000.0
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
-                 "name"}
+                 "name", "clearance"}
 
 
 class FieldReader:
@@ -165,7 +165,7 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     for key in ("size", "radius", "length", "file", "scale"):
         if key in item and key not in _SHAPE_KEYS[shape]:
             raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
-                         f"{', '.join(_SHAPE_KEYS[shape])}, center, rotation, name)")
+                         f"{', '.join(_SHAPE_KEYS[shape])}, center, rotation, name, clearance)")
     dim = 2 if planar else 3
     center = r.vector(item, sect, "center", dim, required=True)
     assert center is not None
@@ -178,8 +178,11 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     name = item.get("name", f"obstacle_{k + 1}")
     if not isinstance(name, str):
         raise r.fail(f"[{sect}] name", f"expected a string, got {name!r}")
+    clearance = r.number(item, sect, "clearance")
+    if clearance is not None and clearance < 0:
+        raise r.fail(f"[{sect}] clearance", f"must be ≥ 0 (m), got {clearance}")
     return Obstacle(shape=shape, center=np.append(center, 0.0) if planar else center,
-                    rotation_zyx=rot_zyx, name=str(name),
+                    rotation_zyx=rot_zyx, name=str(name), clearance_m=clearance,
                     prism_height_m=PLANAR_PRISM_HEIGHT if planar else None,
                     **_dimensions(r, sect, item, shape, planar, base_dir))
 

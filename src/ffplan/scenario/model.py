@@ -119,6 +119,8 @@ def obstacle_table(ob: Obstacle, kind: BaseKind) -> dict[str, Any]:
         item["file"] = str(ob.file)
     if ob.scale is not None:
         item["scale"] = _floats(ob.scale)
+    if ob.clearance_m is not None:
+        item["clearance"] = float(ob.clearance_m)
     return item
 
 

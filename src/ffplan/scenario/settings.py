@@ -42,6 +42,10 @@ class PlannerSettings:
         smoothing_window: samples of the moving average of the connected path.
         exact_arrival: correct the connected path so that it arrives exactly.
         rrt_n_vertices: vertices of the one-directional RRT (default: ``tree.n_vertices``).
+        desired_clearance_m: a distance from the obstacles (m) the steering optimiser pushes
+            towards beyond the hard clearances, where that costs little joint motion (a soft
+            objective; None: off). The hard clearances and the exact goal are never traded
+            for it.
     """
 
     algorithm: str = bounded("birrt", Bound(str, choices=planner_names, noun="planner"))
@@ -52,6 +56,8 @@ class PlannerSettings:
     exact_arrival: bool = bounded(True, Bound(bool))
     rrt_n_vertices: int | None = bounded(None, Bound(int, minimum=2, optional=True,
                                                      why=ONE_VERTEX))
+    desired_clearance_m: float | None = bounded(None, Bound(above=0.0, optional=True,
+                                                            unit="m"))
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -136,6 +142,8 @@ PLANNER_KEYS: dict[str, PlannerKey] = {key: PlannerKey(path) for key, path in (
     ("h_rrt", "collision.h_rrt"),
     ("self_collision", "collision.self_collision"),
     ("clearance", "collision.margin_m"),
+    ("self_clearance", "collision.self_margin_m"),
+    ("desired_clearance", "desired_clearance_m"),
     ("smoothing_window", "smoothing_window"),
     ("exact_arrival", "exact_arrival"),
     ("rrt_n_vertices", "rrt_n_vertices"),
