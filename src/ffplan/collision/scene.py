@@ -30,13 +30,15 @@ class CollisionOptions:
         self_collision: also check pairs of non-adjacent bodies of the chaser (None: as the
             base kind says: on for free-flying 3D arms, off in the plane).
         base_vs_obstacles: also check the satellite body against the obstacles.
-        margin_m: clearance (m) the planner keeps from obstacles while growing the trees
-            (coal only); the final trajectory check uses zero margin. A small margin absorbs
-            the joint shift at the connection point and the smoothing.
+        margin_m: the hard clearance (m) from every obstacle that sets none of its own
+            (``[planner] clearance``; coal only). The trees, the optimiser and the final
+            continuous verdict keep it.
         convex_hulls: check the chaser's mesh geometry through the meshes' convex hulls
             (GJK on hulls instead of BVH traversal: several times faster). A hull contains its
             mesh, so this never misses a collision; it can only report one a little early
             (in concavities).
+        self_margin_m: the hard clearance (m) between the chaser's own non-adjacent bodies
+            and the satellite (``[planner] self_clearance``), where self pairs are checked.
     """
 
     method: str = "coal"
@@ -197,7 +199,7 @@ class CollisionScene:
 
         Args:
             q: Pinocchio configurations with the base placed in CS_ine, shape (B, nq).
-            with_margin: count distances below ``margin_m`` as collisions.
+            with_margin: count distances below each pair's hard clearance as collisions.
 
         Returns:
             (B,) bool.
