@@ -34,6 +34,7 @@ from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
 from ffplan.planning import PlannerResult, PlanningProblem, ProgressFn, Timings
+from ffplan.scenario.settings import OPTIMIZE_SEED_VERTICES
 
 if TYPE_CHECKING:
     from ffplan.scenario.problem import Problem
@@ -42,8 +43,6 @@ if TYPE_CHECKING:
 RRT_SEEDS = 3
 #: inverse-kinematics branches tried (the documented choice first)
 MAX_BRANCHES = 3
-#: largest tree of the bi-RRT seed (vertices per tree)
-BIRRT_SEED_VERTICES = 3000
 #: free spline control points per joint a seed needs for each of its circles
 LOOP_CONTROL_POINTS = 7
 #: per base kind, whether a cyclic seed follows each RRT-Connect seed (True) or all of them come
@@ -153,7 +152,7 @@ def _birrt_seed(problem: Problem) -> Seed | None:
     from ffplan.trajectory import moving_average
 
     p = problem.scenario.planner
-    opts = dataclasses.replace(p.tree, n_vertices=min(p.n_vertices, BIRRT_SEED_VERTICES))
+    opts = dataclasses.replace(p.tree, n_vertices=min(p.n_vertices, OPTIMIZE_SEED_VERTICES))
     system = problem.system
     try:
         result = BiRRTPlanner(opts).solve(PlanningProblem(problem.x_start, system,

@@ -18,6 +18,7 @@ from ffplan.run.planners import PlannedPath, run_planner, steered_timing
 from ffplan.run.summarize import Stages, summarize
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.model import Scenario
+from ffplan.scenario.preflight import preflight
 from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
@@ -43,8 +44,13 @@ class PlanOutcome:
 
 def plan(scenario: Scenario, progress: ProgressFn | None = None,
          n_threads: int | None = None) -> PlanOutcome:
-    """Plan, connect, smooth, time-scale, compute torques and replay a scenario."""
+    """Plan, connect, smooth, time-scale, compute torques and replay a scenario.
+
+    The checks before planning (:func:`~ffplan.scenario.preflight.preflight`: memory, u_rrt,
+    control_subset) come first, as they do for ``ffplan plan``.
+    """
     t_total = time.perf_counter()
+    preflight(scenario)
     problem = load_problem(scenario, n_threads)
     result, path = run_planner(problem, progress)
     return finish(problem, result, path, t_total)

@@ -26,6 +26,9 @@ MAX_DURATION_S = 600.0
 MAX_SAMPLE_DT_S = 0.1
 #: angles (rad) beyond this in size lose the precision of sin and cos
 MAX_ANGLE_RAD = 1000.0
+#: the most obstacles a scenario may hold (each is checked against every link of every
+#: candidate: 20,000 ran past 600 s)
+MAX_OBSTACLES = 1000
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
                  "name", "clearance"}
@@ -143,6 +146,9 @@ def read_obstacles(r: FieldReader, items: Any, kind: BaseKind, base_dir: Path
     """
     if not isinstance(items, list):
         raise r.fail("[[obstacles]]", "expected an array of tables")
+    if len(items) > MAX_OBSTACLES:
+        raise r.fail("[[obstacles]]", f"at most {MAX_OBSTACLES} obstacles, got {len(items)} "
+                     "(each is checked against every link at every candidate)")
     planar = kind.workspace_dim == 2
     return [_obstacle(r, k, item, planar, base_dir) for k, item in enumerate(items)]
 

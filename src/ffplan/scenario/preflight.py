@@ -84,12 +84,73 @@ def format_seconds(s: float) -> str:
 
 def available_memory_bytes() -> int | None:
     """MemAvailable of /proc/meminfo (bytes), None where it is not known."""
+    return _proc_kib("/proc/meminfo", "MemAvailable:")
+
+
+def memory_limits() -> dict[str, int]:
+    """What this process may still allocate (bytes), by what limits it.
+
+    The machine's ``MemAvailable``, the room left under the address-space limit
+    (``ulimit -v``, RLIMIT_AS) and under the memory limit of the process's cgroup (v2
+    ``memory.max``, v1 ``memory.limit_in_bytes``); the ones that are known.
+    """
+    out: dict[str, int] = {}
+    available = available_memory_bytes()
+    if available is not None:
+        out["the available memory"] = available
     try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        used = _proc_kib("/proc/self/status", "VmSize:")
+        if soft != resource.RLIM_INFINITY and used is not None:
+            out["the process's address-space limit (ulimit -v)"] = max(0, soft - used)
+    except (ImportError, OSError, ValueError):
+        pass
+    cgroup = cgroup_room()
+    if cgroup is not None:
+        out["the cgroup's memory limit"] = cgroup
+    return out
+
+
+def _proc_kib(path: str, field: str) -> int | None:
+    """A ``field: N kB`` line of a /proc file, in bytes."""
+    try:
+        for line in Path(path).read_text().splitlines():
+            if line.startswith(field):
                 return int(line.split()[1]) * 1024
     except (OSError, ValueError, IndexError):
         return None
+    return None
+
+
+def cgroup_room(proc: Path = Path("/proc/self/cgroup"), root: Path = Path("/sys/fs/cgroup")
+                ) -> int | None:
+    """The memory the process's cgroup may still use (bytes), None without a limit.
+
+    Args:
+        proc: the process's cgroup list; root: where the cgroup file systems are mounted.
+    """
+    try:
+        lines = proc.read_text().splitlines()
+    except OSError:
+        return None
+    for line in lines:
+        _, controllers, path = line.split(":", 2)
+        if controllers == "":  # v2
+            base = root / path.lstrip("/")
+            files = ("memory.max", "memory.current")
+        elif "memory" in controllers.split(","):  # v1
+            base = root / "memory" / path.lstrip("/")
+            files = ("memory.limit_in_bytes", "memory.usage_in_bytes")
+        else:
+            continue
+        try:
+            limit, used = (base / files[0]).read_text().strip(), (base / files[1]).read_text()
+        except OSError:
+            continue
+        if limit.isdigit() and int(limit) < 2**60:  # "max", or v1's "no limit" 2^63
+            return max(0, int(limit) - int(used.strip()))
     return None
 
 
@@ -102,14 +163,14 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
     n_emb = n + nv + kind.embed_size + 3
     controls = p.system.control_subset if 0 < p.system.control_subset < 2**n else 2**n
     one_tree = p.algorithm in ("rrt", "apf")
-    vertices = (p.rrt_n_vertices or p.n_vertices) if one_tree else 2 * p.n_vertices
+    vertices = p.tree_vertices  # what the chosen planner grows (optimize: at most 2 × 3000)
     trees = vertices * (8 * (3 * dim + 3 * n_emb + 3 * n) + _VERTEX_OVERHEAD_B)
     candidates = p.tree.batch_size * controls * (1 if one_tree else 2)
     rk4 = candidates * 8 * (14 * (dim + nq + nv) + 4 * n)
     n_links = max(1, len(chaser.collision_model.geometryObjects))
     points = (candidates * n_links * p.collision.h_rrt * 3 * 8 * 4
               if p.collision.method == "points" else 0)
-    path_s = min(PATH_EXTENSIONS, vertices) * p.system.k_rk * p.system.t_rk_s
+    path_s = min(PATH_EXTENSIONS, max(vertices, 2)) * p.system.k_rk * p.system.t_rk_s
     samples = path_s / scenario.sample_dt_s + 2
     trajectory = samples * 8 * (20 * n + 4 * nq + 40)
     parts = {"[planner] n_vertices" if not (one_tree and p.rrt_n_vertices)
@@ -151,11 +212,11 @@ def preflight(scenario: Scenario) -> Estimate:
         raise ScenarioError(f"{where}: [planner] control_subset: {p.system.control_subset} exceeds "
                             f"the 2^{n} = {2**n} bang-bang sign vectors of this arm")
     est = estimate(scenario, chaser)
-    available = available_memory_bytes()
-    bound = MEMORY_BOUND_BYTES if available is None else min(MEMORY_BOUND_BYTES, available)
+    limits = {"ffplan's bound": MEMORY_BOUND_BYTES, **memory_limits()}
+    what = min(limits, key=lambda k: limits[k])
+    bound = limits[what]
     if est.memory_bytes > bound:
         key = max(est.parts, key=lambda k: est.parts[k])
-        what = "ffplan's bound" if bound == MEMORY_BOUND_BYTES else "the available memory"
         raise ScenarioError(
             f"{where}: {key}: the plan would need about {format_bytes(est.memory_bytes)} "
             f"({format_bytes(est.parts[key])} of it from this setting), more than {what} "

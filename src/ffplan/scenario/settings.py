@@ -23,6 +23,10 @@ from ffplan.errors import OptionError
 from ffplan.planning.birrt import BiRRTOptions
 
 
+#: the largest tree of the ``optimize`` planner's bi-RRT seed (vertices per tree)
+OPTIMIZE_SEED_VERTICES = 3000
+
+
 def planner_names() -> tuple[str, ...]:
     """The planners a scenario may name (the planner registry's names)."""
     from ffplan.planning.registry import names
@@ -71,6 +75,22 @@ class PlannerSettings:
     def n_vertices(self) -> int:
         """Vertices per tree."""
         return self.tree.n_vertices
+
+    @property
+    def tree_vertices(self) -> int:
+        """Vertices the chosen planner grows at most, over all its trees (memory, time).
+
+        ``birrt``: two trees of ``n_vertices``; ``rrt``: one of ``rrt_n_vertices`` (or
+        ``n_vertices``); ``apf``: none; ``optimize``: its bi-RRT seed, two trees of at most
+        :data:`OPTIMIZE_SEED_VERTICES`.
+        """
+        if self.algorithm == "rrt":
+            return self.rrt_n_vertices or self.n_vertices
+        if self.algorithm == "apf":
+            return 0
+        if self.algorithm == "optimize":
+            return 2 * min(self.n_vertices, OPTIMIZE_SEED_VERTICES)
+        return 2 * self.n_vertices
 
     def value(self, key: str) -> Any:
         """The value of scenario key ``key`` (in the scenario's unit)."""
