@@ -81,6 +81,9 @@ CASES: dict[str, Case] = {
     "urdf NaN limit": Case(robot_urdf(), ("[robot] urdf", "nan"),
                            files={"arm.urdf": URDF.replace('upper="2.6179938779914944"',
                                                            'upper="nan"', 1)}),
+    "urdf NaN mass": Case(robot_urdf(), ("[robot] urdf", "link_1", "not finite"),
+                          files={"arm.urdf": URDF.replace('<mass value="4.5"/>',
+                                                          '<mass value="nan"/>', 1)}),
     "urdf random bytes": Case(robot_urdf(), ("[robot] urdf",),
                               files={"arm.urdf": os.urandom(200) + b"\x00"}),
     "urdf lower above upper": Case(
