@@ -11,7 +11,8 @@ A piece whose bound reaches the pair's clearance is proven; otherwise it is halv
 configuration at its middle evaluated (joints interpolated, the attitude by one step of the
 replay's scheme from the segment's first row), down to ``max_depth`` halvings. A distance below
 the clearance at any evaluated configuration is a violation; a piece still unproven at the
-deepest level counts as one too (the verdict never guesses). Distances are coal's distance
+deepest level, or when the evaluations run out (a counted budget: ``EVALUATIONS_PER_SEGMENT``
+per segment), counts as one too (the verdict never guesses). Distances are coal's distance
 queries (:class:`PairDistances`), not its collide path.
 """
 
@@ -31,7 +32,10 @@ from ffplan.simulation.replay import place_along, segment_rates, segment_steps
 
 #: halvings of a segment before a piece that cannot be proven counts as a violation
 MAX_DEPTH = 14
-#: distances are compared with the clearances to this tolerance (m)
+#: configurations the proof may evaluate between the rows: per segment, and in all
+EVALUATIONS_PER_SEGMENT, MIN_EVALUATIONS = 40, 20_000
+#: a distance must exceed its clearance by this much (m): a touching pair (distance 0 against
+#: a clearance of 0, as coal reports some overlaps) is not clear
 TOLERANCE_M = 1e-9
 
 
@@ -130,7 +134,7 @@ class MotionCertifier:
         D = self.distances(place_along(self.chaser, self.kin, theta, att, r_cm).q)
         track = _Minima(D, t, self.margins.size)
         failures: list[tuple[int, str]] = []
-        rows_bad = np.flatnonzero(np.any(D < self.margins - TOLERANCE_M, axis=1))
+        rows_bad = np.flatnonzero(np.any(D < self.margins + TOLERANCE_M, axis=1))
         for row in rows_bad[:1]:
             failures.append((max(0, int(row) - 1), self._violation(D[row], t[row])))
         if N >= 2:
@@ -149,10 +153,12 @@ class MotionCertifier:
         """Halve the pieces whose bound misses a clearance until all are proven or refuted."""
         dtheta = np.diff(theta, axis=0)
         delta = self.bound.body_motion(dtheta)  # (S, nb)
+        start = self.distances.evaluations
+        budget = max(MIN_EVALUATIONS, EVALUATIONS_PER_SEGMENT * dtheta.shape[0])
         own = self.obstacle < 0
         lam = delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
                                                                                 None)], 0.0)
-        m = self.margins[None, :] - TOLERANCE_M
+        m = self.margins[None, :] + TOLERANCE_M
         seg = np.arange(theta.shape[0] - 1)
         s0, s1 = np.zeros(seg.size), np.ones(seg.size)
         d0, d1 = D[:-1], D[1:]
@@ -171,7 +177,8 @@ class MotionCertifier:
             keep = np.flatnonzero(need.any(axis=1))
             if not keep.size:
                 return
-            if depth == self.max_depth:
+            if depth == self.max_depth or self.distances.evaluations - start + keep.size \
+                    > budget:
                 i, k = int(keep[0]), int(np.flatnonzero(need[keep[0]])[0])
                 ta = t[seg[i]] + s0[i] * (t[seg[i] + 1] - t[seg[i]])
                 tb = t[seg[i]] + s1[i] * (t[seg[i] + 1] - t[seg[i]])
