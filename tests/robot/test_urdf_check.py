@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
+from tests.scenarios import PLANAR_JOINT_GOAL
 
 from ffplan.cli import main
 from ffplan.robot import load_chaser
@@ -21,19 +22,7 @@ from ffplan.robot.bundled import example_robot_data_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
-SCENARIO = """
-name = "custom"
-[robot]
-urdf = "arm.urdf"
-[start]
-joints = [0.982, -2.608]
-base_attitude = [0.0]
-[goal]
-joints = [0.9, -2.4]
-base_attitude = [0.01]
-[planner]
-n_vertices = 40
-"""
+SCENARIO = PLANAR_JOINT_GOAL.replace("ROBOT", 'urdf = "arm.urdf"')
 SAT_VISUAL = '<visual>\n      <geometry><box size="0.5 0.5 0.1"/></geometry>'
 SAT_COLLISION = '<collision>\n      <geometry><box size="0.5 0.5 0.1"/></geometry>'
 LINK_1_INERTIAL = URDF[URDF.index("<inertial>", URDF.index('<link name="link_1">')):
@@ -184,11 +173,11 @@ end_effector = "gripperStator"
 joints = [0.0, 0.5, -0.5, 0.0, 0.0, 0.0]
 base_attitude = [0.0, 0.0, 0.0]
 [goal]
-joints = [0.1, 0.6, -0.6, 0.1, 0.1, 0.1]
+joints = [0.3, 0.9, -0.9, 0.3, 0.3, 0.3]
 base_attitude = [0.01, 0.0, 0.0]
 [tolerance]
-end_effector = 0.05
-base_attitude = 5.0
+end_effector = 0.01
+base_attitude = 0.5
 [planner]
 n_vertices = 40
 batch_size = 8

@@ -11,6 +11,7 @@ directory is only replaced when asked (``overwrite``) and only once the new one 
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import shutil
 import warnings
@@ -25,6 +26,7 @@ from ffplan.planning import PlannerResult
 from ffplan.robot.model_copy import MESH_DIR, MODEL_FILE, ModelCopy, model_copy
 from ffplan.run.outdir import OutputLocation, reserve_outdir
 from ffplan.run.plan import PlanOutcome
+from ffplan.run.reader import read_run_bytes
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.model import scenario_toml
 
@@ -160,20 +162,22 @@ def tree_arrays(result: PlannerResult) -> dict[str, np.ndarray]:
 def read_run(outdir: Path) -> tuple[RunSummary, list[str], np.ndarray]:
     """summary.json, trajectory header and rows of a run directory.
 
+    Both files must be the run directory's own (:func:`ffplan.run.reader.run_file`).
+
     Raises:
-        OutputError: a file is missing or unreadable, summary.json is not an object, or
-            trajectory.csv has no samples, ragged rows or non-numbers.
+        OutputError: a file is missing, unreadable or leads outside the run directory,
+            summary.json is not an object, or trajectory.csv has no samples, ragged rows or
+            non-numbers (named by line and column, never by their text).
     """
     outdir = Path(outdir)
     csv = outdir / "trajectory.csv"
     try:
-        summary = json.loads((outdir / "summary.json").read_text(encoding="utf-8"))
-        with open(csv, encoding="utf-8") as fh:
-            header = fh.readline().strip().split(",")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # numpy warns about an empty file on stderr
-            rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
-    except (OSError, ValueError) as err:
+        summary = json.loads(read_run_bytes(outdir, "summary.json"))
+        header, rows = _parse_trajectory(read_run_bytes(outdir, "trajectory.csv"), csv)
+    except UnicodeDecodeError as err:
+        raise OutputError(f"{outdir} is not a readable run directory: a file that is not "
+                          "UTF-8 text") from err
+    except ValueError as err:  # json's messages give line and column only
         raise OutputError(f"{outdir} is not a readable run directory: {err}") from err
     record = RunSummary.from_json(summary, str(outdir / "summary.json"))
     if rows.shape[0] < 2 or rows.shape[1] != len(header) or header[0] != "t":
@@ -182,6 +186,32 @@ def read_run(outdir: Path) -> tuple[RunSummary, list[str], np.ndarray]:
     if not np.all(np.isfinite(rows)):
         raise OutputError(f"{csv}: holds values that are not finite numbers")
     return record, header, rows
+
+
+def _parse_trajectory(data: bytes, csv: Path) -> tuple[list[str], np.ndarray]:
+    """Header and rows of trajectory.csv; a bad cell is named by its line and column."""
+    text = data.decode("utf-8")
+    lines = text.splitlines()
+    header = lines[0].strip().split(",") if lines else []
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # numpy warns about an empty file on stderr
+            return header, np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
+    except ValueError:
+        pass  # numpy's message quotes the text of the cell: find the cell instead
+    for i, line in enumerate(lines[1:], start=2):
+        cells = line.split("#")[0].split(",")
+        if not line.split("#")[0].strip():
+            continue
+        if len(cells) != len(header):
+            raise OutputError(f"{csv.parent} is not a readable run directory: {csv.name} line "
+                              f"{i} has {len(cells)} values, its header {len(header)}")
+        for j, cell in enumerate(cells):
+            try:
+                float(cell)
+            except ValueError:
+                raise OutputError(f"{csv}: line {i}, column {j + 1}: not a number") from None
+    raise OutputError(f"{csv}: not a table of numbers")
 
 
 def trajectory_columns(csv: Path, header: list[str], rows: np.ndarray, names: list[str]

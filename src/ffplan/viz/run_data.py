@@ -11,7 +11,7 @@ from ffplan._types import FloatArray, IntArray
 from ffplan.bases import BaseKind
 from ffplan.errors import FfplanError, OutputError
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
-from ffplan.run.reader import load_run_scenario
+from ffplan.run.reader import load_run_scenario, read_trees
 from ffplan.run.rundir import read_run, trajectory_columns
 from ffplan.run.summary import RunSummary
 from ffplan.scenario import Scenario
@@ -139,6 +139,7 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
         chaser = load_chaser_of(scenario, load_visuals)
     except FfplanError as err:
         raise OutputError(f"{outdir}/scenario.toml: {err}") from err
+    _check_summary(summary, chaser, outdir / "summary.json")
     kind = chaser.kind
     n = chaser.n_joints
 
@@ -161,7 +162,7 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
         goal_ee[: len(goal_ee_given)] = goal_ee_given
     theta = cols(*[f"theta_{j}" for j in joints])
     goal_joints = np.asarray(summary.goal_joints, dtype=float)
-    trees, pair = _trees(outdir)
+    trees, pair = _trees(outdir, chaser)
     t_connect = summary.t_connect_s
     return RunData(
         outdir=outdir, summary=summary, scenario=scenario, chaser=chaser,
@@ -173,16 +174,28 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
     )
 
 
-def _trees(outdir: Path) -> tuple[tuple[TreeData, ...], tuple[int, ...]]:
-    path = outdir / "trees.npz"
-    if not path.is_file():
-        return (), ()
-    try:
-        with np.load(path) as npz:
-            trees = tuple(TreeData(np.asarray(npz[f"{k}_states"]), np.asarray(npz[f"{k}_parents"]))
-                          for k in "ab" if f"{k}_states" in npz)
-            pair = tuple(int(i) for i in np.asarray(npz["pair"]).reshape(-1)) if "pair" in npz \
-                else ()
-    except (OSError, ValueError, KeyError) as err:
-        raise OutputError(f"{path} is not readable: {err}") from err
-    return trees, pair
+def _trees(outdir: Path, chaser: ChaserModel) -> tuple[tuple[TreeData, ...], tuple[int, ...]]:
+    state_dim = chaser.n_joints + chaser.model.nv + chaser.kind.n_coords
+    trees, pair = read_trees(outdir, state_dim)
+    return tuple(TreeData(states, parents) for states, parents in trees), pair
+
+
+def _check_summary(summary: RunSummary, chaser: ChaserModel, path: Path) -> None:
+    """The goal and centre of mass of summary.json fit the run's model.
+
+    Raises:
+        OutputError: names the key whose length is wrong.
+    """
+    kind = chaser.kind
+    sizes = {"goal_joints": (summary.goal_joints, chaser.n_joints),
+             "joint_names": (summary.joint_names, chaser.n_joints),
+             "goal_base_attitude": (summary.goal_base_attitude, kind.n_interface),
+             "system_com": (summary.system_com, 3)}
+    if summary.goal_end_effector is not None:
+        sizes["goal_end_effector"] = (summary.goal_end_effector, kind.workspace_dim)
+    for key, (value, size) in sizes.items():
+        if not isinstance(value, list | tuple) or len(value) != size:
+            raise OutputError(f"{path}: {key}: expected {size} values for this run's model")
+        if key != "joint_names" and not all(isinstance(x, int | float) and np.isfinite(x)
+                                            for x in value):
+            raise OutputError(f"{path}: {key}: expected finite numbers")
