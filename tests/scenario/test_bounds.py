@@ -6,6 +6,7 @@ Issue 20, item 8: ``with_overrides`` skipped the per-key range checks (``n_verti
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -86,3 +87,19 @@ def test_every_planner_key_is_checked_by_its_field():
     for key in PLANNER_KEYS:
         with pytest.raises(OptionError):
             sc.with_overrides(**{key: object()})
+
+
+@pytest.mark.parametrize("field,value,key", [
+    ("duration_s", 1e300, "[trajectory] duration"), ("sample_dt_s", 1e300,
+                                                      "[trajectory] sample_dt"),
+    ("sample_dt_s", 0.0, "[trajectory] sample_dt"), ("tol_end_effector_m", -1.0,
+                                                     "[tolerance] end_effector"),
+    ("base_mass", float("nan"), "[robot] base_mass"),
+])
+def test_a_scenario_copied_through_the_api_meets_the_files_bounds(field: str, value: float,
+                                                                  key: str):
+    import dataclasses
+
+    sc = load_scenario(PAPER)
+    with pytest.raises(ScenarioError, match=f"paper_planar.toml: {re.escape(key)}: "):
+        dataclasses.replace(sc, **{field: value})

@@ -30,6 +30,16 @@ MAX_ANGLE_RAD = 1000.0
 #: candidate: 20,000 ran past 600 s)
 MAX_OBSTACLES = 1000
 
+#: what the numeric keys outside ``[planner]`` accept (``[planner]``'s: its options' fields)
+BOUNDS: dict[str, Bound] = {
+    "[robot] base_mass": Bound(above=0.0, optional=True, unit="kg"),
+    "[robot] base_mass_scale": Bound(above=0.0),
+    "[tolerance] end_effector": Bound(above=0.0, unit="m"),
+    "[tolerance] base_attitude": Bound(above=0.0, unit="deg"),
+    "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, optional=True, unit="s"),
+    "[trajectory] sample_dt": Bound(above=0.0, maximum=MAX_SAMPLE_DT_S, unit="s"),
+}
+
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
                  "name", "clearance"}
 

@@ -15,7 +15,9 @@ from typing import Any
 from ffplan._types import FloatArray
 from ffplan.bases import BaseKind
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, Obstacle
+from ffplan.errors import ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
+from ffplan.scenario.fields import BOUNDS
 from ffplan.scenario.settings import PlannerSettings
 
 
@@ -47,6 +49,15 @@ class Scenario:
     sample_dt_s: float = 0.0025
     description: str = ""
 
+    def __post_init__(self) -> None:
+        """A scenario built or copied through the API meets the file's bounds too."""
+        for name, key in _BOUNDED.items():
+            try:
+                object.__setattr__(self, name, BOUNDS[key].accept(getattr(self, name)))
+            except ValueError as err:
+                where = str(self.path) if self.path else "<scenario>"
+                raise ScenarioError(f"{where}: {key}: {err}") from None
+
     def with_overrides(self, **planner: Any) -> Scenario:
         """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored).
 
@@ -60,6 +71,13 @@ class Scenario:
 
 
 
+
+
+#: the fields of :class:`Scenario` that hold a numeric key outside ``[planner]``
+_BOUNDED = {"base_mass": "[robot] base_mass", "base_mass_scale": "[robot] base_mass_scale",
+            "tol_end_effector_m": "[tolerance] end_effector",
+            "tol_attitude_deg": "[tolerance] base_attitude",
+            "duration_s": "[trajectory] duration", "sample_dt_s": "[trajectory] sample_dt"}
 
 
 def scenario_toml(sc: Scenario) -> dict[str, Any]:

@@ -15,10 +15,8 @@ import numpy as np
 from ffplan.bases import BASE_KINDS, BaseKind
 from ffplan.errors import OptionError
 from ffplan.robot.bundled import BUNDLED_MODELS
-from ffplan.bounds import Bound
 from ffplan.scenario.fields import (
-    MAX_DURATION_S,
-    MAX_SAMPLE_DT_S,
+    BOUNDS,
     FieldReader,
     read_base_inertia,
     read_base_kind,
@@ -42,16 +40,6 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
     "name": (),
     "description": (),
     "obstacles": (),
-}
-
-#: what the numeric keys outside ``[planner]`` accept (``[planner]``'s: its options' fields)
-BOUNDS: dict[str, Bound] = {
-    "[robot] base_mass": Bound(above=0.0, unit="kg"),
-    "[robot] base_mass_scale": Bound(above=0.0),
-    "[tolerance] end_effector": Bound(above=0.0, unit="m"),
-    "[tolerance] base_attitude": Bound(above=0.0, unit="deg"),
-    "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, unit="s"),
-    "[trajectory] sample_dt": Bound(above=0.0, maximum=MAX_SAMPLE_DT_S, unit="s"),
 }
 
 
