@@ -199,3 +199,21 @@ def test_composed_z1_plans_with_its_tool_frame(tmp_path: Path) -> None:
     assert [f.name for f in chaser.model.frames].count("gripperStator") == 2
     frame = chaser.model.frames[chaser.ee_frame_id]
     assert frame.name == "gripperStator" and frame.type.name == "BODY"
+
+
+@pytest.mark.parametrize("planner", ["optimize", "birrt"])
+def test_a_planar_arm_on_a_free_flying_base_is_refused(
+        tmp_path: Path, planner: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """paper_planar_2dof with base = "free-flyer": the optimizer hit a singular matrix (exit 3)."""
+    scenario = PLANAR_JOINT_GOAL.replace(
+        "ROBOT", 'model = "paper_planar_2dof"\nbase = "free-flyer"').replace(
+        "base_attitude = [0.0]", "base_attitude = [0.0, 0.0, 0.0]").replace(
+        "base_attitude = [0.01]", "base_attitude = [0.349, 0.0, 0.0]")
+    (tmp_path / "s.toml").write_text(scenario)
+    capsys.readouterr()
+    argv = ["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet",
+            "--planner", planner]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "[robot] model" in err[0] and 'use base = "planar"' in err[0]
+    assert not (tmp_path / "run").exists()

@@ -312,15 +312,20 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
                 f"joint '{model.names[j]}' of {path} is {short}; supported arm joints are"
                 " revolute and prismatic (continuous joints: give them limits)"
             )
-    if kind.tangent_dim == 1:  # a base that turns about z only
-        data = model.createData()
-        pin.forwardKinematics(model, data, pin.neutral(model))
-        for j in range(2, model.njoints):
-            if not _revolute_about_z(model, data, j):
-                raise ModelError(
-                    f"joint '{model.names[j]}' of {path} does not turn about z; a planar base"
-                    " needs every arm joint to be revolute about the satellite's z axis"
-                )
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    off_z = [model.names[j] for j in range(2, model.njoints)
+             if not _revolute_about_z(model, data, j)]
+    if kind.tangent_dim == 1 and off_z:  # a base that turns about z only
+        raise ModelError(
+            f"joint '{off_z[0]}' of {path} does not turn about z; a planar base"
+            " needs every arm joint to be revolute about the satellite's z axis"
+        )
+    if kind.tangent_dim != 1 and not off_z:
+        raise ModelError(
+            f"every arm joint of {path} turns about the satellite's z axis: the arm moves in a"
+            " plane and could turn a free-flying satellite about z only; use base = \"planar\""
+        )
 
 
 def _check_limits(chaser: ChaserModel, path: Path) -> None:
