@@ -181,9 +181,12 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
             return res
         t_seed = time.perf_counter()
         if ctx.iterations >= o.max_iterations:
-            best.limiter = best.limiter or "the iteration budget ran out"
             break
-    return _failure(target, best, tried, seed_times, ctx.iterations, t0)
+    out = _failure(target, best, tried, seed_times, ctx.iterations, t0)
+    if ctx.iterations >= o.max_iterations:  # say so: the search stopped, nothing was proven
+        out.reason = (f"the search ran out of its budget of {o.max_iterations} QP iterations "
+                      f"before every seed was tried; {out.reason}")
+    return out
 
 
 def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOptions,
