@@ -94,3 +94,14 @@ def test_more_obstacles_than_the_bound_are_refused_when_read():
     with pytest.raises(ScenarioError, match=r"\[\[obstacles\]\]: at most 1000 obstacles, "
                                             r"got 20000"):
         parse_scenario({**data, "obstacles": [box] * 20_000})
+
+
+def test_the_time_estimate_counts_the_obstacles():
+    """Each obstacle is tested against every link at every candidate: 1000 of them cost
+    hundreds of times one (the estimate shown with the progress bar said the same for both)."""
+    box = {"shape": "box", "center": [5.0, 5.0], "size": [0.1, 0.1]}
+    data = {"robot": {"model": "paper_planar_2dof"}, "start": {"joints": [0.982, -2.608]},
+            "goal": {"joints": [0.1, -1.5], "base_attitude": [0.3]}}
+    one = pf.preflight(parse_scenario({**data, "obstacles": [box]})).growth_s
+    many = pf.preflight(parse_scenario({**data, "obstacles": [box] * 1000})).growth_s
+    assert many > 100 * one

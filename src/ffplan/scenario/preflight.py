@@ -41,6 +41,9 @@ _BASELINE_B = 250 * 2**20
 #: time per forward-dynamics evaluation inside a batched RK4 stage (s), per velocity DoF, and
 #: the factor for nearest neighbours, collision and the rest (README "Speed")
 _ABA_S_PER_NV, _ABA_S, _OTHER_FACTOR = 0.1e-6, 0.2e-6, 1.5
+#: time of one coal pair test at one state (s; the paper model against boxes), for the
+#: obstacles beyond the calibration's one
+_PAIR_S = 0.7e-6
 
 
 @dataclass(frozen=True)
@@ -181,6 +184,8 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
     total = _BASELINE_B + sum(parts.values())
     evals = vertices * controls * p.system.k_rk * 4
     growth = evals * (_ABA_S_PER_NV * nv + _ABA_S) * _OTHER_FACTOR
+    extra_pairs = n_links * max(0, len(scenario.obstacles) - 1)  # 20,000 ran past 600 s
+    growth += vertices * controls * p.system.k_rk * extra_pairs * _PAIR_S
     return Estimate(int(total), {k: int(v) for k, v in parts.items()}, float(growth))
 
 
