@@ -55,3 +55,16 @@ def test_a_trajectory_past_the_bound_is_refused_before_it_is_simulated(
     assert "--no-forward" in err[0]
     assert time.perf_counter() - started < 60  # 1e7 s at 1 ms would take days
     assert main(["verify", str(run), "--no-forward"]) in (0, 1)  # the replay alone still runs
+
+
+def test_torque_limits_that_stretch_the_motion_past_the_bound_fail_the_plan(tmp_path: Path):
+    """[limits] torque = 1e-300 N·m scaled the motion to 2e151 s, written as a success."""
+    import json
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(PAPER.replace("n_vertices = 50000", "n_vertices = 50\nbatch_size = 8")
+                        + "\n[limits]\ntorque = [1e-300, 1e-300]\n")
+    assert main(["plan", str(scenario), "-o", str(tmp_path / "run"), "--quiet"]) == 1
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert not summary["success"]
+    assert "beyond the 600 s" in summary["reason"]

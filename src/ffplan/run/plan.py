@@ -17,6 +17,7 @@ from ffplan.planning import PlannerResult, ProgressFn
 from ffplan.run.planners import PlannedPath, run_planner, steered_timing
 from ffplan.run.summarize import Stages, summarize
 from ffplan.run.summary import RunSummary
+from ffplan.scenario.fields import MAX_DURATION_S
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import preflight
 from ffplan.scenario.problem import Problem, load_problem
@@ -106,6 +107,10 @@ def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
     traj = time_parametrize(chaser, t_path, theta_s, duration=duration,
                             torque_limits=scenario.torque_limits,
                             sample_dt=scenario.sample_dt_s, t_connect=t_connect)
+    if not traj.duration <= MAX_DURATION_S and result.success:  # [limits] torque stretched it
+        result = replace(result, success=False, reason=(
+            f"the torque limits need a duration of {traj.duration:.3g} s, beyond the "
+            f"{MAX_DURATION_S:g} s that verify simulates ([trajectory] duration's bound)"))
     kind = chaser.kind
     replay = replay_joint_path(chaser, traj.theta, kind.element(problem.start_att), problem.r_cm)
     summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total,
