@@ -211,3 +211,31 @@ def test_planar_goal_attitude_past_a_turn_is_wrapped(source: Path) -> None:
         assert load_scenario(path).goal_attitude[0] == pytest.approx(0.01, abs=1e-12)
     finally:
         path.unlink()
+
+
+def test_mass_case_figures_read_no_urdf_outside_the_run(
+        run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """summary.json's model_source names the URDF planned from, outside the run directory:
+    figures 16-18 once loaded it (and its meshes) to label the nominal case (issue 20, item 7)."""
+    import ffplan.viz.fig_cases as fig_cases
+
+    source = json.loads((run / "summary.json").read_text())["model_source"]["model"]
+    assert not Path(source).resolve().is_relative_to(run.resolve())  # the planned-from URDF
+    loaded: list[str] = []
+    real = fig_cases.load_chaser
+
+    def recording(name: object, **kwargs: object) -> object:
+        loaded.append(str(name))
+        return real(name, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(fig_cases, "load_chaser", recording)
+    copy = tmp_path / "copy"
+    shutil.copytree(run, copy)
+    urdf = (copy / "model.urdf").read_text()
+    assert urdf.count('<mass value="67.5"') == 1
+    (copy / "model.urdf").write_text(urdf.replace('<mass value="67.5"', '<mass value="90.0"'))
+    assert main(["figures", str(run), "--paper-figs", "16", "--compare", str(copy)]) == 0
+    assert (run / "figures" / "fig16_joints.png").is_file()
+    assert source not in loaded
+    assert all(any(Path(p).resolve().is_relative_to(d.resolve()) for d in (run, copy))
+               for p in loaded)

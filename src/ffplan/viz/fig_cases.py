@@ -20,6 +20,7 @@ from matplotlib.artist import Artist
 from matplotlib.figure import Figure
 
 from ffplan.errors import FfplanError
+from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.robot.chaser import ChaserModel, load_chaser
 from ffplan.viz.fig_motion import end_effector_figure, joints_figure, path_attitude_figure
 from ffplan.viz.plotting import write_pngs
@@ -79,9 +80,13 @@ def _nominal_chaser(run: RunData) -> ChaserModel | None:
 
     A run directory keeps the model it planned with (overrides applied) and names its source
     in summary.json (``model_source``); older run directories name the source in scenario.toml.
+    Only a bundled model is loaded from that record: a URDF path there lies outside the run
+    directory, which figures never read from.
     """
     source = run.summary.model_source
     name = source.get("model") if isinstance(source, dict) else None
+    if name is not None and name not in BUNDLED_MODELS:
+        return None
     try:
         return load_chaser(name or run.scenario.model, base=run.chaser.kind,
                            end_effector=run.chaser.end_effector_frame, load_visuals=False)
