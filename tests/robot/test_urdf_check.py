@@ -17,8 +17,10 @@ from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
 from tests.scenarios import PLANAR_JOINT_GOAL
 
 from ffplan.cli import main
+from ffplan.errors import ModelError
 from ffplan.robot import load_chaser
 from ffplan.robot.bundled import example_robot_data_dir
+from ffplan.robot.urdf_check import MAX_URDF_BYTES
 
 ROOT = Path(__file__).resolve().parents[2]
 URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
@@ -217,3 +219,11 @@ def test_a_planar_arm_on_a_free_flying_base_is_refused(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "[robot] model" in err[0] and 'use base = "planar"' in err[0]
     assert not (tmp_path / "run").exists()
+
+
+def test_a_urdf_past_the_size_limit_is_not_read(tmp_path: Path) -> None:
+    big = tmp_path / "big.urdf"
+    with open(big, "wb") as fh:
+        fh.truncate(MAX_URDF_BYTES + 1)  # sparse: no disk used
+    with pytest.raises(ModelError, match="not a regular file of at most 64 MiB"):
+        load_chaser(big, base="free-flyer", load_visuals=False)

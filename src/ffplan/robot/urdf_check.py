@@ -29,6 +29,8 @@ from ffplan.robot.mesh_refs import mesh_refs
 
 #: joint types of an arm (continuous ones are bounded by ffplan compose)
 ARM_JOINT_TYPES = ("revolute", "prismatic", "fixed")
+#: the largest URDF file read (bytes; the bundled chasers are under 100 kB)
+MAX_URDF_BYTES = 64 << 20
 #: relative slack of the positive-semi-definite and triangle-inequality checks (round-off
 #: of CAD exports)
 INERTIA_RTOL = 1e-6
@@ -42,6 +44,9 @@ def read_urdf(path: Path) -> ET.Element:
             a DTD, or a root element other than ``<robot>``.
     """
     try:
+        if not path.is_file() or path.stat().st_size > MAX_URDF_BYTES:
+            raise ModelError(f"URDF {path}: not a regular file of at most "
+                             f"{MAX_URDF_BYTES >> 20} MiB")
         data = path.read_bytes()
     except OSError as err:
         raise ModelError(f"cannot read URDF {path}: {err.strerror or err}") from err
