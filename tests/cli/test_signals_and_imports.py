@@ -76,3 +76,21 @@ def test_kernels_compile_without_a_cache_where_none_can_be_written():
         njit(cache=True)(namespace["add_one"])
     kernel = cached_njit(boundscheck=False)(namespace["add_one"])
     assert kernel(41) == 42
+
+
+@pytest.mark.slow
+def test_a_plan_runs_where_numba_finds_no_cache_directory(tmp_path: Path):
+    """As on a read-only install with HOME=/nonexistent: numba has no cache locator (here all
+    are removed), and ``cache=True`` raised at import; the kernels now compile in memory."""
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(SCENARIO.read_text().replace("n_vertices = 50000",
+                                                     "n_vertices = 50\nbatch_size = 8"))
+    code = ("import numba.core.caching as caching; caching.CacheImpl._locator_classes = []\n"
+            "import sys\nfrom ffplan.cli import main\n"
+            f"sys.exit(main(['plan', {str(scenario)!r}, '-o', {str(tmp_path / 'out')!r}, "
+            "'--quiet']))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode in (0, 1), proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert (tmp_path / "out" / "summary.json").is_file()
