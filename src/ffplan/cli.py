@@ -46,7 +46,7 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _planning_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+def _planning_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     """``plan``, ``verify``, ``info``, ``compose``."""
     from ffplan.bases import BASE_KINDS
     from ffplan.scenario.settings import planner_names
@@ -81,7 +81,7 @@ def _planning_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser])
     c.add_argument("--overwrite", action="store_true")
 
 
-def _run_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+def _run_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     """``replay``, ``figures``, ``campaign``."""
     r = sub.add_parser("replay", help="replay a run directory in Meshcat (browser)")
     r.add_argument("outdir", type=Path)

@@ -109,11 +109,11 @@ def sigterm_as_interrupt() -> Iterator[list[int]]:
 
 @contextmanager
 def exit_on_signal() -> Iterator[None]:
-    """While Pinocchio, coal and numba load (about a second), Ctrl-C and SIGTERM end the
-    process at once with one line and exit 130 / 143 (nothing has been written yet).
+    """Ctrl-C and SIGTERM end the process at once, in one line, while the libraries load.
 
-    Only where the default handlers are in place (a program's own handlers are left alone);
-    they are back when the block ends.
+    Loading Pinocchio, coal and numba takes about a second; a signal then exits 130 / 143
+    (nothing has been written yet). Only where the default handlers are in place (a
+    program's own handlers are left alone); they are back when the block ends.
     """
     def leave(signum: int, frame: object) -> None:
         name = "SIGTERM" if signum == signal.SIGTERM else "Ctrl-C"

@@ -1,4 +1,4 @@
-"""Every path into the options meets the same checks: a file, with_overrides, options built directly.
+"""Every path into the options meets the same checks: a file, with_overrides, the dataclasses.
 
 Issue 20, item 8: ``with_overrides`` skipped the per-key range checks (``n_vertices=-1``,
 ``n_vertices=2.5`` and ``seed=-5`` were accepted) and ``BiRRTOptions(n_vertices=-5)`` was too.

@@ -57,8 +57,10 @@ def test_the_address_space_limit_of_the_process_is_honoured(tmp_path: Path):
         "from ffplan.cli import main\n"
         "from ffplan.scenario.preflight import _proc_kib\n"
         "room = _proc_kib('/proc/self/status', 'VmSize:') + 3 * 2**30\n"
-        "resource.setrlimit(resource.RLIMIT_AS, (room, resource.getrlimit(resource.RLIMIT_AS)[1]))\n"
-        f"sys.exit(main(['plan', {str(scenario)!r}, '-o', {str(tmp_path / 'out')!r}, '--quiet']))\n")
+        "hard = resource.getrlimit(resource.RLIMIT_AS)[1]\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (room, hard))\n"
+        f"sys.exit(main(['plan', {str(scenario)!r}, '-o', {str(tmp_path / 'out')!r}, "
+        "'--quiet']))\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 2, proc.stderr

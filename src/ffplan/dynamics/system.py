@@ -28,7 +28,6 @@ from ffplan.planning.roles import EmbeddingSpec
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 
-
 #: RK4 steps per extension beyond which a plan is refused (the paper uses 10)
 MAX_K_RK = 10_000
 #: the largest RK4 step (s; the paper's is 0.01 s)

@@ -15,8 +15,8 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.bases import BaseKind, base_kind
-from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
 from ffplan.bounds import Bound
+from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 
@@ -65,8 +65,10 @@ class FieldReader:
 
     def number(self, table: dict[str, Any], sect: str, key: str, default: Any = None,
                *, positive: bool = False, bound: Bound | None = None) -> Any:
-        """A finite number within ``bound`` (> 0 if ``positive``); ``default`` when absent
-        (``...`` makes it required)."""
+        """A finite number within ``bound`` (> 0 if ``positive``).
+
+        ``default`` when absent; ``...`` makes it required.
+        """
         if key not in table:
             if default is ...:
                 raise self.fail(f"[{sect}] {key}", "missing (required)")

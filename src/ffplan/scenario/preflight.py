@@ -132,7 +132,8 @@ def cgroup_room(proc: Path = Path("/proc/self/cgroup"), root: Path = Path("/sys/
     """The memory the process's cgroup may still use (bytes), None without a limit.
 
     Args:
-        proc: the process's cgroup list; root: where the cgroup file systems are mounted.
+        proc: the process's cgroup list.
+        root: where the cgroup file systems are mounted.
     """
     try:
         lines = proc.read_text().splitlines()

@@ -102,8 +102,11 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
 def _check_motion(scenario: Scenario, chaser: ChaserModel, goal_ee: FloatArray,
                   start_att: FloatArray, goal_att: FloatArray, r_cm: FloatArray,
                   where: str) -> None:
-    """Refuse a goal the start already meets: a plan of no motion has no duration to scale
-    (it came out as 4e-12 s with torques of 1e13 N·m)."""
+    """Refuse a goal the start already meets (within the tolerances).
+
+    A plan of no motion has no duration to scale: it came out as 4e-12 s with torques of
+    1e13 N·m.
+    """
     kind = chaser.kind
     start_ee = end_effector_pose(chaser, scenario.start_joints,
                                  kind.matrix(kind.element(start_att)), r_cm)[0]

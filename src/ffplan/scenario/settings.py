@@ -22,7 +22,6 @@ from ffplan.dynamics.system import SystemOptions
 from ffplan.errors import OptionError
 from ffplan.planning.birrt import BiRRTOptions
 
-
 #: the largest tree of the ``optimize`` planner's bi-RRT seed (vertices per tree)
 OPTIMIZE_SEED_VERTICES = 3000
 
