@@ -12,11 +12,9 @@ from scipy.spatial.transform import Rotation
 
 from ffplan._quiet import quiet_stderr
 from ffplan._types import FloatArray
+from ffplan.robot.mesh_refs import MESH_SUFFIXES  # the formats coal parses, meshcat draws
 
 SHAPES = ("box", "sphere", "cylinder", "capsule", "mesh")
-
-#: mesh obstacle formats: what coal (assimp) parses and the replay (meshcat) draws
-MESH_SUFFIXES = (".stl", ".obj", ".dae")
 
 #: extent (m) across the plane of the prism that stands for a planar obstacle
 PLANAR_PRISM_HEIGHT = 1.0

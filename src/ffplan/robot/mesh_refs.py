@@ -25,7 +25,7 @@ from ffplan._quiet import quiet_stderr
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import example_robot_data_dir, models_dir
 
-#: file name endings of the meshes ffplan reads
+#: file name endings of the meshes ffplan reads: what coal (assimp) parses, meshcat draws
 MESH_SUFFIXES = (".stl", ".obj", ".dae")
 
 
