@@ -21,7 +21,7 @@ from tests.scenarios import PLANAR_JOINT_GOAL
 
 from ffplan.cli import main
 from ffplan.run.plan import plan
-from ffplan.run.reader import MAX_TREE_VERTICES
+from ffplan.run.reader import MAX_FILE_BYTES, MAX_TREE_VERTICES
 from ffplan.run.rundir import write_run
 from ffplan.scenario import load_scenario
 
@@ -164,3 +164,13 @@ def test_a_summary_that_does_not_fit_the_model_is_refused(
     summary[key] = value
     (crafted / "summary.json").write_text(json.dumps(summary))
     assert f"summary.json: {key}: expected" in _refused(command, crafted, capsys)
+
+
+@pytest.mark.parametrize("name", ["summary.json", "scenario.toml", "trajectory.csv"])
+def test_a_file_past_its_size_limit_is_not_read(run: Path, tmp_path: Path, name: str,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    crafted = tmp_path / "crafted"
+    shutil.copytree(run, crafted)
+    with open(crafted / name, "r+b") as fh:
+        fh.truncate(MAX_FILE_BYTES[name] + 1)  # sparse: no disk used, a read would take it all
+    assert f"{name}: larger than the" in _refused("verify", crafted, capsys)

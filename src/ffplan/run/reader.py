@@ -26,8 +26,9 @@ from ffplan.robot.mesh_refs import mesh_refs
 from ffplan.robot.urdf_check import read_urdf
 from ffplan.scenario import Scenario, parse_scenario, read_toml
 
-#: the largest summary.json, trajectory.csv or scenario.toml read from a run directory (bytes)
-MAX_FILE_BYTES = 1 << 30
+#: the largest file read from a run directory (bytes): trajectory.csv (about 25 bytes a value),
+#: then the small ones
+MAX_FILE_BYTES = {"trajectory.csv": 1 << 30, "summary.json": 64 << 20, "scenario.toml": 64 << 20}
 #: the most vertices per tree read from trees.npz (40 times the paper's 50,000)
 MAX_TREE_VERTICES = 2_000_000
 
@@ -37,7 +38,7 @@ def run_file(outdir: Path, name: str) -> Path:
 
     Raises:
         OutputError: the file, or a symlink on the way to it, leads out of the run directory,
-            or it is not a regular file.
+            or it is not a regular file, or is larger than its MAX_FILE_BYTES.
     """
     path = Path(outdir) / name
     real = path.resolve()
@@ -46,24 +47,28 @@ def run_file(outdir: Path, name: str) -> Path:
                           "replay and figures read only the run directory's own files")
     if not real.is_file():
         raise OutputError(f"{path}: not a regular file")
+    limit = MAX_FILE_BYTES.get(name)
+    if limit is not None and real.stat().st_size > limit:
+        raise OutputError(f"{path}: larger than the {limit >> 20} MiB ffplan reads")
     return real
 
 
 def read_run_bytes(outdir: Path, name: str) -> bytes:
-    """The bytes of a run directory's file (:func:`run_file`), at most MAX_FILE_BYTES.
+    """The bytes of a run directory's file (:func:`run_file`), at most its MAX_FILE_BYTES.
 
     Raises:
         OutputError: outside the run directory, not a regular file, too large or unreadable.
     """
     real = run_file(outdir, name)
+    limit = MAX_FILE_BYTES[name]
     try:  # no symlink is followed at open (one swapped in after the check is refused)
         fd = os.open(real, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
         with os.fdopen(fd, "rb") as fh:
             info = os.fstat(fh.fileno())
-            if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_FILE_BYTES:
+            if not stat.S_ISREG(info.st_mode) or info.st_size > limit:
                 raise OutputError(f"{Path(outdir) / name}: not a regular file of at most "
-                                  f"{MAX_FILE_BYTES >> 20} MiB")
-            return fh.read(MAX_FILE_BYTES + 1)
+                                  f"{limit >> 20} MiB")
+            return fh.read(limit + 1)
     except OSError as err:
         raise OutputError(f"{Path(outdir) / name}: cannot be read: {err.strerror or err}"
                           ) from err
