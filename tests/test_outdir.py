@@ -3,6 +3,10 @@
 Regression tests of issue 13: ``--overwrite`` deleted any directory (a thesis.txt with it),
 ``-o "$PWD" --overwrite`` emptied the current directory, an interrupt between the two renames
 left OUTDIR missing, killed runs left hidden siblings for good, run directories were 0700.
+
+Regression tests of issue 20 item 1: any ``.OUTDIR.`` + 8 characters holding run-file names was
+taken for a stale temporary and removed (a user's ``.run.snapshot``, ``.run.20240101``), even
+when the plan was refused.
 """
 
 from __future__ import annotations
@@ -11,10 +15,10 @@ import ctypes
 import errno
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
-import shutil
 import time
 from pathlib import Path
 

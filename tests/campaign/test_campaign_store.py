@@ -25,10 +25,10 @@ from pathlib import Path
 import pytest
 
 from ffplan.campaign import run_campaign
+from ffplan.campaign.spec import load_campaign
 from ffplan.campaign.store import CampaignStore
 from ffplan.campaign.worker import remove_stale_folders
 from ffplan.cli import main
-from ffplan.campaign.spec import load_campaign
 from ffplan.errors import OutputError
 from ffplan.run.owned import write_marker
 

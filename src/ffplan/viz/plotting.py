@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -42,11 +44,12 @@ def write_pngs(figures: Mapping[str, Figure], folder: Path) -> list[Path]:
         OutputError: the folder or a file is a link or not what it should be, or unwritable.
     """
     real_dir(Path(folder), create=True)
-    paths = []
-    for stem, fig in figures.items():
-        paths.append(write_atomic(Path(folder) / f"{stem}.png",
-                                  lambda fh, fig=fig: fig.savefig(fh, format="png")))
-    return paths
+    return [write_atomic(Path(folder) / f"{stem}.png", partial(_save_png, fig))
+            for stem, fig in figures.items()]
+
+
+def _save_png(fig: Figure, fh: BinaryIO) -> None:
+    fig.savefig(fh, format="png")
 
 
 def obstacle_outline(ob: Obstacle, axes: tuple[int, int] = (0, 1)) -> FloatArray | None:
