@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ
+from tests.meshes import CUBE_OBJ, TRIANGLE_OBJ, collada
 from tests.scenarios import PLANAR_JOINT_GOAL
 
 from ffplan.cli import main
@@ -89,6 +89,18 @@ def test_a_file_that_is_not_a_mesh_is_refused(tmp_path: Path, name: str, content
     (tmp_path / name).write_text(content)
     err = _plan(tmp_path, _mesh(name), capsys)
     assert "link 'satellite'" in err and name in err and expect in err
+
+
+def test_a_collada_mesh_naming_images_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A replay embeds every image a DAE names: ``/home/me/.ssh/id_rsa`` as a texture leaked."""
+    (tmp_path / "secret.txt").write_text(SECRET)
+    (tmp_path / "part.dae").write_text(collada(str(tmp_path / "secret.txt")))
+    err = _plan(tmp_path, _mesh("part.dae"), capsys)
+    assert "mesh 'part.dae' names image files" in err
+    (tmp_path / "part.dae").write_text(collada())  # the same mesh without images is planned
+    (tmp_path / "arm.urdf").write_text(_mesh("part.dae"))
+    assert load_chaser(tmp_path / "arm.urdf", load_visuals=True).visual_model.ngeoms == 3
 
 
 def test_a_one_triangle_collision_mesh_is_refused(

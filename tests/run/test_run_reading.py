@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.meshes import collada
 from tests.scenarios import PLANAR_JOINT_GOAL
 
 from ffplan.cli import main
@@ -174,3 +176,20 @@ def test_a_file_past_its_size_limit_is_not_read(run: Path, tmp_path: Path, name:
     with open(crafted / name, "r+b") as fh:
         fh.truncate(MAX_FILE_BYTES[name] + 1)  # sparse: no disk used, a read would take it all
     assert f"{name}: larger than the" in _refused("verify", crafted, capsys)
+
+
+def test_a_run_mesh_naming_images_is_refused(run: Path, tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """The replay page embedded a copied DAE's images: a key outside the run, base64."""
+    (tmp_path / "secret.txt").write_text(SECRET)
+    crafted = tmp_path / "crafted"
+    shutil.copytree(run, crafted)
+    (crafted / "meshes").mkdir()
+    (crafted / "meshes" / "001_part.dae").write_text(collada(str(tmp_path / "secret.txt")))
+    urdf = (crafted / "model.urdf").read_text()
+    box = re.search(r'<box size="0.5 0.5 0.1" ?/>', urdf)
+    assert box is not None
+    (crafted / "model.urdf").write_text(urdf.replace(
+        box.group(0), '<mesh filename="meshes/001_part.dae"/>', 1))
+    err = _refused("replay", crafted, capsys)
+    assert "mesh 'meshes/001_part.dae' names image files" in err

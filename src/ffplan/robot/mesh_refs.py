@@ -118,6 +118,10 @@ def check_mesh_file(path: Path, where: str, volume: bool = False) -> None:
         except Exception as err:  # noqa: BLE001 - assimp's errors come as long C++ text
             raise ModelError(f"{where} is not a mesh (it does not parse as STL, OBJ or DAE)"
                              ) from err
+    if path.suffix.lower() == ".dae" and _dae_images(path):
+        raise ModelError(f"{where} names image files (<library_images>), which a replay would "
+                         "embed and ffplan neither checks nor copies: use a DAE without "
+                         "images, or an STL or OBJ")
     vertices = np.asarray(mesh.vertices(), dtype=float).reshape(-1, 3)
     if mesh.num_tris < 1 or not np.all(np.isfinite(vertices)):
         raise ModelError(f"{where} holds no triangle of finite vertices")
@@ -125,6 +129,16 @@ def check_mesh_file(path: Path, where: str, volume: bool = False) -> None:
             vertices - vertices.mean(axis=0), tol=1e-12 * max(1.0, np.abs(vertices).max())) < 3):
         raise ModelError(f"{where} is flat (all its vertices lie in one plane); a collision "
                          "mesh needs a volume (its convex hull is used)")
+
+
+def _dae_images(path: Path) -> bool:
+    """Whether a Collada file names images (the replay reads and embeds every one)."""
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return True  # assimp read it, the replay's XML reader would not: refuse it too
+    return any(el.tag.endswith("init_from") for lib in root.iter()
+               if lib.tag.endswith("library_images") for el in lib.iter())
 
 
 def _short(uri: str) -> str:
