@@ -160,6 +160,25 @@ def test_stale_siblings_are_cleaned_and_a_lost_run_restored(outcome: PlanOutcome
     assert MARKER not in os.listdir(out) and (mine / "thesis.txt").read_text() == "mine"
 
 
+@pytest.mark.parametrize("exchange", [True, False])
+def test_a_planted_marker_link_is_not_written_through(outcome: PlanOutcome, tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch,
+                                                      exchange: bool) -> None:
+    out = write_run(outcome, tmp_path / "run")
+    victim = tmp_path / "victim"
+    victim.write_text("precious")
+    (out / MARKER).symlink_to(victim)
+    if not exchange:
+        monkeypatch.setattr(outdir_module.ctypes, "CDLL", _no_exchange)
+    write_run(outcome, out, overwrite=True)
+    assert victim.read_text() == "precious"
+    assert MARKER not in os.listdir(out) and _siblings(out) == []
+
+
+def _no_exchange(*args: object, **kwargs: object) -> object:
+    raise OSError("no renameat2 here")
+
+
 @pytest.mark.parametrize("name", [".run.snapshot", ".run.20240101", f".run.ffplan-new-{DEAD}-x",
                                   f".run.ffplan-old-{DEAD}-x", f".run.ffplan-new-{DEAD}-copy"])
 @pytest.mark.parametrize("how", ["refused", "overwrite", "unreachable"])

@@ -213,7 +213,8 @@ _AT_FDCWD = -100
 
 def _exchange(new: Path, outdir: Path) -> Path:
     """Swap ``new`` into ``outdir``; returns the path that now holds the old run (marked)."""
-    os.rename(new / MARKER, outdir / MARKER)  # the old run becomes the marked temporary
+    write_marker(outdir, new.name)  # the old run becomes the marked temporary, and the new
+    drop_marker(new)  # run loses its marker
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         renameat2 = libc.renameat2
