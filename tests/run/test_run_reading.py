@@ -51,14 +51,13 @@ def _refused(command: str, crafted: Path, capsys: pytest.CaptureFixture[str]) ->
     return err[0]
 
 
-@pytest.mark.parametrize("name", ["summary.json", "trajectory.csv", "scenario.toml",
-                                  "trees.npz"])
-@pytest.mark.parametrize("command", ["verify", "replay", "figures"])
+@pytest.mark.parametrize("command, name", [  # verify reads no trees.npz
+    (command, name) for command in ("verify", "replay", "figures")
+    for name in ("summary.json", "trajectory.csv", "scenario.toml", "trees.npz")
+    if (command, name) != ("verify", "trees.npz")])
 def test_a_symlink_out_of_the_run_directory_is_refused(
         run: Path, tmp_path: Path, name: str, command: str,
         capsys: pytest.CaptureFixture[str]) -> None:
-    if command == "verify" and name == "trees.npz":
-        pytest.skip("verify does not read trees.npz")
     outside = tmp_path / "outside"
     shutil.copytree(run, outside)  # a valid file of the right kind, but not the run's own
     (outside / "trajectory.csv").write_text(SECRET + "\n")
