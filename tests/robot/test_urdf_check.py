@@ -103,6 +103,16 @@ def test_a_collada_mesh_naming_images_is_refused(
     assert load_chaser(tmp_path / "arm.urdf", load_visuals=True).visual_model.ngeoms == 3
 
 
+@pytest.mark.parametrize("scale", ["1 1 0", "1 nan 1", "2"])
+def test_a_collision_mesh_of_zero_or_bad_scale_is_refused(
+        tmp_path: Path, scale: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """``scale="1 1 0"`` on a collision mesh crashed the process (SIGSEGV in the convex hull)."""
+    (tmp_path / "cube.obj").write_text(CUBE_OBJ)
+    urdf = _mesh("cube.obj", SAT_COLLISION).replace('filename="cube.obj"',
+                                                    f'filename="cube.obj" scale="{scale}"')
+    assert "mesh 'cube.obj': scale must be three finite numbers" in _plan(tmp_path, urdf, capsys)
+
+
 def test_a_one_triangle_collision_mesh_is_refused(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "tri.obj").write_text(TRIANGLE_OBJ)
@@ -146,6 +156,7 @@ AXIS_2 = '<axis xyz="0 0 1"/>\n    <limit lower="-2.9670597283903604"'
     (_edit(JOINT_2, '<joint name="joint_2" type="continuous">'), "joint 'joint_2' is continuous"),
     (_edit(JOINT_2, '<joint name="joint_2" type="floating">'), "joint 'joint_2' is floating"),
     (_edit(JOINT_2, '<joint name="joint_2" type="planar">'), "joint 'joint_2' is planar"),
+    (_edit(JOINT_2, '<joint name="joint_2">'), "joint 'joint_2' has no type"),
     (_edit(AXIS_2, '<axis xyz="0 0 0"/>\n    <limit lower="-2.9670597283903604"'),
      "joint 'joint_2': <axis xyz> must be three finite numbers, not all zero"),
     (URDF.replace('type="revolute"', 'type="fixed"'), "has no movable joint"),

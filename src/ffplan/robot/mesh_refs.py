@@ -100,6 +100,7 @@ def mesh_refs(root: ET.Element, urdf: Path, package_dirs: list[str],
                                  "installed model packages; ffplan reads meshes only there")
             if path.suffix.lower() not in MESH_SUFFIXES:
                 raise ModelError(f"{where} is not an STL, OBJ or DAE file")
+            _check_scale(mesh.get("scale", "1 1 1"), where)
             if not in_package:
                 check_mesh_file(path, where, volume=id(mesh) in collision)
             refs.append(MeshRef(mesh, str(link.get("name")), path, in_package))
@@ -129,6 +130,16 @@ def check_mesh_file(path: Path, where: str, volume: bool = False) -> None:
             vertices - vertices.mean(axis=0), tol=1e-12 * max(1.0, np.abs(vertices).max())) < 3):
         raise ModelError(f"{where} is flat (all its vertices lie in one plane); a collision "
                          "mesh needs a volume (its convex hull is used)")
+
+
+def _check_scale(text: str, where: str) -> None:
+    """A mesh's ``scale``: three finite numbers, none zero (a flat hull crashed coal's Qhull)."""
+    try:
+        scale = np.array([float(s) for s in text.split()])
+    except ValueError:
+        scale = np.zeros(0)
+    if scale.shape != (3,) or not np.all(np.isfinite(scale)) or np.any(scale == 0.0):
+        raise ModelError(f"{where}: scale must be three finite numbers, none of them zero")
 
 
 def _dae_images(path: Path) -> bool:

@@ -146,7 +146,8 @@ def _check_joint(joint: ET.Element, where: str) -> None:
         raise ModelError(f"{where} is continuous (unbounded); ffplan plans bounded joints: make "
                          "it revolute with <limit lower=... upper=...> (ffplan compose does this)")
     if kind not in ARM_JOINT_TYPES:
-        raise ModelError(f"{where} is {kind}; an arm's joints are revolute, prismatic or fixed")
+        what = f"is {kind}" if kind else "has no type"
+        raise ModelError(f"{where} {what}; an arm's joints are revolute, prismatic or fixed")
     if joint.find("mimic") is not None:
         raise ModelError(f"{where} mimics another joint (<mimic>), which ffplan does not honour:"
                          " remove the <mimic> or make the joint fixed (ffplan compose freezes "
