@@ -113,6 +113,19 @@ def test_a_collision_mesh_of_zero_or_bad_scale_is_refused(
     assert "mesh 'cube.obj': scale must be three finite numbers" in _plan(tmp_path, urdf, capsys)
 
 
+@pytest.mark.parametrize("shape, expect", [
+    ('<cylinder radius="0" length="0"/>', "<cylinder radius> must be a finite number > 0"),
+    ('<box size="0 0 0"/>', "<box size> must be 3 finite numbers > 0"),
+    ('<box size="nan 1 1"/>', "<box size> must be 3 finite numbers > 0"),
+    ('<sphere radius="-1"/>', "<sphere radius> must be a finite number > 0"),
+])
+def test_a_degenerate_collision_shape_is_refused(
+        tmp_path: Path, shape: str, expect: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """A zero cylinder crashed the process (SIGSEGV); a NaN box was planned with."""
+    urdf = _edit(SAT_COLLISION, f"<collision>\n      <geometry>{shape}</geometry>")
+    assert f"link 'satellite': {expect}" in _plan(tmp_path, urdf, capsys)
+
+
 def test_a_one_triangle_collision_mesh_is_refused(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "tri.obj").write_text(TRIANGLE_OBJ)

@@ -80,9 +80,12 @@ def check_urdf(path: Path, package_dirs: list[str]) -> ET.Element:
     """
     root = read_urdf(path)
     for link in root.iter("link"):
+        where = f"{path}: link '{link.get('name')}'"
         inertial = link.find("inertial")
         if inertial is not None:
-            _check_inertial(inertial, f"{path}: link '{link.get('name')}'")
+            _check_inertial(inertial, where)
+        for shape in link.iterfind("*/geometry/*"):
+            _check_shape(shape, where)
     movable = 0
     for joint in root.iter("joint"):
         _check_joint(joint, f"{path}: joint '{joint.get('name')}'")
@@ -138,6 +141,23 @@ def _check_inertial(inertial: ET.Element, where: str) -> None:
     if moments[0] + moments[1] < moments[2] - slack:
         raise ModelError(f"{where}: the principal moments {', '.join(f'{m:.6g}' for m in moments)}"
                          " kg·m² break the triangle inequality (I1 + I2 ≥ I3): no body has them")
+
+
+#: the dimensions (attribute: count) of URDF's primitive shapes
+SHAPE_SIZES = {"box": {"size": 3}, "sphere": {"radius": 1},
+               "cylinder": {"radius": 1, "length": 1}, "capsule": {"radius": 1, "length": 1}}
+
+
+def _check_shape(shape: ET.Element, where: str) -> None:
+    """A primitive's dimensions are finite and positive (a zero cylinder crashed coal)."""
+    for key, count in SHAPE_SIZES.get(shape.tag, {}).items():
+        try:
+            values = np.array([float(v) for v in shape.get(key, "").split()])
+        except ValueError:
+            values = np.zeros(0)
+        if values.shape != (count,) or not np.all(np.isfinite(values) & (values > 0.0)):
+            what = f"{count} finite numbers" if count > 1 else "a finite number"
+            raise ModelError(f"{where}: <{shape.tag} {key}> must be {what} > 0 (m)")
 
 
 def _check_joint(joint: ET.Element, where: str) -> None:
