@@ -146,6 +146,9 @@ def _no_inertial(link: str) -> str:
     (_edit('iyy="0.135" iyz="0" izz="0.135"', 'iyy="0.135" iyz="0" izz="5"'),
      "triangle inequality"),
     (_edit('<mass value="4.5"/>', '<mass value="-4.5"/>'), "link 'link_1': negative mass"),
+    (_edit('<mass value="4.5"/>', '<mass value="1e30"/>'), "a mass of 1e+30 kg; at most 1e+09 kg"),
+    (_edit('iyy="0.135" iyz="0" izz="0.135"', 'iyy="1e300" iyz="0" izz="1e300"'),
+     "a principal moment of 1e+300 kg·m²; at most 1e+12"),
     (_edit('<mass value="4.5"/>', '<mass value="1e999"/>'), "not finite"),
     (_edit('<mass value="4.5"/>', '<mass value="heavy"/>'), "not a number"),
     (_edit(LINK_1_INERTIAL, '<inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" '

@@ -29,6 +29,10 @@ from ffplan.robot.mesh_refs import mesh_refs
 
 #: joint types of an arm (continuous ones are bounded by ffplan compose)
 ARM_JOINT_TYPES = ("revolute", "prismatic", "fixed")
+#: the largest link mass (kg) and principal moment (kg·m²) accepted: far past any spacecraft,
+#: short of what overflows the dynamics (1e30 kg ended in a division by zero)
+MAX_MASS_KG = 1e9
+MAX_MOMENT_KGM2 = 1e12
 #: the largest URDF file read (bytes; the bundled chasers are under 100 kB)
 MAX_URDF_BYTES = 64 << 20
 #: relative slack of the positive-semi-definite and triangle-inequality checks (round-off
@@ -128,6 +132,8 @@ def _check_inertial(inertial: ET.Element, where: str) -> None:
     mass = _number(inertial.find("mass"), "value", f"{where} <inertial><mass>")
     if mass < 0.0:
         raise ModelError(f"{where}: negative mass ({mass:g} kg); a mass is ≥ 0")
+    if mass > MAX_MASS_KG:
+        raise ModelError(f"{where}: a mass of {mass:g} kg; at most {MAX_MASS_KG:g} kg")
     node = inertial.find("inertia")
     v = {k: _number(node, k, f"{where} <inertia>")
          for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
@@ -138,6 +144,9 @@ def _check_inertial(inertial: ET.Element, where: str) -> None:
     if moments[0] < -slack:
         raise ModelError(f"{where}: the inertia is not positive semi-definite (principal "
                          f"moments {', '.join(f'{m:.6g}' for m in moments)} kg·m²)")
+    if moments[2] > MAX_MOMENT_KGM2:
+        raise ModelError(f"{where}: a principal moment of {moments[2]:g} kg·m²; at most "
+                         f"{MAX_MOMENT_KGM2:g}")
     if moments[0] + moments[1] < moments[2] - slack:
         raise ModelError(f"{where}: the principal moments {', '.join(f'{m:.6g}' for m in moments)}"
                          " kg·m² break the triangle inequality (I1 + I2 ≥ I3): no body has them")
