@@ -83,6 +83,7 @@ def test_a_symlink_inside_the_run_directory_is_read(run: Path, tmp_path: Path) -
     ("t,theta_1\n0,1\n1,hunter2\n", "trajectory.csv: line 3, column 2: not a number"),
     ("t,theta_1\n0,1\nhunter2\n", "trajectory.csv line 3 has 1 values, its header 2"),
     (b"t,theta_1\n0,\xff\n", "not UTF-8 text"),
+    ("t,theta_1\n0,1\n0,2\n", "the times (column t) do not increase"),
 ])
 @pytest.mark.parametrize("command", ["verify", "replay", "figures"])
 def test_a_bad_trajectory_is_named_by_line_and_column_not_quoted(

@@ -185,6 +185,8 @@ def read_run(outdir: Path) -> tuple[RunSummary, list[str], np.ndarray]:
                           f"least 2 rows of {len(header)} numbers; got {rows.shape[0]} rows)")
     if not np.all(np.isfinite(rows)):
         raise OutputError(f"{csv}: holds values that are not finite numbers")
+    if not np.all(np.diff(rows[:, 0]) > 0.0):
+        raise OutputError(f"{csv}: the times (column t) do not increase from row to row")
     return record, header, rows
 
 
