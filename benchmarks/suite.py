@@ -111,6 +111,8 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
         fixtures={o["name"]: o["clearance_m"] for o in (s.clearance or {}).get("obstacles", [])
                   if clearance is not None and o["clearance_m"] < clearance},
         joint_motion_rad=joint_motion(out.trajectory.theta),
+        length_ratio=(s.path_quality or {}).get("length_ratio"),
+        largest_joint_excursion_rad=(s.path_quality or {}).get("largest_joint_excursion_rad"),
     )
     return row
 

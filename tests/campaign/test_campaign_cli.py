@@ -49,7 +49,12 @@ def _check_run_dir(run: Path, planner: str) -> dict:
     assert summary["planner"] == planner
     assert header[:3] == ["t", "theta_1", "theta_2"] and header[-2:] == ["ee_x", "ee_y"]
     assert np.allclose(rows[0, 1:3], [0.982, -2.608])
-    assert summary["collision_free"] and summary["within_joint_limits"]
+    assert summary["within_joint_limits"]
+    # the verdict is continuous and holds the default 5 mm clearance: a baseline (rrt) path
+    # that skims it is written, but as a failure that says why
+    assert summary["collision_free"] == summary["clearance"]["proven"]
+    if not summary["collision_free"]:
+        assert not summary["success"] and "does not keep its clearances" in summary["reason"]
     assert load_scenario(run / "scenario.toml").planner.algorithm == planner
     trees = np.load(run / "trees.npz")
     assert trees["a_states"].shape[0] == summary["tree_sizes"][0]

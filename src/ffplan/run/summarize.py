@@ -85,7 +85,29 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
             chaser, problem.start_joints, problem.goal_joints, problem.start_att,
             problem.goal_att),
         steering=_steering(steering), apf=stages.apf, clearance=verdict.to_json(),
+        path_quality=path_quality(traj.theta, verdict),
     )
+
+
+def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | None]:
+    """What a plan costs: its joint path against the straight one, and its closest approach.
+
+    ``joint_path_length_rad`` is Σ over the rows of ‖Δθ‖ (2-norm), ``straight_path_length_rad``
+    the straight joint path's ‖θ_end − θ_start‖; ``largest_joint_excursion_rad`` the largest
+    distance of any joint from the straight path between its start and end values.
+    """
+    theta = np.asarray(theta, dtype=float)
+    length = float(np.sum(np.linalg.norm(np.diff(theta, axis=0), axis=1)))
+    straight = float(np.linalg.norm(theta[-1] - theta[0]))
+    s = np.linspace(0.0, 1.0, theta.shape[0])[:, None]
+    excursion = float(np.max(np.abs(theta - (theta[0] + s * (theta[-1] - theta[0])))))
+    minima = list(verdict.obstacles) + ([verdict.self_pairs] if verdict.self_pairs else [])
+    closest = min(minima, key=lambda o: o.min_distance_m - o.clearance_m, default=None)
+    return {"joint_path_length_rad": length, "straight_path_length_rad": straight,
+            "length_ratio": length / straight if straight > 0 else None,
+            "largest_joint_excursion_rad": excursion,
+            "closest_approach_t_s": closest.t_s if closest is not None else None,
+            "closest_approach_pair": closest.pair if closest is not None else None}
 
 
 def tree_sizes(result: PlannerResult) -> list[int]:

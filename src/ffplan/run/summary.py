@@ -17,7 +17,7 @@ from ffplan.errors import OutputError
 SUMMARY_VERSION = 2
 
 #: optional blocks that are left out of summary.json when a run has none
-_OMIT_WHEN_NONE = ("apf", "model_source", "clearance")
+_OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality")
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,8 @@ class RunSummary:
         clearance: the continuous verdict's report: proven, the minimum distance per
             obstacle and over the self pairs (pair, time), evaluations (None in summaries
             written before it existed).
+        path_quality: what the plan costs: joint path length against the straight path's,
+            the largest joint excursion from it, the closest approach's time and pair.
         summary_version: :data:`SUMMARY_VERSION` of the layout.
         extra: keys this version does not know (kept when a summary is read and rewritten).
     """
@@ -110,6 +112,7 @@ class RunSummary:
     apf: dict[str, Any] | None = None
     model_source: dict[str, Any] | None = None
     clearance: dict[str, Any] | None = None
+    path_quality: dict[str, Any] | None = None
     summary_version: int = SUMMARY_VERSION
     extra: dict[str, Any] = field(default_factory=dict)
 
