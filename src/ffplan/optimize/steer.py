@@ -53,7 +53,14 @@ class SteerOptions:
         n_samples: constraint samples along the path.
         margin_factor: the optimiser aims at ``margin_factor ×`` each pair's hard clearance
             at its samples, and at least ``aim_buffer_m`` beyond it.
-        aim_buffer_m: smallest distance (m) the aim keeps beyond a hard clearance.
+        aim_buffer_m: smallest distance (m) the aim keeps beyond an obstacle pair's hard
+            clearance.
+        self_aim_m, self_accept_m: for self pairs, the aim and the accepted distance beyond
+            ``self_clearance`` (m): the arm's links are kept a few millimetres apart where they
+            can be even when ``self_clearance`` is 0 (links that brush each other are a poor
+            plan, and the optimiser's near-contact distances between hulls are poorly
+            conditioned). The defaults are what the optimiser aimed self pairs at before they
+            had a clearance of their own (1.25 and 1.125 × the default 5 mm).
         active_m: pairs closer than this become constraint rows (m; at least the largest aim
             plus 3 cm).
         continuation: fractions of the attitude gap aimed at when the direct solve stalls.
@@ -69,6 +76,8 @@ class SteerOptions:
     n_samples: int = 121
     margin_factor: float = 1.25
     aim_buffer_m: float = 1e-3
+    self_aim_m: float = 6.25e-3
+    self_accept_m: float = 5.625e-3
     active_m: float = 0.05
     continuation: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
     max_refinements: int = 5
@@ -131,16 +140,30 @@ class _Context:
     certifier: MotionCertifier | None
     aim: FloatArray
     accept: FloatArray
+    floor: FloatArray
     sample_dt: float
     max_joint_step_rad: float
     iterations: int = 0
 
 
-def aims(margins: FloatArray, o: SteerOptions) -> tuple[FloatArray, FloatArray]:
-    """(aim, accepted) clearance per pair (m): a little beyond each hard clearance."""
+def aims(margins: FloatArray, own: FloatArray, o: SteerOptions
+         ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(aim, accepted, fit floor) per pair (m): a little beyond each hard clearance.
+
+    Args:
+        margins: the hard clearance of every pair (m).
+        own: which pairs are self pairs (bool).
+        o: the buffers.
+
+    The fit floor is the distance below which a seed's spline fit gets more control points.
+    """
     m = np.asarray(margins, dtype=float)
     aim = np.maximum(o.margin_factor * m, m + o.aim_buffer_m)
-    return aim, 0.5 * (m + aim)
+    accept = 0.5 * (m + aim)
+    aim = np.where(own, m + o.self_aim_m, aim)
+    accept = np.where(own, m + o.self_accept_m, accept)
+    floor = 0.5 * np.where(own, m + o.self_aim_m / o.margin_factor, m)
+    return aim, accept, floor
 
 
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
@@ -164,9 +187,11 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     best = _Best()
     shared = clearance_model(chaser, scene)  # one geometry copy for every attempt
     margins = shared.margins if shared is not None else np.zeros(0)
-    aim, accept = aims(margins, o)
+    own = ~shared.obstacle_pair if shared is not None else np.zeros(0, dtype=bool)
+    aim, accept, floor = aims(margins, own, o)
     certifier = MotionCertifier(scene) if scene is not None and scene.n_pairs else None
-    ctx = _Context(scene, shared, certifier, aim, accept, sample_dt, max_joint_step_rad)
+    ctx = _Context(scene, shared, certifier, aim, accept, floor, sample_dt,
+                   max_joint_step_rad)
     tried: list[str] = []
     seed_times: list[float] = []  # per seed: building it and steering it (s)
     t_seed = t0
@@ -322,7 +347,7 @@ def _fitted_seed(chaser: ChaserModel, ctx: _Context, target: SteerTarget, seed: 
         if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= cap:
             return prob, X0
         prox = prob.evaluate(X0).prox
-        if np.all(prox.distance >= 0.5 * prob.clearance.margins[prox.pair]):
+        if np.all(prox.distance >= ctx.floor[prox.pair]):
             return prob, X0
         n_free = min(cap, int(np.ceil(1.5 * n_free)))
 
