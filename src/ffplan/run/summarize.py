@@ -89,7 +89,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     )
 
 
-def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | None]:
+def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | str | None]:
     """What a plan costs: its joint path against the straight one, and its closest approach.
 
     ``joint_path_length_rad`` is Σ over the rows of ‖Δθ‖ (2-norm), ``straight_path_length_rad``
