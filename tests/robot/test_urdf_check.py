@@ -234,7 +234,8 @@ def test_composed_z1_plans_with_its_tool_frame(tmp_path: Path) -> None:
         pytest.skip("needs example-robot-data")
     assert main(["compose", "--arm", "z1", "-o", str(tmp_path / "z1.urdf")]) == 0
     (tmp_path / "s.toml").write_text(Z1_SCENARIO)
-    assert main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet"]) in (0, 1)
+    code = main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet"])
+    assert code in (0, 1)
     assert (tmp_path / "run" / "summary.json").is_file()
     chaser = load_chaser(tmp_path / "z1.urdf", end_effector="gripperStator", load_visuals=False)
     assert [f.name for f in chaser.model.frames].count("gripperStator") == 2

@@ -88,7 +88,7 @@ def _dense_collides(scene: CollisionScene, chaser, theta: np.ndarray, per_segmen
     data, gdata = chaser.model.createData(), gm.createData()
     for q in rep.q:
         pin.updateGeometryPlacements(chaser.model, data, gm, gdata, q)
-        for k, pair in enumerate(gm.collisionPairs):
+        for pair in gm.collisionPairs:
             req = coal.DistanceRequest()
             res = coal.DistanceResult()
             coal.distance(gm.geometryObjects[pair.first].geometry, gdata.oMg[pair.first],
