@@ -19,6 +19,7 @@ from ffplan.bounds import Bound
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, load_mesh
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
+from ffplan.robot.urdf_check import MAX_MASS_KG, MAX_MOMENT_KGM2
 
 #: the longest motion (s): ``verify`` simulates the torques at 1 ms steps
 MAX_DURATION_S = 600.0
@@ -32,8 +33,9 @@ MAX_OBSTACLES = 1000
 
 #: what the numeric keys outside ``[planner]`` accept (``[planner]``'s: its options' fields)
 BOUNDS: dict[str, Bound] = {
-    "[robot] base_mass": Bound(above=0.0, optional=True, unit="kg"),
-    "[robot] base_mass_scale": Bound(above=0.0),
+    # as for a URDF's links: beyond these the dynamics lose every digit
+    "[robot] base_mass": Bound(above=0.0, maximum=MAX_MASS_KG, optional=True, unit="kg"),
+    "[robot] base_mass_scale": Bound(above=0.0, maximum=1e6),
     "[tolerance] end_effector": Bound(above=0.0, unit="m"),
     "[tolerance] base_attitude": Bound(above=0.0, unit="deg"),
     "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, optional=True, unit="s"),
@@ -294,6 +296,9 @@ def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
             raise r.fail(key, "a 3×3 inertia must be symmetric")
     else:
         raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
-    if np.any(np.linalg.eigvalsh(matrix) <= 0.0):
+    moments = np.linalg.eigvalsh(matrix)
+    if np.any(moments <= 0.0):
         raise r.fail(key, f"must be positive definite (moments > 0), got {value!r}")
+    if np.any(moments > MAX_MOMENT_KGM2):
+        raise r.fail(key, f"principal moments must be ≤ {MAX_MOMENT_KGM2:g} kg·m²")
     return float(value) if number(value) else value
