@@ -11,6 +11,7 @@ from ffplan.errors import (
 )
 
 with exit_on_signal():  # Ctrl-C or SIGTERM while the libraries load: one line, 130 / 143
+    from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
     from ffplan.planning import BiRRTOptions, PlannerResult
     from ffplan.run.plan import PlanOutcome, plan
     from ffplan.run.summary import RunSummary
