@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import hashlib
 import multiprocessing as mp
+import os
+import shutil
 import subprocess
 import sys
 import time
@@ -22,9 +24,9 @@ def _spin(seconds: float) -> None:
         x += 1
 
 
-def _plan(out: Path) -> str:
-    done = subprocess.run([sys.executable, "-m", "ffplan", "plan", str(TASK), "-o", str(out),
-                           "--quiet"], capture_output=True, text=True)
+def _plan(out: Path, task: Path = TASK, prefix: tuple[str, ...] = ()) -> str:
+    done = subprocess.run([*prefix, sys.executable, "-m", "ffplan", "plan", str(task), "-o",
+                           str(out), "--quiet"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return hashlib.sha256((out / "trajectory.csv").read_bytes()).hexdigest()
 
@@ -42,3 +44,13 @@ def test_a_3d_plan_is_bit_identical_beside_two_busy_processes(tmp_path):
             p.terminate()
             p.join()
     assert loaded == quiet
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("taskset") is None or len(os.sched_getaffinity(0)) < 2,
+                    reason="needs taskset and two cores")
+def test_a_3d_plan_is_bit_identical_on_one_core_and_on_two(tmp_path):
+    # on two cores a multi-threaded BLAS gave this task another trajectory than pinned to one
+    task = ROOT / "models" / "scenarios" / "suite" / "ur5_handle_transfer.toml"
+    pinned = _plan(tmp_path / "one", task, ("taskset", "-c", "0"))
+    assert _plan(tmp_path / "two", task) == pinned
