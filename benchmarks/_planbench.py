@@ -1,8 +1,14 @@
-"""Shared by plan_paper.py and plan_3d.py: grow the trees of a scenario, time the split."""
+"""Shared by the benchmarks: grow the trees of a scenario and time the split (plan_paper.py,
+plan_3d.py); plan a scenario with ``ffplan plan`` and hash its trajectory (same_plans.py,
+core_count.py)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -64,3 +70,29 @@ def write(path: Path, rows: list[dict[str, Any]]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"rows": rows, "versions": versions()}, indent=2))
     print(f"wrote {path}")
+
+
+def plan_sha256(scenario: Path, out: Path, *, prefix: tuple[str, ...] = (),
+                src: Path | None = None) -> str | None:
+    """sha256 of trajectory.csv of ``ffplan plan SCENARIO -o OUT`` (None: nothing written).
+
+    Args:
+        scenario: the scenario file (the paper scenario is planned with ``--planner optimize``:
+            its bi-RRT trees take minutes).
+        out: the run directory to write.
+        prefix: a command to run ffplan under (``("taskset", "-c", "0")``).
+        src: another checkout's ``src/`` to import ffplan from (``PYTHONPATH``), else the
+            installed one.
+    """
+    extra = ["--planner", "optimize"] if scenario.stem == "paper_planar" else []
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = str(src)
+    done = subprocess.run([*prefix, sys.executable, "-m", "ffplan", "plan", str(scenario), "-o",
+                           str(out), "--quiet", *extra], env=env,
+                          cwd=src.parent if src is not None else ROOT, capture_output=True,
+                          text=True)
+    csv = out / "trajectory.csv"
+    if done.returncode not in (0, 1) or not csv.is_file():
+        return None
+    return hashlib.sha256(csv.read_bytes()).hexdigest()

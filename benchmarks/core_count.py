@@ -12,27 +12,15 @@ benchmarks/results/core_count.json.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+from _planbench import plan_sha256
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _plan(scenario: Path, out: Path, pin: bool) -> str | None:
-    extra = ["--planner", "optimize"] if scenario.stem == "paper_planar" else []
-    cmd = [sys.executable, "-m", "ffplan", "plan", str(scenario), "-o", str(out), "--quiet",
-           *extra]
-    done = subprocess.run((["taskset", "-c", "0"] if pin else []) + cmd, capture_output=True,
-                          text=True)
-    csv = out / "trajectory.csv"
-    if done.returncode not in (0, 1) or not csv.is_file():
-        return None
-    return hashlib.sha256(csv.read_bytes()).hexdigest()
 
 
 def main() -> int:
@@ -46,8 +34,8 @@ def main() -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for f in tasks:
-            one = _plan(f, Path(tmp) / f"one_{f.stem}", True)
-            many = _plan(f, Path(tmp) / f"many_{f.stem}", False)
+            one = plan_sha256(f, Path(tmp) / f"one_{f.stem}", prefix=("taskset", "-c", "0"))
+            many = plan_sha256(f, Path(tmp) / f"many_{f.stem}")
             rows.append({"task": f.stem, "one_core": one, "all_cores": many,
                          "same": one is not None and one == many})
             print(f"{f.stem:<28} {'same' if rows[-1]['same'] else 'DIFFERENT'}  "

@@ -12,28 +12,15 @@ minutes). Prints one line per task and writes JSON.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
-import os
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+from _planbench import plan_sha256
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _plan(scenario: Path, out: Path, src: Path | None, extra: list[str]) -> str | None:
-    env = dict(os.environ)
-    if src is not None:
-        env["PYTHONPATH"] = str(src)
-    done = subprocess.run([sys.executable, "-m", "ffplan", "plan", str(scenario), "-o", str(out),
-                           "--quiet", *extra], env=env, cwd=src.parent if src else ROOT,
-                          capture_output=True, text=True)
-    csv = out / "trajectory.csv"
-    if done.returncode not in (0, 1) or not csv.is_file():
-        return None
-    return hashlib.sha256(csv.read_bytes()).hexdigest()
 
 
 def main() -> int:
@@ -50,9 +37,8 @@ def main() -> int:
                         args.commit], check=True, capture_output=True)
         try:
             for f in tasks:
-                extra = ["--planner", "optimize"] if f.stem == "paper_planar" else []
-                old = _plan(f, Path(tmp) / f"old_{f.stem}", other / "src", extra)
-                new = _plan(f, Path(tmp) / f"new_{f.stem}", None, extra)
+                old = plan_sha256(f, Path(tmp) / f"old_{f.stem}", src=other / "src")
+                new = plan_sha256(f, Path(tmp) / f"new_{f.stem}")
                 rows.append({"task": f.stem, "other": old, "this": new, "same": old == new})
                 print(f"{f.stem:<28} {'same' if old == new else 'DIFFERENT'}  "
                       f"{(old or '-')[:12]} {(new or '-')[:12]}", flush=True)

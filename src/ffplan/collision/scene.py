@@ -94,6 +94,8 @@ class CollisionScene:
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm
         self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
+        #: (P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs
+        self.pair_obstacle = self._pair_obstacle()
         self.pair_margins = self._pair_margins()
         self.margin_pool = self._margin_pool() if np.any(self.pair_margins > 0.0) else None
         self.data = model.createData()
@@ -141,20 +143,13 @@ class CollisionScene:
         Obstacle pairs: the obstacle's own ``clearance`` or ``margin_m``; self pairs:
         ``self_margin_m``.
         """
-        gm = self.geometry_model
-        own = {gid: ob.clearance_m for gid, ob in zip(self.obstacle_ids, self.obstacles,
-                                                       strict=True)}
-        out = np.empty(len(gm.collisionPairs))
-        for k, pair in enumerate(gm.collisionPairs):
-            if pair.second in own:
-                mine = own[pair.second]
-                out[k] = self.options.margin_m if mine is None else mine
-            else:
-                out[k] = self.options.self_margin_m
-        return out
+        o = self.options
+        per_obstacle = [o.margin_m if ob.clearance_m is None else ob.clearance_m
+                        for ob in self.obstacles]
+        # the self pairs' obstacle index is −1: the last entry
+        return np.array([*per_obstacle, o.self_margin_m], dtype=float)[self.pair_obstacle]
 
-    @property
-    def pair_obstacle(self) -> IntArray:
+    def _pair_obstacle(self) -> IntArray:
         """(P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs."""
         index = {gid: k for k, gid in enumerate(self.obstacle_ids)}
         return np.array([index.get(p.second, -1) for p in self.geometry_model.collisionPairs],

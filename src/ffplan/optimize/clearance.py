@@ -78,7 +78,6 @@ class ClearanceModel:
         self.joint_a = np.array([objs[p.first].parentJoint for p in gm.collisionPairs], dtype=int)
         self.joint_b = np.array([objs[p.second].parentJoint for p in gm.collisionPairs],
                                 dtype=int)
-        self.names = [f"{objs[p.first].name}–{objs[p.second].name}" for p in gm.collisionPairs]
         self.obstacle_pair = self.joint_b == 0
         self.model = scene.chaser.model
         self.data = self.model.createData()
@@ -94,8 +93,8 @@ class ClearanceModel:
         return int(self.joint_a.size)
 
     def pair_label(self, pair: int) -> str:
-        """Names of the two geometries of a pair, without coal's ``_k`` suffixes."""
-        return "–".join(part.rsplit("_", 1)[0] for part in self.names[pair].split("–"))
+        """Names of the two geometries of a pair (the scene's pairs, in the same order)."""
+        return self.scene.pair_label(pair)
 
     def proximity(self, q: FloatArray, active_m: float, *, refresh_every: int = 5,
                   band_m: float = 0.2) -> Proximity:

@@ -45,8 +45,10 @@ def check_trajectory(problem: Problem, theta: FloatArray, q: FloatArray,
 
     Joints move linearly between rows, so the limits hold between them when they hold at them.
     """
-    chaser = problem.chaser
-    lo, hi = chaser.lower_limits, chaser.upper_limits
-    within = bool(np.all((theta >= lo) & (theta <= hi)))
-    free = clearance_verdict(problem, theta, q, t).collision_free
-    return free, within
+    return clearance_verdict(problem, theta, q, t).collision_free, within_limits(problem, theta)
+
+
+def within_limits(problem: Problem, theta: FloatArray) -> bool:
+    """Every row within the joint limits (so every instant: joints move linearly between)."""
+    lo, hi = problem.chaser.lower_limits, problem.chaser.upper_limits
+    return bool(np.all((theta >= lo) & (theta <= hi)))

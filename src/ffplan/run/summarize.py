@@ -11,7 +11,12 @@ import numpy as np
 from ffplan.optimize.gap import straight_path_gap_deg
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import PlannerResult
-from ffplan.run.metrics import attitude_error_deg, clearance_verdict, end_effector_error_m
+from ffplan.run.metrics import (
+    attitude_error_deg,
+    clearance_verdict,
+    end_effector_error_m,
+    within_limits,
+)
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.problem import Problem
 from ffplan.simulation.certify import ClearanceVerdict
@@ -41,8 +46,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     ee_err = end_effector_error_m(problem, ee)
     att_err = attitude_error_deg(problem, kind.coords(replay.att[-1]))
     verdict = clearance_verdict(problem, traj.theta, replay.q, traj.t)
-    lo, hi = chaser.lower_limits, chaser.upper_limits
-    within = bool(np.all((traj.theta >= lo) & (traj.theta <= hi)))
+    within = within_limits(problem, traj.theta)
     free = verdict.collision_free
     reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
     success = not reasons

@@ -133,23 +133,20 @@ class MotionCertifier:
         start = self.distances.evaluations
         D = self.distances(place_along(self.chaser, self.kin, theta, att, r_cm).q)
         track = _Minima(D, t, self.margins.size)
-        failures: list[tuple[int, str]] = []
-        rows_bad = np.flatnonzero(np.any(D < self.margins + TOLERANCE_M, axis=1))
-        for row in rows_bad[:1]:
-            failures.append((max(0, int(row) - 1), self._violation(D[row], t[row])))
+        fail = _Failures()
+        for row in np.flatnonzero(np.any(D < self.margins + TOLERANCE_M, axis=1)).tolist():
+            # a row below its clearance fails both segments it ends and starts
+            fail.add([max(0, row - 1), min(row, max(N - 2, 0))],
+                     self._violation(D[row], t[row]))
         if N >= 2:
-            self._bisect(theta, np.asarray(att), r_cm, t, D, track, failures)
-        bad_segments = np.unique(np.r_[[f[0] for f in failures],
-                                       np.clip(rows_bad - 1, 0, None),
-                                       np.clip(rows_bad, 0, max(N - 2, 0))]).astype(int)
-        ok = not failures and not rows_bad.size
-        reason = "" if ok else next(r for _, r in sorted(failures) if r)
-        return ClearanceVerdict(ok, reason, self._obstacle_minima(track),
-                                self._self_minimum(track), bad_segments,
+            self._bisect(theta, np.asarray(att), r_cm, t, D, track, fail)
+        return ClearanceVerdict(not fail.segments, fail.reason(), self._obstacle_minima(track),
+                                self._self_minimum(track),
+                                np.array(sorted(fail.segments), dtype=int),
                                 self.distances.evaluations - start)
 
     def _bisect(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray, t: FloatArray,
-                D: FloatArray, track: _Minima, failures: list[tuple[int, str]]) -> None:
+                D: FloatArray, track: _Minima, fail: _Failures) -> None:
         """Halve the pieces whose bound misses a clearance until all are proven or refuted."""
         dtheta = np.diff(theta, axis=0)
         delta = self.bound.body_motion(dtheta)  # (S, nb)
@@ -167,12 +164,14 @@ class MotionCertifier:
             lower = 0.5 * (d0 + d1 - lam[seg] * (s1 - s0)[:, None])
             need = active & (lower < m)
             hit = need & ((d0 < m) | (d1 < m))
-            for i in np.flatnonzero(hit.any(axis=1))[:1]:
+            hit_rows = np.flatnonzero(hit.any(axis=1))
+            if hit_rows.size:
+                i = int(hit_rows[0])
                 k = int(np.flatnonzero(hit[i])[0])
                 s = s0[i] if d0[i, k] < m[0, k] else s1[i]
                 tt = t[seg[i]] + s * (t[seg[i] + 1] - t[seg[i]])
-                failures.append((int(seg[i]), self._violation_of(k, min(d0[i, k], d1[i, k]),
-                                                                 tt)))
+                fail.add(seg[hit_rows].tolist(),
+                         self._violation_of(k, min(d0[i, k], d1[i, k]), tt))
             need &= ~hit.any(axis=1)[:, None]
             keep = np.flatnonzero(need.any(axis=1))
             if not keep.size:
@@ -182,10 +181,9 @@ class MotionCertifier:
                 i, k = int(keep[0]), int(np.flatnonzero(need[keep[0]])[0])
                 ta = t[seg[i]] + s0[i] * (t[seg[i] + 1] - t[seg[i]])
                 tb = t[seg[i]] + s1[i] * (t[seg[i] + 1] - t[seg[i]])
-                failures.extend((int(g), "") for g in np.unique(seg[keep])[1:])
-                failures.append((int(seg[i]), f"the clearance of {self.labels[k]} "
-                                 f"({self.margins[k]:.4g} m) could not be proven between "
-                                 f"t = {ta:.6g} s and {tb:.6g} s"))
+                fail.add(seg[keep].tolist(),
+                         f"the clearance of {self.labels[k]} ({self.margins[k]:.4g} m) could "
+                         f"not be proven between t = {ta:.6g} s and {tb:.6g} s")
                 return
             seg, s0, s1, d0, d1, need = seg[keep], s0[keep], s1[keep], d0[keep], d1[keep], \
                 need[keep]
@@ -232,6 +230,24 @@ class MotionCertifier:
         if not pairs.size:
             return None
         return track.minimum(pairs, "self", self.labels, self.margins)
+
+
+class _Failures:
+    """The segments where the proof failed, and the reason of the earliest one."""
+
+    def __init__(self) -> None:
+        self.segments: set[int] = set()
+        self._reasons: dict[int, str] = {}
+
+    def add(self, segments: list[int], why: str) -> None:
+        """Segments that failed; ``why`` says why for the first of them."""
+        self.segments.update(int(g) for g in segments)
+        if segments and min(segments) not in self._reasons:
+            self._reasons[int(min(segments))] = why
+
+    def reason(self) -> str:
+        """The earliest failure's reason ("" when none failed)."""
+        return self._reasons[min(self._reasons)] if self._reasons else ""
 
 
 class _Minima:
