@@ -20,6 +20,7 @@ from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, SHAPES, Obstacle, lo
 from ffplan.errors import ModelError, ScenarioError
 from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.robot.urdf_check import MAX_MASS_KG, MAX_MOMENT_KGM2
+from ffplan.trajectory.timing import TIMINGS
 
 #: the longest motion (s): ``verify`` simulates the torques at 1 ms steps
 MAX_DURATION_S = 600.0
@@ -40,6 +41,7 @@ BOUNDS: dict[str, Bound] = {
     "[tolerance] base_attitude": Bound(above=0.0, unit="deg"),
     "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, optional=True, unit="s"),
     "[trajectory] sample_dt": Bound(above=0.0, maximum=MAX_SAMPLE_DT_S, unit="s"),
+    "[trajectory] timing": Bound(str, choices=lambda: TIMINGS, noun="timing"),
 }
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",

@@ -48,6 +48,8 @@ class Scenario:
     duration_s: float | None = None
     sample_dt_s: float = 0.0025
     description: str = ""
+    timing: str = "uniform"
+    joint_velocity_limits: FloatArray | None = None
 
     def __post_init__(self) -> None:
         """A scenario built or copied through the API meets the file's bounds too."""
@@ -57,6 +59,11 @@ class Scenario:
             except ValueError as err:
                 where = str(self.path) if self.path else "<scenario>"
                 raise ScenarioError(f"{where}: {key}: {err}") from None
+        if self.timing == "time-optimal" and self.duration_s is not None:
+            where = str(self.path) if self.path else "<scenario>"
+            raise ScenarioError(f"{where}: [trajectory] duration: the time-optimal timing is "
+                                "the shortest within [limits]; leave duration out, or use "
+                                "timing = \"uniform\"")
 
     def with_overrides(self, **planner: Any) -> Scenario:
         """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored).
@@ -77,7 +84,8 @@ class Scenario:
 _BOUNDED = {"base_mass": "[robot] base_mass", "base_mass_scale": "[robot] base_mass_scale",
             "tol_end_effector_m": "[tolerance] end_effector",
             "tol_attitude_deg": "[tolerance] base_attitude",
-            "duration_s": "[trajectory] duration", "sample_dt_s": "[trajectory] sample_dt"}
+            "duration_s": "[trajectory] duration", "sample_dt_s": "[trajectory] sample_dt",
+            "timing": "[trajectory] timing"}
 
 
 def scenario_toml(sc: Scenario) -> dict[str, Any]:
@@ -107,15 +115,18 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
         "tolerance": {"end_effector": sc.tol_end_effector_m,
                       "base_attitude": sc.tol_attitude_deg},
         "planner": sc.planner.scenario_table(),
-        "trajectory": {"sample_dt": sc.sample_dt_s},
+        "trajectory": {"sample_dt": sc.sample_dt_s, "timing": sc.timing},
         "obstacles": [obstacle_table(ob, sc.kind) for ob in sc.obstacles],
     }
     if sc.description:
         out["description"] = sc.description
     if sc.duration_s is not None:
         out["trajectory"]["duration"] = sc.duration_s
-    if sc.torque_limits is not None:
-        out["limits"] = {"torque": _floats(sc.torque_limits)}
+    limits = {key: _floats(v) for key, v in (("torque", sc.torque_limits),
+                                             ("joint_velocity", sc.joint_velocity_limits))
+              if v is not None}
+    if limits:
+        out["limits"] = limits
     return out
 
 

@@ -19,6 +19,7 @@ from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import scenario_chaser
 
@@ -66,6 +67,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     if scenario.start_joints.size != chaser.n_joints:
         raise ScenarioError(f"{where}: [start] joints: expected {chaser.n_joints} values (joints "
                             f"{', '.join(chaser.joint_names)}), got {scenario.start_joints.size}")
+    joint_limits(scenario, chaser)  # a time-optimal timing needs every joint's torque limit
     nt = n_threads or default_threads()
     scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
                            n_threads=nt)

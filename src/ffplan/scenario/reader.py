@@ -35,8 +35,8 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
     "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude"),
     "tolerance": ("end_effector", "base_attitude"),
     "planner": tuple(PLANNER_KEYS),
-    "limits": ("torque",),
-    "trajectory": ("duration", "sample_dt"),
+    "limits": ("torque", "joint_velocity"),
+    "trajectory": ("duration", "sample_dt", "timing"),
     "name": (),
     "description": (),
     "obstacles": (),
@@ -69,6 +69,9 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     torque = r.vector(limits, "limits", "torque", start_joints.size)
     if torque is not None and np.any(torque <= 0):
         raise r.fail("[limits] torque", "limits must be > 0")
+    velocity = r.vector(limits, "limits", "joint_velocity", start_joints.size)
+    if velocity is not None and np.any(velocity <= 0):
+        raise r.fail("[limits] joint_velocity", "limits must be > 0 (rad/s)")
     obstacles = read_obstacles(r, data.get("obstacles", []), kind, base_dir)
     planner = read_planner(r, r.table("planner"))
     _check_point_method(r, planner, obstacles)
@@ -90,6 +93,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         obstacles=obstacles, planner=planner, torque_limits=torque,
         duration_s=_number(r, "trajectory", "duration", None),
         sample_dt_s=_number(r, "trajectory", "sample_dt", 0.0025),
+        timing=_number(r, "trajectory", "timing", "uniform"), joint_velocity_limits=velocity,
         description=description, kind=kind,
     )
 
