@@ -18,6 +18,7 @@ from ffplan.run.planners import PlannedPath, run_planner, steered_timing
 from ffplan.run.summarize import Stages, summarize
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.fields import MAX_DURATION_S
+from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import preflight
 from ffplan.scenario.problem import Problem, load_problem
@@ -104,9 +105,7 @@ def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
                 t_path = t_new
     if steering is not None and steering.success and duration is None:
         duration = _duration(problem, t_path, theta_s, path.default_peak_rate)
-    traj = time_parametrize(chaser, t_path, theta_s, duration=duration,
-                            torque_limits=scenario.torque_limits,
-                            sample_dt=scenario.sample_dt_s, t_connect=t_connect)
+    result, traj = _timed(problem, result, t_path, theta_s, duration, t_connect)
     if not traj.duration <= MAX_DURATION_S and result.success:  # [limits] torque stretched it
         result = replace(result, success=False, reason=(
             f"the torque limits need a duration of {traj.duration:.3g} s, beyond the "
@@ -116,6 +115,33 @@ def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
     summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total,
                         Stages(arrival, steering, path.apf))
     return PlanOutcome(problem, result, traj, replay, summary)
+
+
+def _timed(problem: Problem, result: PlannerResult, t_path: FloatArray, theta: FloatArray,
+           duration: float | None, t_connect: float | None
+           ) -> tuple[PlannerResult, TimedTrajectory]:
+    """The path at the scenario's timing, within its limits (:mod:`ffplan.scenario.limits`).
+
+    A path that TOPP-RA cannot time is written at the uniform timing within the same limits,
+    as a failed plan that says why.
+    """
+    scenario, chaser = problem.scenario, problem.chaser
+    limits = joint_limits(scenario, chaser)
+    dt = scenario.sample_dt_s
+    if scenario.timing == "time-optimal":
+        try:
+            return result, time_parametrize(chaser, t_path, theta, timing="time-optimal",
+                                            torque_limits=limits.torque_nm,
+                                            velocity_limits=limits.velocity, sample_dt=dt,
+                                            t_connect=t_connect)
+        except ValueError as err:
+            duration = None
+            result = replace(result, success=False, reason=f"the time-optimal timing failed: "
+                             f"{err}") if result.success else result
+    return result, time_parametrize(chaser, t_path, theta, duration=duration,
+                                    torque_limits=limits.timing_torque,
+                                    velocity_limits=limits.velocity, sample_dt=dt,
+                                    t_connect=t_connect)
 
 
 def _did_not_grow(problem: Problem, result: PlannerResult, path: PlannedPath

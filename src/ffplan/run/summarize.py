@@ -18,6 +18,7 @@ from ffplan.run.metrics import (
     within_limits,
 )
 from ffplan.run.summary import RunSummary
+from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.problem import Problem
 from ffplan.simulation.certify import ClearanceVerdict
 from ffplan.simulation.replay import ReplayResult
@@ -49,6 +50,11 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     within = within_limits(problem, traj.theta)
     free = verdict.collision_free
     reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
+    timing = timing_report(problem, traj)
+    if not timing["within_limits"]:
+        reasons.append("the trajectory exceeds the joint limits its timing keeps "
+                       f"(max_torque_ratio {timing['max_torque_ratio']}, "
+                       f"max_joint_velocity_ratio {timing['max_joint_velocity_ratio']})")
     success = not reasons
     arrival, steering = stages.arrival, stages.steering
     if arrival is not None and not arrival.converged and arrival.reason:
@@ -89,8 +95,18 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
             chaser, problem.start_joints, problem.goal_joints, problem.start_att,
             problem.goal_att),
         steering=_steering(steering), apf=stages.apf, clearance=verdict.to_json(),
-        path_quality=path_quality(traj.theta, verdict),
+        path_quality=path_quality(traj.theta, verdict), timing=timing,
     )
+
+
+def timing_report(problem: Problem, traj: TimedTrajectory) -> dict[str, Any]:
+    """summary.json's ``timing``: the timing, the limits, the rows' ratios to them."""
+    limits = joint_limits(problem.scenario, problem.chaser)
+    out: dict[str, Any] = {"method": traj.timing, **limits.to_json(),
+                           **limits.report(traj.dtheta, traj.tau)}
+    if traj.report:
+        out["toppra"] = traj.report
+    return out
 
 
 def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | str | None]:

@@ -17,7 +17,7 @@ from ffplan.errors import OutputError
 SUMMARY_VERSION = 2
 
 #: optional blocks that are left out of summary.json when a run has none
-_OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality")
+_OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality", "timing")
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,9 @@ class RunSummary:
             written before it existed).
         path_quality: what the plan costs: joint path length against the straight path's,
             the largest joint excursion from it, the closest approach's time and pair.
+        timing: the timing (``uniform`` or ``time-optimal``), the joint torque and rate limits
+            and where they come from, the largest ratios of the rows to them, whether the
+            limits the timing keeps hold (None in summaries written before it existed).
         summary_version: :data:`SUMMARY_VERSION` of the layout.
         extra: keys this version does not know (kept when a summary is read and rewritten).
     """
@@ -113,6 +116,7 @@ class RunSummary:
     model_source: dict[str, Any] | None = None
     clearance: dict[str, Any] | None = None
     path_quality: dict[str, Any] | None = None
+    timing: dict[str, Any] | None = None
     summary_version: int = SUMMARY_VERSION
     extra: dict[str, Any] = field(default_factory=dict)
 
