@@ -51,7 +51,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     free = verdict.collision_free
     reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
     timing = timing_report(problem, traj)
-    if not timing["within_limits"]:
+    if not timing["within_timing_limits"]:
         reasons.append("the trajectory exceeds the joint limits its timing keeps "
                        f"(max_torque_ratio {timing['max_torque_ratio']}, "
                        f"max_joint_velocity_ratio {timing['max_joint_velocity_ratio']})")

@@ -2,7 +2,9 @@
 
 (a) The joint trajectory of trajectory.csv, linearly interpolated between rows, is replayed as
 prescribed motion (the base follows by momentum conservation): final end-effector error
-(eq. 26), base attitude error (eq. 27), collisions and joint limits at every row.
+(eq. 26), base attitude error (eq. 27), collisions and joint limits at every row, and the
+rows' joint rates and torques against the limits the scenario's timing keeps
+(:mod:`ffplan.scenario.limits`).
 (b) The torque profile is simulated under forward dynamics with a joint PD loop (Fig. 2):
 final errors, joint tracking error, and the drift of momentum and system CoM.
 """
@@ -22,6 +24,7 @@ from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effecto
 from ffplan.run.reader import load_run_scenario
 from ffplan.run.rundir import read_run, trajectory_columns
 from ffplan.scenario.fields import MAX_DURATION_S
+from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.forward import simulate_torques
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
@@ -60,11 +63,13 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
         "within_joint_limits": within,
         "start_matches": bool(np.allclose(theta[0], problem.start_joints, atol=1e-9)),
     }
+    dtheta, tau = cols("dtheta"), cols("tau")
+    report.update(joint_limits(scenario, problem.chaser).report(dtheta, tau))
     if forward:
-        report.update(_forward(problem, rep, rows[:, 0], theta, cols("dtheta"), cols("tau")))
+        report.update(_forward(problem, rep, rows[:, 0], theta, dtheta, tau))
     ok = (report["replay_end_effector_error_m"] <= scenario.tol_end_effector_m
           and report["replay_base_attitude_error_deg"] <= scenario.tol_attitude_deg
-          and free and within and report["start_matches"])
+          and free and within and report["start_matches"] and report["within_timing_limits"])
     report["within_tolerance"] = ok
     report["summary_end_effector_error_m"] = summary.final_end_effector_error_m
     report["summary_base_attitude_error_deg"] = summary.final_base_attitude_error_deg

@@ -65,7 +65,7 @@ class JointLimits:
         torque, rate = self.torque_ratio(tau), self.velocity_ratio(dtheta)
         within = within_limit(rate) and (not self.torque_enforced or within_limit(torque))
         return {"max_torque_ratio": torque, "max_joint_velocity_ratio": rate,
-                "torque_limits_enforced": self.torque_enforced, "within_limits": within}
+                "torque_limits_enforced": self.torque_enforced, "within_timing_limits": within}
 
     def to_json(self) -> dict[str, Any]:
         """The limits as summary.json writes them (``null`` for a joint without one)."""
