@@ -28,7 +28,6 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.bases import FREE_FLYER, PLANAR, BaseKind
-from ffplan.errors import FfplanError
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
@@ -69,26 +68,16 @@ def steer_options(problem: Problem) -> SteerOptions:
 
 
 def _branches(problem: Problem) -> list[FloatArray]:
-    """Goal joints: the IK solution of the problem, then the other branches."""
-    sc = problem.scenario
-    if sc.goal_joints is not None or sc.goal_end_effector is None:
-        return [problem.goal_joints]
-    from ffplan.robot.ik import solve_goal_joints
-    from ffplan.scenario.problem import goal_checker, goal_end_effector_target
+    """Goal joints: the IK choice of the problem, then its other branches by joint travel.
 
-    chaser = problem.chaser
-    target, rot = goal_end_effector_target(sc, chaser)
-    Rf = chaser.kind.matrix(chaser.kind.element(problem.goal_att))
-    is_free = goal_checker(problem.scene, chaser, problem.goal_att, problem.r_cm,
-                           with_margin=True)
-    try:
-        found = solve_goal_joints(chaser, target, Rf, problem.r_cm, problem.start_joints,
-                                  target_rotation=rot, is_free=is_free, all_branches=True,
-                                  n_seeds=48, seed=1)
-    except FfplanError:  # no further branch: the first is known to exist
-        found = []
+    The branches are those the goal's IK search found (``Problem.goal_branches``) that keep
+    the planning clearance.
+    """
+    found = problem.goal_branches
     out = [problem.goal_joints]
-    out += [b for b in found if np.max(np.abs(b - problem.goal_joints)) > 0.2]
+    if found is not None:
+        out += [b.joints for b in found.usable()
+                if np.max(np.abs(b.joints - problem.goal_joints)) > 0.2]
     return out[:MAX_BRANCHES]
 
 

@@ -4,18 +4,18 @@ With zero momentum the system CoM stays where it started, so at the goal base at
 base sits at r_s = r_CM − R_s·c(θ) (eq. 18) and the end effector at
 r_ee = r_CM + R_s·(p_ee(θ) − c(θ)), with p_ee and c the end-effector and CoM positions in the
 satellite frame. Damped least squares on that map's Jacobian (Pinocchio frame and CoM
-Jacobians), from several seeds, projected onto the joint limits.
+Jacobians), from the seeds of :mod:`ffplan.robot.ik_branches`, projected onto the joint limits.
 
-Choice among solutions (documented rule): the valid (within limits, collision-free when a
-checker is given) solution closest to the start joints in ‖Δθ‖. For the paper's planar scenario
-this is θ(t_f) = [0.137, −1.521] (same elbow sense as the start); for a redundant arm it picks
-the member of the self-motion family reached from the start pose.
+Choice among solutions (documented rule, :func:`goal_branches`): the branch that keeps the
+planning clearance (collision-free when only a collision checker is given) of least joint
+travel ‖θ − θ_start‖, then of most clearance; on a redundant goal each branch is first slid
+along its self-motion to its point nearest the start. For the paper's planar scenario this is
+θ(t_f) = [0.137, −1.521] (same elbow sense as the start).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -23,18 +23,21 @@ import pinocchio as pin
 from ffplan._types import FloatArray
 from ffplan.errors import UnreachableGoalError
 from ffplan.robot.chaser import ChaserModel
+from ffplan.robot.ik_branches import BranchSearch, BranchSearchOptions, search_branches
 
-_LAST_DATA: list[tuple[pin.Model, pin.Data]] = []
+_LAST_DATA: list[tuple[pin.Model, str, pin.Data, int]] = []
 
 
-def _data(chaser: ChaserModel) -> pin.Data:
-    """A Pinocchio Data of the chaser's model, kept for the last model used.
+def _data(chaser: ChaserModel) -> tuple[pin.Data, int]:
+    """A Pinocchio Data of the chaser's model and its end-effector frame index (the last model).
 
-    IK calls this hundreds of times per goal; one entry, so no model is kept alive for long.
+    IK calls this thousands of times per goal; one entry, so no model is kept alive for long.
     """
-    if not _LAST_DATA or _LAST_DATA[0][0] is not chaser.model:
-        _LAST_DATA[:] = [(chaser.model, chaser.model.createData())]
-    return _LAST_DATA[0][1]
+    if (not _LAST_DATA or _LAST_DATA[0][0] is not chaser.model
+            or _LAST_DATA[0][1] != chaser.end_effector_frame):
+        _LAST_DATA[:] = [(chaser.model, chaser.end_effector_frame, chaser.model.createData(),
+                          chaser.ee_frame_id)]
+    return _LAST_DATA[0][2], _LAST_DATA[0][3]
 
 
 def end_effector_pose(
@@ -52,13 +55,12 @@ def end_effector_pose(
         position (3,), rotation (3, 3), Jacobian (6, n) [linear; angular] in CS_ine.
     """
     model = chaser.model
-    data = _data(chaser)
+    data, fid = _data(chaser)
     q = chaser.neutral_q(theta)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     com = np.array(pin.centerOfMass(model, data, q))
     J_com = np.array(pin.jacobianCenterOfMass(model, data, q, False))
-    fid = chaser.ee_frame_id
     J_ee = np.array(pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED))
     nvb = chaser.nv_base
     frame = data.oMf[fid]
@@ -123,7 +125,7 @@ def _solve_from(
     return theta, err_norm
 
 
-def solve_goal_joints(
+def goal_branches(
     chaser: ChaserModel,
     target_position: FloatArray,
     R_base: FloatArray,
@@ -132,106 +134,84 @@ def solve_goal_joints(
     *,
     target_rotation: FloatArray | None = None,
     is_free: Callable[[FloatArray], bool] | None = None,
-    n_seeds: int = 24,
-    seed: int = 0,
-    tol: float = 1e-10,
-    iterations: int = 200,
-    all_branches: bool = False,
-) -> Any:
-    """Joints that put the end effector at the goal with the base at R_base (eq. 18).
+    keeps_clearance: Callable[[FloatArray], bool] | None = None,
+    clearance: Callable[[FloatArray], float] | None = None,
+    options: BranchSearchOptions | None = None,
+) -> BranchSearch:
+    """The goal's IK branches (eq. 18), the documented choice first (:mod:`.ik_branches`).
 
     Args:
         chaser: the system.
         target_position: goal end-effector position in CS_ine (3,), m.
         R_base: goal base rotation.
         r_cm: fixed system CoM (3,).
-        start_joints: the start joints (first seed, and the tie-break reference).
+        start_joints: the start joints (first seed, and the travel reference).
         target_rotation: goal end-effector rotation (optional).
         is_free: collision test of a joint vector at the goal attitude.
-        n_seeds: random seeds in addition to the start joints.
+        keeps_clearance: the same test with the planning clearance.
+        clearance: smallest pair distance at the goal attitude (m).
+        options: the search's seeds and tolerances.
+
+    Raises:
+        UnreachableGoalError: no seed converges to a collision-free solution.
+    """
+    target = np.asarray(target_position, dtype=float)
+    keep = _task_rows(chaser, target_rotation is not None)
+    opts = options or BranchSearchOptions()
+
+    def solve(seed: FloatArray, iterations: int) -> tuple[FloatArray, float]:
+        return _solve_from(chaser, seed, target, target_rotation, R_base, r_cm, iterations,
+                           opts.tol)
+
+    def task_jacobian(theta: FloatArray) -> FloatArray:
+        J = end_effector_pose(chaser, theta, R_base, r_cm)[2]
+        return np.asarray(J if target_rotation is not None else J[:3])[keep]
+
+    found = search_branches(chaser, start_joints, solve, task_jacobian, is_free=is_free,
+                            keeps_clearance=keeps_clearance, clearance=clearance,
+                            options=opts)
+    if not found.branches:
+        raise UnreachableGoalError(
+            f"goal end effector {_fmt(target_position)} m is out of reach"
+            f" at the goal attitude (best residual {found.best_residual:.3g} within joint"
+            " limits)"
+        )
+    if not found.branches[0].collision_free:
+        raise UnreachableGoalError(
+            f"every inverse-kinematics solution for the goal {_fmt(target_position)}"
+            f" collides ({len(found.branches)} branches found from {found.dls_runs} seeds)"
+        )
+    return found
+
+
+def solve_goal_joints(chaser: ChaserModel, target_position: FloatArray, R_base: FloatArray,
+                      r_cm: FloatArray, start_joints: FloatArray, *,
+                      target_rotation: FloatArray | None = None,
+                      is_free: Callable[[FloatArray], bool] | None = None,
+                      n_seeds: int = BranchSearchOptions.random_seeds, seed: int = 0
+                      ) -> FloatArray:
+    """Joints that put the end effector at the goal with the base at R_base (eq. 18).
+
+    The first branch of :func:`goal_branches`: the collision-free one nearest the start.
+
+    Args:
+        chaser: the system.
+        target_position: goal end-effector position in CS_ine (3,), m.
+        R_base: goal base rotation.
+        r_cm: fixed system CoM (3,).
+        start_joints: the start joints.
+        target_rotation: goal end-effector rotation (optional).
+        is_free: collision test of a joint vector at the goal attitude.
+        n_seeds: random seeds after the structured ones.
         seed: seed of the generator for the random seeds.
-        tol: residual (m, rad) accepted as a solution.
-        iterations: DLS iterations per seed.
-        all_branches: return every distinct valid solution (a list, the documented choice
-            first) instead of the one nearest the start.
 
     Raises:
         UnreachableGoalError: no seed converges to a valid solution.
     """
-    lo, hi = chaser.lower_limits, chaser.upper_limits
-    rng = np.random.default_rng(seed)
-    seeds = [np.asarray(start_joints, dtype=float)]
-    seeds += list(rng.uniform(lo, hi, size=(n_seeds, chaser.n_joints)))
-    target = np.asarray(target_position, dtype=float)
-    solutions, best_residual = _converged_solutions(
-        chaser, seeds, tol, lambda s: _solve_from(chaser, s, target, target_rotation, R_base,
-                                                  r_cm, iterations, tol))
-    if is_free is not None:
-        free = [s for s in solutions if is_free(s)]
-        if solutions and not free:
-            raise UnreachableGoalError(
-                f"every inverse-kinematics solution for the goal {_fmt(target_position)}"
-                " collides"
-            )
-        solutions = free
-    if not solutions:
-        raise UnreachableGoalError(
-            f"goal end effector {_fmt(target_position)} m is out of reach"
-            f" at the goal attitude (best residual {best_residual:.3g} within joint limits)"
-        )
-    branches = goal_joint_branches(solutions, start_joints)
-    return branches if all_branches else branches[0]
-
-
-def _converged_solutions(
-    chaser: ChaserModel,
-    seeds: list[FloatArray],
-    tol: float,
-    solve: Callable[[FloatArray], tuple[FloatArray, float]],
-) -> tuple[list[FloatArray], float]:
-    """Solutions from every seed within the joint limits, and the smallest residual reached.
-
-    ``solve(seed)`` gives (joints, residual); the solutions are turned by whole turns nearest
-    the first seed (the start joints).
-    """
-    lo, hi = chaser.lower_limits, chaser.upper_limits
-    solutions: list[FloatArray] = []
-    best_residual = np.inf
-    for s in seeds:
-        theta, res = solve(s)
-        best_residual = min(best_residual, res)
-        theta = _nearest_turn(theta, seeds[0], lo, hi)
-        if res < tol and np.all(theta > lo) and np.all(theta < hi):
-            solutions.append(theta)
-    return solutions, best_residual
-
-
-def goal_joint_branches(solutions: list[FloatArray], start_joints: FloatArray,
-                        min_separation_rad: float = 0.2) -> list[FloatArray]:
-    """Distinct inverse-kinematics solutions, nearest to the start joints first.
-
-    Solutions closer than ``min_separation_rad`` (∞-norm) to an earlier one count as the same
-    branch; the first is the documented choice of :func:`solve_goal_joints`.
-    """
-    order = np.argsort([float(np.linalg.norm(s - start_joints)) for s in solutions])
-    out: list[FloatArray] = []
-    for i in order:
-        if all(np.max(np.abs(solutions[i] - b)) > min_separation_rad for b in out):
-            out.append(solutions[i])
-    return out
-
-
-def _nearest_turn(theta: FloatArray, ref: FloatArray, lo: FloatArray, hi: FloatArray
-                  ) -> FloatArray:
-    """Shift joints by whole turns (same pose) to the value nearest ``ref`` within limits."""
-    out = theta.copy()
-    turn = 2.0 * np.pi
-    for i in range(out.size):
-        k = np.round((ref[i] - out[i]) / turn)
-        for cand in (out[i] + k * turn, out[i] + (k - 1) * turn, out[i] + (k + 1) * turn):
-            if lo[i] < cand < hi[i] and abs(cand - ref[i]) < abs(out[i] - ref[i]):
-                out[i] = cand
-    return out
+    found = goal_branches(chaser, target_position, R_base, r_cm, start_joints,
+                          target_rotation=target_rotation, is_free=is_free,
+                          options=BranchSearchOptions(random_seeds=n_seeds, seed=seed))
+    return found.branches[0].joints
 
 
 def _fmt(x: FloatArray) -> str:

@@ -96,6 +96,7 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
             problem.goal_att),
         steering=_steering(steering), apf=stages.apf, clearance=verdict.to_json(),
         path_quality=path_quality(traj.theta, verdict), timing=timing,
+        goal_branches=_goal_branches(problem, goal_joints),
     )
 
 
@@ -163,6 +164,12 @@ def _timings(result: PlannerResult, stages: Stages) -> dict[str, float | None]:
     if stages.steering is not None:
         out["steering"] = stages.steering.report.get("time_s")
     return out
+
+
+def _goal_branches(problem: Problem, goal_joints: Any) -> dict[str, Any] | None:
+    """summary.json's ``goal_branches`` (end-effector goals), with the branch planned to."""
+    found = problem.goal_branches
+    return None if found is None else found.to_json(np.asarray(goal_joints, dtype=float))
 
 
 def _steering(steering: SteerResult | None) -> dict[str, Any]:

@@ -17,7 +17,8 @@ from ffplan.errors import OutputError
 SUMMARY_VERSION = 2
 
 #: optional blocks that are left out of summary.json when a run has none
-_OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality", "timing")
+_OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality", "timing",
+                   "goal_branches")
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,8 @@ class RunSummary:
         timing: the timing (``uniform`` or ``time-optimal``), the joint torque and rate limits
             and where they come from, the largest ratios of the rows to them, whether the
             limits the timing keeps hold (None in summaries written before it existed).
+        goal_branches: the end-effector goal's inverse-kinematics branches (joints, travel,
+            clearance), the one chosen and the one planned to (None for a joint goal).
         summary_version: :data:`SUMMARY_VERSION` of the layout.
         extra: keys this version does not know (kept when a summary is read and rewritten).
     """
@@ -117,6 +120,7 @@ class RunSummary:
     clearance: dict[str, Any] | None = None
     path_quality: dict[str, Any] | None = None
     timing: dict[str, Any] | None = None
+    goal_branches: dict[str, Any] | None = None
     summary_version: int = SUMMARY_VERSION
     extra: dict[str, Any] = field(default_factory=dict)
 

@@ -18,7 +18,8 @@ from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.robot.chaser import ChaserModel
-from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.robot.ik import end_effector_pose, goal_branches
+from ffplan.robot.ik_branches import BranchSearch
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import scenario_chaser
@@ -43,6 +44,8 @@ class Problem:
     goal_ee: FloatArray  # (3,), m, CS_ine
     x_start: FloatArray
     x_goal: FloatArray
+    #: the goal's IK branches, the chosen one first (end-effector goals; None for joint goals)
+    goal_branches: BranchSearch | None = None
 
     @property
     def where(self) -> str:
@@ -76,7 +79,9 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     # CS_ine is at the start position of the satellite frame (section 5)
     r_cm = _com_at_start(chaser, scenario.start_joints, start_att)
     _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
-    goal_joints = _goal_joints(scenario, chaser, scene, goal_att, r_cm, where)
+    branches = _goal_branches(scenario, chaser, scene, goal_att, r_cm, where)
+    goal_joints = scenario.goal_joints if branches is None else branches.branches[0].joints
+    assert goal_joints is not None  # _goal_branches checked [goal]
     _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
     _check_damping(chaser, scenario, goal_joints, where)
     goal_ee = end_effector_pose(chaser, goal_joints, kind.matrix(kind.element(goal_att)),
@@ -98,7 +103,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
                 "self_clearance or the obstacle's clearance")
     return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
                    scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
-                   goal_ee, x_start, x_goal)
+                   goal_ee, x_start, x_goal, branches)
 
 
 def _check_motion(scenario: Scenario, chaser: ChaserModel, goal_ee: FloatArray,
@@ -129,18 +134,21 @@ def _com_at_start(chaser: ChaserModel, theta: FloatArray, start_att: FloatArray)
     return np.asarray(kind.matrix(kind.element(start_att)) @ com_in_base(chaser, theta))
 
 
-def _goal_joints(scenario: Scenario, chaser: ChaserModel, scene: CollisionScene,
-                 goal_att: FloatArray, r_cm: FloatArray, where: str) -> FloatArray:
-    """``[goal] joints``, or the free-floating IK solution for ``[goal] end_effector``."""
+def _goal_branches(scenario: Scenario, chaser: ChaserModel, scene: CollisionScene,
+                   goal_att: FloatArray, r_cm: FloatArray, where: str) -> BranchSearch | None:
+    """The free-floating IK branches of ``[goal] end_effector`` (None for ``[goal] joints``)."""
     if scenario.goal_joints is not None:
         if scenario.goal_joints.size != chaser.n_joints:
             raise ScenarioError(f"{where}: [goal] joints: expected {chaser.n_joints} values")
-        return scenario.goal_joints
+        return None
     kind = chaser.kind
     target, target_rot = goal_end_effector_target(scenario, chaser)
-    return solve_goal_joints(chaser, target, kind.matrix(kind.element(goal_att)), r_cm,
-                             scenario.start_joints, target_rotation=target_rot,
-                             is_free=goal_checker(scene, chaser, goal_att, r_cm))
+    return goal_branches(chaser, target, kind.matrix(kind.element(goal_att)), r_cm,
+                         scenario.start_joints, target_rotation=target_rot,
+                         is_free=goal_checker(scene, chaser, goal_att, r_cm),
+                         keeps_clearance=goal_checker(scene, chaser, goal_att, r_cm,
+                                                      with_margin=True),
+                         clearance=goal_clearance(scene, chaser, goal_att, r_cm))
 
 
 def goal_end_effector_target(scenario: Scenario, chaser: ChaserModel
@@ -163,6 +171,14 @@ def goal_checker(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArra
         q = configuration(chaser, theta, goal_att, r_cm)
         return not bool(scene.collides(q[None, :], with_margin=with_margin)[0])
     return is_free
+
+
+def goal_clearance(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArray,
+                   r_cm: FloatArray) -> Callable[[FloatArray], float]:
+    """The smallest pair distance (m) of joints at the goal attitude (the IK tie-break)."""
+    def distance(theta: FloatArray) -> float:
+        return scene.min_distance(configuration(chaser, theta, goal_att, r_cm))
+    return distance
 
 
 def _check_damping(chaser: ChaserModel, scenario: Scenario, goal_joints: FloatArray,
