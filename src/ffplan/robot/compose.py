@@ -10,32 +10,23 @@ from __future__ import annotations
 import math
 import os
 import re
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import yourdfpy
 
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import example_robot_data_dir
+from ffplan.robot.urdf_doc import UrdfDoc, validate
 from ffplan.robot.urdf_xml import CONTINUOUS_LIMIT as CONTINUOUS_LIMIT  # re-exported
-from ffplan.robot.urdf_xml import (
-    fix_joint,
-    is_dummy_link,
-    joint_origin,
-    joint_ref,
-    mesh_uri,
-    parse_urdf,
-    set_joint_origin,
-)
+from ffplan.robot.urdf_xml import fix_joint, is_dummy_link, mesh_uri, parse_urdf
 
 Vec3 = tuple[float, float, float]
 
 #: Movable joints frozen by default: names matching this, or mimic joints.
 FINGER_PATTERN = re.compile(r"finger|gripper", re.IGNORECASE)
-#: Elements kept from the arm file (gazebo, transmission, ros2_control... are dropped).
-_KEPT_TAGS = ("link", "joint", "material")
 
 
 @dataclass(frozen=True)
@@ -129,8 +120,8 @@ def arm_urdf(arm: str | os.PathLike[str]) -> Path:
 
 def urdf_mass(path: str | os.PathLike[str]) -> float:
     """Sum of the ``<inertial><mass>`` values (kg) of every link of a URDF file."""
-    root = parse_urdf(Path(path))
-    return sum(float(m.get("value", 0.0)) for m in root.findall("link/inertial/mass"))
+    links = parse_urdf(Path(path)).robot.links
+    return sum(float(link.inertial.mass or 0.0) for link in links if link.inertial is not None)
 
 
 def compose_chaser(
@@ -172,128 +163,118 @@ def compose_chaser(
     """
     source = arm_urdf(arm)
     src = parse_urdf(source)
-    root = _arm_root(src, source)
+    validate(src)
+    arm_root = _arm_root(src)
     xyz = mount_xyz if mount_xyz is not None else (0.0, 0.0, satellite.size[2] / 2.0)
     mount = pin.SE3(pin.rpy.rpyToMatrix(np.array(mount_rpy, dtype=float)), np.array(xyz, float))
-    arm_root, mount, dropped = _fold_dummy_root(src, root, mount)
-    frozen = _frozen_joints(src.findall("joint"), freeze_joints, source)
+    arm_root, mount, dropped = _fold_dummy_root(src, arm_root, mount)
+    frozen = _frozen_joints(src, freeze_joints)
 
-    out = ET.Element("robot", {"name": name or f"{Path(str(arm)).stem}_chaser"})
-    out.append(ET.Comment(_header(arm, source, satellite, mount, frozen)))
-    out.append(_satellite_link(satellite))
-    out.append(_mount_joint(arm_root, mount))
-    _copy_arm(src, out, source, frozen, dropped, Path(output).expanduser().resolve().parent)
-    return _write(out, output)
+    robot = yourdfpy.Robot(name=name or f"{Path(str(arm)).stem}_chaser")
+    out = UrdfDoc(Path(output).expanduser().resolve(), yourdfpy.URDF(
+        robot=robot, build_scene_graph=False, load_meshes=False,
+        filename_handler=yourdfpy.filename_handler_null), dict(src.origins))
+    robot.links.append(_satellite_link(out, satellite))
+    robot.joints.append(_mount_joint(out, arm_root, mount))
+    _copy_arm(src, out, frozen, dropped)
+    return _write(out, _header(arm, source, satellite, mount, frozen))
 
 
-def _arm_root(src: ET.Element, source: Path) -> ET.Element:
+def _arm_root(src: UrdfDoc) -> str:
     """The single root link of the arm file, checking that nothing clashes with the mount."""
-    links = {link.get("name", ""): link for link in src.findall("link")}
-    joints = src.findall("joint")
-    if "satellite" in links or any(j.get("name") == "arm_mount" for j in joints):
-        raise ModelError(f"{source} already has a link 'satellite' or a joint 'arm_mount'")
-    children = {joint_ref(j, "child") for j in joints}
-    roots = [n for n in links if n not in children]
+    if any(link.name == "satellite" for link in src.robot.links) or any(
+            j.name == "arm_mount" for j in src.robot.joints):
+        raise ModelError(f"{src.path} already has a link 'satellite' or a joint 'arm_mount'")
+    roots = src.root_links()
     if len(roots) != 1:
-        raise ModelError(f"{source} must have exactly one root link, found {roots}")
-    return links[roots[0]]
+        raise ModelError(f"{src.path} must have exactly one root link, found {roots}")
+    return roots[0]
 
 
 def _fold_dummy_root(
-    src: ET.Element, root: ET.Element, mount: pin.SE3
-) -> tuple[str, pin.SE3, set[tuple[str, str | None]]]:
+    src: UrdfDoc, root: str, mount: pin.SE3
+) -> tuple[str, pin.SE3, set[tuple[str, str]]]:
     """Drop a massless, geometry-free root on a single fixed joint, folding it into the mount.
 
     Returns:
         The link to mount, its pose in the satellite frame and the (tag, name) of the
         elements to drop.
     """
-    arm_root = root.get("name", "")
-    below = [j for j in src.findall("joint") if joint_ref(j, "parent") == arm_root]
-    if is_dummy_link(root) and len(below) == 1 and below[0].get("type") == "fixed":
-        dropped = {("link", arm_root), ("joint", below[0].get("name"))}
-        return joint_ref(below[0], "child"), mount * joint_origin(below[0]), dropped
-    return arm_root, mount, set()
+    below = [j for j in src.robot.joints if j.parent == root]
+    link = next(link for link in src.robot.links if link.name == root)
+    if is_dummy_link(link) and len(below) == 1 and below[0].type == "fixed":
+        dropped = {("link", root), ("joint", below[0].name)}
+        return below[0].child, mount * src.pose(below[0].origin), dropped
+    return root, mount, set()
 
 
-def _frozen_joints(
-    joints: list[ET.Element], freeze_joints: list[str] | None, source: Path
-) -> list[str]:
+def _frozen_joints(src: UrdfDoc, freeze_joints: list[str] | None) -> list[str]:
     """The movable joints to freeze: ``freeze_joints`` (checked) or the fingers and mimics."""
-    movable = [j.get("name", "") for j in joints if j.get("type") != "fixed"]
+    joints = src.robot.joints
+    movable = [j.name for j in joints if j.type != "fixed"]
     if freeze_joints is None:
-        return [
-            j.get("name", "")
-            for j in joints
-            if j.get("type") != "fixed"
-            and (FINGER_PATTERN.search(j.get("name", "")) or j.find("mimic") is not None)
-        ]
+        return [j.name for j in joints if j.type != "fixed"
+                and (FINGER_PATTERN.search(j.name) or j.mimic is not None)]
     unknown = [n for n in freeze_joints if n not in movable]
     if unknown:
         raise ModelError(
-            f"cannot freeze {unknown}: not movable joints of {source}; movable joints are:"
+            f"cannot freeze {unknown}: not movable joints of {src.path}; movable joints are:"
             f" {', '.join(movable)}"
         )
     return list(freeze_joints)
 
 
-def _mount_joint(arm_root: str, mount: pin.SE3) -> ET.Element:
+def _mount_joint(out: UrdfDoc, arm_root: str, mount: pin.SE3) -> yourdfpy.Joint:
     """The fixed joint ``arm_mount`` from ``satellite`` to the arm's root at ``mount``."""
-    joint = ET.Element("joint", {"name": "arm_mount", "type": "fixed"})
-    ET.SubElement(joint, "parent", {"link": "satellite"})
-    ET.SubElement(joint, "child", {"link": arm_root})
-    set_joint_origin(joint, mount)
-    return joint
+    return yourdfpy.Joint(name="arm_mount", type="fixed", parent="satellite", child=arm_root,
+                          origin=out.set_pose(mount))
 
 
-def _copy_arm(
-    src: ET.Element,
-    out: ET.Element,
-    source: Path,
-    frozen: list[str],
-    dropped: set[tuple[str, str | None]],
-    out_dir: Path,
-) -> None:
+def _copy_arm(src: UrdfDoc, out: UrdfDoc, frozen: list[str],
+              dropped: set[tuple[str, str]]) -> None:
     """Append the arm's links, joints and materials to ``out``, fixed up for the planner."""
-    for element in src:
-        if element.tag not in _KEPT_TAGS or (element.tag, element.get("name")) in dropped:
+    out_dir = out.path.parent
+    for link in src.robot.links:
+        if ("link", link.name) in dropped:
             continue
-        if element.tag == "joint":
-            fix_joint(element, element.get("name", "") in frozen, source)
-        elif element.tag == "link":
-            for mesh in element.iter("mesh"):
-                mesh.set("filename", mesh_uri(mesh.get("filename", ""), source, out_dir))
-        out.append(element)
+        for part in (*link.visuals, *link.collisions):
+            if part.geometry.mesh is not None:
+                mesh = part.geometry.mesh
+                mesh.filename = mesh_uri(mesh.filename, src.path, out_dir)
+        out.robot.links.append(link)
+    for joint in src.robot.joints:
+        if ("joint", joint.name) not in dropped:
+            fix_joint(out, joint, joint.name in frozen)
+            out.robot.joints.append(joint)
+    out.robot.materials.extend(src.robot.materials)
 
 
-def _write(out: ET.Element, output: str | os.PathLike[str]) -> Path:
-    """Indent and write the URDF tree ``out`` to ``output``; return its absolute path."""
-    ET.indent(out, space="  ")
-    path = Path(output).expanduser().resolve()
+def _write(out: UrdfDoc, header: str) -> Path:
+    """Write the chaser ``out`` to its path (folders created); return that path."""
+    path = out.path
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        ET.ElementTree(out).write(path, encoding="utf-8", xml_declaration=True)
+        path.write_text(out.to_xml(header), encoding="utf-8")
     except OSError as err:
         raise ModelError(f"cannot write the chaser URDF {path}: {err}") from err
     return path
 
 
-def _satellite_link(body: SatelliteBody) -> ET.Element:
-    link = ET.Element("link", {"name": "satellite"})
-    inertial = ET.SubElement(link, "inertial")
-    ET.SubElement(inertial, "origin", {"xyz": "0 0 0", "rpy": "0 0 0"})
-    ET.SubElement(inertial, "mass", {"value": f"{body.mass:.12g}"})
-    ixx, iyy, izz = body.inertia_diagonal
-    moments = {"ixx": ixx, "ixy": 0.0, "ixz": 0.0, "iyy": iyy, "iyz": 0.0, "izz": izz}
-    ET.SubElement(inertial, "inertia", {k: f"{v:.12g}" for k, v in moments.items()})
-    size = " ".join(f"{s:.12g}" for s in body.size)
-    for tag in ("visual", "collision"):
-        node = ET.SubElement(link, tag)
-        ET.SubElement(ET.SubElement(node, "geometry"), "box", {"size": size})
-        if tag == "visual":
-            material = ET.SubElement(node, "material", {"name": "satellite_gold"})
-            ET.SubElement(material, "color", {"rgba": "0.85 0.7 0.25 1"})
-    return link
+def _satellite_link(out: UrdfDoc, body: SatelliteBody) -> yourdfpy.Link:
+    """The root link: the satellite box, its inertia about its origin (12 digits, as written)."""
+    ixx, iyy, izz = (float(f"{v:.12g}") for v in body.inertia_diagonal)
+    inertial = yourdfpy.Inertial(origin=out.new_origin("0 0 0", "0 0 0"),
+                                 mass=float(f"{body.mass:.12g}"),
+                                 inertia=np.diag([ixx, iyy, izz]))
+    size = np.array([float(f"{s:.12g}") for s in body.size])
+    gold = yourdfpy.Material(name="satellite_gold",
+                             color=yourdfpy.Color(rgba=np.array([0.85, 0.7, 0.25, 1.0])))
+    return yourdfpy.Link(
+        name="satellite", inertial=inertial,
+        visuals=[yourdfpy.Visual(geometry=yourdfpy.Geometry(box=yourdfpy.Box(size=size)),
+                                 material=gold)],
+        collisions=[yourdfpy.Collision(name=None,
+                                       geometry=yourdfpy.Geometry(box=yourdfpy.Box(size=size)))])
 
 
 def _header(

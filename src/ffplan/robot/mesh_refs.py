@@ -20,10 +20,12 @@ from pathlib import Path
 
 import coal
 import numpy as np
+import yourdfpy
 
 from ffplan._quiet import quiet_stderr
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import example_robot_data_dir, models_dir
+from ffplan.robot.urdf_doc import UrdfDoc
 
 #: file name endings of the meshes ffplan reads: what coal (assimp) parses, meshcat draws
 MESH_SUFFIXES = (".stl", ".obj", ".dae")
@@ -34,14 +36,14 @@ class MeshRef:
     """One ``<mesh>`` of a URDF, resolved.
 
     Attributes:
-        element: the ``<mesh>`` element (its ``filename`` is the URI).
+        mesh: yourdfpy's ``<mesh>`` (its ``filename`` is the URI; a copy rewrites it).
         link: the name of the link that carries it.
         path: the file it names (symlinks resolved).
         installed: whether the file lies in an installed model package (kept as a reference
             in a run directory's copy of the URDF; every other mesh is copied).
     """
 
-    element: ET.Element
+    mesh: yourdfpy.Mesh
     link: str
     path: Path
     installed: bool
@@ -70,13 +72,11 @@ def resolve_mesh(uri: str, urdf_dir: Path, package_dirs: list[str]) -> Path | No
     return path.resolve() if path.is_file() else None
 
 
-def mesh_refs(root: ET.Element, urdf: Path, package_dirs: list[str],
-              tree: Path | None = None) -> list[MeshRef]:
+def mesh_refs(doc: UrdfDoc, package_dirs: list[str], tree: Path | None = None) -> list[MeshRef]:
     """Every mesh of a URDF, each checked to be a mesh file ffplan may read.
 
     Args:
-        root: the URDF's ``<robot>`` element.
-        urdf: the URDF file (relative URIs are relative to its folder; messages name it).
+        doc: the URDF as read (relative URIs are relative to its folder; messages name it).
         package_dirs: where ``package://`` URIs are looked up.
         tree: the folder whose files may be read; default: the URDF's folder.
 
@@ -84,14 +84,18 @@ def mesh_refs(root: ET.Element, urdf: Path, package_dirs: list[str],
         ModelError: a mesh is missing, lies outside ``tree`` and the installed packages, is
             not named ``.stl``, ``.obj`` or ``.dae``, or does not parse as such a mesh.
     """
+    urdf = doc.path
     allowed = (tree or urdf.parent).resolve()
     installed = installed_mesh_roots()
-    collision = {id(m) for c in root.iter("collision") for m in c.iter("mesh")}
     refs: list[MeshRef] = []
-    for link in root.iter("link"):
-        for mesh in link.iter("mesh"):
-            where = f"{urdf}: link '{link.get('name')}': mesh {_short(mesh.get('filename', ''))}"
-            path = resolve_mesh(mesh.get("filename", ""), urdf.parent, package_dirs)
+    for link in doc.robot.links:
+        parts = [(v, False) for v in link.visuals] + [(c, True) for c in link.collisions]
+        for part, collision in parts:
+            mesh = part.geometry.mesh
+            if mesh is None:
+                continue
+            where = f"{urdf}: link '{link.name}': mesh {_short(mesh.filename)}"
+            path = resolve_mesh(mesh.filename, urdf.parent, package_dirs)
             if path is None:
                 raise ModelError(f"{where} not found")
             in_package = any(path.is_relative_to(r) for r in installed)
@@ -100,10 +104,10 @@ def mesh_refs(root: ET.Element, urdf: Path, package_dirs: list[str],
                                  "installed model packages; ffplan reads meshes only there")
             if path.suffix.lower() not in MESH_SUFFIXES:
                 raise ModelError(f"{where} is not an STL, OBJ or DAE file")
-            _check_scale(mesh.get("scale", "1 1 1"), where)
+            _check_scale(mesh.scale, where)
             if not in_package:
-                check_mesh_file(path, where, volume=id(mesh) in collision)
-            refs.append(MeshRef(mesh, str(link.get("name")), path, in_package))
+                check_mesh_file(path, where, volume=collision)
+            refs.append(MeshRef(mesh, link.name, path, in_package))
     return refs
 
 
@@ -132,13 +136,10 @@ def check_mesh_file(path: Path, where: str, volume: bool = False) -> None:
                          "mesh needs a volume (its convex hull is used)")
 
 
-def _check_scale(text: str, where: str) -> None:
+def _check_scale(scale: float | np.ndarray | None, where: str) -> None:
     """A mesh's ``scale``: three finite numbers, none zero (a flat hull crashed coal's Qhull)."""
-    try:
-        scale = np.array([float(s) for s in text.split()])
-    except ValueError:
-        scale = np.zeros(0)
-    if scale.shape != (3,) or not np.all(np.isfinite(scale)) or np.any(scale == 0.0):
+    values = np.ones(3) if scale is None else np.atleast_1d(np.asarray(scale, dtype=float))
+    if values.shape != (3,) or not np.all(np.isfinite(values)) or np.any(values == 0.0):
         raise ModelError(f"{where}: scale must be three finite numbers, none of them zero")
 
 

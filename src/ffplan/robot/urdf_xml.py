@@ -1,107 +1,71 @@
-"""Editing the elements of a URDF tree: parsing, joint poses, joint fix-ups, mesh URIs."""
+"""Editing a URDF as yourdfpy reads it: joint poses, joint fix-ups, mesh URIs."""
 
 from __future__ import annotations
 
 import math
 import os
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import yourdfpy
 
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import package_dirs
 from ffplan.robot.mesh_refs import installed_mesh_roots, resolve_mesh
-from ffplan.robot.urdf_check import read_urdf
+from ffplan.robot.urdf_doc import UrdfDoc, read_urdf
 
 #: Limits (rad) given to continuous joints, which the planner needs bounded.
 CONTINUOUS_LIMIT = 2.0 * math.pi
+#: what a bounded continuous joint gets where its ``<limit>`` has none (N·m, rad/s)
+DEFAULT_EFFORT, DEFAULT_VELOCITY = 100.0, 1.0
 
 
-def parse_urdf(path: Path) -> ET.Element:
-    """The ``<robot>`` root element of the URDF file ``path`` (a DTD refused: :func:`read_urdf`)."""
+def parse_urdf(path: Path) -> UrdfDoc:
+    """The URDF file ``path`` as yourdfpy reads it (:func:`~ffplan.robot.urdf_doc.read_urdf`)."""
     if not path.is_file():
         raise ModelError(f"URDF file not found: {path}")
     return read_urdf(path)
 
 
-def joint_ref(joint: ET.Element, tag: str) -> str:
-    """The link named by a joint's ``<parent>`` or ``<child>`` (``tag``)."""
-    node = joint.find(tag)
-    if node is None or not node.get("link"):
-        raise ModelError(f"joint '{joint.get('name')}' has no <{tag} link=...>")
-    return node.get("link", "")
-
-
-def is_dummy_link(link: ET.Element) -> bool:
+def is_dummy_link(link: yourdfpy.Link) -> bool:
     """Whether a link is massless and has neither visual nor collision geometry."""
-    mass = link.find("inertial/mass")
-    massless = mass is None or float(mass.get("value", 0.0)) == 0.0
-    return massless and link.find("visual") is None and link.find("collision") is None
+    massless = link.inertial is None or not link.inertial.mass
+    return massless and not link.visuals and not link.collisions
 
 
-def _floats(text: str | None) -> np.ndarray:
-    try:
-        values = np.array([float(v) for v in (text or "0 0 0").split()], dtype=float)
-    except ValueError as err:
-        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: {err}") from err
-    if values.shape != (3,):
-        raise ModelError(f"bad vector '{text}' in a joint of the arm URDF: expected 3 numbers")
-    return values
-
-
-def joint_origin(joint: ET.Element) -> pin.SE3:
-    """The pose of a joint's ``<origin>`` (identity when absent)."""
-    node = joint.find("origin")
-    if node is None:
-        return pin.SE3.Identity()
-    return pin.SE3(pin.rpy.rpyToMatrix(_floats(node.get("rpy"))), _floats(node.get("xyz")))
-
-
-def set_joint_origin(joint: ET.Element, pose: pin.SE3) -> None:
-    """Write ``pose`` into a joint's ``<origin>`` (created if absent)."""
-    node = joint.find("origin")
-    if node is None:
-        node = ET.SubElement(joint, "origin")
-    node.set("xyz", " ".join(f"{v:.12g}" for v in pose.translation))
-    node.set("rpy", " ".join(f"{v:.12g}" for v in pin.rpy.matrixToRpy(pose.rotation)))
-
-
-def fix_joint(joint: ET.Element, freeze: bool, source: Path) -> None:
+def fix_joint(doc: UrdfDoc, joint: yourdfpy.Joint, freeze: bool) -> None:
     """Freeze a movable joint (at 0, clamped to its limits) or bound a continuous one.
 
     Raises:
         ModelError: a joint type other than revolute, prismatic, continuous and fixed.
     """
-    kind = joint.get("type")
-    limit = joint.find("limit")
+    kind, limit = joint.type, joint.limit
     if freeze:
         lo, hi = (0.0, 0.0)
         if limit is not None and kind != "continuous":
-            lo, hi = (float(limit.get(k, 0.0)) for k in ("lower", "upper"))
+            lo, hi = (float(v or 0.0) for v in (limit.lower, limit.upper))
         q = min(max(0.0, lo), hi)
         if q != 0.0:
-            axis_node = joint.find("axis")
-            axis = _floats("1 0 0" if axis_node is None else axis_node.get("xyz"))
+            axis = np.asarray(joint.axis, dtype=float)
             twist = np.zeros(6)  # the joint's motion at q (linear, angular), baked into origin
             start = 0 if kind == "prismatic" else 3
             twist[start : start + 3] = axis / np.linalg.norm(axis) * q
-            set_joint_origin(joint, joint_origin(joint) * pin.exp6(pin.Motion(twist)))
-        joint.set("type", "fixed")
-        for tag in ("limit", "axis", "mimic", "dynamics", "calibration", "safety_controller"):
-            for node in joint.findall(tag):
-                joint.remove(node)
+            joint.origin = doc.set_pose(doc.pose(joint.origin) * pin.exp6(pin.Motion(twist)))
+        joint.type = "fixed"
+        joint.limit = joint.axis = joint.mimic = joint.dynamics = None
+        joint.calibration = joint.safety_controller = None
     elif kind == "continuous":
-        joint.set("type", "revolute")
-        limit = limit if limit is not None else ET.SubElement(joint, "limit")
-        limit.set("lower", f"{-CONTINUOUS_LIMIT:.12g}")
-        limit.set("upper", f"{CONTINUOUS_LIMIT:.12g}")
-        limit.set("effort", limit.get("effort", "100"))
-        limit.set("velocity", limit.get("velocity", "1"))
+        joint.type = "revolute"
+        bound = float(f"{CONTINUOUS_LIMIT:.12g}")
+        joint.limit = yourdfpy.Limit(
+            effort=DEFAULT_EFFORT if limit is None or limit.effort is None else limit.effort,
+            velocity=DEFAULT_VELOCITY if limit is None or limit.velocity is None
+            else limit.velocity,
+            lower=-bound, upper=bound)
     elif kind not in ("fixed", "revolute", "prismatic"):
         raise ModelError(
-            f"joint '{joint.get('name')}' of {source} is {kind}; an arm may have revolute,"
+            f"joint '{joint.name}' of {doc.path} is {kind}; an arm may have revolute,"
             " prismatic, continuous and fixed joints (freeze it with freeze_joints)"
         )
 

@@ -23,7 +23,7 @@ import numpy as np
 from ffplan.errors import FfplanError, ModelError, OutputError
 from ffplan.robot.bundled import BUNDLED_MODELS, package_dirs
 from ffplan.robot.mesh_refs import mesh_refs
-from ffplan.robot.urdf_check import read_urdf
+from ffplan.robot.urdf_doc import read_urdf
 from ffplan.scenario import Scenario, parse_scenario, read_toml
 
 #: the largest file read from a run directory (bytes): trajectory.csv (about 25 bytes a value),
@@ -127,7 +127,7 @@ def check_model_meshes(outdir: Path, urdf: Path) -> None:
             parse as one.
     """
     try:
-        mesh_refs(read_urdf(urdf), urdf, [str(urdf.parent), *package_dirs()], tree=outdir)
+        mesh_refs(read_urdf(urdf), [str(urdf.parent), *package_dirs()], tree=outdir)
     except ModelError as err:
         raise OutputError(str(err)) from err
 
