@@ -55,7 +55,7 @@ class OptimalTiming:
     def report(self) -> dict[str, Any]:
         """The summary's record of the solve."""
         return {"gridpoints": int(self.t.size), "stretch": float(self.stretch),
-                "peak_torque_ratio_between_rows": float(self.peak_torque_ratio)}
+                "one_sided_torque_ratio": float(self.peak_torque_ratio)}
 
 
 def time_optimal(chaser: ChaserModel, theta: FloatArray, d_theta: FloatArray,
