@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import shutil
 import xml.etree.ElementTree as ET
@@ -13,7 +14,7 @@ import pytest
 
 from ffplan.errors import ModelError
 from ffplan.robot import example_robot_data_dir, load_chaser, models_dir
-from ffplan.robot.compose import SatelliteBody, compose_chaser
+from ffplan.robot.compose import SatelliteBody, arm_urdf, compose_chaser, urdf_mass
 
 ROBOTS = example_robot_data_dir()
 pytestmark = pytest.mark.skipif(ROBOTS is None, reason="example-robot-data not installed")
@@ -186,3 +187,46 @@ def test_bundled_chasers(name: str) -> None:
     check_collision_meshes(chaser, urdf)
     readme = (models_dir() / "README.md").read_text(encoding="utf-8")
     assert f"{mass:g} kg" in readme
+
+
+def _model_numbers(path: Path) -> dict[str, object]:
+    """Every number Pinocchio builds from a URDF: placements, inertias, limits, geometry."""
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    geometry = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION,
+                                     package_dirs=[str(path.parent), str(models_dir()),
+                                                   str(ROBOTS)])
+    return {
+        "frames": [(f.name, f.type.name, f.parentJoint) for f in model.frames],
+        "placements": np.array([p.homogeneous for p in model.jointPlacements]),
+        "frame_placements": np.array([f.placement.homogeneous for f in model.frames]),
+        "inertias": np.array([i.toDynamicParameters() for i in model.inertias]),
+        "limits": np.array([model.lowerPositionLimit, model.upperPositionLimit]),
+        "effort_velocity": np.r_[model.effortLimit, model.velocityLimit],
+        "geometry": [(o.name, o.parentJoint, Path(o.meshPath).name, tuple(o.meshScale))
+                     for o in geometry.geometryObjects],
+        "geometry_placements": np.array([o.placement.homogeneous
+                                         for o in geometry.geometryObjects]),
+    }
+
+
+@pytest.mark.parametrize("name", ["ur5_chaser", "panda_chaser", "xarm7_chaser"])
+def test_composing_again_gives_the_bundled_model_bit_for_bit(name: str, tmp_path: Path) -> None:
+    """yourdfpy writes the composed file; Pinocchio builds the very numbers of the committed one.
+
+    The bundled chasers were written by the ElementTree composer before yourdfpy: origins keep
+    their source text, the satellite's values their 12 digits, so no placement moves by a bit.
+    """
+    spec = importlib.util.spec_from_file_location("build_chasers",
+                                                  models_dir() / "build_chasers.py")
+    build = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build)
+    arm = build.CHASERS[name][0]
+    body = build.satellite_for(urdf_mass(arm_urdf(arm)))
+    out = compose_chaser(arm, tmp_path / f"{name}.urdf", satellite=body,
+                         mount_xyz=build.MOUNT_XYZ, mount_rpy=build.MOUNT_RPY, name=name)
+    new, old = _model_numbers(out), _model_numbers(models_dir() / f"{name}.urdf")
+    for key, value in old.items():
+        if isinstance(value, np.ndarray):
+            assert np.array_equal(new[key], value), key
+        else:
+            assert new[key] == value, key

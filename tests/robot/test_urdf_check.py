@@ -189,6 +189,65 @@ def test_joints_ffplan_cannot_plan_are_named(tmp_path: Path, urdf: str, expect: 
     assert "base_attitude" not in err
 
 
+LIMIT_2 = '<limit lower="-2.9670597283903604" upper="2.6179938779914944" effort="100" velocity="10"/>'
+
+
+@pytest.mark.parametrize("urdf, expect", [
+    # yourdfpy reads <box>, <cylinder>, <sphere> and <mesh>; urdfdom drops a capsule's visual
+    (_edit('<box size="0.5 0.5 0.1"/>', '<capsule radius="0.1" length="0.2"/>'),
+     "link 'satellite': a <geometry> holds <capsule>; yourdfpy reads <box>"),
+    (_edit('<box size="0.5 0.5 0.1"/>', f'<{SECRET.replace("=", "_")}/>'),
+     "link 'satellite': a <geometry> holds an unknown element"),
+    (_edit('<geometry><box size="0.5 0.5 0.1"/></geometry>', ""),
+     "link 'satellite': a <visual> has no <geometry>"),
+    (_edit('<axis xyz="0 0 1"/>\n    <limit lower="-2.9670597283903604"',
+           f'<axis xyz="{SECRET}"/>\n    <limit lower="-2.9670597283903604"'),
+     "joint 'joint_2': <axis xyz> is not numbers"),
+    (_edit('<origin xyz="0.6 0 0" rpy="0 0 0"/>', '<origin xyz="0.6 0" rpy="0 0 0"/>'),
+     "joint 'joint_2': <origin xyz> is not 3 numbers"),
+    (_edit('<mass value="4.5"/>', f'<mass value="{SECRET}"/>'),
+     "link 'link_1': <mass value> is not a number"),
+    # yourdfpy would read a missing ixx as 1 kg m^2, urdfdom drops the whole <inertial>
+    (_edit('<inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.135"', '<inertia ixy="0" ixz="0" '
+           'iyy="0.135"'), "link 'link_1': <inertia> has no ixx"),
+    (_edit('<inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.135" iyz="0" izz="0.135"/>', ""),
+     "link 'link_1': <inertial> has no <inertia>"),
+    (_edit('<child link="link_2"/>', ""), "joint 'joint_2': has no <child link=...>"),
+    (_edit('<child link="link_2"/>', '<child link="nowhere"/>'),
+     "joint 'joint_2': its child link 'nowhere' is not a link of the URDF"),
+    (_edit('<link name="link_2">', '<link name="link_1">'), "two links are named 'link_1'"),
+    (_edit(JOINT_2, '<joint name="joint_1" type="revolute">'), "two joints are named 'joint_1'"),
+    (_edit(LIMIT_2, ""), "joint 'joint_2': The <limit> of a (prismatic, revolute) joint is"),
+    (_edit(LIMIT_2, LIMIT_2.replace(' velocity="10"', "")),
+     "joint 'joint_2': Tag <limit> of joint is missing attribute 'velocity'"),
+    (_edit(JOINT_2, '<joint name="joint_2" type="screw">'),
+     "joint 'joint_2' is of a type URDF does not have"),
+    (_edit('<robot name="paper_planar_2dof">', "<robot>"), "<robot> has no name"),
+])
+def test_elements_yourdfpy_cannot_read_are_named(tmp_path: Path, urdf: str, expect: str,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """yourdfpy reads the URDF: what it cannot read, or would read as something else, is exit 2
+    naming the file and the element (never echoing its text)."""
+    err = _plan(tmp_path, urdf, capsys)
+    assert "[robot] urdf" in err and "arm.urdf" in err and expect in err
+
+
+def test_a_joint_and_its_link_of_one_name_plan_with_the_link_frame(tmp_path: Path) -> None:
+    """A fixed joint and its child link may share a name (Z1's gripperStator): the link's frame
+    is the tool frame, as Pinocchio numbers the frames of the URDF yourdfpy checked."""
+    urdf = URDF.replace('<joint name="end_effector_joint" type="fixed">',
+                        '<joint name="end_effector" type="fixed">')
+    (tmp_path / "arm.urdf").write_text(urdf)
+    chaser = load_chaser(tmp_path / "arm.urdf", end_effector="end_effector", load_visuals=False)
+    frames = [f for f in chaser.model.frames if f.name == "end_effector"]
+    assert [f.type.name for f in frames] == ["FIXED_JOINT", "BODY"]
+    assert chaser.model.frames[chaser.ee_frame_id].type.name == "BODY"
+    (tmp_path / "s.toml").write_text(SCENARIO.replace(
+        'urdf = "arm.urdf"', 'urdf = "arm.urdf"\nend_effector = "end_effector"'))
+    code = main(["plan", str(tmp_path / "s.toml"), "-o", str(tmp_path / "run"), "--quiet"])
+    assert code in (0, 1) and (tmp_path / "run" / "model.urdf").is_file()
+
+
 def test_refused_also_with_the_base_given(tmp_path: Path,
                                           capsys: pytest.CaptureFixture[str]) -> None:
     """``[robot] base`` skips the base detection; the checks still run before planning."""

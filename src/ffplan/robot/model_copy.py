@@ -144,8 +144,12 @@ def _build(text: str, chaser: ChaserModel) -> pin.Model:
 
 def _check_copy(text: str, chaser: ChaserModel) -> None:
     model = _build(text, chaser)
+    # the joints' placements bit for bit (yourdfpy writes the origins with their source text),
+    # the inertias to round-off (the base overrides are written as decimal text)
     same = (model.njoints == chaser.model.njoints
-            and all(model.inertias[j].isApprox(chaser.model.inertias[j], 1e-9)
+            and all(np.array_equal(model.jointPlacements[j].homogeneous,
+                                   chaser.model.jointPlacements[j].homogeneous)
+                    and model.inertias[j].isApprox(chaser.model.inertias[j], 1e-9)
                     for j in range(1, model.njoints)))
     if not same:
         raise ModelError(f"the copy of {chaser.urdf_path} with the base overrides applied "
