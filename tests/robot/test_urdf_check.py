@@ -189,7 +189,8 @@ def test_joints_ffplan_cannot_plan_are_named(tmp_path: Path, urdf: str, expect: 
     assert "base_attitude" not in err
 
 
-LIMIT_2 = '<limit lower="-2.9670597283903604" upper="2.6179938779914944" effort="100" velocity="10"/>'
+LIMIT_2 = ('<limit lower="-2.9670597283903604" upper="2.6179938779914944" effort="100"'
+           ' velocity="10"/>')
 
 
 @pytest.mark.parametrize("urdf, expect", [
