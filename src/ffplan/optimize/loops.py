@@ -40,12 +40,11 @@ from ffplan.optimize.seeds import (
     EdgeChecker,
     JointTree,
     RRTConnectOptions,
-    connect,
     densify,
     extend,
 )
 from ffplan.robot.chaser import ChaserModel
-from ffplan.simulation.replay import final_attitude
+from ffplan.simulation.replay import final_attitude, place_along
 
 
 @dataclass(frozen=True)
@@ -53,33 +52,38 @@ class LoopOptions:
     """Settings of :func:`loop_seed`.
 
     Attributes:
-        n_stations: loop stations: half drawn from the exploration trees' vertices, half
-            uniformly within the joint limits.
-        radii: loop radii tried (rad).
+        n_stations: tree vertices of each tree considered as a station, per round.
+        radii: loop semi-axes tried (rad; ellipses of every two of them, see :func:`_shapes`).
         points_per_loop: polygon corners of one circle.
-        max_loops: most circles in one seed.
-        max_stations: stations joined to the trees before giving up.
-        tree_vertices: vertices each exploration tree grows to before the stations are tried,
-            round by round (the next round when no station joins both trees).
-        nearest: nearest vertices of a tree tried for a direct edge to a station.
+        max_circles: most circles in one seed (a counted budget, not a guess of what a turn
+            needs: a 360° turn of the paper's chaser folded clear of its obstacles takes
+            tens of them).
+        max_candidates: stations fully checked per round (edge, sweep, loops, whole path).
+        tree_vertices: vertices each exploration tree grows to, round by round (the next round
+            when no station of the last one passed).
+        nearest: vertices of the other tree tried for the edge that joins a station to it.
         min_rotation_rad: circles that turn the base less than this are not used.
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
+        sweep_step_rad: attitude step of the sweep check at a station (rad).
+        loop_checks: loop sets (the shortest first) checked for collision at one station.
     """
 
-    n_stations: int = 128
-    radii: tuple[float, ...] = (0.3, 0.6, 0.9, 1.2)
+    n_stations: int = 96
+    radii: tuple[float, ...] = (0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
     points_per_loop: int = 48
-    max_loops: int = 8
-    max_stations: int = 16
-    tree_vertices: tuple[int, ...] = (300, 1000)
+    max_circles: int = 64
+    max_candidates: int = 96
+    tree_vertices: tuple[int, ...] = (300, 1000, 2000)
     nearest: int = 6
     min_rotation_rad: float = 2e-3
     fit_tolerance: float = 0.25
+    sweep_step_rad: float = float(np.deg2rad(3.0))
+    loop_checks: int = 24
 
 
 @dataclass(frozen=True)
 class LoopSeed:
-    """A cyclic seed: waypoints (m, n) start → goal and the number of circles in it."""
+    """A cyclic seed: waypoints (m, n) start → goal, the number of circles, the station."""
 
     waypoints: FloatArray
     loops: int
@@ -87,16 +91,20 @@ class LoopSeed:
 
 
 @dataclass(frozen=True)
-class _Station:
-    cost: float  # length of the loops for the straight path's need, plus |z − start| + |z − goal|
-    z: FloatArray
-    rho: float
+class _Candidate:
+    """A station: vertex ``iv`` of tree ``side`` joined by an edge to vertex ``iw`` of the other."""
+
+    cost: float  # joint path length of the two legs and the joining edge (rad)
+    side: int
+    iv: int
+    iw: int
 
 
 def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
               goal: FloatArray, att_goal: FloatArray, need: FloatArray,
               rng: np.random.Generator, options: LoopOptions | None = None,
-              rrt_options: RRTConnectOptions | None = None) -> LoopSeed | None:
+              rrt_options: RRTConnectOptions | None = None,
+              avoid: list[FloatArray] | None = None) -> LoopSeed | None:
     """A collision-free path start → goal with loops that turn the base, or None.
 
     Args:
@@ -106,10 +114,12 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
         goal: goal joints (rad).
         att_goal: goal attitude.
         need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or yaw
-            (1,)): it ranks the stations; the loops are solved for what the legs leave.
-        rng: draws the stations and the legs.
+            (1,)); the loops are solved for what the legs leave at their station.
+        rng: draws the stations and grows the trees.
         options: settings.
         rrt_options: settings of the legs.
+        avoid: stations of earlier seeds (joints): a station within 0.3 rad of one is skipped,
+            so that the next seed is a different way.
     """
     o = options or LoopOptions()
     n = start.size
@@ -118,35 +128,51 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
     pairs = list(combinations(range(n), 2))
     ro = rrt_options or RRTConnectOptions()
     trees = (JointTree(start, np.atleast_1d(att_start)), JointTree(goal, np.atleast_1d(att_goal)))
-    for count in o.tree_vertices:  # grown further when no station joins both
+    for count in o.tree_vertices:  # grown further when no station of a round passes
         for tree in trees:
             _explore(check, tree, rng, count, ro)
-        for st in _stations(check, trees, start, goal, need, pairs, rng, o):
-            seed = _via_station(check, trees, att_start, st, pairs, o, ro)
+        cands = _candidates(trees, rng, o, avoid or [])
+        for cand in cands[: o.max_candidates]:
+            seed = _via_station(check, trees, att_start, cand, pairs, o)
             if seed is not None:
                 return seed
     return None
 
 
-def _stations(check: EdgeChecker, trees: tuple[JointTree, JointTree], start: FloatArray,
-              goal: FloatArray, need: FloatArray, pairs: list[tuple[int, int]],
-              rng: np.random.Generator, o: LoopOptions) -> list[_Station]:
-    """The cheapest ``max_stations`` stations: tree vertices and uniform draws, with loops."""
-    grown = np.vstack([np.asarray(t.theta) for t in trees])
-    pick = rng.choice(grown.shape[0], size=min(grown.shape[0], o.n_stations // 2),
-                      replace=False)
-    drawn = rng.uniform(check.lo + 0.02, check.hi - 0.02,
-                        size=(o.n_stations // 2, start.size))
-    stations = []
-    for z in np.vstack([grown[pick], drawn]):
-        for rho in o.radii:
-            solved = _solve_loops(check, z, rho, pairs, need, o)
-            if solved is not None:
-                cost = (float(np.sum(np.linalg.norm(np.diff(solved[0], axis=0), axis=1)))
-                        + float(np.linalg.norm(z - start) + np.linalg.norm(z - goal)))
-                stations.append(_Station(cost, z, rho))
-    stations.sort(key=lambda s: s.cost)
-    return stations[: o.max_stations]
+def _path_lengths(tree: JointTree) -> FloatArray:
+    """Joint path length (rad) from the root to every vertex of a tree."""
+    theta = np.asarray(tree.theta)
+    out = np.zeros(theta.shape[0])
+    for i in range(1, theta.shape[0]):  # parents come before their children
+        p = tree.parent[i]
+        out[i] = out[p] + float(np.linalg.norm(theta[i] - theta[p]))
+    return out
+
+
+def _candidates(trees: tuple[JointTree, JointTree], rng: np.random.Generator,
+                o: LoopOptions, avoid: list[FloatArray]) -> list[_Candidate]:
+    """Stations (vertices of either tree, the roots among them) with their joining vertices.
+
+    Ranked by the joint path length start → station → goal; the loops' length is not known
+    before the station's attitudes are, and the checks of :func:`_via_station` decide.
+    """
+    out: list[_Candidate] = []
+    theta = [np.asarray(t.theta) for t in trees]
+    length = [_path_lengths(t) for t in trees]
+    for side in (0, 1):
+        own, other = theta[side], theta[1 - side]
+        k = min(own.shape[0] - 1, o.n_stations - 1)
+        picks = np.concatenate([[0], 1 + rng.choice(own.shape[0] - 1, size=k, replace=False)])
+        for iv in picks.astype(int):
+            z = own[iv]
+            if any(float(np.linalg.norm(z - a)) < 0.3 for a in avoid):
+                continue
+            d = np.linalg.norm(other - z, axis=1)
+            for iw in np.argsort(d, kind="stable")[: o.nearest]:
+                cost = float(length[side][iv] + d[iw] + length[1 - side][iw])
+                out.append(_Candidate(cost, side, int(iv), int(iw)))
+    out.sort(key=lambda c: (c.cost, c.side, c.iv, c.iw))
+    return out
 
 
 def _explore(check: EdgeChecker, tree: JointTree, rng: np.random.Generator, count: int,
@@ -158,55 +184,137 @@ def _explore(check: EdgeChecker, tree: JointTree, rng: np.random.Generator, coun
         extend(tree, rng.uniform(check.lo, check.hi), o.step_rad, check)
 
 
-def _join(check: EdgeChecker, tree: JointTree, z: FloatArray, o: LoopOptions,
-          ro: RRTConnectOptions) -> int | None:
-    """Index of a vertex of ``tree`` at z (added: a free edge from a near vertex, or greedy)."""
-    d = np.linalg.norm(np.asarray(tree.theta) - z, axis=1)
-    for i in np.argsort(d)[: o.nearest]:
-        free, att = check.edge(tree.theta[i], z, tree.att[i])
-        if free:
-            tree.theta.append(np.asarray(z, dtype=float))
-            tree.att.append(att)
-            tree.parent.append(int(i))
-            return len(tree.theta) - 1
-    return connect(tree, z, ro.step_rad, check)
+def _sweep_free(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArray,
+                step: float) -> bool:
+    """Whether the arm held at z is free at every attitude between a1 and a2 (a grid).
+
+    Loops at a station turn the base from a1 to a2 while the arm stays near z: a station
+    whose own configuration collides somewhere on that sweep cannot hold them.
+    """
+    kind = check.kind
+    e1, e2 = kind.element(a1), kind.element(a2)
+    angle = float(np.linalg.norm(kind.between(e1, e2)))
+    m = max(2, int(np.ceil(angle / step)) + 1)
+    att = np.stack([kind.interpolate(e1, e2, t) for t in np.linspace(0.0, 1.0, m)])
+    th = np.tile(z, (m, 1))
+    q = place_along(check.chaser, check.kin, th, att, check.r_cm).q
+    check.checks += m
+    return not bool(np.any(check.collides(q)))
 
 
 def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_start: FloatArray,
-                 st: _Station, pairs: list[tuple[int, int]], o: LoopOptions,
-                 ro: RRTConnectOptions) -> LoopSeed | None:
-    """Legs start → z (tree A) and z → goal (tree B reversed), loops between them, checked."""
-    ta, tb = trees
-    ia = _join(check, ta, st.z, o, ro)
-    ib = _join(check, tb, st.z, o, ro) if ia is not None else None
-    if ia is None or ib is None:
+                 cand: _Candidate, pairs: list[tuple[int, int]], o: LoopOptions
+                 ) -> LoopSeed | None:
+    """Legs to the station, loops there, the edge to the other tree, all checked; or None.
+
+    The station z is vertex ``iv`` of tree ``side``; the edge joins it to vertex ``iw`` of the
+    other tree, followed from that vertex's attitude (tree B's attitudes are those a path to
+    the goal arrives with when followed forwards). The loops turn the base from the attitude
+    the path start → z arrives with (a1) to the one the path z → goal must leave with (a2).
+    """
+    own, other = trees[cand.side], trees[1 - cand.side]
+    z = own.theta[cand.iv]
+    free, via = check.edge(other.theta[cand.iw], z, other.att[cand.iw])
+    if not free:
         return None
-    a1, a2 = ta.att[ia], tb.att[ib]
+    a1, a2 = (own.att[cand.iv], via) if cand.side == 0 else (via, own.att[cand.iv])
     kind = check.kind
-    solved = _solve_loops(check, st.z, st.rho, pairs, kind.between(kind.element(a1),
-                                                                   kind.element(a2)), o)
-    if solved is None or not check.path(densify(solved[0], check.edge_step), a1)[0]:
+    turn = kind.between(kind.element(a1), kind.element(a2))
+    if not _sweep_free(check, z, a1, a2, o.sweep_step_rad):
         return None
-    loops, count = solved
-    leg1 = np.vstack(ta.path(ia)[::-1])
-    leg2 = np.vstack(tb.path(ib))
+    ta, tb = trees
+    if cand.side == 0:
+        leg1 = np.vstack(ta.path(cand.iv)[::-1])
+        leg2 = np.vstack(tb.path(cand.iw))
+    else:
+        leg1 = np.vstack(ta.path(cand.iw)[::-1] + [z])
+        leg2 = np.vstack(tb.path(cand.iv))
+    if float(np.linalg.norm(turn)) < o.min_rotation_rad:  # the legs meet the attitude already
+        loops, count = z[None], 0
+    else:
+        found = _free_loops(check, z, turn, a1, pairs, o)
+        if found is None:
+            return None
+        loops, count = found
     path = np.vstack([leg1, loops[1:], leg2[1:]])
     free, _ = check.path(densify(path, check.edge_step), np.atleast_1d(att_start))
     if not free:
         return None
-    return LoopSeed(path, count, st.z)
+    return LoopSeed(path, count, np.asarray(z, dtype=float))
+
+
+def _free_loops(check: EdgeChecker, z: FloatArray, turn: FloatArray, a1: FloatArray,
+                pairs: list[tuple[int, int]], o: LoopOptions) -> tuple[FloatArray, int] | None:
+    """The shortest loops at z (over the radii) that turn the base by ``turn`` and are free.
+
+    Checked from the attitude a1 they start at, with the attitudes they produce.
+    """
+    solved = [s for shape in _shapes(o, len(pairs))
+              if (s := _solve_loops(check, z, shape, pairs, turn, o)) is not None]
+    solved.sort(key=lambda s: float(np.sum(np.linalg.norm(np.diff(s[0], axis=0), axis=1))))
+    for loops, count in solved[: o.loop_checks]:
+        if check.path(densify(loops, check.edge_step), a1)[0]:
+            return loops, count
+    return None
+
+
+@dataclass(frozen=True)
+class LoopShape:
+    """An ellipse through the station in a joint pair's (θi, θj) plane.
+
+    Attributes:
+        r_i, r_j: semi-axes along θi and θj (rad).
+        placement: where its centre is: 0 / 1 at z ∓ r_i·e_i, 2 / 3 at z ∓ r_j·e_j (so that a
+            station near a joint limit or an obstacle has loops on its free side).
+    """
+
+    r_i: float
+    r_j: float
+    placement: int = 0
+
+
+def _shapes(o: LoopOptions, n_pairs: int) -> list[LoopShape]:
+    """The loop shapes tried at a station: every ellipse of the radii (circles in 3D).
+
+    One joint pair (a planar two-link arm) has only its shape to turn the base with; with
+    several pairs the programme combines planes, and circles keep the batch small.
+    """
+    radii = o.radii
+    if n_pairs <= 3:
+        return [LoopShape(a, b, p) for a in radii for b in radii for p in range(4)]
+    return [LoopShape(a, a, p) for a in radii for p in range(4)]
+
+
+def _ellipses(z: FloatArray, shape: LoopShape, pairs: list[tuple[int, int]], m: int,
+              scale: FloatArray | None = None, orientation: FloatArray | None = None
+              ) -> FloatArray:
+    """(P, m + 1, n): per pair (i, j) the ellipse ``shape`` through z, from z to z.
+
+    Args:
+        scale: per pair, a factor on both semi-axes (default 1).
+        orientation: per pair, +1 or −1 (the ellipse run backwards: the opposite turn).
+    """
+    s = 2.0 * np.pi * np.linspace(0.0, 1.0, m + 1)
+    sc = np.ones(len(pairs)) if scale is None else scale
+    sign = np.ones(len(pairs)) if orientation is None else orientation
+    side = -1.0 if shape.placement in (0, 2) else 1.0
+    out = np.tile(z, (len(pairs), m + 1, 1))
+    for p, (i, j) in enumerate(pairs):
+        ri, rj = shape.r_i * sc[p], shape.r_j * sc[p]
+        if shape.placement < 2:
+            out[p, :, i] -= side * ri * (np.cos(s) - 1.0)
+            out[p, :, j] += sign[p] * rj * np.sin(s)
+        else:
+            out[p, :, j] -= side * rj * (np.cos(s) - 1.0)
+            out[p, :, i] += sign[p] * ri * np.sin(s)
+    return out
 
 
 def _circles(z: FloatArray, radius: FloatArray, pairs: list[tuple[int, int]], m: int,
              orientation: FloatArray | None = None) -> FloatArray:
-    """(P, m + 1, n): per pair (i, j) a circle through z in the (θi, θj) plane, from z to z."""
-    s = 2.0 * np.pi * np.linspace(0.0, 1.0, m + 1)
-    sign = np.ones(len(pairs)) if orientation is None else orientation
-    out = np.tile(z, (len(pairs), m + 1, 1))
-    for p, (i, j) in enumerate(pairs):
-        out[p, :, i] += radius[p] * (np.cos(s) - 1.0)
-        out[p, :, j] += sign[p] * radius[p] * np.sin(s)
-    return out
+    """(P, m + 1, n): per pair (i, j) a circle through z centred at z − radius·e_i."""
+    return _ellipses(z, LoopShape(1.0, 1.0, 0), pairs, m, np.asarray(radius, dtype=float),
+                     orientation)
 
 
 def _rotations(check: EdgeChecker, paths: FloatArray) -> FloatArray:
@@ -215,21 +323,24 @@ def _rotations(check: EdgeChecker, paths: FloatArray) -> FloatArray:
     return kind.log(final_attitude(check.kin, paths, kind.identity()))
 
 
-def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
+def _solve_loops(check: EdgeChecker, z: FloatArray, shape: LoopShape | float,
                  pairs: list[tuple[int, int]], need: FloatArray, o: LoopOptions
                  ) -> tuple[FloatArray, int] | None:
-    """Circles through z whose rotations add up to ``need`` (first order), or None.
+    """Loops of one shape through z whose rotations add up to ``need`` (first order), or None.
 
-    Returns the waypoints z → circles → z and the number of circles.
+    ``shape``: a :class:`LoopShape`, or a radius (the circle centred at z − radius·e_i).
+    Returns the waypoints z → loops → z and the number of loops.
     """
+    if not isinstance(shape, LoopShape):
+        shape = LoopShape(float(shape), float(shape), 0)
     lo, hi = check.lo + 0.02, check.hi - 0.02
     m = o.points_per_loop
-    circles = _circles(z, np.full(len(pairs), rho), pairs, m)
-    inside = np.all((circles >= lo) & (circles <= hi), axis=(1, 2))
+    loops = _ellipses(z, shape, pairs, m)
+    inside = np.all((loops >= lo) & (loops <= hi), axis=(1, 2))
     if not np.any(inside):
         return None
     use = np.flatnonzero(inside)
-    rot = _rotations(check, circles[use])
+    rot = _rotations(check, loops[use])
     rot[np.linalg.norm(rot, axis=1) < o.min_rotation_rad] = 0.0
     A = np.hstack([rot.T, -rot.T])
     c = _fewest_circles(A, np.asarray(need, dtype=float), o.fit_tolerance)
@@ -238,14 +349,14 @@ def _solve_loops(check: EdgeChecker, z: FloatArray, rho: float,
     P = use.size
     signed = c[:P] - c[P:]
     counts = np.ceil(np.abs(signed) - 1e-9)
-    if counts.sum() == 0 or counts.sum() > o.max_loops:
+    if counts.sum() == 0 or counts.sum() > o.max_circles:
         return None
     parts = [z[None]]
     for p in np.flatnonzero(counts):
-        radius = rho * np.sqrt(abs(signed[p]) / counts[p])
-        circle = _circles(z, np.array([radius]), [pairs[use[p]]], m,
-                          np.array([np.sign(signed[p])]))[0]
-        parts += [circle[1:]] * int(counts[p])
+        one = _ellipses(z, shape, [pairs[use[p]]], m,
+                        np.array([np.sqrt(abs(signed[p]) / counts[p])]),
+                        np.array([np.sign(signed[p])]))[0]
+        parts += [one[1:]] * int(counts[p])
     return np.vstack(parts), int(counts.sum())
 
 
