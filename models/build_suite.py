@@ -657,7 +657,7 @@ class Measure:
     straight_att: list[float]
     axes_deg: np.ndarray  # rotation vector straight → goal in the base frame, deg
     ik_margin_rad: float  # second-nearest minus nearest IK solution's distance to the start
-    ik_seed: int  # the IK seed that found the goal joints (0: the start joints)
+    ik_seed: str  # the IK seed that found the goal joints (start: the start joints)
 
 
 def _clearances(problem: Problem, q: np.ndarray) -> tuple[dict[str, float], float]:
@@ -675,46 +675,15 @@ def _clearances(problem: Problem, q: np.ndarray) -> tuple[dict[str, float], floa
     return per, self_d
 
 
-def ik_solutions(problem: Problem) -> list[tuple[float, np.ndarray, int]]:
-    """The goal solutions ffplan's IK finds (its seeds: the start joints, then 24 random), as
-    (distance to the start joints, joints, seed index), valid ones only, nearest first."""
-    from ffplan.bases.rotations import quat_to_matrix, yaw_to_matrix
-    from ffplan.dynamics.state import configuration as _configuration
-    from ffplan.robot.ik import _nearest_turn, _solve_from
-
-    chaser, sc = problem.chaser, problem.scenario
-    planar = chaser.base == "planar"
-    rot = None
-    if sc.goal_end_effector_attitude is not None:
-        rot = (yaw_to_matrix(sc.goal_end_effector_attitude[0]) if planar
-               else quat_to_matrix(zyx_to_quat(sc.goal_end_effector_attitude)))
-    R = yaw_to_matrix(problem.goal_att[0]) if planar else quat_to_matrix(problem.goal_att)
-    lo, hi = chaser.lower_limits, chaser.upper_limits
-    rng = np.random.default_rng(0)
-    seeds = [problem.start_joints, *rng.uniform(lo, hi, size=(24, chaser.n_joints))]
-    out: list[tuple[float, np.ndarray, int]] = []
-    for k, seed in enumerate(seeds):
-        theta, res = _solve_from(chaser, np.asarray(seed, dtype=float), problem.goal_ee, rot, R,
-                                 problem.r_cm, 200, 1e-10)
-        theta = _nearest_turn(theta, problem.start_joints, lo, hi)
-        if res >= 1e-10 or not (np.all(theta > lo) and np.all(theta < hi)):
-            continue
-        q = _configuration(chaser, theta, problem.goal_att, problem.r_cm)
-        if bool(problem.scene.collides(q[None, :])[0]):
-            continue
-        if all(np.max(np.abs(theta - t)) > 1e-6 for _, t, _ in out):
-            out.append((float(np.linalg.norm(theta - problem.start_joints)), theta, k))
-    return sorted(out, key=lambda r: r[0])
-
-
-def ik_margin(problem: Problem) -> tuple[float, int]:
-    """How clearly the goal joints are ffplan's pick: the joint distance (rad) from the start
-    to the second-nearest valid IK solution minus that to the nearest, and the seed index
-    (0: the start joints) that found the nearest."""
-    sols = ik_solutions(problem)
-    if len(sols) < 2:
-        return math.inf, sols[0][2]
-    return sols[1][0] - sols[0][0], sols[0][2]
+def ik_margin(problem: Problem) -> tuple[float, str]:
+    """How clearly the goal joints are ffplan's pick: the joint travel (rad) from the start to
+    the second-nearest usable IK branch minus that to the chosen one (``Problem.goal_branches``),
+    and the seed that found the chosen one (``start``: the start joints)."""
+    assert problem.goal_branches is not None
+    usable = problem.goal_branches.usable()
+    if len(usable) < 2:
+        return math.inf, usable[0].seed
+    return usable[1].travel_rad - usable[0].travel_rad, usable[0].seed
 
 
 def measure(problem: Problem) -> Measure:
@@ -918,7 +887,10 @@ def problems(task: Task, problem: Problem, m: Measure) -> list[str]:
         out.append(f"blocked is {blocked}, meant {task.blocked}")
     if not task.planar and abs(m.gap_deg - task.gap_deg) > 1e-6:
         out.append(f"gap {m.gap_deg:.6f} deg, meant {task.gap_deg}")
-    if m.ik_seed != 0 or m.ik_margin_rad < 0.3:
+    rows = (3 if task.planar else 6) if task.goal_ee_attitude is not None else (
+        2 if task.planar else 3)
+    redundant = problem.chaser.n_joints > rows  # the choice is a self-motion family's nearest
+    if not redundant and (m.ik_seed != "start" or m.ik_margin_rad < 0.3):
         out.append(f"goal joints not clearly the start branch's (IK seed {m.ik_seed}, margin "
                    f"{m.ik_margin_rad:.2f} rad)")
     if not 0.15 - 1e-9 <= m.travel_m <= 0.8 + 1e-9:

@@ -42,6 +42,11 @@ from ffplan.robot.chaser import ChaserModel
 _PROJECTION_ITERATIONS = 30
 #: largest joint step (rad, ∞-norm) of one self-motion descent step
 _SELF_MOTION_STEP = 0.3
+#: how far inside the joint limits (rad) the self-motion slide stops: a goal at a limit leaves
+#: the optimiser no room
+SLIDE_LIMIT_MARGIN = 0.06
+#: how far (rad) the DLS projection of a slide step may cross the band's edge
+_BAND_TOL = 1e-3
 #: a self-motion step that shortens the travel by less than this (rad) ends the descent
 _SETTLED_RAD = 1e-5
 
@@ -265,8 +270,12 @@ def search_branches(chaser: ChaserModel, start: FloatArray, solve: Solve,
 
 def _distinct(found: list[tuple[str, FloatArray]], start: FloatArray, separation: float
               ) -> list[tuple[str, FloatArray]]:
-    """One solution per branch (the nearest to the start of those within ``separation``)."""
-    order = np.argsort([float(np.linalg.norm(t - start)) for _, t in found], kind="stable")
+    """One solution per branch: the nearest to the start of those within ``separation``.
+
+    Of equal ones, the first found.
+    """
+    order = np.argsort([round(float(np.linalg.norm(t - start)), 9) for _, t in found],
+                       kind="stable")
     out: list[tuple[str, FloatArray]] = []
     for i in order:
         if all(np.max(np.abs(found[i][1] - t)) > separation for _, t in out):
@@ -297,6 +306,8 @@ def _nearest_on_self_motion(theta: FloatArray, start: FloatArray, solve: Solve,
                             opts: BranchSearchOptions) -> FloatArray:
     """Slide a redundant solution along its self-motion towards the start joints.
 
+    The slide stays ``SLIDE_LIMIT_MARGIN`` inside the joint limits (where the solution starts
+    inside that band, no closer to the limit than it starts).
     Each step moves by the travel gradient projected onto the Jacobian's null space (at most
     ``_SELF_MOTION_STEP`` per joint) and projects back onto the goal by DLS; a step that does
     not shorten the travel, or leaves the goal or the limits, is halved; the descent ends
@@ -304,18 +315,24 @@ def _nearest_on_self_motion(theta: FloatArray, start: FloatArray, solve: Solve,
     ``self_motion_iterations`` steps.
     """
     travel = float(np.linalg.norm(theta - start))
+    # the slide stays SLIDE_LIMIT_MARGIN inside the limits (or no closer than it started)
+    lo = np.minimum(lo + SLIDE_LIMIT_MARGIN, theta)
+    hi = np.maximum(hi - SLIDE_LIMIT_MARGIN, theta)
     scale = 1.0
     for _ in range(opts.self_motion_iterations):
         J = task_jacobian(theta)
         g = start - theta
-        d = g - np.linalg.pinv(J) @ (J @ g)
+        held = np.zeros(theta.size, dtype=bool)
+        for _ in range(2):  # joints at the band's edge that the step pushes out stay put
+            d = _null_space_step(J, g, held)
+            held |= ((theta <= lo + _BAND_TOL) & (d < 0)) | ((theta >= hi - _BAND_TOL) & (d > 0))
         big = float(np.max(np.abs(d)))
         if big < 1e-9:
             break
         step = d * min(scale, _SELF_MOTION_STEP / big)
         cand, res = solve(np.clip(theta + step, lo, hi), _PROJECTION_ITERATIONS)
         cand_travel = float(np.linalg.norm(cand - start))
-        if (res < opts.tol and np.all(cand > lo) and np.all(cand < hi)
+        if (res < opts.tol and np.all(cand >= lo - _BAND_TOL) and np.all(cand <= hi + _BAND_TOL)
                 and cand_travel < travel - 1e-9):
             settled = travel - cand_travel < _SETTLED_RAD
             theta, travel = cand, cand_travel
@@ -326,6 +343,15 @@ def _nearest_on_self_motion(theta: FloatArray, start: FloatArray, solve: Solve,
         if scale < 1.0 / 16.0:
             break
     return theta
+
+
+def _null_space_step(J: FloatArray, g: FloatArray, held: FloatArray) -> FloatArray:
+    """``g`` projected onto the null space of the Jacobian's columns of the joints not held."""
+    free = ~held
+    Jf = J[:, free]
+    d = np.zeros_like(g)
+    d[free] = g[free] - np.linalg.pinv(Jf) @ (Jf @ g[free])
+    return d
 
 
 def _branch(name: str, theta: FloatArray, start: FloatArray,
