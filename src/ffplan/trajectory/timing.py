@@ -94,7 +94,6 @@ def time_parametrize(
     if timing not in TIMINGS:
         raise ValueError(f"unknown timing {timing!r}; valid: {', '.join(TIMINGS)}")
     spline = CubicSpline(t_path, theta_path, axis=0, bc_type="clamped")
-    T0 = float(t_path[-1])
     s = sample_times(t_path, sample_dt)
     theta = spline(s)
     d1 = spline(s, 1)
@@ -104,6 +103,23 @@ def time_parametrize(
             raise ValueError("the time-optimal timing takes torque limits and no duration")
         return _time_optimal(chaser, s, theta, d1, d2, torque_limits, velocity_limits,
                              t_connect)
+    scale, tau0 = _uniform_scale(chaser, float(t_path[-1]), theta, d1, d2, duration,
+                                 torque_limits, velocity_limits)
+    return TimedTrajectory(
+        t=s * scale,
+        theta=theta,
+        dtheta=d1 / scale,
+        ddtheta=d2 / scale**2,
+        tau=tau0 / scale**2,
+        t_connect=None if t_connect is None else t_connect * scale,
+        timing=timing,
+    )
+
+
+def _uniform_scale(chaser: ChaserModel, T0: float, theta: FloatArray, d1: FloatArray,
+                   d2: FloatArray, duration: float | None, torque_limits: FloatArray | None,
+                   velocity_limits: FloatArray | None) -> tuple[float, FloatArray]:
+    """(the uniform stretch c, the torques at the spline's own timing): τ/c², θ̇/c."""
     tau0 = joint_torques(chaser, theta, d1, d2)
     scale = 1.0 if duration is None else float(duration) / T0
     if torque_limits is not None:
@@ -112,16 +128,7 @@ def time_parametrize(
         scale = max(scale, 1e-9)
     if velocity_limits is not None:  # rates scale as 1/c: stretched only where exceeded
         scale = max(scale, float(np.max(np.abs(d1) / np.asarray(velocity_limits, dtype=float))))
-    t = s * scale
-    return TimedTrajectory(
-        t=t,
-        theta=theta,
-        dtheta=d1 / scale,
-        ddtheta=d2 / scale**2,
-        tau=tau0 / scale**2,
-        t_connect=None if t_connect is None else t_connect * scale,
-        timing=timing,
-    )
+    return scale, tau0
 
 
 def _time_optimal(chaser: ChaserModel, s: FloatArray, theta: FloatArray, d1: FloatArray,
