@@ -1,6 +1,7 @@
-"""(Re)build the bundled 3D chasers: models/ur5_chaser.urdf, panda_chaser.urdf, xarm7_chaser.urdf.
+"""(Re)build the bundled 3D chasers: models/ur5_chaser.urdf, panda_chaser.urdf, xarm7_chaser.urdf,
+ur10_chaser.urdf, z1_chaser.urdf.
 
-Run from anywhere:  python models/build_chasers.py
+Run from anywhere:  python models/build_chasers.py [NAME ...]   (default: every chaser)
 
 Each chaser is a 1 m cubic satellite (uniform-box inertia) carrying a stock arm from
 example-robot-data on the centre of its +x face, the arm base's z-axis along the satellite's
@@ -33,6 +34,8 @@ CHASERS = {
     "ur5_chaser": ("ur5", "tool0", 6, (0.0, -1.57, 1.57, 0.0, 0.0, 0.0)),
     "panda_chaser": ("panda", "panda_hand_tcp", 7, (0.0, 0.0, 0.0, -1.57, 0.0, 1.57, 0.0)),
     "xarm7_chaser": ("xarm7", "link_eef", 7, (0.0, 0.0, 0.0, 1.57, 0.0, 1.57, 0.0)),
+    "ur10_chaser": ("ur10", "tool0", 6, (0.0, -1.57, 1.57, 0.0, 0.0, 0.0)),
+    "z1_chaser": ("z1", "gripperStator", 6, (0.0, 1.57, -1.57, 0.0, 0.0, 0.0)),
 }
 
 
@@ -50,8 +53,13 @@ def satellite_turn(chaser: ChaserModel, theta: tuple[float, ...]) -> np.ndarray:
     return np.linalg.norm(base_twist[3:], axis=0)
 
 
-def main() -> None:
+def main(names: list[str]) -> None:
+    unknown = set(names) - set(CHASERS)
+    if unknown:
+        raise SystemExit(f"unknown chasers {sorted(unknown)}; known: {', '.join(CHASERS)}")
     for bundled, (arm, frame, dof, theta) in CHASERS.items():
+        if names and bundled not in names:
+            continue
         arm_mass = urdf_mass(arm_urdf(arm))
         body = satellite_for(arm_mass)
         path = compose_chaser(
@@ -81,4 +89,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main(sys.argv[1:])

@@ -30,6 +30,8 @@ BUNDLED_MODELS: dict[str, BundledModel] = {
     "ur5_chaser": BundledModel("ur5_chaser.urdf", FREE_FLYER, "tool0"),
     "panda_chaser": BundledModel("panda_chaser.urdf", FREE_FLYER, "panda_hand_tcp"),
     "xarm7_chaser": BundledModel("xarm7_chaser.urdf", FREE_FLYER, "link_eef"),
+    "ur10_chaser": BundledModel("ur10_chaser.urdf", FREE_FLYER, "tool0"),
+    "z1_chaser": BundledModel("z1_chaser.urdf", FREE_FLYER, "gripperStator"),
 }
 
 
