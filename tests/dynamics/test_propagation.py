@@ -255,8 +255,8 @@ def test_batched_equals_one_by_one(request, name: str) -> None:
                          start.att[b : b + 1].copy())
         alone, _ = single_prop.propagate(one, signs[b : b + 1], dt[b : b + 1], 10,
                                          case.u_rrt, case.g_rrt)
-        np.testing.assert_allclose(state_vector(alone)[0], state_vector(batched)[b],
-                                   rtol=0.0, atol=1e-12)
+        # each row is integrated on its own: the same bits in any batch, on any thread count
+        np.testing.assert_array_equal(state_vector(alone)[0], state_vector(batched)[b])
     # forward and backward rows really went different ways
     moved = state_vector(batched) - state_vector(start)
     assert np.linalg.norm(moved[0] + moved[2]) < np.linalg.norm(moved[0]) + np.linalg.norm(moved[2])
