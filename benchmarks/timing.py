@@ -86,14 +86,15 @@ def run_task(scenario: Path, tmp: Path) -> dict[str, Any]:
 
 def print_table(rows: list[dict[str, Any]]) -> None:
     print(f"\n{'task':<24} {'uniform s':>9} {'optimal s':>9} {'ratio':>7} {'torque':>7} "
-          f"{'rate':>6} {'Δatt rad':>8} {'fwd ee m':>9} {'fwd att°':>9} {'finish s':>11} "
-          f"{'verified':>8}")
+          f"{'rate':>6} {'Δatt rad':>8} {'replay°':>8} {'fwd ee m':>9} {'fwd att°':>9} "
+          f"{'finish s':>11} {'verified':>8}")
     for r in rows:
         u, o = r["uniform"], r["time_optimal"]
         verified = "yes" if u["verified"] and o["verified"] else "NO"
         print(f"{r['task']:<24} {u['duration_s']:9.3f} {o['duration_s']:9.3f} "
               f"{r['duration_ratio']:7.4f} {o['max_torque_ratio']:7.4f} "
               f"{o['max_joint_velocity_ratio']:6.3f} {r['final_attitude_difference_rad']:8.1e} "
+              f"{max(x['verify']['replay_base_attitude_error_deg'] for x in (u, o)):8.1e} "
               f"{o['verify']['forward_end_effector_error_m']:9.2e} "
               f"{o['verify']['forward_base_attitude_error_deg']:9.2e} "
               f"{u['finish_s']:5.2f}/{o['finish_s']:5.2f} "
@@ -110,7 +111,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("scenarios", nargs="*", type=Path,
                     help="scenario files (default: the suite and the paper scenario)")
     ap.add_argument("--json", type=Path, default=ROOT / "benchmarks/results/timing.json")
+    ap.add_argument("--table", action="store_true", help="print the table of --json and stop")
     args = ap.parse_args(argv)
+    if args.table:
+        print_table(json.loads(args.json.read_text())["rows"])
+        return 0
     tasks = args.scenarios or [*sorted((ROOT / "models/scenarios/suite").glob("*.toml")),
                                ROOT / "models/scenarios/paper_planar.toml"]
     print(f"load {os.getloadavg()}", flush=True)
