@@ -84,7 +84,7 @@ def run_task(scenario: Path, tmp: Path) -> dict[str, Any]:
                        and ratio < 1.0)}
 
 
-def print_table(rows: list[dict[str, Any]]) -> None:
+def print_table(rows: list[dict[str, Any]], load: list[float]) -> None:
     print(f"\n{'task':<24} {'uniform s':>9} {'optimal s':>9} {'ratio':>7} {'torque':>7} "
           f"{'rate':>6} {'Δatt rad':>8} {'replay°':>8} {'fwd ee m':>9} {'fwd att°':>9} "
           f"{'finish s':>11} {'verified':>8}")
@@ -103,7 +103,7 @@ def print_table(rows: list[dict[str, Any]]) -> None:
     ratios = sorted(r["duration_ratio"] for r in rows)
     print(f"\n{ok} of {len(rows)} tasks: both timings verified, the time-optimal torques within "
           f"1 % of their limits and shorter; duration ratio {ratios[0]:.4f} to {ratios[-1]:.4f} "
-          f"(median {ratios[len(ratios) // 2]:.4f}); load {os.getloadavg()[0]:.2f}")
+          f"(median {ratios[len(ratios) // 2]:.4f}); load at the end {load[0]:.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--table", action="store_true", help="print the table of --json and stop")
     args = ap.parse_args(argv)
     if args.table:
-        print_table(json.loads(args.json.read_text())["rows"])
+        data = json.loads(args.json.read_text())
+        print_table(data["rows"], data["load"])
         return 0
     tasks = args.scenarios or [*sorted((ROOT / "models/scenarios/suite").glob("*.toml")),
                                ROOT / "models/scenarios/paper_planar.toml"]
@@ -127,9 +128,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{r['task']:<24} uniform {r['uniform']['duration_s']:.3f} s, time-optimal "
                   f"{r['time_optimal']['duration_s']:.3f} s ({r['duration_ratio']:.4f}), "
                   f"{'ok' if r['ok'] else 'NOT ok'}", flush=True)
-    print_table(rows)
+    load = list(os.getloadavg())
+    print_table(rows, load)
     args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"load": os.getloadavg(), "rows": rows}, indent=2))
+    args.json.write_text(json.dumps({"load": load, "rows": rows}, indent=2))
     return 0 if all(r["ok"] for r in rows) else 1
 
 
