@@ -20,8 +20,8 @@ import yourdfpy
 from ffplan.errors import ModelError
 from ffplan.robot.bundled import example_robot_data_dir
 from ffplan.robot.urdf_doc import UrdfDoc, validate
-from ffplan.robot.urdf_xml import CONTINUOUS_LIMIT as CONTINUOUS_LIMIT  # re-exported
-from ffplan.robot.urdf_xml import fix_joint, is_dummy_link, mesh_uri, parse_urdf
+from ffplan.robot.urdf_edit import CONTINUOUS_LIMIT as CONTINUOUS_LIMIT  # re-exported
+from ffplan.robot.urdf_edit import fix_joint, is_dummy_link, mesh_uri, parse_urdf
 
 Vec3 = tuple[float, float, float]
 

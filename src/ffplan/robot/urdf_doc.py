@@ -12,10 +12,13 @@ Pinocchio) and parsed as plain XML: yourdfpy's own loader falls back to a *recov
 malformed XML, which would read a broken file as some other robot. An element yourdfpy cannot
 read is refused naming the file and the element, never quoting its text.
 
-Two things yourdfpy's writer would change are kept: an ``<origin>`` is written with its source
-text (yourdfpy stores a 4×4 matrix and writes roll-pitch-yaw recomputed from it, which changes
-the last bits of the placements Pinocchio builds), and a ``<mimic>`` is written (yourdfpy drops
-it). Numbers are written as the shortest text that reads back to the same double.
+What yourdfpy's writer would change is kept: an ``<origin>`` is written with its source text
+(yourdfpy stores a 4×4 matrix and writes roll-pitch-yaw recomputed from it, which changes the
+last bits of the placements Pinocchio builds), and a joint's ``<mimic>``, ``<calibration>`` and
+``<safety_controller>`` are written (yourdfpy reads them and drops them). Numbers are written as
+the shortest text that reads back to the same double. Top-level elements other than links,
+joints and materials (``<gazebo>``, ``<transmission>``) are not part of the model and are not
+written.
 """
 
 from __future__ import annotations
@@ -112,7 +115,7 @@ class UrdfDoc:
         return [link.name for link in self.robot.links if link.name not in children]
 
     def to_xml(self, comment: str | None = None) -> str:
-        """The URDF text, written by yourdfpy (origins as read, ``<mimic>`` kept).
+        """The URDF text, written by yourdfpy (origins as read, ``<mimic>`` and the like kept).
 
         Args:
             comment: a comment to open the ``<robot>`` element with.
@@ -146,8 +149,11 @@ class _Writer(yourdfpy.URDF):  # yourdfpy is untyped (Any)
 
     def _write_joint(self, xml_parent: Any, joint: yourdfpy.Joint) -> None:
         super()._write_joint(xml_parent, joint)
-        if joint.mimic is not None:
-            self._write_mimic(xml_parent[-1], joint.mimic)
+        for part, write in ((joint.calibration, self._write_calibration),
+                            (joint.mimic, self._write_mimic),
+                            (joint.safety_controller, self._write_safety_controller)):
+            if part is not None:
+                write(xml_parent[-1], part)
 
 
 def _number(value: float) -> str:
@@ -157,15 +163,14 @@ def _number(value: float) -> str:
 
 
 def _tidy(element: ET.Element) -> None:
-    """Numbers in their shortest form; no ``<axis>`` under a fixed joint (yourdfpy adds one)."""
+    """Numbers in their shortest form (yourdfpy writes ``str(float)``: ``100.0``)."""
     if element.tag != "origin":  # an origin is written as it was read
         for key in NUMBERS.get(element.tag, {}):
             text = element.get(key)
-            if text is not None:
+            if text == "None":  # yourdfpy writes an absent calibration value so
+                del element.attrib[key]
+            elif text is not None:
                 element.set(key, " ".join(_number(float(v)) for v in text.split()))
-    if element.tag == "joint" and element.get("type") == "fixed":
-        for axis in element.findall("axis"):
-            element.remove(axis)
 
 
 def read_urdf(path: Path) -> UrdfDoc:
