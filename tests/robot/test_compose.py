@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from ffplan.cli import main
 from ffplan.errors import ModelError
 from ffplan.robot import example_robot_data_dir, load_chaser, models_dir
 from ffplan.robot.compose import SatelliteBody, arm_urdf, compose_chaser, urdf_mass
@@ -161,6 +162,11 @@ JOINT = '<joint name="{}" type="{}"><parent link="{}"/><child link="{}"/></joint
          "j' of .* is floating"),
         (LINK.format("a") + '<joint name="j" type="fixed"><parent link="a"/></joint>',
          "has no <child link"),
+        (LINK.format("a") + '<link name="b"><collision><geometry><capsule radius="1" '
+         'length="1"/></geometry></collision></link>' + JOINT.format("j", "fixed", "a", "b"),
+         "link 'b': a <geometry> holds <capsule>; yourdfpy reads"),
+        (LINK.format("a") + JOINT.format("j", "fixed", "a", "ghost"),
+         "joint 'j': its child link 'ghost' is not a link of the URDF"),
     ],
 )
 def test_arm_structure_errors(body: str, match: str, tmp_path: Path) -> None:
@@ -209,7 +215,8 @@ def _model_numbers(path: Path) -> dict[str, object]:
     }
 
 
-@pytest.mark.parametrize("name", ["ur5_chaser", "panda_chaser", "xarm7_chaser"])
+@pytest.mark.parametrize("name", ["ur5_chaser", "panda_chaser", "xarm7_chaser", "ur10_chaser",
+                                  "z1_chaser"])
 def test_composing_again_gives_the_bundled_model_bit_for_bit(name: str, tmp_path: Path) -> None:
     """yourdfpy writes the composed file; Pinocchio builds the very numbers of the committed one.
 
@@ -230,3 +237,17 @@ def test_composing_again_gives_the_bundled_model_bit_for_bit(name: str, tmp_path
             assert np.array_equal(new[key], value), key
         else:
             assert new[key] == value, key
+
+
+def test_compose_cli_names_the_element_yourdfpy_cannot_read(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``ffplan compose`` of an arm yourdfpy rejects: exit 2, one line naming file and element."""
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text('<robot name="arm">' + LINK.format("a") + LINK.format("b")
+                    + JOINT.format("j", "revolute", "a", "b").replace(
+                        "</joint>", '<axis xyz="0 0 one"/></joint>') + "</robot>")
+    capsys.readouterr()
+    assert main(["compose", "--arm", str(urdf), "-o", str(tmp_path / "x.urdf")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "arm.urdf: joint 'j': <axis xyz> is not numbers" in err[0], err
+    assert not (tmp_path / "x.urdf").exists()
