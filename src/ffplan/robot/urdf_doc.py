@@ -59,7 +59,8 @@ NUMBERS: dict[str, dict[str, int]] = {
 #: a missing ``ixx`` becomes 1 kg·m², where urdfdom drops the whole ``<inertial>``)
 REQUIRED = {"link": ("name",), "joint": ("name",), "parent": ("link",), "child": ("link",),
             "box": ("size",), "cylinder": ("radius", "length"), "sphere": ("radius",),
-            "mesh": ("filename",), "inertia": tuple(NUMBERS["inertia"]), "mass": ("value",)}
+            "mesh": ("filename",), "inertia": tuple(NUMBERS["inertia"]), "mass": ("value",),
+            "mimic": ("joint",), "texture": ("filename",)}
 
 
 @dataclass
