@@ -14,7 +14,7 @@ the DLS of :mod:`ffplan.robot.ik` from, in order:
 4. a few uniform random seeds within the joint limits (``BranchSearchOptions.random_seeds``).
 
 Where the goal leaves the arm redundant (7 joints, or a position-only goal), each solution is
-then slid along its self-motion to the point nearest the start (:func:`_nearest_on_self_motion`):
+then slid along its self-motion to the point nearest the start (:mod:`.self_motion`):
 "nearest" is then a property of the branch, not of the seed that found it (only the
 ``self_motion_branches`` nearest solutions are kept there: the others are further points of a
 continuous family, not branches). Solutions are
@@ -37,18 +37,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.robot.chaser import ChaserModel
-
-#: DLS iterations of one projection back onto the goal during the self-motion descent
-_PROJECTION_ITERATIONS = 30
-#: largest joint step (rad, ∞-norm) of one self-motion descent step
-_SELF_MOTION_STEP = 0.3
-#: how far inside the joint limits (rad) the self-motion slide stops: a goal at a limit leaves
-#: the optimiser no room
-SLIDE_LIMIT_MARGIN = 0.06
-#: how far (rad) the DLS projection of a slide step may cross the band's edge
-_BAND_TOL = 1e-3
-#: a self-motion step that shortens the travel by less than this (rad) ends the descent
-_SETTLED_RAD = 1e-5
+from ffplan.robot.self_motion import Solve, TaskJacobian, self_motion_minima
 
 
 @dataclass(frozen=True)
@@ -210,12 +199,6 @@ def nearest_turn(theta: FloatArray, ref: FloatArray, lo: FloatArray, hi: FloatAr
     return out
 
 
-#: ``solve(seed, iterations) -> (joints, residual)``: the DLS of :mod:`ffplan.robot.ik`
-Solve = Callable[[FloatArray, int], tuple[FloatArray, float]]
-#: ``task_jacobian(joints) -> J`` (rows of the goal, n columns)
-TaskJacobian = Callable[[FloatArray], FloatArray]
-
-
 def search_branches(chaser: ChaserModel, start: FloatArray, solve: Solve,
                     task_jacobian: TaskJacobian, *,
                     is_free: Callable[[FloatArray], bool] | None = None,
@@ -261,7 +244,10 @@ def search_branches(chaser: ChaserModel, start: FloatArray, solve: Solve,
         run(f"random {k + 1}", seed)
     distinct = _distinct(found, start, opts.min_separation_rad)
     if task_jacobian(start).shape[0] < chaser.n_joints:
-        distinct = _self_motion_minima(distinct, start, solve, task_jacobian, lo, hi, opts)
+        distinct = self_motion_minima(distinct, start, solve, task_jacobian, lo, hi,
+                                      branches=opts.self_motion_branches,
+                                      iterations=opts.self_motion_iterations,
+                                      separation=opts.min_separation_rad, tol=opts.tol)
     branches = [_branch(name, theta, start, is_free, keeps_clearance, clearance)
                 for name, theta in _distinct(distinct, start, opts.min_separation_rad)]
     branches.sort(key=_choice_key)
@@ -281,77 +267,6 @@ def _distinct(found: list[tuple[str, FloatArray]], start: FloatArray, separation
         if all(np.max(np.abs(found[i][1] - t)) > separation for _, t in out):
             out.append(found[i])
     return out
-
-
-def _self_motion_minima(found: list[tuple[str, FloatArray]], start: FloatArray, solve: Solve,
-                        task_jacobian: TaskJacobian, lo: FloatArray, hi: FloatArray,
-                        opts: BranchSearchOptions) -> list[tuple[str, FloatArray]]:
-    """The nearest points of up to ``self_motion_branches`` distinct self-motion families.
-
-    Solutions are slid in order of travel; at most twice ``self_motion_branches`` slides, as
-    several solutions of one family end at the same point.
-    """
-    out: list[tuple[str, FloatArray]] = []
-    for name, theta in found[: 2 * opts.self_motion_branches]:
-        near = _nearest_on_self_motion(theta, start, solve, task_jacobian, lo, hi, opts)
-        if all(np.max(np.abs(near - t)) > opts.min_separation_rad for _, t in out):
-            out.append((name, near))
-            if len(out) == opts.self_motion_branches:
-                break
-    return out
-
-
-def _nearest_on_self_motion(theta: FloatArray, start: FloatArray, solve: Solve,
-                            task_jacobian: TaskJacobian, lo: FloatArray, hi: FloatArray,
-                            opts: BranchSearchOptions) -> FloatArray:
-    """Slide a redundant solution along its self-motion towards the start joints.
-
-    The slide stays ``SLIDE_LIMIT_MARGIN`` inside the joint limits (where the solution starts
-    inside that band, no closer to the limit than it starts).
-    Each step moves by the travel gradient projected onto the Jacobian's null space (at most
-    ``_SELF_MOTION_STEP`` per joint) and projects back onto the goal by DLS; a step that does
-    not shorten the travel, or leaves the goal or the limits, is halved; the descent ends
-    after four halvings, a step that shortens the travel by less than ``_SETTLED_RAD``, or
-    ``self_motion_iterations`` steps.
-    """
-    travel = float(np.linalg.norm(theta - start))
-    # the slide stays SLIDE_LIMIT_MARGIN inside the limits (or no closer than it started)
-    lo = np.minimum(lo + SLIDE_LIMIT_MARGIN, theta)
-    hi = np.maximum(hi - SLIDE_LIMIT_MARGIN, theta)
-    scale = 1.0
-    for _ in range(opts.self_motion_iterations):
-        J = task_jacobian(theta)
-        g = start - theta
-        held = np.zeros(theta.size, dtype=bool)
-        for _ in range(2):  # joints at the band's edge that the step pushes out stay put
-            d = _null_space_step(J, g, held)
-            held |= ((theta <= lo + _BAND_TOL) & (d < 0)) | ((theta >= hi - _BAND_TOL) & (d > 0))
-        big = float(np.max(np.abs(d)))
-        if big < 1e-9:
-            break
-        step = d * min(scale, _SELF_MOTION_STEP / big)
-        cand, res = solve(np.clip(theta + step, lo, hi), _PROJECTION_ITERATIONS)
-        cand_travel = float(np.linalg.norm(cand - start))
-        if (res < opts.tol and np.all(cand >= lo - _BAND_TOL) and np.all(cand <= hi + _BAND_TOL)
-                and cand_travel < travel - 1e-9):
-            settled = travel - cand_travel < _SETTLED_RAD
-            theta, travel = cand, cand_travel
-            if settled:
-                break
-            continue
-        scale *= 0.5
-        if scale < 1.0 / 16.0:
-            break
-    return theta
-
-
-def _null_space_step(J: FloatArray, g: FloatArray, held: FloatArray) -> FloatArray:
-    """``g`` projected onto the null space of the Jacobian's columns of the joints not held."""
-    free = ~held
-    Jf = J[:, free]
-    d = np.zeros_like(g)
-    d[free] = g[free] - np.linalg.pinv(Jf) @ (Jf @ g[free])
-    return d
 
 
 def _branch(name: str, theta: FloatArray, start: FloatArray,
