@@ -21,6 +21,7 @@ from ffplan.cli_support import (
     internal_error,
     positive,
     sigterm_as_interrupt,
+    thread_count,
 )
 from ffplan.errors import FfplanError, OptionError
 
@@ -58,6 +59,9 @@ def _planning_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     p.add_argument("--n-vertices", type=int, default=None)
     p.add_argument("--planner", choices=planner_names(), default=None)
     p.add_argument("--overwrite", action="store_true", help="replace an existing OUTDIR")
+    p.add_argument("--threads", type=thread_count, default=None, metavar="N",
+                   help="threads of the batched dynamics, collision and nearest-neighbour "
+                        "calls (default 1; the plan is the same for every N)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     v = sub.add_parser("verify", help="re-simulate a run directory and print its errors")
     v.add_argument("outdir", type=Path)
@@ -137,7 +141,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         return fail(f"-o {short(str(outdir))}: {err.strerror or err}")
     try:
         with in_scenario(scenario.path, scenario.model):
-            outcome = _plan_with_progress(scenario, est.text(), args.quiet)
+            outcome = _plan_with_progress(scenario, est.text(), args.quiet, args.threads)
         write_run(outcome, outdir, location=location)
     except BaseException:
         location.abandon()
@@ -159,7 +163,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK if s.success else EXIT_MISSED
 
 
-def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanOutcome:
+def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool,
+                        n_threads: int | None) -> PlanOutcome:
     from ffplan.run.plan import plan
 
     bar = None
@@ -176,7 +181,7 @@ def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool) -> PlanO
             bar.refresh()
 
     try:
-        return plan(scenario, progress=progress)
+        return plan(scenario, progress=progress, n_threads=n_threads)
     finally:
         if bar is not None:
             bar.close()

@@ -52,6 +52,17 @@ def positive(text: str) -> float:
     return value
 
 
+def thread_count(text: str) -> int:
+    """An argparse type: a plan's thread count, an integer from 1 to ``MAX_THREADS``."""
+    from ffplan._threads import MAX_THREADS, plan_threads
+
+    try:
+        return plan_threads(int(text))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer from 1 to {MAX_THREADS}, "
+                                         f"got {text!r}") from None
+
+
 @contextmanager
 def in_scenario(path: Path | None, model: str) -> Iterator[None]:
     """Errors of the model and the goal name the scenario file and the key they come from."""

@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ffplan._threads import DEFAULT_THREADS, available_cores
 from ffplan.campaign.spec import CampaignSpec, RunSpec, load_campaign
 from ffplan.campaign.store import CampaignStore
 from ffplan.campaign.worker import RunPayload, RunTask, execute_run, init_local_worker
-from ffplan.dynamics.propagation import default_threads
 from ffplan.errors import ScenarioError
 
 PayloadFn = Callable[[RunPayload], None]
@@ -156,16 +156,17 @@ def _run_locked(spec: CampaignSpec, store: CampaignStore, workers: int | None,
     return result
 
 
-def _local_workers(workers: int | None, n_runs: int) -> tuple[int, int]:
-    cores = default_threads()
-    n = workers if workers is not None else cores
-    n = max(1, min(n, n_runs))
-    return n, max(1, cores // n)
+def _local_workers(workers: int | None, n_runs: int) -> int:
+    """Worker processes: ``workers``, else one per core this process may use; ≤ the runs."""
+    n = workers if workers is not None else available_cores()
+    return max(1, min(n, n_runs))
 
 
 def _run_local(pending: list[RunSpec], workers: int | None, handle: PayloadFn) -> None:
-    n, threads = _local_workers(workers, len(pending))
-    tasks = [RunTask(r, threads) for r in pending]
+    # parallel across processes, one thread each (ffplan._threads): a run's result does not
+    # depend on how many workers run beside it
+    n = _local_workers(workers, len(pending))
+    tasks = [RunTask(r, DEFAULT_THREADS) for r in pending]
     # spawn: a clean interpreter per worker (no forked Pinocchio thread pools)
     ctx = multiprocessing.get_context("spawn")
     pool = ctx.Pool(processes=n, initializer=init_local_worker, initargs=(os.getpid(),))
@@ -206,7 +207,7 @@ def _run_dask(pending: list[RunSpec], client: Any, handle: PayloadFn) -> None:
     run_ids = {}
     try:
         for r in pending:
-            fut = client.submit(execute_run, RunTask(r, 1), pure=False,
+            fut = client.submit(execute_run, RunTask(r, DEFAULT_THREADS), pure=False,
                                 key=f"ffplan-{r.run_id}-{r.fingerprint}-{time.time_ns()}")
             futures.append(fut)
             run_ids[fut.key] = r.run_id

@@ -25,6 +25,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ffplan._threads import DEFAULT_THREADS
 from ffplan.campaign.spec import RunSpec
 from ffplan.run.owned import make_owned_dir, remove_stale
 from ffplan.run.summary import RunSummary
@@ -40,11 +41,12 @@ class RunTask:
 
     Attributes:
         spec: the run.
-        n_threads: threads for batched Pinocchio calls inside the run.
+        n_threads: threads of the run's batched calls (one: the campaign parallelises across
+            worker processes, :mod:`ffplan._threads`; the run's result does not depend on it).
     """
 
     spec: RunSpec
-    n_threads: int = 1
+    n_threads: int = DEFAULT_THREADS
 
 
 @dataclass

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import coal
@@ -63,6 +64,24 @@ def _use_convex_hull(go: pin.GeometryObject) -> None:
         go.geometry = geom.convex
 
 
+def _cold_started(pool: pin.GeometryPool) -> pin.GeometryPool:
+    """The pool with every GJK call starting from coal's default guess.
+
+    Pinocchio's geometry data warm-start GJK from the previous query's separating direction
+    (``enable_cached_gjk_guess``), and near a pair's margin the start changes the verdict (a
+    distance of 0.0049995 m against 0.005 m was a collision from one start and not from
+    another). In a pool, which configurations a thread's data saw before depends on how the
+    batch was split over the threads, so the trees depended on the thread count.
+    """
+    with warnings.catch_warnings():  # coal deprecates the flag, but Pinocchio sets it
+        warnings.simplefilter("ignore", DeprecationWarning)
+        for gd in pool.getGeometryDatas():
+            for req in gd.collisionRequests:
+                req.enable_cached_gjk_guess = False
+                req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+    return pool
+
+
 def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
     return ja == jb or model.parents[ja] == jb or model.parents[jb] == ja
 
@@ -74,7 +93,8 @@ class CollisionScene:
         chaser: the system (its collision geometry comes from the URDF).
         obstacles: fixed obstacles in CS_ine.
         options: method and which pairs to check.
-        n_threads: threads for ``pin.computeCollisionsInParallel``.
+        n_threads: threads for ``pin.computeCollisionsInParallel`` (each configuration is
+            checked whole by one thread: the answers do not depend on the count).
     """
 
     def __init__(
@@ -93,7 +113,7 @@ class CollisionScene:
         model = chaser.model
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm
-        self.pool = pin.GeometryPool(model, gm, max(1, n_threads))
+        self.pool = _cold_started(pin.GeometryPool(model, gm, max(1, n_threads)))
         #: (P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs
         self.pair_obstacle = self._pair_obstacle()
         self.pair_margins = self._pair_margins()
@@ -164,7 +184,7 @@ class CollisionScene:
     def _margin_pool(self) -> pin.GeometryPool:
         """A pool whose pairs count distances below their hard clearance as collisions."""
         gm = self.geometry_model
-        pool = pin.GeometryPool(self.chaser.model, gm, max(1, self.n_threads))
+        pool = _cold_started(pin.GeometryPool(self.chaser.model, gm, max(1, self.n_threads)))
         for gd in pool.getGeometryDatas():
             for req, margin in zip(gd.collisionRequests, self.pair_margins, strict=True):
                 req.security_margin = float(margin)

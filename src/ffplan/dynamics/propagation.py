@@ -15,11 +15,11 @@ integration (taken literally it would amplify the joint rates).
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
+from ffplan._threads import DEFAULT_THREADS
 from ffplan._types import FloatArray
 from ffplan.dynamics import _rk4_rows as _rows
 from ffplan.dynamics.rigid_body import rigid_bodies
@@ -27,11 +27,8 @@ from ffplan.robot.chaser import ChaserModel
 
 
 def default_threads() -> int:
-    """Worker threads for batched Pinocchio calls: the cores this process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return max(1, os.cpu_count() or 1)
+    """Threads of the batched calls when none is asked for: one (:mod:`ffplan._threads`)."""
+    return DEFAULT_THREADS
 
 
 @dataclass
@@ -64,7 +61,7 @@ class BatchPropagator:
 
     Args:
         chaser: the system.
-        n_threads: threads over which the rows are split (default: all available cores).
+        n_threads: threads over which the rows are split (default: one).
     """
 
     def __init__(self, chaser: ChaserModel, n_threads: int | None = None) -> None:

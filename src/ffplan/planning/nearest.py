@@ -38,6 +38,7 @@ from collections.abc import Callable, Sequence
 import numba
 import numpy as np
 
+from ffplan._threads import plan_threads
 from ffplan._types import FloatArray, IntArray
 from ffplan.planning import _nn_kernel as _kernel
 from ffplan.planning.kdtree import KDTree, build_kdtree, concat_ranges
@@ -45,6 +46,8 @@ from ffplan.planning.kdtree import KDTree, build_kdtree, concat_ranges
 Metric = Callable[[FloatArray, FloatArray], FloatArray]
 _NO_INDEX = np.iinfo(np.int64).max
 _MAX_THREADS = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+#: queries per parallel chunk of a compiled search: a fixed size, not a share of the threads
+_CHUNK = 16
 
 
 class NearestNeighbors:
@@ -64,8 +67,10 @@ class NearestNeighbors:
         buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
         rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
             round: ranks below rounds[0], then below rounds[1], ..., then the rest.
-        n_threads: threads of a compiled query (default: numba's, i.e. all cores). Numba's
-            thread count is set to it once, here, for the calling thread (the one that queries).
+        n_threads: threads of a compiled query (default: one, :mod:`ffplan._threads`; at most
+            numba's). Numba's thread count is set to it once, here, for the calling thread (the
+            one that queries). The answers do not depend on it: each query is answered whole by
+            one thread, and a batch is cut into chunks of ``_CHUNK`` queries whatever the count.
     """
 
     def __init__(
@@ -92,7 +97,7 @@ class NearestNeighbors:
         self.leaf_size = leaf_size
         self.buffer_size = buffer_size
         self._rounds = [*rounds, np.iinfo(np.int64).max]
-        self.n_threads = min(n_threads or _MAX_THREADS, _MAX_THREADS)
+        self.n_threads = min(plan_threads(n_threads), _MAX_THREADS)
         if self.kinds is not None:
             numba.set_num_threads(self.n_threads)
         self.states = np.empty((1024, dim))
@@ -235,7 +240,7 @@ class NearestNeighbors:
         slack = 1e-12 * (1.0 + self._emb_scale)
         return _kernel.nearest(q_emb, np.ascontiguousarray(hint), self.emb, self._sorted,
                                self.size, *forest, self._gstart, self.kinds, self._scales,
-                               slack, 4 * self.n_threads)
+                               slack, -(-len(queries) // _CHUNK))
 
     def _bound(self, q_emb: FloatArray, nodes: IntArray) -> FloatArray:
         """Σ_g dist(e_g(q), box_g) for (query embedding, node) pairs."""

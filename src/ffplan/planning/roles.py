@@ -38,8 +38,8 @@ class EmbeddingSpec:
             "circle" or "rotation": see :mod:`ffplan.planning._nn_kernel`); when given, queries
             run compiled on the embeddings and the metric must equal Σ_g term_g. ``None``:
             queries call :meth:`StateSpace.distance`. The search checks them.
-        n_threads: threads of a compiled nearest-neighbour query (``None``: numba's, i.e. all
-            cores).
+        n_threads: threads of a compiled nearest-neighbour query (``None``: one); the answers
+            do not depend on it.
     """
 
     groups: tuple[int, ...] | None = None

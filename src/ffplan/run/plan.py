@@ -50,6 +50,12 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
 
     The checks before planning (:func:`~ffplan.scenario.preflight.preflight`: memory, u_rrt,
     control_subset) come first, as they do for ``ffplan plan``.
+
+    Args:
+        scenario: what to plan.
+        progress: called after each round of tree growth (done, total, d_AB).
+        n_threads: threads of the batched calls (None: one, :mod:`ffplan._threads`); the
+            outcome is the same, bit for bit, for every count.
     """
     t_total = time.perf_counter()
     preflight(scenario)

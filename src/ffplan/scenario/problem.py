@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ffplan._threads import plan_threads
 from ffplan._types import FloatArray
 from ffplan.collision import CollisionScene
-from ffplan.dynamics.propagation import default_threads
 from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.errors import InfeasibleStartError, ScenarioError
@@ -61,6 +61,11 @@ def scenario_where(scenario: Scenario) -> str:
 def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     """Load the robot, place the system CoM, solve the goal joints, check start and goal.
 
+    Args:
+        scenario: the scenario.
+        n_threads: threads of the batched dynamics, collision and nearest-neighbour calls
+            (None: one, :mod:`ffplan._threads`); the results do not depend on it.
+
     Raises:
         ModelError, ScenarioError, InfeasibleStartError, UnreachableGoalError.
     """
@@ -71,7 +76,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
         raise ScenarioError(f"{where}: [start] joints: expected {chaser.n_joints} values (joints "
                             f"{', '.join(chaser.joint_names)}), got {scenario.start_joints.size}")
     joint_limits(scenario, chaser)  # a time-optimal timing needs every joint's torque limit
-    nt = n_threads or default_threads()
+    nt = plan_threads(n_threads)
     scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
                            n_threads=nt)
     start_att = kind.coords(kind.from_interface(scenario.start_attitude))
