@@ -148,3 +148,17 @@ def test_branch_flips_of_a_6r_and_a_7r_arm() -> None:
         assert flips["wrist"] == {n - 3: "pi", n - 2: "neg", n - 1: "pi"}
         assert flips["shoulder+elbow+wrist"].keys() == {0, 1, elbow, n - 3, n - 2, n - 1}
     assert len(branch_flips(2)) == 2  # a planar two-link arm: the elbow's sign
+
+
+def test_summary_names_the_branch_a_plan_ends_at(ur5) -> None:  # type: ignore[no-untyped-def]
+    r_cm = com_in_base(ur5, UR5_START)
+    target, rot, _ = end_effector_pose(ur5, UR5_START + 0.3, R_GOAL, r_cm)
+    found = _search(ur5, target, rot, r_cm, UR5_START, None)
+    assert len(found.branches) >= 2
+    second = found.branches[1]
+    out = found.to_json(second.joints + 0.01)
+    assert out["chosen"] == 0 and out["planned_to"] == 1 and out["dls_runs"] == found.dls_runs
+    assert out["branches"][1]["travel_rad"] == second.travel_rad
+    assert [b["travel_rad"] for b in out["branches"]] == sorted(
+        b["travel_rad"] for b in out["branches"])  # no collision checker: by travel
+    assert found.to_json(second.joints + 1.0)["planned_to"] is None
