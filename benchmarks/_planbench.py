@@ -23,10 +23,12 @@ HEADER = (f"{'scenario':<16} {'N/tree':>7} {'wall (s)':>8} {'vert/s/tree':>11} {
           f"{'d_AB':>8}")
 
 
-def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> dict[str, Any]:
-    """Plan the trees only (no trajectory) and return the timing split."""
+def grow(scenario: Path, n_vertices: int, seed: int = 1, n_threads: int | None = None,
+         **overrides: Any) -> dict[str, Any]:
+    """Plan the trees only (no trajectory) and return the timing split (``n_threads``: the
+    batched calls' threads, None: ffplan's default, one)."""
     sc = load_scenario(scenario).with_overrides(n_vertices=n_vertices, seed=seed, **overrides)
-    problem = load_problem(sc)
+    problem = load_problem(sc, n_threads)
     p = sc.planner
     t0 = time.perf_counter()
     r = BiRRTPlanner(p.tree).solve(PlanningProblem(problem.x_start, problem.system,
@@ -40,10 +42,20 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, **overrides: Any) -> di
         "nearest_s": t.nearest, "collision_s": t.collision,
         "other_s": wall - t.dynamics - t.nearest - t.collision,
         "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": r.d_ab,
+        "n_ab": r.n_ab, "trees_sha256": trees_sha256(r.trees),
         "n_controls": problem.system.n_controls, "batch_size": p.tree.batch_size,
         "aba_evaluations": problem.system.propagator.evaluations,
         "threads": problem.system.propagator.n_threads,
     }
+
+
+def trees_sha256(trees: list[Any]) -> str:
+    """sha256 of the trees' vertices and parent links: the same trees, the same hash."""
+    h = hashlib.sha256()
+    for tree in trees:
+        h.update(tree.nn.states[: tree.size].tobytes())
+        h.update(tree.parents[: tree.size].tobytes())
+    return h.hexdigest()
 
 
 def grow_median(scenario: Path, n_vertices: int, seed: int, repeat: int, **overrides: Any
