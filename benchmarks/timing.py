@@ -121,6 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                                ROOT / "models/scenarios/paper_planar.toml"]
     print(f"load {os.getloadavg()}", flush=True)
     rows = []
+    args.json.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         for f in tasks:
             rows.append(run_task(f, Path(tmp)))
@@ -128,10 +129,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{r['task']:<24} uniform {r['uniform']['duration_s']:.3f} s, time-optimal "
                   f"{r['time_optimal']['duration_s']:.3f} s ({r['duration_ratio']:.4f}), "
                   f"{'ok' if r['ok'] else 'NOT ok'}", flush=True)
-    load = list(os.getloadavg())
+            load = list(os.getloadavg())  # written after every task: a long run keeps its rows
+            args.json.write_text(json.dumps({"load": load, "rows": rows}, indent=2))
     print_table(rows, load)
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"load": load, "rows": rows}, indent=2))
     return 0 if all(r["ok"] for r in rows) else 1
 
 
