@@ -119,3 +119,63 @@ def test_a_quarter_turn_the_other_way_is_planned_through_loops(tmp_path):
     assert s.success, s.reason
     assert s.straight_path_gap_deg > 50.0
     assert s.final_base_attitude_error_deg < 1e-6
+
+
+def test_a_large_turn_gets_as_many_loops_as_it_needs_each_station_free_on_its_sweep():
+    """planar_turn_180 (gap 194°): one loop turns a few to 20°, so the seed has more than the
+    8 circles the loops were once capped at; the station holds its whole turn, and the seed,
+    followed with its own attitudes, is collision-free and ends near the goal attitude."""
+    check, p = _checker("suite/planar_turn_180")
+    need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
+                                    p.goal_att)
+    assert np.rad2deg(float(need[0])) > 180.0
+    seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+                           np.random.default_rng([1, 0, 0, 1]))
+    assert seed is not None
+    assert seed.loops > 8
+    free, end = check.path(densify(seed.waypoints, 0.02), p.start_att)
+    assert free
+    np.testing.assert_allclose(seed.waypoints[[0, -1]], [p.start_joints, p.goal_joints])
+    assert abs(np.rad2deg(float(end[0] - p.goal_att[0]))) < 10.0
+    # the station: where the path sits while the base turns; its sweep is free
+    at = np.flatnonzero(np.all(np.isclose(seed.waypoints, seed.station), axis=1))
+    assert at.size >= 2
+    att = attitude_along(check.kin, densify(seed.waypoints[: at[-1] + 1], 0.02), p.start_att)
+    a1 = attitude_along(check.kin, densify(seed.waypoints[: at[0] + 1], 0.02), p.start_att)[-1]
+    assert loops._sweep_free(check, seed.station, np.atleast_1d(a1), np.atleast_1d(att[-1]),
+                             np.deg2rad(3.0))
+
+
+def test_a_station_whose_arm_is_hit_somewhere_on_its_turn_is_refused():
+    """The sweep check: the start pose of planar_turn_90 turned a full circle hits the box."""
+    check, p = _checker("suite/planar_turn_90")
+    z = p.start_joints
+    a0 = np.atleast_1d(p.start_att)
+    assert loops._sweep_free(check, z, a0, a0 + np.deg2rad(1.0), np.deg2rad(3.0))
+    assert not loops._sweep_free(check, z, a0, a0 + 2.0 * np.pi, np.deg2rad(3.0))
+
+
+def test_a_later_cyclic_seed_avoids_the_stations_of_the_earlier_ones():
+    check, p = _checker("suite/planar_turn_90")
+    need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
+                                    p.goal_att)
+    first = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+                            np.random.default_rng(0))
+    assert first is not None
+    second = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att,
+                             need, np.random.default_rng(0), avoid=[first.station])
+    assert second is not None
+    assert np.linalg.norm(second.station - first.station) >= 0.3
+
+
+def test_ellipses_pass_through_the_station_on_the_side_their_placement_names():
+    z = np.array([0.1, -0.2, 0.3])
+    for placement, (axis, sign) in enumerate([(0, -1), (0, 1), (1, -1), (1, 1)]):
+        e = loops._ellipses(z, loops.LoopShape(0.4, 0.7, placement), [(0, 1)], 64)[0]
+        np.testing.assert_allclose(e[[0, -1]], [z, z], atol=1e-12)
+        np.testing.assert_allclose(e[:, 2], z[2])  # other joints stay
+        centre = 0.5 * (e.max(axis=0) + e.min(axis=0))
+        r = (0.4, 0.7)[axis]
+        assert centre[axis] == pytest.approx(z[axis] + sign * r, abs=1e-3)
+        assert np.ptp(e[:, 0]) == pytest.approx(0.8, abs=1e-3)
+        assert np.ptp(e[:, 1]) == pytest.approx(1.4, abs=1e-3)

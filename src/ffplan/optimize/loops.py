@@ -58,17 +58,19 @@ class LoopOptions:
         max_circles: most circles in one seed (a counted budget, not a guess of what a turn
             needs: a 360° turn of the paper's chaser folded clear of its obstacles takes
             tens of them).
-        max_candidates: stations fully checked per round (edge, sweep, loops, whole path).
+        max_candidates: stations fully checked per round (edge, sweep, loops, whole path),
+            among those that hold a coarse sweep of their turn.
         tree_vertices: vertices each exploration tree grows to, round by round (the next round
             when no station of the last one passed).
         nearest: vertices of the other tree tried for the edge that joins a station to it.
         min_rotation_rad: circles that turn the base less than this are not used.
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
         sweep_step_rad: attitude step of the sweep check at a station (rad).
-        loop_checks: loop sets (the shortest first) checked for collision at one station.
+        loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
+            for collision along their own attitudes at one station.
     """
 
-    n_stations: int = 96
+    n_stations: int = 400
     radii: tuple[float, ...] = (0.2, 0.3, 0.45, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0)
     points_per_loop: int = 48
     max_circles: int = 64
@@ -78,7 +80,7 @@ class LoopOptions:
     min_rotation_rad: float = 2e-3
     fit_tolerance: float = 0.25
     sweep_step_rad: float = float(np.deg2rad(3.0))
-    loop_checks: int = 24
+    loop_checks: int = 8
 
 
 @dataclass(frozen=True)
@@ -132,11 +134,34 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
         for tree in trees:
             _explore(check, tree, rng, count, ro)
         cands = _candidates(trees, rng, o, avoid or [])
-        for cand in cands[: o.max_candidates]:
+        held: dict[tuple[int, int], bool] = {}  # station → whether it holds the rough sweep
+        tried = 0
+        for cand in cands:
+            key = (cand.side, cand.iv)
+            if key not in held:
+                held[key] = _holds_turn(check, trees, cand, o)
+            if not held[key]:
+                continue
             seed = _via_station(check, trees, att_start, cand, pairs, o)
             if seed is not None:
                 return seed
+            tried += 1
+            if tried >= o.max_candidates:
+                break
     return None
+
+
+def _holds_turn(check: EdgeChecker, trees: tuple[JointTree, JointTree], cand: _Candidate,
+                o: LoopOptions) -> bool:
+    """Whether the station is free on the rough sweep from its own attitude to the other's.
+
+    The attitude the joining edge gives the station differs from the other vertex's by that
+    short edge's turn only: a station that fails even this coarse sweep is skipped before
+    its edge is checked.
+    """
+    own, other = trees[cand.side], trees[1 - cand.side]
+    return _sweep_free(check, own.theta[cand.iv], own.att[cand.iv], other.att[cand.iw],
+                       2.0 * o.sweep_step_rad)
 
 
 def _path_lengths(tree: JointTree) -> FloatArray:
@@ -186,19 +211,22 @@ def _explore(check: EdgeChecker, tree: JointTree, rng: np.random.Generator, coun
 
 def _sweep_free(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArray,
                 step: float) -> bool:
-    """Whether the arm held at z is free at every attitude between a1 and a2 (a grid).
+    """Whether the arm held at z (or at each of several z, (k, n)) is free at every attitude
+    between a1 and a2 (a grid of steps ≤ ``step``).
 
     Loops at a station turn the base from a1 to a2 while the arm stays near z: a station
-    whose own configuration collides somewhere on that sweep cannot hold them.
+    (or a loop's corner) that collides somewhere on that sweep cannot hold them.
     """
     kind = check.kind
     e1, e2 = kind.element(a1), kind.element(a2)
     angle = float(np.linalg.norm(kind.between(e1, e2)))
     m = max(2, int(np.ceil(angle / step)) + 1)
     att = np.stack([kind.interpolate(e1, e2, t) for t in np.linspace(0.0, 1.0, m)])
-    th = np.tile(z, (m, 1))
+    pts = np.atleast_2d(z)
+    th = np.repeat(pts, m, axis=0)
+    att = np.tile(att, (pts.shape[0],) + (1,) * (att.ndim - 1))
     q = place_along(check.chaser, check.kin, th, att, check.r_cm).q
-    check.checks += m
+    check.checks += th.shape[0]
     return not bool(np.any(check.collides(q)))
 
 
@@ -232,7 +260,7 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     if float(np.linalg.norm(turn)) < o.min_rotation_rad:  # the legs meet the attitude already
         loops, count = z[None], 0
     else:
-        found = _free_loops(check, z, turn, a1, pairs, o)
+        found = _free_loops(check, z, turn, a1, a2, pairs, o)
         if found is None:
             return None
         loops, count = found
@@ -244,18 +272,29 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
 
 
 def _free_loops(check: EdgeChecker, z: FloatArray, turn: FloatArray, a1: FloatArray,
-                pairs: list[tuple[int, int]], o: LoopOptions) -> tuple[FloatArray, int] | None:
-    """The shortest loops at z (over the radii) that turn the base by ``turn`` and are free.
+                a2: FloatArray, pairs: list[tuple[int, int]], o: LoopOptions
+                ) -> tuple[FloatArray, int] | None:
+    """The shortest loops at z (over the shapes) that turn the base a1 → a2 (``turn``), free.
 
-    Checked from the attitude a1 they start at, with the attitudes they produce.
+    Loop sets are tried shortest first; one whose corners collide somewhere on the sweep
+    a1 → a2 is passed over cheaply, the others are checked from a1 with the attitudes they
+    produce (``loop_checks`` of them at most).
     """
-    solved = [s for shape in _shapes(o, len(pairs))
-              if (s := _solve_loops(check, z, shape, pairs, turn, o)) is not None]
+    solved = [s for s in _solve_shapes(check, z, _shapes(o, len(pairs)), pairs, turn, o)
+              if s is not None]
     solved.sort(key=lambda s: float(np.sum(np.linalg.norm(np.diff(s[0], axis=0), axis=1))))
-    for loops, count in solved[: o.loop_checks]:
+    checked = 0
+    for loops, count in solved:
+        corners = loops[1 : o.points_per_loop + 1 : max(1, o.points_per_loop // 8)]
+        if not _sweep_free(check, corners, a1, a2, 2.0 * o.sweep_step_rad):
+            continue  # a corner of the loop is hit somewhere on the turn: the loops would be
         if check.path(densify(loops, check.edge_step), a1)[0]:
             return loops, count
+        checked += 1
+        if checked >= o.loop_checks:
+            break
     return None
+
 
 
 @dataclass(frozen=True)
@@ -333,14 +372,30 @@ def _solve_loops(check: EdgeChecker, z: FloatArray, shape: LoopShape | float,
     """
     if not isinstance(shape, LoopShape):
         shape = LoopShape(float(shape), float(shape), 0)
+    return _solve_shapes(check, z, [shape], pairs, need, o)[0]
+
+
+def _solve_shapes(check: EdgeChecker, z: FloatArray, shapes: list[LoopShape],
+                  pairs: list[tuple[int, int]], need: FloatArray, o: LoopOptions
+                  ) -> list[tuple[FloatArray, int] | None]:
+    """:func:`_solve_loops` for several shapes, their rotations integrated in one batch."""
     lo, hi = check.lo + 0.02, check.hi - 0.02
     m = o.points_per_loop
-    loops = _ellipses(z, shape, pairs, m)
-    inside = np.all((loops >= lo) & (loops <= hi), axis=(1, 2))
-    if not np.any(inside):
-        return None
-    use = np.flatnonzero(inside)
-    rot = _rotations(check, loops[use])
+    loops = [_ellipses(z, shape, pairs, m) for shape in shapes]
+    inside = [np.flatnonzero(np.all((lp >= lo) & (lp <= hi), axis=(1, 2))) for lp in loops]
+    batch = [lp[use] for lp, use in zip(loops, inside, strict=True) if use.size]
+    rots = iter(np.split(_rotations(check, np.concatenate(batch)),
+                         np.cumsum([b.shape[0] for b in batch])[:-1]) if batch else [])
+    out: list[tuple[FloatArray, int] | None] = []
+    for shape, use in zip(shapes, inside, strict=True):
+        out.append(_combine(z, shape, pairs, use, next(rots), need, o) if use.size else None)
+    return out
+
+
+def _combine(z: FloatArray, shape: LoopShape, pairs: list[tuple[int, int]], use: FloatArray,
+             rot: FloatArray, need: FloatArray, o: LoopOptions) -> tuple[FloatArray, int] | None:
+    """The fewest loops of the pairs ``use`` (rotations ``rot`` each) that turn by ``need``."""
+    rot = rot.copy()
     rot[np.linalg.norm(rot, axis=1) < o.min_rotation_rad] = 0.0
     A = np.hstack([rot.T, -rot.T])
     c = _fewest_circles(A, np.asarray(need, dtype=float), o.fit_tolerance)
@@ -353,7 +408,7 @@ def _solve_loops(check: EdgeChecker, z: FloatArray, shape: LoopShape | float,
         return None
     parts = [z[None]]
     for p in np.flatnonzero(counts):
-        one = _ellipses(z, shape, [pairs[use[p]]], m,
+        one = _ellipses(z, shape, [pairs[use[p]]], o.points_per_loop,
                         np.array([np.sqrt(abs(signed[p]) / counts[p])]),
                         np.array([np.sign(signed[p])]))[0]
         parts += [one[1:]] * int(counts[p])

@@ -47,6 +47,10 @@ LOOP_CONTROL_POINTS = 7
 #: per base kind, whether a cyclic seed follows each RRT-Connect seed (True) or all of them come
 #: after the RRT-Connect seeds (False); see :func:`_branch_seeds`
 CYCLIC_AFTER_EACH_RRT: dict[BaseKind, bool] = {PLANAR: True, FREE_FLYER: False}
+#: in the plane, a straight-path gap above this (rad) puts each cyclic seed before its
+#: RRT-Connect seed: loop-free paths of a two-link arm steer a few tens of degrees at most
+#: (planar_turn_40's 14° from RRT-Connect seeds), larger turns need the loops
+LOOPS_FIRST_RAD = float(np.deg2rad(30.0))
 
 
 def steer_target(problem: Problem) -> SteerTarget:
@@ -98,8 +102,10 @@ def seeds(problem: Problem) -> Iterator[Seed]:
 def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     """Straight, RRT-Connect and cyclic seeds to one goal branch (k: its index).
 
-    In the plane each RRT-Connect seed is followed by a cyclic one: a two-joint path reaches
-    only the yaws of the area it can sweep, and large turns need loops. A 3D arm's loop-free
+    In the plane each RRT-Connect seed is followed by a cyclic one (preceded, when the
+    straight path leaves more than ``LOOPS_FIRST_RAD``): a two-joint path reaches only the
+    yaws of the area it can sweep, and large turns need loops. Each cyclic seed's station
+    is kept away from the earlier ones', so that a near miss is followed by another way. A 3D arm's loop-free
     deformations already turn the base about every axis (the optimiser steers 15° from the
     straight seed), so there the cyclic seeds come after the RRT-Connect ones
     (``CYCLIC_AFTER_EACH_RRT``).
@@ -110,11 +116,13 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     check = EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
     tag = "" if k == 0 else f", IK branch {k + 1}"
     need = straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
+    stations: list[FloatArray] = []  # of the cyclic seeds so far: each next one goes elsewhere
 
     def cyclic(i: int) -> Iterator[Seed]:
         found = loop_seed(check, start, problem.start_att, goal, problem.goal_att, need,
-                          np.random.default_rng([p.seed, k, i, 1]))
+                          np.random.default_rng([p.seed, k, i, 1]), avoid=stations)
         if found is not None:
+            stations.append(found.station)
             yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
                        LOOP_CONTROL_POINTS * found.loops + 8)
 
@@ -122,13 +130,16 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     if free:
         yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
     interleaved = CYCLIC_AFTER_EACH_RRT[chaser.kind]
+    loops_first = interleaved and float(np.linalg.norm(need)) > LOOPS_FIRST_RAD
     for i in range(RRT_SEEDS):
+        if loops_first:
+            yield from cyclic(i)
         rng = np.random.default_rng([p.seed, k, i])
         path = rrt_connect(check, start, problem.start_att, goal, problem.goal_att, rng,
                            rrt_opts)
         if path is not None and path.shape[0] > 2:
             yield Seed(f"rrt-connect {i + 1}{tag}", path, goal)
-        if interleaved:
+        if interleaved and not loops_first:
             yield from cyclic(i)
     if not interleaved:
         for i in range(RRT_SEEDS):

@@ -118,12 +118,17 @@ class EdgeChecker:
 
 def densify(path: FloatArray, step: float) -> FloatArray:
     """The waypoint path with joint steps of at most ``step`` (rad) between rows."""
-    out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:], strict=True):
-        m = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
-        s = np.linspace(0.0, 1.0, m + 1)[1:, None]
-        out.append(a + s * (b - a))
-    return np.vstack(out)
+    path = np.asarray(path, dtype=float)
+    if path.shape[0] < 2:
+        return path.copy()
+    d = np.diff(path, axis=0)
+    per = np.maximum(1, np.ceil(np.max(np.abs(d), axis=1) / step)).astype(int)
+    seg = np.repeat(np.arange(per.size), per)  # segment of every new row
+    k = np.arange(seg.size) - np.repeat(np.cumsum(per) - per, per) + 1  # 1..per within it
+    s = k * (1.0 / per[seg])  # as np.linspace(0, 1, per + 1)[1:] has it, the last exactly 1
+    s[k == per[seg]] = 1.0
+    s = s[:, None]
+    return np.vstack([path[:1], path[seg] + s * d[seg]])
 
 
 def rrt_connect(check: EdgeChecker, theta_start: FloatArray, att_start: FloatArray,

@@ -81,7 +81,10 @@ def motion(prob: SteerProblem, X: FloatArray) -> float:
 
 
 def limiter(prob: SteerProblem, res: SQPResult, aim: FloatArray) -> str:
-    """What held the attitude back: the closest pair at its aim, or the joint limits."""
+    """What held one attempt's attitude back: the closest pair at its aim, or the joint limits.
+
+    It describes that attempt, not the task: another seed may pass the same pair.
+    """
     ev = res.evaluation
     prox = ev.prox
     if prob.clearance is not None and prox.distance.size:
@@ -89,12 +92,11 @@ def limiter(prob: SteerProblem, res: SQPResult, aim: FloatArray) -> str:
         if np.any(tight):
             rows = np.flatnonzero(tight)
             pair = int(prox.pair[rows[np.argmin(prox.distance[rows] - aim[prox.pair[rows]])]])
-            return (f"the attitude goal needs joint excursions that collide "
-                    f"({prob.clearance.pair_label(pair)})")
+            return f"held back by the clearance of {prob.clearance.pair_label(pair)}"
     P = prob.path.control_points(res.X)
     lo, hi = prob.chaser.lower_limits, prob.chaser.upper_limits
     at = np.flatnonzero(np.any((P <= lo + 2e-3) | (P >= hi - 2e-3), axis=0))
     if at.size:
         names = ", ".join(prob.chaser.joint_names[j] for j in at)
-        return f"the attitude goal needs joint excursions past the joint limits ({names})"
-    return "the attitude goal could not be met within the iteration budget"
+        return f"held back by the joint limits of {names}"
+    return "it stalled within its iteration budget"

@@ -207,10 +207,10 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
         t_seed = time.perf_counter()
         if ctx.iterations >= o.max_iterations:
             break
-    out = _failure(target, best, tried, seed_times, ctx.iterations, t0)
+    out = _failure(target, best, tried, seed_times, ctx.iterations, t0, max_joint_step_rad)
     if ctx.iterations >= o.max_iterations:  # say so: the search stopped, nothing was proven
         out.reason = (f"the search ran out of its budget of {o.max_iterations} QP iterations "
-                      f"before every seed was tried; {out.reason}")
+                      f"before every seed was tried: {out.reason}")
     return out
 
 
@@ -233,23 +233,41 @@ def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOp
     return None, best
 
 def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
-             iterations: int, t0: float) -> SteerResult:
-    """The result when no seed passed: the closest attempt, and why it failed."""
+             iterations: int, t0: float, max_joint_step_rad: float) -> SteerResult:
+    """The result when no seed passed: the closest attempt, and why it failed.
+
+    The attempt (the optimiser's constraint samples) is filled in linearly to the output's
+    joint step, so that a failed run's trajectory.csv has no jumps between its rows either.
+    """
     u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
     theta = np.vstack([target.start_joints, target.goal_joints]) if best.theta is None \
         else best.theta  # the closest attempt, so that the run shows what was reached
+    u, theta = _filled(u, theta, max_joint_step_rad)
     if not tried:
         reason = "no seed path: every seed collides or leaves the joint limits"
     else:
-        left = f"best: {best.residual_deg:.3g}° left" if np.isfinite(best.residual_deg) else ""
-        what = best.limiter or "the attitude goal could not be met"
-        reason = (f"{what} ({left} after {len(tried)} seed{'s' if len(tried) > 1 else ''}"
-                  f": {', '.join(tried)})")
+        left = (f"{best.residual_deg:.3g}° of the attitude goal left"
+                if np.isfinite(best.residual_deg) else "no attitude residual")
+        what = best.limiter or "it did not reach the goal"
+        n = len(tried)
+        reason = (f"no seed reached the goal; the closest attempt ({best.seed or tried[-1]}) "
+                  f"left {left}, {what} ({n} seed{'s' if n > 1 else ''} tried: "
+                  f"{', '.join(tried)}; another search may still find a way)")
     return SteerResult(False, reason, u, theta, target.goal_joints,
                        {"seed": None, "seeds_tried": tried, "seed_times_s": seed_times,
                         "iterations": iterations,
                         "time_s": time.perf_counter() - t0,
                         "best_attitude_residual_deg": best.residual_deg})
+
+
+def _filled(u: FloatArray, theta: FloatArray, step: float) -> tuple[FloatArray, FloatArray]:
+    """(u, θ) with rows inserted linearly so that no joint moves more than ``step`` between two."""
+    per = np.maximum(1, np.ceil(np.max(np.abs(np.diff(theta, axis=0)), axis=1) / step))
+    s = np.concatenate([[0.0], np.cumsum(per)])  # fine index of every coarse row
+    fine = np.arange(int(s[-1]) + 1, dtype=float)
+    u_f = np.interp(fine, s, u)
+    th_f = np.column_stack([np.interp(fine, s, theta[:, j]) for j in range(theta.shape[1])])
+    return u_f, th_f
 
 
 def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,

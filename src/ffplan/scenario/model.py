@@ -50,6 +50,7 @@ class Scenario:
     description: str = ""
     timing: str = "uniform"
     joint_velocity_limits: FloatArray | None = None
+    goal_attitude_unwrapped: bool = False  # planar: the goal yaw as written, not wrapped
 
     def __post_init__(self) -> None:
         """A scenario built or copied through the API meets the file's bounds too."""
@@ -101,6 +102,8 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
             robot[key] = value
     robot["base_mass_scale"] = sc.base_mass_scale
     goal: dict[str, Any] = {"base_attitude": _floats(sc.goal_attitude)}
+    if sc.goal_attitude_unwrapped:
+        goal["base_attitude_unwrapped"] = True
     for name, vector in (("end_effector", sc.goal_end_effector),
                          ("end_effector_attitude", sc.goal_end_effector_attitude),
                          ("joints", sc.goal_joints)):

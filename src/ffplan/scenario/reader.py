@@ -32,7 +32,8 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
     "robot": ("model", "urdf", "base", "end_effector", "base_mass", "base_inertia",
               "base_mass_scale"),
     "start": ("joints", "base_attitude"),
-    "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude"),
+    "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude",
+             "base_attitude_unwrapped"),
     "tolerance": ("end_effector", "base_attitude"),
     "planner": tuple(PLANNER_KEYS),
     "limits": ("torque", "joint_velocity"),
@@ -87,7 +88,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         base_inertia=robot["base_inertia"], base_mass_scale=robot["scale"],
         start_joints=start_joints, start_attitude=start_att, goal_end_effector=goal["ee"],
         goal_end_effector_attitude=goal["ee_att"], goal_joints=goal["joints"],
-        goal_attitude=goal["att"],
+        goal_attitude=goal["att"], goal_attitude_unwrapped=goal["unwrapped"],
         tol_end_effector_m=_number(r, "tolerance", "end_effector", 0.01),
         tol_attitude_deg=_number(r, "tolerance", "base_attitude", 0.5),
         obstacles=obstacles, planner=planner, torque_limits=torque,
@@ -155,7 +156,11 @@ def _robot(r: FieldReader, base_dir: Path) -> dict[str, Any]:
 
 
 def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str, Any]]:
-    """``[start]`` and ``[goal]``; a planar goal attitude is the turn nearest the start's."""
+    """``[start]`` and ``[goal]``; a planar goal attitude is the turn nearest the start's.
+
+    With ``[goal] base_attitude_unwrapped = true`` a planar goal yaw is the turn as written
+    (2π: one full turn anticlockwise).
+    """
     n_att, dim = kind.n_interface, kind.workspace_dim
     start = r.table("start")
     start_joints = r.vector(start, "start", "joints", required=True)
@@ -177,8 +182,16 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     assert start_joints is not None and att is not None
     if joints is not None and joints.shape != start_joints.shape:
         raise r.fail("[goal] joints", f"expected {start_joints.size} values like [start] joints")
-    att = kind.goal_interface(att, start_att)
-    return start_joints, start_att, {"ee": ee, "ee_att": ee_att, "joints": joints, "att": att}
+    unwrapped = goal.get("base_attitude_unwrapped", False)
+    if not isinstance(unwrapped, bool):
+        raise r.fail("[goal] base_attitude_unwrapped", f"expected true or false, got {unwrapped!r}")
+    if unwrapped and kind.tangent_dim != 1:
+        raise r.fail("[goal] base_attitude_unwrapped", "planar bases only (a 3D attitude is "
+                     "a rotation, with no count of turns)")
+    if not unwrapped:
+        att = kind.goal_interface(att, start_att)
+    return start_joints, start_att, {"ee": ee, "ee_att": ee_att, "joints": joints, "att": att,
+                                     "unwrapped": unwrapped}
 
 
 def read_planner(r: FieldReader, table: dict[str, Any]) -> PlannerSettings:
