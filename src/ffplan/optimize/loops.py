@@ -34,7 +34,7 @@ from itertools import combinations
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-from ffplan._types import FloatArray
+from ffplan._types import FloatArray, IntArray
 from ffplan.optimize.gap import straight_path_attitude
 from ffplan.optimize.seeds import (
     EdgeChecker,
@@ -211,11 +211,11 @@ def _explore(check: EdgeChecker, tree: JointTree, rng: np.random.Generator, coun
 
 def _sweep_free(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArray,
                 step: float) -> bool:
-    """Whether the arm held at z (or at each of several z, (k, n)) is free at every attitude
-    between a1 and a2 (a grid of steps ≤ ``step``).
+    """Whether the arm held at z (or at each row of z (k, n)) is free on the sweep a1 → a2.
 
-    Loops at a station turn the base from a1 to a2 while the arm stays near z: a station
-    (or a loop's corner) that collides somewhere on that sweep cannot hold them.
+    The sweep is a grid of attitude steps ≤ ``step``. Loops at a station turn the base from
+    a1 to a2 while the arm stays near z: a station (or a loop's corner) that collides
+    somewhere on that sweep cannot hold them.
     """
     kind = check.kind
     e1, e2 = kind.element(a1), kind.element(a2)
@@ -330,6 +330,10 @@ def _ellipses(z: FloatArray, shape: LoopShape, pairs: list[tuple[int, int]], m: 
     """(P, m + 1, n): per pair (i, j) the ellipse ``shape`` through z, from z to z.
 
     Args:
+        z: the station (rad).
+        shape: the ellipse.
+        pairs: joint pairs, one ellipse each.
+        m: polygon corners.
         scale: per pair, a factor on both semi-axes (default 1).
         orientation: per pair, +1 or −1 (the ellipse run backwards: the opposite turn).
     """
@@ -382,7 +386,8 @@ def _solve_shapes(check: EdgeChecker, z: FloatArray, shapes: list[LoopShape],
     lo, hi = check.lo + 0.02, check.hi - 0.02
     m = o.points_per_loop
     loops = [_ellipses(z, shape, pairs, m) for shape in shapes]
-    inside = [np.flatnonzero(np.all((lp >= lo) & (lp <= hi), axis=(1, 2))) for lp in loops]
+    inside = [np.flatnonzero(np.all((lp >= lo) & (lp <= hi), axis=(1, 2))).astype(np.int64)
+              for lp in loops]
     batch = [lp[use] for lp, use in zip(loops, inside, strict=True) if use.size]
     rots = iter(np.split(_rotations(check, np.concatenate(batch)),
                          np.cumsum([b.shape[0] for b in batch])[:-1]) if batch else [])
@@ -392,7 +397,7 @@ def _solve_shapes(check: EdgeChecker, z: FloatArray, shapes: list[LoopShape],
     return out
 
 
-def _combine(z: FloatArray, shape: LoopShape, pairs: list[tuple[int, int]], use: FloatArray,
+def _combine(z: FloatArray, shape: LoopShape, pairs: list[tuple[int, int]], use: IntArray,
              rot: FloatArray, need: FloatArray, o: LoopOptions) -> tuple[FloatArray, int] | None:
     """The fewest loops of the pairs ``use`` (rotations ``rot`` each) that turn by ``need``."""
     rot = rot.copy()

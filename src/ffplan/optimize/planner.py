@@ -105,10 +105,10 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     In the plane each RRT-Connect seed is followed by a cyclic one (preceded, when the
     straight path leaves more than ``LOOPS_FIRST_RAD``): a two-joint path reaches only the
     yaws of the area it can sweep, and large turns need loops. Each cyclic seed's station
-    is kept away from the earlier ones', so that a near miss is followed by another way. A 3D arm's loop-free
-    deformations already turn the base about every axis (the optimiser steers 15° from the
-    straight seed), so there the cyclic seeds come after the RRT-Connect ones
-    (``CYCLIC_AFTER_EACH_RRT``).
+    is kept away from the earlier ones', so that a near miss is followed by another way. A 3D
+    arm's loop-free deformations already turn the base about every axis (the optimiser
+    steers 15° from the straight seed), so there the cyclic seeds come after the RRT-Connect
+    ones (``CYCLIC_AFTER_EACH_RRT``).
     """
     p = problem.scenario.planner
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
