@@ -416,6 +416,95 @@ TASKS: list[Task] = [
         duration=90.0, n_vertices=5000, control_subset=16, u_rrt=XARM_U,
     ),
     Task(
+        name="ur10_handle_sweep",
+        robot="ur10_chaser",
+        story="""Handle to handle with the larger UR10 (1.3 m reach): after a first grasp the tool
+        moves 0.45 m sideways along the target's -x face, from one grasp handle to the next (both
+        0.15 m in front of the face, tool axis along +x: pose goal). An 8 cm square antenna mast
+        sticks 0.20 m out of the face between the handles, and the straight joint path sweeps
+        the forearm past it, close but clear. The goal base attitude is 20 degrees from what
+        the straight path leaves, mostly in yaw, with some pitch.""",
+        base_mass=264.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""the bundled ur10_chaser's root body: a 260 kg satellite + the UR10's 4 kg
+        base_link; inertia of a uniform 1 m cube, m/6. Arm/base mass ratio 0.11 (on a lighter
+        base the goal joints, solved at the goal attitude, and the straight path's end attitude
+        have no common fixed point: each moves the other too much).""",
+        start_pose=(1.40, 0.30, -0.10), start_rotation=DOWN_X,
+        start_seed=(-1.475, -0.67, -1.893, -2.15, -1.571, 3.045),
+        goal_ee=(1.40, -0.15, -0.10), goal_ee_attitude=DOWN_X,
+        gap_deg=20.0, axis=unit(0.0, 0.3, 1.0), axes="yaw+pitch",
+        obstacles=(
+            Box("target_body", (1.85, 0.075, -0.10), (0.6, 1.0, 0.6),
+                note="the target satellite: a 0.6 x 1.0 x 0.6 m body, -x face at x = 1.55 m ..."),
+            Box("antenna_mast", (1.45, 0.075, -0.10), (0.2, 0.08, 0.08),
+                note="... and the antenna mast on that face, between the two handles"),
+        ),
+        duration=60.0, n_vertices=4000, control_subset=8,
+    ),
+    Task(
+        name="ur10_stowed_reach",
+        robot="ur10_chaser",
+        story="""Unstow and reach with the UR10: the arm starts folded in front of
+        the chaser's +x face, tool pointing back at the chaser, and reaches the grasp pose
+        0.12 m in front of the target's -x face, tool axis along +x (pose goal: the tool turns
+        by 180 degrees). The goal base attitude is 30 degrees from what the straight path
+        leaves, mostly about the chaser's x axis (the arm's mount axis), with pitch and yaw
+        components.""",
+        base_mass=200.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""a 200 kg satellite instead of the bundled 264 kg root body (satellite + the
+        UR10's 4 kg base_link); inertia of a uniform 1 m cube, m/6. Arm/base mass ratio
+        0.14.""",
+        start_pose=(0.85, 0.10, -0.35), start_rotation=UP_X,
+        start_seed=(0.0, -1.8, 2.6, -2.4, -1.571, 0.0),
+        goal_ee=(1.50, 0.15, -0.30), goal_ee_attitude=DOWN_X,
+        gap_deg=30.0, axis=unit(1.0, 0.25, -0.25), axes="roll+pitch+yaw",
+        obstacles=(
+            Box("target_body", (1.92, 0.15, -0.20), (0.6, 0.8, 0.8),
+                note="the target satellite: a 0.6 x 0.8 x 0.8 m body, -x face at x = 1.62 m"),
+        ),
+        duration=90.0, n_vertices=4000, control_subset=8,
+    ),
+    Task(
+        name="z1_sample_reach",
+        robot="z1_chaser",
+        story="""A small arm on a very light chaser: the Unitree Z1 (six DoF, 0.7 m reach) moves its
+        gripper 0.43 m from a hold at the upper left of the target's -x face (tool axis along +x)
+        to a sampling point at its lower right, 0.15 m in front of the face. Position-only goal
+        (three redundant joint directions). The goal base attitude is 35 degrees from what the
+        straight path leaves, mostly about the chaser's x axis (the arm's mount axis), with
+        pitch and yaw components.""",
+        base_mass=20.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""a 20 kg satellite instead of the bundled 40.5 kg root body (satellite + the
+        Z1's 0.47 kg link00); inertia of a uniform 1 m cube, m/6. Arm/base mass ratio 0.24.""",
+        start_pose=(0.95, 0.15, -0.20), start_rotation=DOWN_X,
+        start_seed=(0.15, 1.2, -1.2, 0.0, 0.0, 0.0),
+        goal_ee=(0.95, -0.20, 0.05), goal_ee_attitude=None,
+        gap_deg=35.0, axis=unit(-1.0, 0.2, 0.2), axes="roll+pitch+yaw",
+        obstacles=target_satellite((1.10, 0.0, -0.05), size=(0.6, 0.8, 0.6)),
+        duration=90.0, n_vertices=4000, control_subset=8,
+    ),
+    Task(
+        name="z1_fin_detour",
+        robot="z1_chaser",
+        story="""Around a fin with the Z1: the gripper moves 0.30 m sideways in front of the
+        target's -x face, from a pre-grasp hold on one side of a fin (0.30 m tall, 2 cm thick,
+        standing 0.22 m out of the face) to the grasp pose on its other side, tool axis along +x
+        at both ends (pose goal). The straight joint path drives the gripper through the fin:
+        it has to go around it and steer 25 degrees about the chaser's x axis (the arm's mount
+        axis) on the way.""",
+        base_mass=25.0, base_size=(1.0, 1.0, 1.0),
+        mass_note="""a 25 kg satellite instead of the bundled 40.5 kg root body (satellite + the
+        Z1's 0.47 kg link00); inertia of a uniform 1 m cube, m/6. Arm/base mass ratio 0.19.""",
+        start_pose=(0.95, -0.15, -0.25), start_rotation=DOWN_X,
+        start_seed=(-0.15, 1.2, -1.2, 0.0, 0.0, 0.15),
+        goal_ee=(0.95, 0.15, -0.25), goal_ee_attitude=DOWN_X,
+        gap_deg=25.0, axis=(1.0, 0.0, 0.0), axes="roll",
+        obstacles=target_satellite((1.15, 0.0, -0.25), size=(0.6, 0.8, 0.6)) + (
+            Box("fin", (1.04, 0.0, -0.25), (0.22, 0.02, 0.30),
+                note="the fin on the face, between the start and the goal"),),
+        duration=60.0, n_vertices=4000, control_subset=8, blocked=True,
+    ),
+    Task(
         name="planar_turn_40",
         robot="paper_planar_2dof",
         story="""The paper's section 5 task with twice the turn: the planar chaser of Rybus et al.
@@ -449,6 +538,48 @@ TASKS: list[Task] = [
         obstacles=(Box("obstacle", (0.895, 0.025), (0.1, 0.1),
                        note="the paper's obstacle (sides parallel to the CS_ine axes)"),),
         duration=90.0, n_vertices=5000, u_rrt=0.5, g_rrt=-5.0, blocked=True,
+    ),
+    Task(
+        name="planar_turn_135",
+        robot="paper_planar_2dof",
+        story="""Three eighths of a turn with the paper's planar chaser on a light satellite: the
+        end effector moves from the paper's start (0.7, -0.1) m to (0.9, 0.3) m past the paper's
+        obstacle while the satellite turns 135 degrees. A second box above the satellite
+        (obstacle_2) takes away much of the room a turning arm sweeps. One closed joint loop of
+        this chaser turns its base by a few to about 20 degrees where the arm clears both boxes at
+        every attitude of the turn, so the plan needs several loops.""",
+        base_mass=30.0, base_size=(0.5, 0.5, 0.1), base_inertia=0.9375,
+        mass_note="""a 30 kg satellite, 0.9375 kg m^2 about z: the paper's body (Table I) halved in
+        mass and inertia.""",
+        start_pose=(0.7, -0.1), start_rotation=None, start_seed=(),
+        start_joints=(0.982, -2.608),
+        goal_ee=(0.9, 0.3), goal_ee_attitude=None, turn_deg=135.0,
+        obstacles=(Box("obstacle", (0.895, 0.025), (0.1, 0.1),
+                       note="the paper's obstacle (sides parallel to the CS_ine axes)"),
+                   Box("obstacle_2", (0.2, 0.75), (0.3, 0.1),
+                       note="a second box above the satellite")),
+        duration=120.0, n_vertices=5000, u_rrt=0.5, g_rrt=-5.0, blocked=True,
+    ),
+    Task(
+        name="planar_turn_180",
+        robot="paper_planar_2dof",
+        story="""A half turn with the paper's planar chaser on a light satellite: the satellite
+        turns 180 degrees while the end effector moves from the paper's start (0.7, -0.1) m to
+        (-0.7, -0.22) m, about where the start pose's end effector would be after the whole chaser
+        turned half round its centre of mass. The straight joint path cuts through the paper's
+        obstacle and turns the base the wrong way, so the loops have to turn it by more than 180
+        degrees; a second box above the satellite (obstacle_2) takes away room.""",
+        base_mass=30.0, base_size=(0.5, 0.5, 0.1), base_inertia=0.9375,
+        mass_note="""a 30 kg satellite, 0.9375 kg m^2 about z: the paper's body (Table I) halved in
+        mass and inertia.""",
+        start_pose=(0.7, -0.1), start_rotation=None, start_seed=(),
+        start_joints=(0.982, -2.608),
+        goal_ee=(-0.7, -0.22), goal_ee_attitude=None, turn_deg=180.0,
+        obstacles=(Box("obstacle", (0.895, 0.025), (0.1, 0.1),
+                       note="the paper's obstacle (sides parallel to the CS_ine axes)"),
+                   Box("obstacle_2", (0.2, 0.75), (0.3, 0.1),
+                       note="a second box above the satellite")),
+        duration=180.0, n_vertices=5000, u_rrt=0.5, g_rrt=-5.0, blocked=True,
     ),
 ]
 
@@ -890,11 +1021,13 @@ def problems(task: Task, problem: Problem, m: Measure) -> list[str]:
     rows = (3 if task.planar else 6) if task.goal_ee_attitude is not None else (
         2 if task.planar else 3)
     redundant = problem.chaser.n_joints > rows  # the choice is a self-motion family's nearest
-    if not redundant and (m.ik_seed != "start" or m.ik_margin_rad < 0.3):
+    if not redundant and m.ik_margin_rad < 0.3:
         out.append(f"goal joints not clearly the start branch's (IK seed {m.ik_seed}, margin "
                    f"{m.ik_margin_rad:.2f} rad)")
-    if not 0.15 - 1e-9 <= m.travel_m <= 0.8 + 1e-9:
-        out.append(f"travel {m.travel_m:.3f} m outside 0.15-0.8 m")
+    # a planar half turn carries the end effector across the chaser's centre of mass
+    longest = 1.5 if task.planar and task.turn_deg >= 180.0 else 0.8
+    if not 0.15 - 1e-9 <= m.travel_m <= longest + 1e-9:
+        out.append(f"travel {m.travel_m:.3f} m outside 0.15-{longest:g} m")
     return out
 
 

@@ -77,10 +77,15 @@ def test_the_suite_covers_robots_gaps_and_blocked_paths() -> None:
     tasks_3d = [p for p in FILES if is_3d(p)]
     assert len(tasks_3d) >= 10
     robots = {loaded(p)[2]["robot"]["model"] for p in tasks_3d}
-    assert {"ur5_chaser", "panda_chaser"} <= robots and len(robots) >= 3
+    assert {"ur5_chaser", "panda_chaser", "xarm7_chaser", "ur10_chaser", "z1_chaser"} <= robots
     gaps = [float(loaded(p)[1]["straight_path_gap_deg"]) for p in tasks_3d]
-    assert min(gaps) <= 1.0 + 1e-6 and max(gaps) >= 10.0
-    assert all(1.0 - 1e-6 <= g <= 15.0 + 1e-6 for g in gaps), gaps
+    assert min(gaps) <= 1.0 + 1e-6 and max(gaps) >= 30.0
+    assert all(1.0 - 1e-6 <= g <= 45.0 + 1e-6 for g in gaps), gaps
+    large = [p.stem for p, g in zip(tasks_3d, gaps, strict=True) if g >= 20.0 - 1e-6]
+    assert {loaded(SUITE / f"{t}.toml")[2]["robot"]["model"] for t in large} >= {
+        "ur10_chaser", "z1_chaser"}, large
+    assert any(float(loaded(SUITE / f"{t}.toml")[1]["straight_path_min_clearance_m"])
+               < CLEARANCE for t in large), large  # a large gap with a blocked straight path
     travel = [float(np.linalg.norm(loaded(p)[0].goal_ee - first_ee(loaded(p)[0])))
               for p in tasks_3d]
     assert all(0.15 - 1e-9 <= t <= 0.8 for t in travel), travel
@@ -100,12 +105,18 @@ def test_two_planar_tasks_turn_40_and_90_degrees() -> None:
     assert all(loaded(p)[2]["robot"]["model"] == "paper_planar_2dof" for p in planar)
 
 
-def test_the_bundled_xarm7_chaser() -> None:
-    chaser = load_chaser("xarm7_chaser", load_visuals=False)
-    assert chaser.n_joints == 7 and chaser.end_effector_frame == "link_eef"
-    assert chaser.total_mass == pytest.approx(90.0 + 11.31706)
+@pytest.mark.parametrize(("name", "dof", "frame", "mass"), [
+    ("xarm7_chaser", 7, "link_eef", 90.0 + 11.31706),
+    ("ur10_chaser", 6, "tool0", 260.0 + 32.7),
+    ("z1_chaser", 6, "gripperStator", 40.0 + 5.221),
+])
+def test_the_bundled_chasers_of_the_suite(name: str, dof: int, frame: str, mass: float) -> None:
+    chaser = load_chaser(name, load_visuals=False)
+    assert chaser.n_joints == dof and chaser.end_effector_frame == frame
+    assert chaser.total_mass == pytest.approx(mass, abs=1e-4)
     meshes = [o.meshPath for o in chaser.collision_model.geometryObjects if o.meshPath]
-    assert meshes and all(Path(m).is_file() for m in meshes if m != "BOX")
+    files = [m for m in meshes if m not in {"BOX", "CYLINDER", "SPHERE", "CAPSULE"}]
+    assert files and all(Path(m).is_file() for m in files)  # the Z1 has primitives too
 
 
 def first_ee(problem: Problem) -> np.ndarray:
