@@ -14,12 +14,12 @@ the DLS of :mod:`ffplan.robot.ik` from, in order:
 4. a few uniform random seeds within the joint limits (``BranchSearchOptions.random_seeds``).
 
 Where the goal leaves the arm redundant (7 joints, or a position-only goal), each solution is
-then slid along its self-motion to the point nearest the start (:mod:`.self_motion`):
-"nearest" is then a property of the branch, not of the seed that found it (only the
-``self_motion_branches`` nearest solutions are kept there: the others are further points of a
-continuous family, not branches). Solutions are
-turned by whole turns nearest the start, and those closer than ``min_separation_rad`` (∞-norm)
-to a nearer one are the same branch.
+then slid along its self-motion to the point nearest the start, 0.06 rad inside the joint
+limits (:mod:`.self_motion`): "nearest" is then a property of the branch, not of the seed that
+found it (only the ``self_motion_branches`` nearest solutions are kept there: the others are
+further points of a continuous family, not branches). Solutions are turned by whole turns
+nearest the start, and those closer than ``min_separation_rad`` (∞-norm) to a nearer one are
+the same branch.
 
 Choice (documented rule): among the branches that keep the planning clearance, the one of
 least joint travel ‖θ − θ_start‖ (2-norm), then the largest clearance; a branch that only
