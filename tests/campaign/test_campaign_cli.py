@@ -150,3 +150,33 @@ def test_unreachable_scheduler_is_bad_input_and_writes_nothing(tmp_path):
         run_campaign(campaign, tmp_path / "o", scheduler="tcp://127.0.0.1:9",
                      connect_timeout_s=1.0)
     assert not (tmp_path / "o").exists()
+
+
+def _without_clock(value):
+    """A summary without its wall-clock fields (``*time_s``, ``*times_s``, ``timings_s``)."""
+    if not isinstance(value, dict):
+        return value
+    return {k: _without_clock(v) for k, v in value.items()
+            if not k.endswith(("time_s", "times_s", "timings_s"))}
+
+
+@pytest.mark.slow
+def test_a_campaigns_runs_do_not_depend_on_its_worker_count(tmp_path):
+    from ffplan.campaign import run_campaign
+
+    campaign = _campaign(tmp_path, '["rrt", "birrt"]', "[1]", 300)
+    # the trees and the paper's plan from them (the arrival stage is tested on its own)
+    campaign.write_text(campaign.read_text() + "exact_arrival = false\n")
+    outs = {n: tmp_path / f"workers{n}" for n in (1, 2)}
+    for n, out in outs.items():
+        assert run_campaign(campaign, out, workers=n, progress=False).completed == 2
+    runs = _finished(outs[1] / "runs")
+    assert runs == _finished(outs[2] / "runs") == ["birrt-seed001", "rrt-seed001"]
+    for rid in runs:
+        one, two = (outs[n] / "runs" / rid for n in (1, 2))
+        assert (one / "trajectory.csv").read_bytes() == (two / "trajectory.csv").read_bytes()
+        with np.load(one / "trees.npz") as a, np.load(two / "trees.npz") as b:
+            assert sorted(a.files) == sorted(b.files)
+            assert all(np.array_equal(a[k], b[k]) for k in a.files)
+        s1, s2 = (json.loads((d / "summary.json").read_text()) for d in (one, two))
+        assert _without_clock(s1) == _without_clock(s2)
