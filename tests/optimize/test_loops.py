@@ -9,7 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 from tests.optimize.conftest import SCENARIOS
 
-from ffplan.optimize import loops
+from ffplan.optimize import loop_shapes, loops
 from ffplan.optimize.seeds import EdgeChecker, densify
 from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
@@ -26,7 +26,7 @@ def test_a_closed_joint_loop_turns_the_base_the_same_from_any_attitude():
     """Holonomy: the body-frame rotation of a loop is left-invariant; reversed, it undoes it."""
     check, p = _checker("ur5_capture")
     z = p.start_joints
-    circle = loops._circles(z, np.array([0.5]), [(1, 2)], 64)[0]
+    circle = loop_shapes._circles(z, np.array([0.5]), [(1, 2)], 64)[0]
     turned = []
     for q0 in Rotation.random(3, random_state=4).as_quat():
         att = attitude_along(check.kin, circle, q0)
@@ -34,7 +34,7 @@ def test_a_closed_joint_loop_turns_the_base_the_same_from_any_attitude():
     assert np.linalg.norm(turned[0]) > np.deg2rad(0.5)  # the loop does turn the base
     np.testing.assert_allclose(turned[1], turned[0], atol=1e-12)
     np.testing.assert_allclose(turned[2], turned[0], atol=1e-12)
-    back = loops._rotations(check, circle[::-1][None])[0]
+    back = loop_shapes._rotations(check, circle[::-1][None])[0]
     assert np.linalg.norm(back + turned[0]) < 1e-6 * np.linalg.norm(turned[0])
 
 
@@ -44,12 +44,12 @@ def test_loops_are_combined_into_a_3d_rotation_they_then_produce():
     pairs = list(itertools.combinations(range(p.chaser.n_joints), 2))
     need = np.deg2rad(12.0) * np.array([0.6, 0.0, 0.8])
     z = 0.5 * (p.start_joints + p.goal_joints)
-    solved = loops._solve_loops(check, z, 1.2, pairs, need, loops.LoopOptions())
+    solved = loop_shapes._solve_loops(check, z, 1.2, pairs, need, loop_shapes.LoopOptions())
     assert solved is not None
     path, _ = solved
     np.testing.assert_allclose(path[0], z)
     np.testing.assert_allclose(path[-1], z, atol=1e-12)
-    done = loops._rotations(check, path[None])[0]
+    done = loop_shapes._rotations(check, path[None])[0]
     # first order: the circles of different pairs do not commute, but the sum is close
     assert np.linalg.norm(done - need) < 0.3 * np.linalg.norm(need)
 
@@ -79,14 +79,15 @@ def test_the_one_row_programme_has_its_optimum_in_closed_form():
     for _ in range(30):
         a = rng.normal(size=6)
         need = float(rng.normal())
-        c = loops._fewest_circles_one_row(a, need)
+        c = loop_shapes._fewest_circles_one_row(a, need)
         lp = linprog(np.ones(6), A_eq=a[None], b_eq=[need], bounds=(0.0, None), method="highs")
         if lp.status != 0:
             assert c is None
             continue
         assert c is not None
         np.testing.assert_allclose(c, lp.x, atol=1e-12)
-    assert loops._fewest_circles_one_row(np.array([1.0, 2.0]), -0.3) is None  # nothing turns back
+    # nothing turns back
+    assert loop_shapes._fewest_circles_one_row(np.array([1.0, 2.0]), -0.3) is None
 
 
 def test_a_90_degree_planar_turn_is_planned_through_loops():
@@ -171,7 +172,7 @@ def test_a_later_cyclic_seed_avoids_the_stations_of_the_earlier_ones():
 def test_ellipses_pass_through_the_station_on_the_side_their_placement_names():
     z = np.array([0.1, -0.2, 0.3])
     for placement, (axis, sign) in enumerate([(0, -1), (0, 1), (1, -1), (1, 1)]):
-        e = loops._ellipses(z, loops.LoopShape(0.4, 0.7, placement), [(0, 1)], 64)[0]
+        e = loop_shapes._ellipses(z, loop_shapes.LoopShape(0.4, 0.7, placement), [(0, 1)], 64)[0]
         np.testing.assert_allclose(e[[0, -1]], [z, z], atol=1e-12)
         np.testing.assert_allclose(e[:, 2], z[2])  # other joints stay
         centre = 0.5 * (e.max(axis=0) + e.min(axis=0))

@@ -83,3 +83,13 @@ def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,
     seg = verdict.failed_segments
     seg = seg[seg < u.size - 1]
     return np.unique(np.concatenate([u[seg], u[seg + 1], 0.5 * (u[seg] + u[seg + 1])]))
+
+
+def filled(u: FloatArray, theta: FloatArray, step: float) -> tuple[FloatArray, FloatArray]:
+    """(u, θ) with rows inserted linearly so that no joint moves more than ``step`` between two."""
+    per = np.maximum(1, np.ceil(np.max(np.abs(np.diff(theta, axis=0)), axis=1) / step))
+    s = np.concatenate([[0.0], np.cumsum(per)])  # fine index of every coarse row
+    fine = np.arange(int(s[-1]) + 1, dtype=float)
+    u_f = np.interp(fine, s, u)
+    th_f = np.column_stack([np.interp(fine, s, theta[:, j]) for j in range(theta.shape[1])])
+    return u_f, th_f

@@ -14,12 +14,9 @@ For each seed path (in order) and each spline resolution:
    (:class:`~ffplan.simulation.certify.MotionCertifier`); where the proof fails, the
    segments' samples join the constraint samples and the solve is repeated.
 
-Every pair has its own hard clearance (the scene's ``pair_margins``: obstacles, an
-obstacle's own, self pairs); the optimiser aims a little beyond it (:func:`aims`). The budget
-is counted (seeds, resolutions, QP iterations), never timed: the same input gives the same
-plan on any machine.
-
-The first path that passes is returned; otherwise the best attempt and why it failed.
+Every pair has its own hard clearance (the scene's ``pair_margins``); the optimiser aims a
+little beyond it (:func:`aims`). The budget is counted (seeds, resolutions, QP iterations),
+never timed. The first path that passes is returned; else the best attempt and why it failed.
 """
 
 from __future__ import annotations
@@ -35,7 +32,7 @@ from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.path import SplinePath
-from ffplan.optimize.polish import output_parameters, polish, unproven_samples
+from ffplan.optimize.polish import filled, output_parameters, polish, unproven_samples
 from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
 from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, solve_sqp
@@ -234,15 +231,11 @@ def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOp
 
 def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
              iterations: int, t0: float, max_joint_step_rad: float) -> SteerResult:
-    """The result when no seed passed: the closest attempt, and why it failed.
-
-    The attempt (the optimiser's constraint samples) is filled in linearly to the output's
-    joint step, so that a failed run's trajectory.csv has no jumps between its rows either.
-    """
+    """The closest attempt, filled to the output joint step (no jumps in trajectory.csv)."""
     u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
     theta = np.vstack([target.start_joints, target.goal_joints]) if best.theta is None \
         else best.theta  # the closest attempt, so that the run shows what was reached
-    u, theta = _filled(u, theta, max_joint_step_rad)
+    u, theta = filled(u, theta, max_joint_step_rad)
     if not tried:
         reason = "no seed path: every seed collides or leaves the joint limits"
     else:
@@ -258,16 +251,6 @@ def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: lis
                         "iterations": iterations,
                         "time_s": time.perf_counter() - t0,
                         "best_attitude_residual_deg": best.residual_deg})
-
-
-def _filled(u: FloatArray, theta: FloatArray, step: float) -> tuple[FloatArray, FloatArray]:
-    """(u, θ) with rows inserted linearly so that no joint moves more than ``step`` between two."""
-    per = np.maximum(1, np.ceil(np.max(np.abs(np.diff(theta, axis=0)), axis=1) / step))
-    s = np.concatenate([[0.0], np.cumsum(per)])  # fine index of every coarse row
-    fine = np.arange(int(s[-1]) + 1, dtype=float)
-    u_f = np.interp(fine, s, u)
-    th_f = np.column_stack([np.interp(fine, s, theta[:, j]) for j in range(theta.shape[1])])
-    return u_f, th_f
 
 
 def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
@@ -325,7 +308,6 @@ def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
     return None, (np.rad2deg(res.attitude_residual_rad),
                   "the clearances between the output samples could not be proven", None,
                   None)
-
 
 #: most free control points a seed fit may use
 MAX_FREE = 30
