@@ -1,8 +1,9 @@
-"""The compiled articulated-body kernels against Pinocchio's ABA, on random states.
+"""The compiled planar articulated-body kernel against Pinocchio's ABA, on random states.
 
-Both kernels (2D for a planar chaser whose arm moves in the plane, 6D otherwise) must give
-``pin.aba``'s accelerations to rounding: measured worst relative differences over these states
-are 1e-14 (planar, UR5, Panda, the random trees below); the tests assert 1e-12.
+The 2D kernel (a planar chaser whose arm moves in the plane) must give ``pin.aba``'s
+accelerations to rounding: measured worst relative differences over these states are 1e-14
+(the paper's chaser, the random in-plane trees below); the tests assert 1e-12. Chasers whose
+arm leaves the plane, and the 3D arms, are left to Pinocchio.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import pinocchio as pin
 import pytest
 
 from ffplan.bases import FREE_FLYER, PLANAR
-from ffplan.dynamics import _aba_planar, _aba_spatial
+from ffplan.dynamics import _aba_planar
 from ffplan.dynamics.rigid_body import rigid_bodies
 from ffplan.robot.chaser import ChaserModel
 
@@ -82,26 +83,20 @@ def _spatial_tree(seed: int) -> ChaserModel:
 
 
 def _out_of_plane_tree(seed: int) -> ChaserModel:
-    """Planar base with an arm that leaves the plane: the 6D kernel on a planar root."""
+    """Planar base with an arm that leaves the plane."""
     return _tree_chaser("planar", [(1, pin.JointModelRZ()), (2, pin.JointModelRX()),
                                    (3, pin.JointModelRY())], seed, planar_placements=False)
 
 
-def _kernel_acc(chaser: ChaserModel, theta, v, tau, spatial: bool) -> np.ndarray:
+def _kernel_acc(chaser: ChaserModel, theta, v, tau) -> np.ndarray:
     rb = rigid_bodies(chaser)
     acc = np.empty(chaser.model.nv)
-    if spatial:
-        _aba_spatial.aba(theta, v, tau, acc, rb.parent, rb.joint, rb.rotation,
-                         rb.translation, rb.axis, rb.inertia6, chaser.nv_base,
-                         _aba_spatial.workspace(rb.n_bodies))
-    else:
-        _aba_planar.aba(theta, v, tau, acc, rb.parent, rb.joint, rb.planar_frame,
-                        rb.inertia3, _aba_planar.workspace(rb.n_bodies))
+    _aba_planar.aba(theta, v, tau, acc, rb.parent, rb.joint, rb.planar_frame, rb.inertia3,
+                    _aba_planar.workspace(rb.n_bodies))
     return acc
 
 
-def _worst_relative_error(chaser: ChaserModel, spatial: bool, seed: int = 0,
-                          states: int = 40) -> float:
+def _worst_relative_error(chaser: ChaserModel, seed: int = 0, states: int = 40) -> float:
     """max |a_kernel − a_pin| / max |a_pin| over random states (θ, v, τ)."""
     rng = np.random.default_rng(seed)
     model, data, nvb = chaser.model, chaser.model.createData(), chaser.nv_base
@@ -112,40 +107,35 @@ def _worst_relative_error(chaser: ChaserModel, spatial: bool, seed: int = 0,
         tau = rng.normal(scale=3.0, size=chaser.n_joints)
         want = pin.aba(model, data, chaser.neutral_q(theta), v,
                        np.concatenate([np.zeros(nvb), tau]))
-        got = _kernel_acc(chaser, theta, v, tau, spatial)
+        got = _kernel_acc(chaser, theta, v, tau)
         worst = max(worst, float(np.abs(got - want).max() / np.abs(want).max()))
     return worst
 
 
-@pytest.mark.parametrize("name", ["planar", "ur5", "panda"])
-def test_the_bundled_chasers_kernel_equals_pinocchio_aba(request, name: str) -> None:
-    chaser = request.getfixturevalue(name)
-    spatial = name != "planar"
-    assert rigid_bodies(chaser).planar is not spatial  # the planar arm gets the 2D kernel
-    assert _worst_relative_error(chaser, spatial) < RTOL
-
-
-def test_the_6d_kernel_on_a_planar_root_equals_pinocchio_aba(planar) -> None:
-    assert _worst_relative_error(planar, spatial=True) < RTOL
+def test_the_paper_chasers_kernel_equals_pinocchio_aba(planar) -> None:
+    assert rigid_bodies(planar).planar  # the paper's arm gets the 2D kernel
+    assert _worst_relative_error(planar) < RTOL
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_trees_of_every_joint_type_equal_pinocchio_aba(seed: int) -> None:
-    in_plane, spatial, leaves = _in_plane_tree(seed), _spatial_tree(seed), \
-        _out_of_plane_tree(seed)
+def test_in_plane_trees_of_every_joint_type_equal_pinocchio_aba(seed: int) -> None:
+    in_plane = _in_plane_tree(seed)
     assert rigid_bodies(in_plane).planar
-    assert not rigid_bodies(spatial).planar
-    assert not rigid_bodies(leaves).planar  # an RX joint on a planar base: 6D
-    assert _worst_relative_error(in_plane, spatial=False, seed=seed) < RTOL
-    assert _worst_relative_error(in_plane, spatial=True, seed=seed) < RTOL
-    assert _worst_relative_error(spatial, spatial=True, seed=seed) < RTOL
-    assert _worst_relative_error(leaves, spatial=True, seed=seed) < RTOL
+    assert _worst_relative_error(in_plane, seed=seed) < RTOL
 
 
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_the_3d_arms_are_left_to_pinocchio(request, name: str) -> None:
+    assert not rigid_bodies(request.getfixturevalue(name)).planar
 
-def test_a_tilted_placement_is_not_planar() -> None:
-    """An RZ arm whose placements are turned out of the plane is given the 6D kernel."""
+
+def test_an_arm_out_of_the_plane_is_left_to_pinocchio() -> None:
+    """An RX joint on a planar base, or RZ joints whose placements tilt out of the plane."""
+    assert not rigid_bodies(_out_of_plane_tree(0)).planar
     tilted = _tree_chaser("planar", [(1, pin.JointModelRZ()), (2, pin.JointModelRZ())], 3,
                           planar_placements=False)
     assert not rigid_bodies(tilted).planar
-    assert _worst_relative_error(tilted, spatial=True) < RTOL
+
+
+def test_a_free_flyer_tree_is_left_to_pinocchio() -> None:
+    assert not rigid_bodies(_spatial_tree(0)).planar

@@ -31,7 +31,7 @@ def workspace(n_bodies):
             np.empty((nb, 3)), np.empty((3, 3)), np.empty(3))
 
 
-@cached_njit(boundscheck=False)
+@cached_njit(boundscheck=False, error_model="numpy", inline="always")
 def aba(theta, v, tau, acc, parent, joint, frame, inertia, ws):
     """Write into ``acc`` the accelerations of the planar chaser (RBDA table 7.1).
 
@@ -97,12 +97,13 @@ def aba(theta, v, tau, acc, parent, joint, frame, inertia, ws):
             S0, S1, S2 = 0.0, frame[b, 3], frame[b, 4]
         for i in range(3):
             U[b, i] = IA[b, i, 0] * S0 + IA[b, i, 1] * S1 + IA[b, i, 2] * S2
-        D[b] = S0 * U[b, 0] + S1 * U[b, 1] + S2 * U[b, 2]
+        D[b] = 1.0 / (S0 * U[b, 0] + S1 * U[b, 1] + S2 * U[b, 2])  # kept as 1/D
         u[b] = tau[b - 1] - (S0 * pA[b, 0] + S1 * pA[b, 1] + S2 * pA[b, 2])
-        ud = u[b] / D[b]
+        ud = u[b] * D[b]
         for i in range(3):
-            for j in range(3):
-                IA[b, i, j] -= U[b, i] * U[b, j] / D[b]
+            for j in range(i, 3):
+                IA[b, i, j] -= U[b, i] * U[b, j] * D[b]
+                IA[b, j, i] = IA[b, i, j]
         for i in range(3):
             r[i] = pA[b, i] + U[b, i] * ud
             for j in range(3):
@@ -113,10 +114,12 @@ def aba(theta, v, tau, acc, parent, joint, frame, inertia, ws):
             M[i, 0] = IA[b, i, 0] + IA[b, i, 1] * r0 + IA[b, i, 2] * r1
             M[i, 1] = IA[b, i, 1] * c - IA[b, i, 2] * s
             M[i, 2] = IA[b, i, 1] * s + IA[b, i, 2] * c
-        for j in range(3):
+        for j in range(3):  # the upper triangle, then mirrored
             IA[lam, 0, j] += M[0, j] + r0 * M[1, j] + r1 * M[2, j]
+        for j in range(1, 3):
             IA[lam, 1, j] += c * M[1, j] - s * M[2, j]
-            IA[lam, 2, j] += s * M[1, j] + c * M[2, j]
+        IA[lam, 2, 2] += s * M[1, 2] + c * M[2, 2]
+        IA[lam, 1, 0], IA[lam, 2, 0], IA[lam, 2, 1] = IA[lam, 0, 1], IA[lam, 0, 2], IA[lam, 1, 2]
         pA[lam, 0] += r[0] + r0 * r[1] + r1 * r[2]
         pA[lam, 1] += c * r[1] - s * r[2]
         pA[lam, 2] += s * r[1] + c * r[2]
@@ -136,6 +139,6 @@ def aba(theta, v, tau, acc, parent, joint, frame, inertia, ws):
             S0, S1, S2 = frame[b, 5], 0.0, 0.0
         else:
             S0, S1, S2 = 0.0, frame[b, 3], frame[b, 4]
-        qdd = (u[b] - (U[b, 0] * a0 + U[b, 1] * a1 + U[b, 2] * a2)) / D[b]
+        qdd = (u[b] - (U[b, 0] * a0 + U[b, 1] * a1 + U[b, 2] * a2)) * D[b]
         a[b, 0], a[b, 1], a[b, 2] = a0 + S0 * qdd, a1 + S1 * qdd, a2 + S2 * qdd
         acc[2 + b] = qdd

@@ -1,11 +1,11 @@
 """The whole extension of one packed row in compiled code: k_RK RK4 steps under the control law.
 
-Rows are packed states [θ (n), v (nv), attitude (1 or 4)]. Each row is integrated on its own,
-start to end, by the articulated-body kernel of its model (:mod:`ffplan.dynamics._aba_planar`
-or :mod:`ffplan.dynamics._aba_spatial`), so a row's result depends on that row alone: the same
-on one thread or several, in any batch. RK4 is eq. 17's classical scheme with the stage
-points x + c·h·k and the combination x + h/6·(k1 + 2·(k2 + k3) + k4), the quaternion
-normalised after each step.
+For a planar chaser whose arm moves in the plane. Rows are packed states [θ (n), v (nv =
+3 + n: vx, vy, ω, θ̇), ψ]. Each row is integrated on its own, start to end, by the 2D
+articulated-body kernel (:mod:`ffplan.dynamics._aba_planar`), so a row's result depends on that
+row alone: the same on one thread or several, in any batch. RK4 is eq. 17's classical scheme
+with the stage points x + c·h·k and the combination x + h/6·(k1 + 2·(k2 + k3) + k4), in the
+order of :mod:`ffplan.dynamics._rk4_kernel`.
 """
 
 from __future__ import annotations
@@ -14,39 +14,27 @@ import numpy as np
 from numba import prange
 
 from ffplan._jit import cached_njit
-from ffplan.dynamics import _aba_planar, _aba_spatial
+from ffplan.dynamics import _aba_planar
+
+NVB = 3  # the planar root's velocity coordinates (vx, vy, ω)
 
 
-@cached_njit(boundscheck=False)
-def _derivative(xt, k, b, tau_bang, damp, bang, n, nv, nvb, quat, tau, acc, bodies, ws):
-    """d/dt of the packed row ``xt`` into ``k``: [θ̇, a (ABA), attitude rate]."""
+@cached_njit(boundscheck=False, error_model="numpy", inline="always")
+def _derivative(xt, k, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws):
+    """d/dt of the packed row ``xt`` into ``k``: [θ̇, a (ABA), ψ̇ = ω]."""
     for j in range(n):
-        tau[j] = tau_bang[b, j] if bang else damp[b] * xt[n + nvb + j]
-    planar, parent, joint, frame, inertia3, rotation, translation, axis, inertia6 = bodies
-    theta, v = xt[:n], xt[n : n + nv]
-    if planar:
-        _aba_planar.aba(theta, v, tau, acc, parent, joint, frame, inertia3, ws[0])
-    else:
-        _aba_spatial.aba(theta, v, tau, acc, parent, joint, rotation, translation, axis,
-                         inertia6, nvb, ws[1])
+        tau[j] = tau_bang[b, j] if bang else damp[b] * xt[n + NVB + j]
+    parent, joint, frame, inertia = bodies
+    _aba_planar.aba(xt[:n], xt[n : n + nv], tau, acc, parent, joint, frame, inertia, ws)
     for j in range(n):
-        k[j] = xt[n + nvb + j]
+        k[j] = xt[n + NVB + j]
     for j in range(nv):
         k[n + j] = acc[j]
-    s = n + nv
-    if not quat:
-        k[s] = xt[n + 2]
-    else:  # ½ q ⊗ (ω, 0), ω the base-frame angular velocity
-        ax, ay, az, aw = xt[s], xt[s + 1], xt[s + 2], xt[s + 3]
-        bx, by, bz = xt[n + 3], xt[n + 4], xt[n + 5]
-        k[s] = 0.5 * (aw * bx + ay * bz - az * by)
-        k[s + 1] = 0.5 * (aw * by - ax * bz + az * bx)
-        k[s + 2] = 0.5 * (aw * bz + ax * by - ay * bx)
-        k[s + 3] = 0.5 * (-ax * bx - ay * by - az * bz)
+    k[n + nv] = xt[n + 2]
 
 
-@cached_njit(boundscheck=False)
-def _row(b, x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record, scratch):
+@cached_njit(boundscheck=False, error_model="numpy")
+def _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch):
     """Integrate row b of ``x`` for k_RK steps into ``out`` (and ``hist`` when ``record``)."""
     xs, xt, k1, k2, k3, k4, tau, acc, ws = scratch
     n, nv = tau.shape[0], acc.shape[0]
@@ -56,25 +44,19 @@ def _row(b, x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record, sc
         xs[j] = x[b, j]
     for step in range(k_rk):
         bang = step < k_rk // 2
-        _derivative(xs, k1, b, tau_bang, damp, bang, n, nv, nvb, quat, tau, acc, bodies, ws)
+        _derivative(xs, k1, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
         for j in range(dim):
             xt[j] = xs[j] + (0.5 * hb) * k1[j]
-        _derivative(xt, k2, b, tau_bang, damp, bang, n, nv, nvb, quat, tau, acc, bodies, ws)
+        _derivative(xt, k2, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
         for j in range(dim):
             xt[j] = xs[j] + (0.5 * hb) * k2[j]
-        _derivative(xt, k3, b, tau_bang, damp, bang, n, nv, nvb, quat, tau, acc, bodies, ws)
+        _derivative(xt, k3, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
         for j in range(dim):
             xt[j] = xs[j] + hb * k3[j]
-        _derivative(xt, k4, b, tau_bang, damp, bang, n, nv, nvb, quat, tau, acc, bodies, ws)
+        _derivative(xt, k4, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
         w = hb / 6.0
         for j in range(dim):
             xs[j] = xs[j] + (((k1[j] + (k2[j] + k3[j]) * 2.0) + k4[j]) * w)
-        if quat:
-            s = n + nv
-            norm = np.sqrt(xs[s] * xs[s] + xs[s + 1] * xs[s + 1] + xs[s + 2] * xs[s + 2]
-                           + xs[s + 3] * xs[s + 3])
-            for j in range(s, s + 4):
-                xs[j] = xs[j] / norm
         if record:
             for j in range(dim):
                 hist[b, step, j] = xs[j]
@@ -82,31 +64,37 @@ def _row(b, x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record, sc
         out[b, j] = xs[j]
 
 
-@cached_njit(boundscheck=False)
-def _scratch(dim, n, nv, nb):
+@cached_njit(boundscheck=False, error_model="numpy")
+def _scratch(dim, n, nb):
     return (np.empty(dim), np.empty(dim), np.empty(dim), np.empty(dim), np.empty(dim),
-            np.empty(dim), np.empty(n), np.empty(nv),
-            (_aba_planar.workspace(nb), _aba_spatial.workspace(nb)))
+            np.empty(dim), np.empty(n), np.empty(NVB + n), _aba_planar.workspace(nb))
 
 
-@cached_njit(boundscheck=False)
-def propagate(x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record):
-    """Rows ``x`` (B, dim) after k_RK steps of size h (B,), one after another."""
-    n = tau_bang.shape[1]
-    nv = x.shape[1] - n - (4 if quat else 1)
-    scratch = _scratch(x.shape[1], n, nv, bodies[1].shape[0])
+@cached_njit(boundscheck=False, error_model="numpy")
+def propagate(x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
+    """Rows ``x`` (B, dim) after k_RK steps of size h (B,), one after another.
+
+    Args:
+        x: start rows (B, dim).
+        h: step per row (B,), s; negative integrates backward in time.
+        tau_bang: bang-bang torques per row (B, n).
+        damp: damping gain per row (B,), sign(h)·G_RRT.
+        k_rk: RK4 steps (the first half bang-bang, the second damping).
+        bodies: (parent, joint, frame, inertia) of :func:`ffplan.dynamics.rigid_body.rigid_bodies`.
+        out: the end rows (B, dim), written.
+        hist: every step's rows (B, k_rk, dim), written when ``record``.
+        record: whether to write ``hist``.
+    """
+    scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
     for b in range(x.shape[0]):
-        _row(b, x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record, scratch)
+        _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch)
 
 
-@cached_njit(boundscheck=False, parallel=True)
-def propagate_parallel(x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record,
-                       n_chunks):
+@cached_njit(boundscheck=False, error_model="numpy", parallel=True)
+def propagate_parallel(x, h, tau_bang, damp, k_rk, bodies, out, hist, record, n_chunks):
     """:func:`propagate` with the rows split into ``n_chunks`` contiguous parts on threads."""
-    n = tau_bang.shape[1]
-    nv = x.shape[1] - n - (4 if quat else 1)
     rows = x.shape[0]
     for c in prange(n_chunks):
-        scratch = _scratch(x.shape[1], n, nv, bodies[1].shape[0])
+        scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
         for b in range(c * rows // n_chunks, (c + 1) * rows // n_chunks):
-            _row(b, x, h, tau_bang, damp, k_rk, nvb, quat, bodies, out, hist, record, scratch)
+            _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch)

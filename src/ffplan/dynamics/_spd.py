@@ -7,7 +7,7 @@ import math
 from ffplan._jit import cached_njit
 
 
-@cached_njit(boundscheck=False)
+@cached_njit(boundscheck=False, error_model="numpy")
 def spd_solve(A, r, k):
     """Solve A·x = r in place of ``r`` for the leading k × k block of SPD ``A`` (Cholesky).
 

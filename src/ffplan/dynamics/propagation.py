@@ -4,8 +4,8 @@ The free-floating dynamics with zero base wrench do not depend on the base pose 
 velocity is expressed in the base frame (no gravity, no external force): ABA is evaluated with
 the base at the origin and the joints θ, and the base attitude is integrated from the body
 angular velocity. One call propagates a batch of B start states, each under its own bang-bang
-sign vector and time direction; each row's k_RK steps run in compiled code, with the
-articulated-body algorithm on the chaser's bodies as the forward dynamics.
+sign vector and time direction (:class:`BatchPropagator`: compiled rows on a 2D
+articulated-body kernel for a planar chaser, ``pin.abaInParallel`` per RK4 stage otherwise).
 
 Control law (section 4): for the first k_RK/2 steps u_i = ±u_RRT; for the remaining k_RK/2
 steps u = G_RRT·θ̇ evaluated at every RK4 stage. Integrated backward in time (tree B, dt < 0)
@@ -18,9 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ffplan._threads import DEFAULT_THREADS
 from ffplan._types import FloatArray
+from ffplan.dynamics import _rk4_kernel as _rk4
 from ffplan.dynamics import _rk4_rows as _rows
 from ffplan.dynamics.rigid_body import rigid_bodies
 from ffplan.robot.chaser import ChaserModel
@@ -53,11 +55,13 @@ class BatchState:
 class BatchPropagator:
     """RK4 propagation of many free-floating states at once.
 
-    Each row is integrated start to end by compiled code (:mod:`ffplan.dynamics._rk4_rows`)
-    whose forward dynamics is the articulated-body algorithm on the chaser's bodies
-    (:mod:`ffplan.dynamics.rigid_body`): in 2D spatial algebra for a planar chaser, in 6D
-    otherwise. It agrees with ``pin.aba`` to rounding (``tests/dynamics/test_aba_kernels.py``).
-    A row's result depends on that row alone, so it is the same on any number of threads.
+    A planar chaser whose arm moves in the plane is integrated row by row, start to end, in
+    compiled code (:mod:`ffplan.dynamics._rk4_rows`) on an articulated-body algorithm in 2D
+    spatial algebra read from its bodies (:mod:`ffplan.dynamics.rigid_body`); it agrees with
+    ``pin.aba`` to rounding (``tests/dynamics/test_aba_kernels.py``). Any other chaser (the 3D
+    arms) is integrated stage by stage with ``pin.abaInParallel`` for all rows and compiled
+    arithmetic around it (:mod:`ffplan.dynamics._rk4_kernel`). Either way a row's result
+    depends on that row alone: the same on any number of threads and in any batch.
 
     Args:
         chaser: the system.
@@ -69,20 +73,74 @@ class BatchPropagator:
         self.model = chaser.model
         self.n_threads = n_threads or default_threads()
         self.nvb = chaser.nv_base
+        self.nqb = chaser.nq_base
         self.n = chaser.n_joints
-        self.quaternion = not chaser.kind.kernel_code  # the base kind as the kernels take it
+        self.kernel_code = chaser.kind.kernel_code  # the base kind as the kernels take it
         b = rigid_bodies(chaser)
-        self.bodies = (b.planar, b.parent, b.joint, b.planar_frame, b.inertia3, b.rotation,
-                       b.translation, b.axis, b.inertia6)
+        #: the bodies of the compiled planar kernel, or None (Pinocchio's ABA per stage)
+        self.planar_bodies = (b.parent, b.joint, b.planar_frame, b.inertia3) if b.planar \
+            else None
+        self.pool = None if b.planar else pin.ModelPool(self.model, self.n_threads)
+        self._buffers_by_size: dict[int, tuple[FloatArray, FloatArray]] = {}
         self.evaluations = 0  # forward-dynamics evaluations (4 per RK4 step and row)
+        self._no_torque = np.zeros((1, self.n))  # the bang-bang argument in damping stages
         self._no_history = np.empty((0, 0, 0))
 
+    def _buffers(self, batch: int) -> tuple[FloatArray, FloatArray]:
+        """Per batch size: configurations (base at the origin) and torques (zero on the base)."""
+        bufs = self._buffers_by_size.get(batch)
+        if bufs is None:
+            bufs = (np.tile(self.chaser.neutral_q(), (batch, 1)), np.zeros((batch, self.model.nv)))
+            self._buffers_by_size[batch] = bufs
+        return bufs
+
+    # The stage-wise integrator works on packed rows [θ, v, attitude]; the arithmetic around
+    # each ABA call is compiled (ffplan.dynamics._rk4_kernel).
     def _pack(self, state: BatchState) -> FloatArray:
         return np.concatenate([state.theta, state.v, state.att], axis=1)
 
     def _unpack(self, x: FloatArray) -> BatchState:
         n, nv = self.n, self.model.nv
         return BatchState(x[:, :n], x[:, n : n + nv], x[:, n + nv :])
+
+    def _derivative(self, x: FloatArray, tau_bang: FloatArray | None, damp: FloatArray
+                    ) -> FloatArray:
+        """d/dt of packed rows under bang-bang torques, or damping when ``tau_bang`` is None."""
+        batch, nv = x.shape[0], self.model.nv
+        q, tau = self._buffers(batch)
+        vc = np.empty((batch, nv))
+        bang = tau_bang is not None
+        _rk4.aba_inputs(x, self.n, nv, self.nqb, self.nvb, q, vc, tau,
+                        tau_bang if bang else self._no_torque, damp, bang)
+        a = np.empty((batch, nv))
+        pin.abaInParallel(self.n_threads, self.pool, q.T, vc.T, tau.T, a.T)
+        self.evaluations += batch
+        return _rk4.derivative_rows(x, a, self.n, nv, self.nvb, self.kernel_code)
+
+    def _step_packed(self, x: FloatArray, h: FloatArray, tau_bang: FloatArray | None,
+                     damp: FloatArray) -> FloatArray:
+        k1 = self._derivative(x, tau_bang, damp)
+        k2 = self._derivative(_rk4.stage(x, h, 0.5, k1), tau_bang, damp)
+        k3 = self._derivative(_rk4.stage(x, h, 0.5, k2), tau_bang, damp)
+        k4 = self._derivative(_rk4.stage(x, h, 1.0, k3), tau_bang, damp)
+        return _rk4.combine(x, h, k1, k2, k3, k4, self.n + self.model.nv,
+                            self.kernel_code)
+
+    def _rows_compiled(self, x: FloatArray, h: FloatArray, tau_bang: FloatArray,
+                       damp: FloatArray, k_rk: int, record: bool
+                       ) -> tuple[FloatArray, FloatArray]:
+        """Every row's k_RK steps in compiled code: the end rows and the (B, k_RK, dim) steps."""
+        rows = x.shape[0]
+        out = np.empty_like(x)
+        hist = np.empty((rows, k_rk, x.shape[1])) if record else self._no_history
+        args = (x, h[:, 0].copy(), np.ascontiguousarray(tau_bang), damp[:, 0].copy(), k_rk,
+                self.planar_bodies, out, hist, record)
+        if self.n_threads > 1 and rows > 1:
+            _rows.propagate_parallel(*args, min(self.n_threads, rows))
+        else:
+            _rows.propagate(*args)
+        self.evaluations += 4 * k_rk * rows
+        return out, hist
 
     def propagate(
         self,
@@ -108,22 +166,21 @@ class BatchPropagator:
         Returns:
             The final states and, if ``record``, the k_RK + 1 states including the start.
         """
-        x = self._pack(state)
-        rows = x.shape[0]
-        h = np.ascontiguousarray(np.broadcast_to(np.asarray(dt, dtype=float), (rows,)))
+        half = k_rk // 2
+        h = np.asarray(dt, dtype=float)[:, None]
         damp = np.sign(h) * g_rrt
-        tau_bang = np.ascontiguousarray(signs * u_rrt, dtype=float)
-        out = np.empty_like(x)
-        hist = np.empty((rows, k_rk, x.shape[1])) if record else self._no_history
-        args = (x, h, tau_bang, damp, k_rk, self.nvb, self.quaternion, self.bodies, out, hist,
-                record)
-        if self.n_threads > 1 and rows > 1:
-            _rows.propagate_parallel(*args, min(self.n_threads, rows))
-        else:
-            _rows.propagate(*args)
-        self.evaluations += 4 * k_rk * rows
-        history = [state, *(self._unpack(hist[:, i]) for i in range(k_rk))] if record else []
-        return self._unpack(out), history
+        tau_bang = signs * u_rrt
+        x = self._pack(state)
+        if self.planar_bodies is not None:
+            end, hist = self._rows_compiled(x, h, tau_bang, damp, k_rk, record)
+            steps = [self._unpack(hist[:, i]) for i in range(k_rk)] if record else []
+            return self._unpack(end), [state, *steps] if record else []
+        history = [state] if record else []
+        for i in range(k_rk):
+            x = self._step_packed(x, h, tau_bang if i < half else None, damp)
+            if record:
+                history.append(self._unpack(x))
+        return self._unpack(x), history
 
 
 def bang_bang_signs(n: int) -> FloatArray:

@@ -1,16 +1,16 @@
-"""The chaser's rigid bodies as the compiled forward-dynamics kernels take them.
+"""The chaser's rigid bodies as the compiled planar forward-dynamics kernel takes them.
 
-The kernels (:mod:`ffplan.dynamics._aba_planar`, :mod:`ffplan.dynamics._aba_spatial`) cannot
-take a Pinocchio model: this module reads, once per model, what the articulated-body algorithm
-needs (each body's parent, joint placement, joint axis and spatial inertia) into flat arrays.
-The base is body 0, at the origin with the identity attitude (the free-floating dynamics with
-zero base wrench do not depend on the base pose when the base velocity is in the base frame);
-arm joint k is body k + 1, in Pinocchio's (topological) order.
+The kernel (:mod:`ffplan.dynamics._aba_planar`) cannot take a Pinocchio model: this module
+reads, once per model, what the articulated-body algorithm needs (each body's parent, joint
+placement, joint axis and spatial inertia) into flat arrays. The base is body 0, at the origin
+with the identity attitude (the free-floating dynamics with zero base wrench do not depend on
+the base pose when the base velocity is in the base frame); arm joint k is body k + 1, in
+Pinocchio's (topological) order.
 
 A planar chaser whose arm moves in the base plane (every revolute joint about ±z, every
 prismatic joint along the plane, every placement a turn about z) is written in 2D spatial
-algebra (motion (ω, vx, vy), inertias 3 × 3: mass, CoM x, y and the moment about z are all of
-the inertia that planar motion sees); any other chaser in 6D.
+algebra: motion (ω, vx, vy), inertias 3 × 3 (mass, CoM x, y and the moment about z are all of
+the inertia that planar motion sees). Any other chaser is left to Pinocchio's ABA.
 """
 
 from __future__ import annotations
@@ -45,13 +45,9 @@ class RigidBodies:
     """Bodies of a chaser for the ABA kernels (body 0 the base, body k + 1 arm joint k).
 
     Attributes:
-        planar: the 2D kernel applies (else the 6D one).
+        planar: the 2D kernel applies (a planar root and an arm in its plane).
         parent: parent body of each body (−1 for the base), (nb,).
         joint: REVOLUTE or PRISMATIC per body (0 for the base), (nb,).
-        rotation: joint placement rotation in the parent frame (nb, 3, 3).
-        translation: joint placement translation in the parent frame (nb, 3), m.
-        axis: joint axis in the joint frame (nb, 3).
-        inertia6: spatial inertia at the body frame origin, (ω, v) order, (nb, 6, 6).
         planar_frame: per body [placement angle (rad), x (m), y (m), axis x, axis y, axis z]
             of the 2D kernel, (nb, 6).
         inertia3: planar spatial inertia at the body origin, (ω, vx, vy) order, (nb, 3, 3).
@@ -60,10 +56,6 @@ class RigidBodies:
     planar: bool
     parent: IntArray
     joint: IntArray
-    rotation: FloatArray
-    translation: FloatArray
-    axis: FloatArray
-    inertia6: FloatArray
     planar_frame: FloatArray
     inertia3: FloatArray
 
@@ -73,31 +65,12 @@ class RigidBodies:
         return int(self.parent.shape[0])
 
 
-def _skew(p: FloatArray) -> FloatArray:
-    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
-
-
-def _inertia6(mass: float, com: FloatArray, inertia_com: FloatArray) -> FloatArray:
-    """Spatial inertia at the frame origin in (ω, v) order: [[I_c + m·c̃c̃ᵀ, m·c̃], [m·c̃ᵀ, m·1]]."""
-    C = _skew(com)
-    out = np.zeros((6, 6))
-    out[:3, :3] = inertia_com + mass * C @ C.T
-    out[:3, 3:] = mass * C
-    out[3:, :3] = mass * C.T
-    out[3:, 3:] = mass * np.eye(3)
-    return out
-
-
 def rigid_bodies(chaser: ChaserModel) -> RigidBodies:
     """Read the bodies of ``chaser`` for the kernels (:class:`RigidBodies`)."""
     model = chaser.model
     nb = model.njoints - 1
     parent = np.full(nb, -1, dtype=np.int64)
     joint = np.zeros(nb, dtype=np.int64)
-    rotation = np.tile(np.eye(3), (nb, 1, 1))
-    translation = np.zeros((nb, 3))
-    axis = np.zeros((nb, 3))
-    inertia6 = np.zeros((nb, 6, 6))
     planar_frame = np.zeros((nb, 6))
     inertia3 = np.zeros((nb, 3, 3))
     planar = bool(chaser.kind.kernel_code)  # the kernels' code of a planar root
@@ -106,22 +79,17 @@ def rigid_bodies(chaser: ChaserModel) -> RigidBodies:
         inertia = model.inertias[j]
         mass, com = float(inertia.mass), np.array(inertia.lever, dtype=float)
         inertia_com = np.array(inertia.inertia, dtype=float)
-        inertia6[b] = _inertia6(mass, com, inertia_com)
         izz = inertia_com[2, 2] + mass * (com[0] ** 2 + com[1] ** 2)
         inertia3[b] = [[izz, -mass * com[1], mass * com[0]], [-mass * com[1], mass, 0.0],
                        [mass * com[0], 0.0, mass]]
         if b == 0:
             continue
         parent[b] = model.parents[j] - 1
-        joint[b], axis[b] = _joint_axis(model.joints[j])
+        joint[b], axis = _joint_axis(model.joints[j])
         placement = model.jointPlacements[j]
-        rotation[b] = np.array(placement.rotation, dtype=float)
-        translation[b] = np.array(placement.translation, dtype=float)
-        R = rotation[b]
-        planar_frame[b] = [math.atan2(R[1, 0], R[0, 0]), translation[b, 0], translation[b, 1],
-                           *axis[b]]
-        in_plane_axis = (abs(abs(axis[b, 2]) - 1.0) < _TOL if joint[b] == REVOLUTE
-                         else abs(axis[b, 2]) < _TOL)
+        R, p = np.array(placement.rotation, dtype=float), np.array(placement.translation)
+        planar_frame[b] = [math.atan2(R[1, 0], R[0, 0]), p[0], p[1], *axis]
+        in_plane_axis = (abs(abs(axis[2]) - 1.0) < _TOL if joint[b] == REVOLUTE
+                         else abs(axis[2]) < _TOL)
         planar = planar and abs(R[2, 2] - 1.0) < _TOL and in_plane_axis
-    return RigidBodies(planar, parent, joint, rotation, translation, axis, inertia6,
-                       planar_frame, inertia3)
+    return RigidBodies(planar, parent, joint, planar_frame, inertia3)
