@@ -60,7 +60,7 @@ class BranchSearchOptions:
     random_seeds: int = 16
     seed: int = 0
     min_separation_rad: float = 0.2
-    self_motion_branches: int = 3
+    self_motion_branches: int = 6
     self_motion_iterations: int = 40
     iterations: int = 200
     tol: float = 1e-10
