@@ -38,6 +38,8 @@ class LoopOptions:
         min_rotation_rad: circles that turn the base less than this are not used.
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
         sweep_step_rad: attitude step of the sweep check at a station (rad).
+        compare: stations that pass, of one round, compared before the shortest path of
+            them is returned (the first to pass is rarely the one with the fewest loops).
         loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
             for collision along their own attitudes at one station.
     """
@@ -53,6 +55,7 @@ class LoopOptions:
     fit_tolerance: float = 0.25
     sweep_step_rad: float = float(np.deg2rad(3.0))
     loop_checks: int = 8
+    compare: int = 4
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,7 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
             _explore(check, tree, rng, count, ro)
         cands = _candidates(trees, rng, o, avoid or [])
         held: dict[tuple[int, int], bool] = {}  # station → whether it holds the rough sweep
+        found: list[LoopSeed] = []
         tried = 0
         for cand in cands:
             key = (cand.side, cand.iv)
@@ -110,10 +111,15 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
                 continue
             seed = _via_station(check, trees, att_start, cand, pairs, o)
             if seed is not None:
-                return seed
+                found.append(seed)
+                if len(found) >= o.compare:
+                    break
             tried += 1
             if tried >= o.max_candidates:
                 break
+        if found:  # the shortest path of those found: fewer and smaller loops
+            return min(found, key=lambda f: float(np.sum(np.linalg.norm(
+                np.diff(f.waypoints, axis=0), axis=1))))
     return None
 
 
