@@ -190,6 +190,7 @@ def arm_reach(chaser: ChaserModel) -> float:
     return links + float(np.linalg.norm(m.frames[chaser.ee_frame_id].placement.translation))
 
 
+@pytest.mark.slow  # a long physics test (seconds of 1 ms forward simulation per arm)
 @pytest.mark.parametrize("name", ["planar", "ur5", "panda"])
 def test_system_com_fixed_in_forward_simulation(request, name: str) -> None:
     chaser, case = chaser_of(request, name), CASES[name]
