@@ -10,8 +10,11 @@ duration`` dropped; torque limits ``[limits] torque``, else the URDF's effort; r
 the URDF's). Both runs are written and checked by ``ffplan verify`` with the torque
 simulation. A run counts as verified when verify says so, its replay ends within 1e-9° of
 what the summary reports, and the PD-tracked simulation ends within the scenario's
-tolerances; the time-optimal run's torques must be within their limits to 1 %. Prints a
-table (and the load) and writes benchmarks/results/timing.json.
+tolerances; the time-optimal run's torques must be within their limits to 1 %. The table also
+gives the shortest uniform duration within the same limits ("at limits": the uniform run's
+duration times max(√torque ratio, rate ratio), as torques scale as 1/c² and rates as 1/c) and
+the time-optimal duration's ratio to it. Prints a table (and the load) and writes
+benchmarks/results/timing.json (after every task); ``--table`` prints the table of a JSON.
 """
 
 from __future__ import annotations
@@ -20,11 +23,14 @@ import argparse
 import dataclasses
 import json
 import os
+import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -84,15 +90,24 @@ def run_task(scenario: Path, tmp: Path) -> dict[str, Any]:
                        and ratio < 1.0)}
 
 
+def uniform_at_limits_s(uniform: dict[str, Any]) -> float:
+    """The shortest uniform duration within the same limits: torques scale as 1/c², rates 1/c."""
+    return float(uniform["duration_s"] * max(np.sqrt(uniform["max_torque_ratio"]),
+                                             uniform["max_joint_velocity_ratio"]))
+
+
 def print_table(rows: list[dict[str, Any]], load: list[float]) -> None:
-    print(f"\n{'task':<24} {'uniform s':>9} {'optimal s':>9} {'ratio':>7} {'torque':>7} "
+    print(f"\n{'task':<24} {'uniform s':>9} {'optimal s':>9} {'ratio':>7} {'at limits s':>11} "
+          f"{'ratio':>6} {'torque':>7} "
           f"{'rate':>6} {'Δatt rad':>8} {'replay°':>8} {'fwd ee m':>9} {'fwd att°':>9} "
           f"{'finish s':>11} {'verified':>8}")
     for r in rows:
         u, o = r["uniform"], r["time_optimal"]
         verified = "yes" if u["verified"] and o["verified"] else "NO"
+        tight = uniform_at_limits_s(u)
         print(f"{r['task']:<24} {u['duration_s']:9.3f} {o['duration_s']:9.3f} "
-              f"{r['duration_ratio']:7.4f} {o['max_torque_ratio']:7.4f} "
+              f"{r['duration_ratio']:7.4f} {tight:11.3f} {o['duration_s'] / tight:6.3f} "
+              f"{o['max_torque_ratio']:7.4f} "
               f"{o['max_joint_velocity_ratio']:6.3f} {r['final_attitude_difference_rad']:8.1e} "
               f"{max(x['verify']['replay_base_attitude_error_deg'] for x in (u, o)):8.1e} "
               f"{o['verify']['forward_end_effector_error_m']:9.2e} "
@@ -101,9 +116,13 @@ def print_table(rows: list[dict[str, Any]], load: list[float]) -> None:
               f"{verified:>8}")
     ok = sum(r["ok"] for r in rows)
     ratios = sorted(r["duration_ratio"] for r in rows)
+    tight = sorted(r["time_optimal"]["duration_s"] / uniform_at_limits_s(r["uniform"])
+                   for r in rows)
     print(f"\n{ok} of {len(rows)} tasks: both timings verified, the time-optimal torques within "
           f"1 % of their limits and shorter; duration ratio {ratios[0]:.4f} to {ratios[-1]:.4f} "
-          f"(median {ratios[len(ratios) // 2]:.4f}); load at the end {load[0]:.2f}")
+          f"(median {statistics.median(ratios):.4f}); against the shortest uniform timing "
+          f"within the same limits {tight[0]:.3f} to {tight[-1]:.3f} (median "
+          f"{statistics.median(tight):.3f}); load at the end {load[0]:.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
