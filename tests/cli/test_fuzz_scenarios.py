@@ -41,6 +41,7 @@ KEYS = [
     ("planner", "control_subset"), ("planner", "exact_arrival"), ("planner", "clearance"),
     ("planner", "algorithm"), ("planner", "rrt_n_vertices"),
     ("limits", "torque"), ("trajectory", "duration"), ("trajectory", "sample_dt"),
+    ("limits", "joint_velocity"), ("trajectory", "timing"),
 ]
 
 special = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, 1e300, -1e300, 1e-300,

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,8 @@ from ffplan.run.plan import PlanOutcome, finish
 from ffplan.run.planners import run_planner
 from ffplan.run.rundir import write_run
 from ffplan.run.verify import verify_run
-from ffplan.scenario import load_scenario
+from ffplan.scenario import load_scenario, parse_scenario
+from ffplan.scenario.model import scenario_toml
 from ffplan.scenario.problem import load_problem
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -82,6 +84,18 @@ def test_planar_time_optimal(planner: dict[str, object], tmp_path: Path) -> None
 def test_3d_time_optimal_birrt(tmp_path: Path) -> None:
     """The UR5 capture by bi-RRT with exact arrival (its 30 s duration dropped)."""
     check_time_optimal(*both_timings(UR5, n_vertices=400), tmp_path)
+
+
+def test_timing_keys_read_back_from_the_scenario_as_run() -> None:
+    text = SMALL + ('\n[trajectory]\ntiming = "time-optimal"\n'
+                    '[limits]\njoint_velocity = [2.0, 3.0]\n')
+    sc = parse_scenario(tomllib.loads(text), PAPER)
+    table = scenario_toml(sc)
+    assert table["trajectory"]["timing"] == "time-optimal"
+    again = parse_scenario(table, PAPER)
+    assert again.timing == "time-optimal" and again.duration_s is None
+    assert np.array_equal(again.joint_velocity_limits, [2.0, 3.0])
+    assert scenario_toml(load_scenario(PAPER))["trajectory"]["timing"] == "uniform"
 
 
 def _plan_exit(tmp_path: Path, text: str, capsys: pytest.CaptureFixture[str]
