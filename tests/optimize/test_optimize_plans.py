@@ -98,8 +98,10 @@ algorithm = "optimize"
     assert rc == 1
     s = RunSummary.from_json(json.loads((tmp_path / "run" / "summary.json").read_text()))
     assert not s.success
-    assert "joint limits" in s.reason
-    assert "left after" in s.reason
+    assert "held back by the joint limits of" in s.reason
+    assert "° of the attitude goal" in s.reason
+    assert "seed tried" in s.reason or "seeds tried" in s.reason
+    assert "needs" not in s.reason  # one attempt's limiter, not a claim about the task
     assert s.steering["best_attitude_residual_deg"] > 1.0
 
 

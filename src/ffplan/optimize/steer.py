@@ -239,12 +239,12 @@ def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: lis
     if not tried:
         reason = "no seed path: every seed collides or leaves the joint limits"
     else:
-        left = (f"{best.residual_deg:.3g}° of the attitude goal left"
-                if np.isfinite(best.residual_deg) else "no attitude residual")
+        left = (f"left {best.residual_deg:.3g}° of the attitude goal"
+                if np.isfinite(best.residual_deg) else "did not converge")
         what = best.limiter or "it did not reach the goal"
         n = len(tried)
         reason = (f"no seed reached the goal; the closest attempt ({best.seed or tried[-1]}) "
-                  f"left {left}, {what} ({n} seed{'s' if n > 1 else ''} tried: "
+                  f"{left}, {what} ({n} seed{'s' if n > 1 else ''} tried: "
                   f"{', '.join(tried)}; another search may still find a way)")
     return SteerResult(False, reason, u, theta, target.goal_joints,
                        {"seed": None, "seeds_tried": tried, "seed_times_s": seed_times,
