@@ -111,17 +111,18 @@ class _TrackingLoop:
         self.model = chaser.model
         self.data = self.model.createData()
         self.nvb, self.nqb = chaser.nv_base, chaser.nq_base
-        self.t_ref, self.theta_ref, self.dtheta_ref, self.tau_ff = (t_ref, theta_ref,
-                                                                    dtheta_ref, tau_ff)
+        self.t_ref = np.ascontiguousarray(t_ref, dtype=float)
+        # one contiguous array per joint: np.interp copies a strided column on every call,
+        # which made the copies most of a simulation's time
+        self._columns = [[np.ascontiguousarray(a[:, j], dtype=float) for j in range(a.shape[1])]
+                         for a in (theta_ref, dtheta_ref, tau_ff)]
         self.kp, self.kd = kp, kd
         self.H = np.eye(chaser.n_joints)
 
     def reference(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """θ_ref, θ̇_ref and the feed-forward torque at t (s), linear between samples."""
-        t_ref, n = self.t_ref, self.theta_ref.shape[1]
-        th = np.array([np.interp(t, t_ref, self.theta_ref[:, j]) for j in range(n)])
-        dth = np.array([np.interp(t, t_ref, self.dtheta_ref[:, j]) for j in range(n)])
-        tf = np.array([np.interp(t, t_ref, self.tau_ff[:, j]) for j in range(n)])
+        th, dth, tf = (np.array([np.interp(t, self.t_ref, col) for col in cols])
+                       for cols in self._columns)
         return th, dth, tf
 
     def reduced_inertia(self, q: FloatArray) -> FloatArray:
