@@ -36,7 +36,7 @@ def _derivative(xt, k, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws):
 @cached_njit(boundscheck=False, error_model="numpy")
 def _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch):
     """Integrate row b of ``x`` for k_RK steps into ``out`` (and ``hist`` when ``record``)."""
-    xs, xt, k1, k2, k3, k4, tau, acc, ws = scratch
+    xs, xt, ks, tau, acc, ws = scratch
     n, nv = tau.shape[0], acc.shape[0]
     dim = x.shape[1]
     hb = h[b]
@@ -44,19 +44,19 @@ def _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch):
         xs[j] = x[b, j]
     for step in range(k_rk):
         bang = step < k_rk // 2
-        _derivative(xs, k1, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
-        for j in range(dim):
-            xt[j] = xs[j] + (0.5 * hb) * k1[j]
-        _derivative(xt, k2, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
-        for j in range(dim):
-            xt[j] = xs[j] + (0.5 * hb) * k2[j]
-        _derivative(xt, k3, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
-        for j in range(dim):
-            xt[j] = xs[j] + hb * k3[j]
-        _derivative(xt, k4, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
+        # stages at x, x + h/2·k1, x + h/2·k2, x + h·k3 (one call site: compiled once)
+        for st in range(4):
+            if st == 0:
+                for j in range(dim):
+                    xt[j] = xs[j]
+            else:
+                ch = (1.0 if st == 3 else 0.5) * hb
+                for j in range(dim):
+                    xt[j] = xs[j] + ch * ks[st - 1, j]
+            _derivative(xt, ks[st], b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws)
         w = hb / 6.0
         for j in range(dim):
-            xs[j] = xs[j] + (((k1[j] + (k2[j] + k3[j]) * 2.0) + k4[j]) * w)
+            xs[j] = xs[j] + (((ks[0, j] + (ks[1, j] + ks[2, j]) * 2.0) + ks[3, j]) * w)
         if record:
             for j in range(dim):
                 hist[b, step, j] = xs[j]
@@ -66,8 +66,8 @@ def _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch):
 
 @cached_njit(boundscheck=False, error_model="numpy")
 def _scratch(dim, n, nb):
-    return (np.empty(dim), np.empty(dim), np.empty(dim), np.empty(dim), np.empty(dim),
-            np.empty(dim), np.empty(n), np.empty(NVB + n), _aba_planar.workspace(nb))
+    return (np.empty(dim), np.empty(dim), np.empty((4, dim)), np.empty(n), np.empty(NVB + n),
+            _aba_planar.workspace(nb))
 
 
 @cached_njit(boundscheck=False, error_model="numpy")
