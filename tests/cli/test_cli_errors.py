@@ -60,6 +60,16 @@ def test_a_usage_error_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("count", ["0", "-1", "257", "two", "1.5"])
+def test_threads_must_be_a_count_from_1_to_256(count: str, tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["plan", str(PAPER), "-o", str(out), "--threads", count]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--threads" in err[0] and "from 1 to 256" in err[0]
+    assert not out.exists()
+
+
 URDF = (ROOT / "models" / "paper_planar_2dof.urdf").read_text()
 
 
