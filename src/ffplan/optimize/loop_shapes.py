@@ -39,7 +39,8 @@ class LoopOptions:
         fit_tolerance: largest residual of the loop combination, relative to the rotation.
         sweep_step_rad: attitude step of the sweep check at a station (rad).
         compare: stations that pass, of one round, compared before the shortest path of
-            them is returned (the first to pass is rarely the one with the fewest loops).
+            them is returned (1: the first; on planar_turn_180 seed 1, four compared gave
+            shorter seeds that the optimiser then missed by a clearance, the first passed).
         loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
             for collision along their own attitudes at one station.
     """
@@ -55,7 +56,7 @@ class LoopOptions:
     fit_tolerance: float = 0.25
     sweep_step_rad: float = float(np.deg2rad(3.0))
     loop_checks: int = 8
-    compare: int = 4
+    compare: int = 1
 
 
 @dataclass(frozen=True)
