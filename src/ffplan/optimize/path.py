@@ -116,9 +116,15 @@ class SplinePath:
 
         The path energy ∫‖θ'‖² du is smallest for the straight joint path (at uniform speed):
         the optimiser leaves it only as far as the constraints demand. The small curvature term
-        keeps Q well conditioned where control points crowd.
+        keeps Q well conditioned where control points crowd. The quadrature has at least
+        ``MIN_NODES_PER_SPAN`` nodes in every knot span (more than ``n_quad`` in all when the
+        spans are many): Q is then positive definite for any number of control points.
         """
         u, w = _gauss_legendre(n_quad)
+        edges = np.unique(self.knots)
+        while np.min(np.histogram(u, edges)[0]) < MIN_NODES_PER_SPAN:  # many control points
+            n_quad *= 2  # (long loop seeds): a span without nodes would leave Q singular
+            u, w = _gauss_legendre(n_quad)
         Q = np.zeros((self.K, self.K))
         B = np.zeros((self.K, self.n_joints))
         for order, weight in ((1, 1.0), (2, smoothing)):
@@ -145,3 +151,9 @@ class SplinePath:
         X = np.zeros((self.K, self.n_joints))
         X[:-1] = self.theta_start + gre[3:-3, None] * (self.theta_goal - self.theta_start)
         return X
+
+
+#: fewest Gauss–Legendre nodes of the energy quadrature in one knot span (3 integrate the
+#: squared derivative of a cubic span exactly)
+MIN_NODES_PER_SPAN = 3
+
