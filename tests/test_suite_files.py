@@ -98,10 +98,12 @@ def test_the_suite_covers_robots_gaps_and_blocked_paths() -> None:
     assert len(masses) >= 4
 
 
-def test_two_planar_tasks_turn_40_and_90_degrees() -> None:
+def test_four_planar_tasks_turn_40_to_180_degrees() -> None:
     planar = [p for p in FILES if not is_3d(p)]
     turns = sorted(round(float(loaded(p)[1]["start_goal_attitude_deg"]), 6) for p in planar)
-    assert turns == [40.0, 90.0]
+    assert turns == [40.0, 90.0, 135.0, 180.0]
+    gaps = {p.stem: float(loaded(p)[1]["straight_path_gap_deg"]) for p in planar}
+    assert gaps["planar_turn_180"] > 180.0  # the loops must turn it by more than a half turn
     assert all(loaded(p)[2]["robot"]["model"] == "paper_planar_2dof" for p in planar)
 
 
