@@ -147,6 +147,21 @@ def test_a_large_turn_gets_as_many_loops_as_it_needs_each_station_free_on_its_sw
                              np.deg2rad(3.0))
 
 
+def test_stations_are_ranked_by_legs_and_loops_so_a_90_degree_turn_takes_few_large_circles():
+    """planar_turn_90: the stations with the shortest legs, next to the straight path, have
+    room for ~50 small circles only (a 160 rad seed); ranked by legs + estimated loops, the
+    first station tried has room for a few large ones."""
+    check, p = _checker("suite/planar_turn_90")
+    need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
+                                    p.goal_att)
+    for seed_number in (1, 2):
+        seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att,
+                               need, np.random.default_rng([seed_number, 0, 0, 1]))
+        assert seed is not None
+        assert 1 <= seed.loops <= 12
+        assert loops._length(seed.waypoints) < 60.0
+
+
 def test_a_station_whose_arm_is_hit_somewhere_on_its_turn_is_refused():
     """The sweep check: the start pose of planar_turn_90 turned a full circle hits the box."""
     check, p = _checker("suite/planar_turn_90")

@@ -43,6 +43,12 @@ class LoopOptions:
             shorter seeds that the optimiser then missed by a clearance, the first passed).
         loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
             for collision along their own attitudes at one station.
+        rank_stations: stations, drawn at random among those that hold the coarse sweep,
+            whose loops are estimated before any is checked: they are tried first, shortest
+            legs + loops first (the loops, not the legs, are most of a seed's length: on
+            planar_turn_90 the shortest legs leave room only for ~50 small circles, stations
+            a few radians further for 2–4 large ones).
+        rank_radii: loop semi-axes of that estimate (a subset of ``radii``, to keep it cheap).
     """
 
     n_stations: int = 400
@@ -57,6 +63,8 @@ class LoopOptions:
     sweep_step_rad: float = float(np.deg2rad(3.0))
     loop_checks: int = 8
     compare: int = 1
+    rank_stations: int = 32
+    rank_radii: tuple[float, ...] = (0.3, 0.6, 1.0, 1.5, 2.0)
 
 
 @dataclass(frozen=True)
@@ -74,13 +82,12 @@ class LoopShape:
     placement: int = 0
 
 
-def _shapes(o: LoopOptions, n_pairs: int) -> list[LoopShape]:
+def _shapes(radii: tuple[float, ...], n_pairs: int) -> list[LoopShape]:
     """The loop shapes tried at a station: every ellipse of the radii (circles in 3D).
 
     One joint pair (a planar two-link arm) has only its shape to turn the base with; with
     several pairs the programme combines planes, and circles keep the batch small.
     """
-    radii = o.radii
     if n_pairs <= 3:
         return [LoopShape(a, b, p) for a in radii for b in radii for p in range(4)]
     return [LoopShape(a, a, p) for a in radii for p in range(4)]

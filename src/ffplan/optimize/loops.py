@@ -30,6 +30,7 @@ The optimiser polishes the remaining residual: loop rotations add up only to fir
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -37,7 +38,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.optimize.gap import straight_path_attitude
-from ffplan.optimize.loop_shapes import LoopOptions, _shapes, _solve_shapes
+from ffplan.optimize.loop_shapes import LoopOptions, LoopShape, _shapes, _solve_shapes
 from ffplan.optimize.seeds import (
     EdgeChecker,
     JointTree,
@@ -99,8 +100,9 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
     for count in o.tree_vertices:  # grown further when no station of a round passes
         for tree in trees:
             _explore(check, tree, rng, count, ro)
-        cands = _candidates(trees, rng, o, avoid or [])
         held: dict[tuple[int, int], bool] = {}  # station → whether it holds the rough sweep
+        cands = _ranked(check, trees, _candidates(trees, rng, o, avoid or []), pairs, o, rng,
+                        held)
         found: list[LoopSeed] = []
         tried = 0
         for cand in cands:
@@ -118,9 +120,55 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
             if tried >= o.max_candidates:
                 break
         if found:  # the shortest path of those found: fewer and smaller loops
-            return min(found, key=lambda f: float(np.sum(np.linalg.norm(
-                np.diff(f.waypoints, axis=0), axis=1))))
+            return min(found, key=lambda f: _length(f.waypoints))
     return None
+
+
+def _length(path: FloatArray) -> float:
+    """Joint path length (rad) of a waypoint path."""
+    return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+
+
+def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[_Candidate],
+            pairs: list[tuple[int, int]], o: LoopOptions, rng: np.random.Generator,
+            held: dict[tuple[int, int], bool]) -> list[_Candidate]:
+    """The candidates in the order their stations are tried.
+
+    First the stations whose loops were estimated (``rank_stations`` of them, drawn at random
+    among those that hold the coarse sweep), by the joint path length of legs + loops; then
+    the others by leg length. The estimate takes the turn a1 → a2 from the joining vertex's
+    attitude (the edge's own short turn left out) and the shortest loop set, over the
+    ``rank_radii`` shapes, whose corners clear the coarse sweep. ``held`` records the coarse
+    sweeps done.
+    """
+    stations: dict[tuple[int, int], list[_Candidate]] = {}
+    for cand in cands:  # cost order within a station
+        stations.setdefault((cand.side, cand.iv), []).append(cand)
+    keys = list(stations)
+    estimate: dict[tuple[int, int], float] = {}
+    shapes = _shapes(o.rank_radii, len(pairs))
+    for i in rng.permutation(len(keys)):
+        if len(estimate) >= o.rank_stations:
+            break
+        key = keys[int(i)]
+        first = stations[key][0]
+        held[key] = _holds_turn(check, trees, first, o)
+        if not held[key]:
+            continue
+        own, other = trees[first.side], trees[1 - first.side]
+        a1, a2 = own.att[first.iv], other.att[first.iw]
+        if first.side == 1:
+            a1, a2 = a2, a1
+        kind = check.kind
+        if float(np.linalg.norm(kind.between(kind.element(a1), kind.element(a2)))) \
+                < o.min_rotation_rad:  # the legs meet the attitude already: no loops
+            estimate[key] = first.cost
+            continue
+        loops = next(_loop_sets(check, own.theta[first.iv], a1, a2, pairs, shapes, o), None)
+        estimate[key] = first.cost + (_length(loops[0]) if loops is not None else np.inf)
+    first_keys = sorted(estimate, key=lambda k: (estimate[k], k))
+    rest = [c for c in cands if (c.side, c.iv) not in estimate]
+    return [c for k in first_keys for c in stations[k]] + rest
 
 
 def _holds_turn(check: EdgeChecker, trees: tuple[JointTree, JointTree], cand: _Candidate,
@@ -232,7 +280,7 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     if float(np.linalg.norm(turn)) < o.min_rotation_rad:  # the legs meet the attitude already
         loops, count = z[None], 0
     else:
-        found = _free_loops(check, z, turn, a1, a2, pairs, o)
+        found = _free_loops(check, z, a1, a2, pairs, o)
         if found is None:
             return None
         loops, count = found
@@ -243,30 +291,38 @@ def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_sta
     return LoopSeed(path, count, np.asarray(z, dtype=float))
 
 
-def _free_loops(check: EdgeChecker, z: FloatArray, turn: FloatArray, a1: FloatArray,
-                a2: FloatArray, pairs: list[tuple[int, int]], o: LoopOptions
-                ) -> tuple[FloatArray, int] | None:
-    """The shortest loops at z (over the shapes) that turn the base a1 → a2 (``turn``), free.
+def _free_loops(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArray,
+                pairs: list[tuple[int, int]], o: LoopOptions) -> tuple[FloatArray, int] | None:
+    """The shortest loops at z (over the shapes) that turn the base a1 → a2, free.
 
-    Loop sets are tried shortest first; one whose corners collide somewhere on the sweep
-    a1 → a2 is passed over cheaply, the others are checked from a1 with the attitudes they
-    produce (``loop_checks`` of them at most).
+    The loop sets of :func:`_loop_sets` are checked from a1 with the attitudes they produce
+    (``loop_checks`` of them at most).
     """
-    solved = [s for s in _solve_shapes(check, z, _shapes(o, len(pairs)), pairs, turn, o)
-              if s is not None]
-    solved.sort(key=lambda s: float(np.sum(np.linalg.norm(np.diff(s[0], axis=0), axis=1))))
-    checked = 0
-    for loops, count in solved:
-        corners = loops[1 : o.points_per_loop + 1 : max(1, o.points_per_loop // 8)]
-        if not _sweep_free(check, corners, a1, a2, 2.0 * o.sweep_step_rad):
-            continue  # a corner of the loop is hit somewhere on the turn: the loops would be
-        if check.path(densify(loops, check.edge_step), a1)[0]:
-            return loops, count
-        checked += 1
+    for checked, (loops, count) in enumerate(
+            _loop_sets(check, z, a1, a2, pairs, _shapes(o.radii, len(pairs)), o)):
         if checked >= o.loop_checks:
             break
+        if check.path(densify(loops, check.edge_step), a1)[0]:
+            return loops, count
     return None
 
+
+def _loop_sets(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArray,
+               pairs: list[tuple[int, int]], shapes: list[LoopShape], o: LoopOptions
+               ) -> Iterator[tuple[FloatArray, int]]:
+    """Loop sets at z, one per shape, that turn the base a1 → a2: shortest first.
+
+    A set one of whose corners collides somewhere on the sweep a1 → a2 is passed over
+    cheaply: the loops would swing that corner through the obstacle.
+    """
+    kind = check.kind
+    turn = kind.between(kind.element(a1), kind.element(a2))
+    solved = [s for s in _solve_shapes(check, z, shapes, pairs, turn, o) if s is not None]
+    solved.sort(key=lambda s: _length(s[0]))
+    for loops, count in solved:
+        corners = loops[1 : o.points_per_loop + 1 : max(1, o.points_per_loop // 8)]
+        if _sweep_free(check, corners, a1, a2, 2.0 * o.sweep_step_rad):
+            yield loops, count
 
 
 def straight_path_need(chaser: ChaserModel, start: FloatArray, att_start: FloatArray,
