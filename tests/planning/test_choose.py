@@ -30,12 +30,13 @@ def reference(system, tree, near, cand, signs, d):  # type: ignore[no-untyped-de
     n, k, dim = cand.shape
     valid = system.is_valid(cand.reshape(-1, dim)).reshape(n, k)
     dd = np.where(valid, d, np.inf)
-    expanded = set(tree.expanded)
+    expanded: set[tuple[int, bytes]] = set()
     rows, picks = [], []
     for r in range(n):
         for j in np.argsort(dd[r], kind="stable"):
             key = (int(near[r]), signs[r, j].tobytes())
-            if not np.isfinite(dd[r, j]) or key in expanded:
+            done = tree.expansions.is_expanded(tree.expansions.key(int(near[r]), signs[r, j]))
+            if not np.isfinite(dd[r, j]) or done or key in expanded:
                 continue
             expanded.add(key)
             rows.append(r)
@@ -57,7 +58,7 @@ def test_lazy_choice_equals_full_check_one_row(seed: int) -> None:
     goal = system.sample(rng, 1)
     d = system.distance(cand, goal[:, None, :])
     if rng.random() < 0.5:  # some controls of this vertex were expanded before
-        tree.expanded.add((0, signs[0, int(rng.integers(4))].tobytes()))
+        tree.expansions.mark_expanded([tree.expansions.key(0, signs[0, int(rng.integers(4))])])
     want = reference(system, tree, np.zeros(1, dtype=np.int64), cand, signs, d)
     system.checked = 0
     rows, picks = choose_candidates(system, tree, np.zeros(1, dtype=np.int64), cand, signs, d,

@@ -158,11 +158,11 @@ class _BiTrees:
         ga_all, na_all = ga_all[:room_a], na_all[:room_a]
         gb_all, nb_all = gb_all[:room_b], nb_all[:room_b]
         t0 = time.perf_counter()
-        (cand_a, u_a), (cand_b, u_b) = propagate_unexpanded(
+        (cand_a, u_a, keys_a), (cand_b, u_b, keys_b) = propagate_unexpanded(
             self.system, [(a, na_all, 1.0), (b, nb_all, -1.0)], rng)
         timings.dynamics += time.perf_counter() - t0
-        self.pending_a = extend(self.system, a, na_all, ga_all, cand_a, u_a, timings)
-        self.pending_b = extend(self.system, b, nb_all, gb_all, cand_b, u_b, timings)
+        self.pending_a = extend(self.system, a, na_all, ga_all, cand_a, u_a, timings, keys_a)
+        self.pending_b = extend(self.system, b, nb_all, gb_all, cand_b, u_b, timings, keys_b)
 
 
 class BiRRTPlanner:

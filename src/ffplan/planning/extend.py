@@ -13,77 +13,81 @@ import time
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.planning.expansions import EXPANDED, UNKNOWN
 from ffplan.planning.planner import Timings
 from ffplan.planning.roles import PlanningSystem, ValidityChecker
 from ffplan.planning.tree import Tree
-
-_Key = tuple[int, bytes]  # (vertex, control bytes): one expansion
 
 
 def propagate_unexpanded(
     system: PlanningSystem, segments: list[tuple[Tree, IntArray, float]],
     rng: np.random.Generator,
-) -> list[tuple[FloatArray, FloatArray]]:
+) -> list[tuple[FloatArray, FloatArray, IntArray]]:
     """Candidates of every (tree, nearest vertices, time direction) segment in one call.
 
     The controls are drawn once for all rows (from ``rng``, the planner's generator, when the
-    control set draws a random subset). A vertex is never expanded twice with the same
-    control, so only the controls a vertex has not been expanded with are propagated; the
-    others come back as NaN rows (about a fifth of the candidates of a 10,000-vertex paper
-    run).
+    control set draws a random subset). Only what no earlier extension propagated is
+    propagated, each expansion once (:mod:`ffplan.planning.expansions`: a candidate is a
+    function of its vertex, control and direction, so the stored one is what propagating it
+    again would give, bit for bit); a vertex is never expanded twice with the same control,
+    and those candidates come back as NaN rows.
 
     Returns:
-        per segment, candidates (rows, k, dim) and their controls (rows, k, control_dim).
+        per segment, candidates (rows, k, dim), their controls (rows, k, control_dim) and
+        their expansion keys (rows, k).
     """
-    counts = [len(near) for _, near, _ in segments]
-    total = sum(counts)
+    total = sum(len(near) for _, near, _ in segments)
     controls = np.asarray(system.draw_controls(rng, total))
-    k = controls.shape[1]
-    fresh = np.ones((total, k), dtype=bool)
-    row = 0
-    for tree, near, _ in segments:
-        if tree.expanded:
-            for r, v in enumerate(near.tolist()):
-                for j in range(k):
-                    if (v, controls[row + r, j].tobytes()) in tree.expanded:
-                        fresh[row + r, j] = False
+    parts, todo, row = [], [], 0
+    for tree, near, direction in segments:
+        ctrl = controls[row : row + len(near)]
         row += len(near)
-    states = np.concatenate([tree.states[near] for tree, near, _ in segments])
-    direction = np.concatenate([np.full(len(near), d) for _, near, d in segments])
-    rr, jj = np.nonzero(fresh)
-    cand = np.full((total, k, system.dim), np.nan)
-    if rr.size:
-        out, _ = system.propagate(states[rr], direction[rr], controls[rr, jj][:, None, :])
-        cand[rr, jj] = out[:, 0]
-    result, row = [], 0
-    for c in counts:
-        result.append((cand[row : row + c], controls[row : row + c]))
-        row += c
+        keys = tree.expansions.keys(near, ctrl)
+        status = tree.expansions.status(keys)
+        unknown = status == UNKNOWN
+        rr, jj = np.nonzero(unknown)
+        new, first = np.unique(keys[rr, jj], return_index=True)  # once per expansion
+        rr, jj = rr[first], jj[first]
+        parts.append((tree, ctrl, keys, status, unknown, new))
+        todo.append((tree.states[near[rr]], np.full(len(rr), direction), ctrl[rr, jj]))
+    states = np.concatenate([t[0] for t in todo])
+    out = np.empty((0, system.dim))
+    if len(states):
+        out = system.propagate(states, np.concatenate([t[1] for t in todo]),
+                               np.concatenate([t[2] for t in todo])[:, None, :])[0][:, 0]
+    result, start = [], 0
+    for tree, ctrl, keys, status, unknown, new in parts:
+        if len(new):
+            rows = tree.expansions.store(new, out[start : start + len(new)])
+            status[unknown] = rows[np.searchsorted(new, keys[unknown])]
+            start += len(new)
+        result.append((tree.expansions.candidates(status), ctrl, keys))
     return result
 
 
 def _propose(
-    active: list[int], order: IntArray, pos: IntArray, d: FloatArray, near: IntArray,
-    controls: FloatArray, skip: tuple[set[_Key], ...],
-) -> tuple[dict[_Key, int], list[int], list[int], list[int]]:
+    active: list[int], order: list[list[int]], pos: list[int], usable: list[list[bool]],
+    keys: list[list[int]], skip: tuple[set[int], set[int], set[int]],
+) -> tuple[dict[int, int], list[int], list[int], list[int]]:
     """Per active row its next untried candidate: one validity trial each.
 
     Returns:
         the proposed expansions (key → row), the trial rows and columns, and the rows waiting
         for an earlier row's trial of the same vertex and control.
     """
-    k = d.shape[1]
-    expanded, taken, invalid = skip
-    proposed: dict[_Key, int] = {}
+    k = len(order[0]) if order else 0
+    known, taken, invalid = skip
+    proposed: dict[int, int] = {}
     trial_rows, trial_cols, waiting = [], [], []
     for r in active:
+        order_r, usable_r, keys_r = order[r], usable[r], keys[r]
         while pos[r] < k:
-            j = int(order[r, pos[r]])
-            if not np.isfinite(d[r, j]):  # not propagated (expanded before) or diverged
+            j = order_r[pos[r]]
+            if not usable_r[j]:  # NaN sorts last: not propagated, diverged, or known
                 pos[r] = k
                 break
-            key = (int(near[r]), controls[r, j].tobytes())
-            if key in expanded or key in taken or key in invalid:
+            key = keys_r[j]
+            if key in known or key in taken or key in invalid:
                 pos[r] += 1
                 continue
             if key in proposed:  # same vertex and control as an earlier row: wait for it
@@ -105,33 +109,56 @@ def choose_candidates(
     controls: FloatArray,
     d: FloatArray,
     timings: Timings,
+    keys: IntArray | None = None,
 ) -> tuple[IntArray, IntArray]:
     """Alg. 2 l. 4–12: per row the valid candidate closest to its goal.
 
     Validity (limits, collision) is checked lazily: all rows test their closest candidate in
     one batched call, the rows whose pick was invalid test their next one, and so on. The pick
     is the one a full check of every candidate would give; collision queries drop from 2^n per
-    extension to about one. Expansions the vertex already had (same control) are skipped.
+    extension to about one. Expansions the vertex already had (same control) are skipped. A
+    candidate found invalid in an earlier batch is tried in its turn as any other, but its
+    verdict is read back instead of computed (:class:`ffplan.planning.expansions.Expansions`).
+
+    Args:
+        system: the validity checker.
+        tree: the tree extended (its expansions are read and updated).
+        near: the vertex each row extends (rows,).
+        cand: candidates (rows, k, dim).
+        controls: their controls (rows, k, control_dim).
+        d: their distances to the rows' goals (rows, k).
+        timings: the collision time is added to it.
+        keys: the candidates' expansion keys (rows, k) (default: from ``near`` and
+            ``controls``).
 
     Returns:
         (rows, chosen candidate index per row).
     """
     n_rows, k = d.shape
-    order = np.argsort(d, axis=1)
-    pos = np.zeros(n_rows, dtype=np.int64)  # next position in ``order`` per row
+    known_keys = tree.expansions
+    if keys is None:
+        keys = known_keys.keys(near, controls)
+    known = set(keys[known_keys.status(keys) == EXPANDED].tolist())
+    known_invalid = known_keys.invalid
+    order = np.argsort(d, axis=1).tolist()
+    usable = np.isfinite(d).tolist()
+    key_rows = keys.tolist()
+    pos = [0] * n_rows  # next position in ``order`` per row
     picks = np.full(n_rows, -1, dtype=np.int64)
-    taken: set[_Key] = set()  # picked in this batch (earlier rows first)
-    invalid: set[_Key] = set()
+    taken: set[int] = set()  # picked in this batch (earlier rows first)
+    invalid: set[int] = set()
     active = list(range(n_rows))
     dim = cand.shape[-1]
     while active:
         proposed, trial_rows, trial_cols, waiting = _propose(
-            active, order, pos, d, near, controls, (tree.expanded, taken, invalid))
+            active, order, pos, usable, key_rows, (known, taken, invalid))
         if not trial_rows:
             break
         rr, jj = np.asarray(trial_rows), np.asarray(trial_cols)
         t0 = time.perf_counter()
-        ok = system.is_valid(cand[rr, jj].reshape(-1, dim))
+        ok = np.array([key not in known_invalid for key in proposed], dtype=bool)
+        if np.any(ok):  # the verdicts not known yet
+            ok[ok] = system.is_valid(cand[rr[ok], jj[ok]].reshape(-1, dim))
         timings.collision += time.perf_counter() - t0
         for key, good in zip(proposed, ok.tolist(), strict=True):
             (taken if good else invalid).add(key)
@@ -139,7 +166,8 @@ def choose_candidates(
         retry = set(rr[~ok].tolist()) | set(waiting)
         active = [r for r in sorted(retry) if pos[r] < k or r in waiting]
     rows = np.flatnonzero(picks >= 0)
-    tree.expanded |= taken
+    known_keys.mark_expanded(list(taken))
+    known_keys.mark_invalid(list(invalid))
     return rows, picks[rows]
 
 
@@ -151,12 +179,16 @@ def extend(
     cand: FloatArray,
     controls: FloatArray,
     timings: Timings,
+    keys: IntArray | None = None,
 ) -> IntArray:
-    """Pick the best valid candidate per row and add it to ``tree``; returns new indices."""
+    """Pick the best valid candidate per row and add it to ``tree``; returns new indices.
+
+    ``keys``: the candidates' expansion keys (default: from ``near`` and ``controls``).
+    """
     if cand.shape[0] == 0:
         return np.zeros(0, dtype=np.int64)
     d = system.distance(cand, goals[:, None, :])
-    r, j = choose_candidates(system, tree, near, cand, controls, d, timings)
+    r, j = choose_candidates(system, tree, near, cand, controls, d, timings, keys)
     if r.size == 0:
         return np.zeros(0, dtype=np.int64)
     t0 = time.perf_counter()

@@ -72,9 +72,9 @@ class RRTPlanner:
             near = tree.nn.nearest(goals)[0]
             timings.nearest += time.perf_counter() - t1
             t1 = time.perf_counter()
-            ((cand, controls),) = propagate_unexpanded(system, [(tree, near, 1.0)], rng)
+            ((cand, controls, keys),) = propagate_unexpanded(system, [(tree, near, 1.0)], rng)
             timings.dynamics += time.perf_counter() - t1
-            extend(system, tree, near, goals, cand, controls, timings)
+            extend(system, tree, near, goals, cand, controls, timings, keys)
             it += k
             if progress is not None:
                 progress(tree.size, n_vertices, float("nan"))

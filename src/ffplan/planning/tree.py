@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.planning.expansions import Expansions
 from ffplan.planning.nearest import NearestNeighbors
 from ffplan.planning.roles import StateSpace
 
@@ -31,8 +32,8 @@ class Tree:
         self.other_nearest = np.zeros(1024, dtype=np.int64)
         self.controls = np.zeros((1024, control_dim))
         self.nn.add(np.asarray(root, dtype=float)[None, :])
-        # bitmask-free duplicate guard: (parent, control) pairs already expanded
-        self.expanded: set[tuple[int, bytes]] = set()
+        # candidates propagated, controls expanded (no duplicate children), candidates invalid
+        self.expansions = Expansions(space.dim)
 
     @property
     def size(self) -> int:
