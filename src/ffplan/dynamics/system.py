@@ -290,10 +290,14 @@ class FreeFloatingSystem:
 
     # -- validity ---------------------------------------------------------------------
     def configurations(self, s: FloatArray) -> FloatArray:
-        """Pinocchio q (M, nq) of states with the base placed by the fixed CoM (eq. 18)."""
+        """Pinocchio q (M, nq) of states with the base placed by the fixed CoM (eq. 18).
+
+        The CoM is computed row by row in compiled code (the validity check calls this for a
+        few candidates at a time; each row's q is the same in any batch and on any machine).
+        """
         s = np.atleast_2d(s)
         theta = self.theta(s)
-        com = self.kinematics.center_of_mass(theta)
+        com = self.kinematics.center_of_mass_rows(theta)
         R = self.rotation(s)
         p = self.r_cm[None, :] - np.einsum("bij,bj->bi", R, com)
         base = self.kind.root_q(p, self.kind.element(self.attitude(s)))

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from ffplan._types import FloatArray
 from ffplan.bases import BASE_KINDS, BaseKind
+from ffplan.robot import _com_kernel as _com
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
          "Z": np.array([0.0, 0.0, 1.0])}
@@ -85,6 +86,13 @@ class BatchKinematics:
                     j = self.parents[j]
         self.levers = np.array([model.inertias[j].lever for j in range(1, model.njoints)])
         self.total_mass = float(self.masses.sum())
+        self._com_arrays = (
+            np.asarray(self.parents, dtype=np.int64),
+            np.array(self.placement_R[2:]).reshape(-1, 3, 3),
+            np.array(self.placement_p[2:]).reshape(-1, 3),
+            np.array(self.axis_skew).reshape(-1, 3, 3), np.array(self.axis).reshape(-1, 3),
+            np.array(self.revolute, dtype=np.bool_), np.ascontiguousarray(self.levers),
+            self.masses, self.total_mass)
         # every axis is z (a planar root and an arm of z joints): the momentum map has one row
         self._about_z = self.kind.tangent_dim == 1 and all(
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
@@ -121,6 +129,17 @@ class BatchKinematics:
                 R[:, k + 1] = R_fixed
                 p[:, k + 1] = p_joint + (R_fixed @ self.axis[k]) * q[:, None]
         return R, p
+
+    def center_of_mass_rows(self, theta: FloatArray) -> FloatArray:
+        """:meth:`center_of_mass` row by row in compiled code (equal to rounding), (B, 3).
+
+        For many calls on a few rows each (the planner's validity check): the same result
+        on any machine and in any batch (:mod:`ffplan.robot._com_kernel`).
+        """
+        theta = np.ascontiguousarray(theta, dtype=float)
+        out = np.empty((theta.shape[0], 3))
+        _com.center_of_mass(theta, *self._com_arrays, out)
+        return out
 
     def center_of_mass(self, theta: FloatArray) -> FloatArray:
         """System centre of mass in the base frame, shape (B, 3)."""
