@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -74,7 +75,7 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
     from ffplan.run.verify import verify_run
     from ffplan.scenario import load_scenario
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row: dict[str, Any] = {"task": scenario.stem, "planner": planner, "seed": seed}
     try:
         sc = load_scenario(scenario).with_overrides(algorithm=planner, seed=seed,
@@ -88,7 +89,7 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
             v = verify_run(run, forward=False)
     except FfplanError as err:
         row.update(success=False, reason=f"{type(err).__name__}: {err}",
-                   time_s=time.perf_counter() - t0)
+                   time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
         return row
     s = out.summary
     steering = s.get("steering", {})
@@ -96,6 +97,7 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
         success=bool(s.success and v.ok),
         reason=s.reason,
         time_s=time.perf_counter() - t0,
+        cpu_s=time.process_time() - c0,  # one thread per plan: the wall time of an idle core
         planning_time_s=s.planning_time_s,
         plan_total_s=s.total_time_s,
         gap_deg=s.straight_path_gap_deg,
@@ -136,6 +138,7 @@ def table(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "runs": len(rs), "successes": len(ok),
             "median_time_s": statistics.median(times) if times else None,
             "worst_time_s": max(times) if times else None,
+            "median_cpu_s": _median([r.get("cpu_s") for r in ok]),
             "median_plan_s": statistics.median([r["plan_total_s"] for r in ok
                                                 if "plan_total_s" in r]) if ok else None,
             "worst_ee_error_m": max((r["ee_error_m"] for r in ok), default=None),
@@ -162,14 +165,16 @@ def _median(values: list[Any]) -> float | None:
 
 def print_table(summary: list[dict[str, Any]]) -> None:
     print("| task | gap (°) | planner | successes | median time (s) | worst time (s) | "
-          "median plan (s) | worst ee error (m) | worst attitude error (°) | min clearance (m) | "
+          "median CPU (s) | median plan (s) | worst ee error (m) | worst attitude error (°) | "
+          "min clearance (m) | "
           "largest joint deviation (rad) | median min obstacle distance (m) | "
           "min self distance (m) | median joint motion (rad) |")
-    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for g in summary:
         print(f"| {g['task']} | {_fmt(g['gap_deg'], '.2f')} | {g['planner']} | "
               f"{g['successes']}/{g['runs']} | {_fmt(g['median_time_s'], '.2f')} | "
-              f"{_fmt(g['worst_time_s'], '.2f')} | {_fmt(g.get('median_plan_s'), '.2f')} | "
+              f"{_fmt(g['worst_time_s'], '.2f')} | {_fmt(g.get('median_cpu_s'), '.2f')} | "
+              f"{_fmt(g.get('median_plan_s'), '.2f')} | "
               f"{_fmt(g['worst_ee_error_m'], '.1e')} | "
               f"{_fmt(g['worst_attitude_error_deg'], '.1e')} | "
               f"{_fmt(g['min_clearance_m'], '.4f')} | "
@@ -186,6 +191,11 @@ def print_table(summary: list[dict[str, Any]]) -> None:
         if times:
             print(f"median of the task medians {statistics.median(times):.2f} s, worst "
                   f"{max(g['worst_time_s'] or 0.0 for g in summary):.2f} s")
+        cpu = [g["median_cpu_s"] for g in summary if g["planner"] == "optimize"
+               and g.get("median_cpu_s") is not None]
+        if cpu:  # what the times are on an idle core (the machine may be shared)
+            print(f"median of the task medians in CPU time {statistics.median(cpu):.2f} s, "
+                  f"load average {os.getloadavg()[0]:.1f} at the end")
 
 
 def main(argv: list[str] | None = None) -> int:
