@@ -23,10 +23,15 @@ from ffplan._types import FloatArray, IntArray
 #: the row of the propagated candidate in the store
 UNKNOWN, EXPANDED = -1, -2
 _CONTROL_BITS = 32
+_CONTROL_MASK = (1 << _CONTROL_BITS) - 1
 
 
 class Expansions:
     """The expansions of one tree's vertices.
+
+    Statuses sit in a table of vertices × distinct controls (int32): meant for finite control
+    sets such as the 2^n bang-bang sign vectors (a 50,000-vertex tree of the Panda's 128 uses
+    25 MB).
 
     Args:
         dim: state dimension (of the stored candidates).
@@ -34,7 +39,7 @@ class Expansions:
 
     def __init__(self, dim: int) -> None:
         self._control_ids: dict[bytes, int] = {}
-        self._status: dict[int, int] = {}
+        self._table = np.full((1024, 4), UNKNOWN, dtype=np.int32)
         self._invalid: set[int] = set()
         self._store = np.empty((1024, dim))
         self._stored = 0
@@ -42,12 +47,21 @@ class Expansions:
     def keys(self, vertices: IntArray, controls: FloatArray) -> IntArray:
         """Keys (B, k) of the expansions of vertices (B,) under controls (B, k, control_dim)."""
         B, k, width = controls.shape
-        flat = np.ascontiguousarray(controls, dtype=np.float64).reshape(B * k, width)
-        rows = flat.view(np.dtype((np.void, 8 * width))).ravel()
+        if B and controls.strides[0] == 0:  # every row the same controls (broadcast)
+            control = np.broadcast_to(self._ids(controls[0])[None, :], (B, k))
+        else:
+            control = self._ids(controls.reshape(B * k, width)).reshape(B, k)
+        vertices = np.asarray(vertices, dtype=np.int64)
+        self._reserve(int(vertices.max(initial=-1)) + 1, int(control.max(initial=-1)) + 1)
+        return (vertices[:, None] << _CONTROL_BITS) | control
+
+    def _ids(self, controls: FloatArray) -> IntArray:
+        """The id of each control (M, control_dim), by its bytes."""
+        flat = np.ascontiguousarray(controls, dtype=np.float64)
+        rows = flat.view(np.dtype((np.void, 8 * flat.shape[1]))).ravel()
         distinct, inverse = np.unique(rows, return_inverse=True)
         ids = np.array([self._control_id(c.tobytes()) for c in distinct], dtype=np.int64)
-        control = ids[inverse.reshape(-1)].reshape(B, k)
-        return (np.asarray(vertices, dtype=np.int64)[:, None] << _CONTROL_BITS) | control
+        return ids[inverse.reshape(-1)]
 
     def key(self, vertex: int, control: FloatArray) -> int:
         """The key of one expansion."""
@@ -55,15 +69,26 @@ class Expansions:
 
     def _control_id(self, control: bytes) -> int:
         cid = self._control_ids.setdefault(control, len(self._control_ids))
-        if cid >= 1 << _CONTROL_BITS:
+        if cid > _CONTROL_MASK:
             raise ValueError(f"more than 2^{_CONTROL_BITS} distinct controls in one tree")
         return cid
 
+    def _reserve(self, vertices: int, controls: int) -> None:
+        """Grow the table to at least this many vertices and control ids."""
+        rows, cols = self._table.shape
+        if vertices <= rows and controls <= cols:
+            return
+        while rows < vertices:
+            rows *= 2
+        while cols < controls:
+            cols *= 2
+        table = np.full((rows, cols), UNKNOWN, dtype=np.int32)
+        table[: self._table.shape[0], : self._table.shape[1]] = self._table
+        self._table = table
+
     def status(self, keys: IntArray) -> IntArray:
         """Per key: UNKNOWN, EXPANDED, or the row of its stored candidate."""
-        get = self._status.get
-        flat = [get(key, UNKNOWN) for key in keys.ravel().tolist()]
-        return np.array(flat, dtype=np.int64).reshape(keys.shape)
+        return self._table[keys >> _CONTROL_BITS, keys & _CONTROL_MASK].astype(np.int64)
 
     def store(self, keys: IntArray, candidates: FloatArray) -> IntArray:
         """Keep propagated candidates (M, dim) of distinct unknown keys (M,); their rows."""
@@ -73,7 +98,7 @@ class Expansions:
         rows = np.arange(self._stored, self._stored + m)
         self._store[rows] = candidates
         self._stored += m
-        self._status.update(zip(keys.tolist(), rows.tolist(), strict=True))
+        self._table[keys >> _CONTROL_BITS, keys & _CONTROL_MASK] = rows
         return rows
 
     def candidates(self, status: IntArray) -> FloatArray:
@@ -84,7 +109,8 @@ class Expansions:
 
     def mark_expanded(self, keys: list[int]) -> None:
         """Record expansions made (their candidates are not needed again)."""
-        self._status.update(dict.fromkeys(keys, EXPANDED))
+        k = np.asarray(keys, dtype=np.int64)
+        self._table[k >> _CONTROL_BITS, k & _CONTROL_MASK] = EXPANDED
 
     def mark_invalid(self, keys: list[int]) -> None:
         """Record candidates found invalid."""
@@ -92,7 +118,7 @@ class Expansions:
 
     def is_expanded(self, key: int) -> bool:
         """Whether the vertex of ``key`` was expanded with its control."""
-        return self._status.get(key) == EXPANDED
+        return bool(self.status(np.array([key], dtype=np.int64))[0] == EXPANDED)
 
     @property
     def invalid(self) -> set[int]:
