@@ -113,6 +113,7 @@ class CollisionScene:
         model = chaser.model
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm
+        self._n_pairs = len(gm.collisionPairs)  # fixed once built (a cheap check per call)
         self.pool = _cold_started(pin.GeometryPool(model, gm, max(1, n_threads)))
         #: (P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs
         self.pair_obstacle = self._pair_obstacle()
@@ -207,7 +208,7 @@ class CollisionScene:
     @property
     def n_pairs(self) -> int:
         """Number of collision pairs checked by coal."""
-        return len(self.geometry_model.collisionPairs)
+        return self._n_pairs
 
     def collides(self, q: FloatArray, with_margin: bool = False) -> BoolArray:
         """Whether each configuration collides.

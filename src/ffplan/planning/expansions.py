@@ -39,6 +39,8 @@ class Expansions:
 
     def __init__(self, dim: int) -> None:
         self._control_ids: dict[bytes, int] = {}
+        # the ids of the last broadcast block of controls (the same block every batch)
+        self._last_block: tuple[bytes, IntArray] = (b"", np.empty(0, dtype=np.int64))
         self._table = np.full((1024, 4), UNKNOWN, dtype=np.int32)
         self._invalid: set[int] = set()
         self._store = np.empty((1024, dim))
@@ -48,7 +50,10 @@ class Expansions:
         """Keys (B, k) of the expansions of vertices (B,) under controls (B, k, control_dim)."""
         B, k, width = controls.shape
         if B and controls.strides[0] == 0:  # every row the same controls (broadcast)
-            control = np.broadcast_to(self._ids(controls[0])[None, :], (B, k))
+            block = np.ascontiguousarray(controls[0]).tobytes()
+            if self._last_block[0] != block:
+                self._last_block = (block, self._ids(controls[0]))
+            control = np.broadcast_to(self._last_block[1][None, :], (B, k))
         else:
             control = self._ids(controls.reshape(B * k, width)).reshape(B, k)
         vertices = np.asarray(vertices, dtype=np.int64)
