@@ -1,0 +1,37 @@
+"""The compiled centre of mass (the validity check's base placement) against Pinocchio."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from ffplan.robot.kinematics import BatchKinematics
+
+
+@pytest.mark.parametrize("name", ["planar", "ur5", "panda"])
+def test_compiled_center_of_mass_equals_pinocchio(name: str, request: pytest.FixtureRequest
+                                                  ) -> None:
+    chaser = request.getfixturevalue(name)
+    kin = BatchKinematics(chaser.model, chaser.kind)
+    rng = np.random.default_rng(7)
+    theta = rng.uniform(np.maximum(chaser.lower_limits, -3.0),
+                        np.minimum(chaser.upper_limits, 3.0), size=(9, chaser.n_joints))
+    com = kin.center_of_mass_rows(theta)
+    data = chaser.model.createData()
+    for k in range(theta.shape[0]):
+        ref = pin.centerOfMass(chaser.model, data, chaser.neutral_q(theta[k]))
+        np.testing.assert_allclose(com[k], ref, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(com, kin.center_of_mass(theta), rtol=0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["planar", "panda"])
+def test_compiled_center_of_mass_of_a_row_does_not_depend_on_the_batch(
+        name: str, request: pytest.FixtureRequest) -> None:
+    chaser = request.getfixturevalue(name)
+    kin = BatchKinematics(chaser.model, chaser.kind)
+    theta = np.random.default_rng(8).uniform(-2.0, 2.0, size=(33, chaser.n_joints))
+    batch = kin.center_of_mass_rows(theta)
+    alone = np.concatenate([kin.center_of_mass_rows(theta[k : k + 1]) for k in range(33)])
+    strided = kin.center_of_mass_rows(np.asfortranarray(theta)[::-1])[::-1]
+    assert np.array_equal(batch, alone) and np.array_equal(batch, strided)
