@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from ffplan._types import FloatArray, IntArray
+from ffplan._types import BoolArray, FloatArray, IntArray
 from ffplan.planning.expansions import EXPANDED, UNKNOWN
 from ffplan.planning.planner import Timings
 from ffplan.planning.roles import PlanningSystem, ValidityChecker
@@ -101,6 +101,17 @@ def _propose(
     return proposed, trial_rows, trial_cols, waiting
 
 
+def _verdicts(system: ValidityChecker, trials: FloatArray, keys: list[int],
+              known_invalid: set[int], timings: Timings) -> BoolArray:
+    """Validity of trial candidates (M, dim): False where found invalid before, else checked."""
+    t0 = time.perf_counter()
+    ok = np.array([key not in known_invalid for key in keys], dtype=bool)
+    if np.any(ok):  # the verdicts not known yet
+        ok[ok] = system.is_valid(trials[ok])
+    timings.collision += time.perf_counter() - t0
+    return ok
+
+
 def choose_candidates(
     system: ValidityChecker,
     tree: Tree,
@@ -128,8 +139,7 @@ def choose_candidates(
         controls: their controls (rows, k, control_dim).
         d: their distances to the rows' goals (rows, k).
         timings: the collision time is added to it.
-        keys: the candidates' expansion keys (rows, k) (default: from ``near`` and
-            ``controls``).
+        keys: their expansion keys (rows, k) (default: from ``near`` and ``controls``).
 
     Returns:
         (rows, chosen candidate index per row).
@@ -139,27 +149,20 @@ def choose_candidates(
     if keys is None:
         keys = known_keys.keys(near, controls)
     known = set(keys[known_keys.status(keys) == EXPANDED].tolist())
-    known_invalid = known_keys.invalid
     order = np.argsort(d, axis=1).tolist()
     usable = np.isfinite(d).tolist()
     key_rows = keys.tolist()
-    pos = [0] * n_rows  # next position in ``order`` per row
+    pos, active = [0] * n_rows, list(range(n_rows))  # pos: next position in ``order``
     picks = np.full(n_rows, -1, dtype=np.int64)
     taken: set[int] = set()  # picked in this batch (earlier rows first)
     invalid: set[int] = set()
-    active = list(range(n_rows))
-    dim = cand.shape[-1]
     while active:
         proposed, trial_rows, trial_cols, waiting = _propose(
             active, order, pos, usable, key_rows, (known, taken, invalid))
         if not trial_rows:
             break
         rr, jj = np.asarray(trial_rows), np.asarray(trial_cols)
-        t0 = time.perf_counter()
-        ok = np.array([key not in known_invalid for key in proposed], dtype=bool)
-        if np.any(ok):  # the verdicts not known yet
-            ok[ok] = system.is_valid(cand[rr[ok], jj[ok]].reshape(-1, dim))
-        timings.collision += time.perf_counter() - t0
+        ok = _verdicts(system, cand[rr, jj], list(proposed), known_keys.invalid, timings)
         for key, good in zip(proposed, ok.tolist(), strict=True):
             (taken if good else invalid).add(key)
         picks[rr[ok]] = jj[ok]
