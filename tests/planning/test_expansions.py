@@ -37,6 +37,15 @@ def test_keys_tell_vertices_and_controls_apart() -> None:
     assert np.all(np.isnan(got[0])) and e.is_expanded(int(broadcast[0, 3]))
 
 
+def test_candidates_beyond_the_memory_are_not_stored() -> None:
+    e = Expansions(dim=3, max_bytes=2 * 3 * 8)  # room for two candidates
+    keys = e.keys(np.array([0]), np.eye(3)[None])[0]
+    e.store(keys, np.ones((3, 3)))
+    assert e.status(keys).tolist() == [0, 1, UNKNOWN]
+    e.store(keys[2:], np.ones((1, 3)))
+    assert e.status(keys).tolist() == [0, 1, UNKNOWN]
+
+
 class _Forgetful(Expansions):
     """Expansions that keep nothing but the children: every candidate propagated again and
     every verdict computed again (the planner before candidates were stored)."""
@@ -58,12 +67,17 @@ def _trees(name: str, n_vertices: int):  # type: ignore[no-untyped-def]
     return result, problem.system.propagator.evaluations
 
 
+def _little_memory(dim: int) -> Expansions:
+    return Expansions(dim, max_bytes=200 * 8 * dim)  # 200 candidates, then none stored
+
+
 @pytest.mark.parametrize(("name", "n_vertices"),
                          [("paper_planar.toml", 1500), ("ur5_capture.toml", 150)])
+@pytest.mark.parametrize("other", [_Forgetful, _little_memory], ids=["forgetful", "full"])
 def test_stored_candidates_and_verdicts_give_the_trees_of_propagating_again(
-        name: str, n_vertices: int, monkeypatch: pytest.MonkeyPatch) -> None:
+        name: str, n_vertices: int, other, monkeypatch: pytest.MonkeyPatch) -> None:
     stored, evaluations = _trees(name, n_vertices)
-    monkeypatch.setattr(tree_module, "Expansions", _Forgetful)
+    monkeypatch.setattr(tree_module, "Expansions", other)
     again, evaluations_again = _trees(name, n_vertices)
     assert evaluations < evaluations_again  # vertices were extended again
     for a, b in zip(stored.trees, again.trees, strict=True):

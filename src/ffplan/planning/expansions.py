@@ -22,6 +22,8 @@ from ffplan._types import FloatArray, IntArray
 #: status of a key: never propagated, or expanded (the vertex has that child); a status ≥ 0 is
 #: the row of the propagated candidate in the store
 UNKNOWN, EXPANDED = -1, -2
+#: memory for the stored candidates of one tree (bytes)
+MAX_STORE_BYTES = 128 * 2**20
 _CONTROL_BITS = 32
 _CONTROL_MASK = (1 << _CONTROL_BITS) - 1
 
@@ -35,15 +37,18 @@ class Expansions:
 
     Args:
         dim: state dimension (of the stored candidates).
+        max_bytes: memory for stored candidates (a 50,000-vertex tree of the paper keeps
+            ~155,000, 10 MB; of the UR5 under all 64 controls it would want ~700 MB).
     """
 
-    def __init__(self, dim: int) -> None:
+    def __init__(self, dim: int, max_bytes: int = MAX_STORE_BYTES) -> None:
+        self._max_rows = max(1, max_bytes // (8 * dim))
         self._control_ids: dict[bytes, int] = {}
         # the ids of the last broadcast block of controls (the same block every batch)
         self._last_block: tuple[bytes, IntArray] = (b"", np.empty(0, dtype=np.int64))
         self._table = np.full((1024, 4), UNKNOWN, dtype=np.int32)
         self._invalid: set[int] = set()
-        self._store = np.empty((1024, dim))
+        self._store = np.empty((min(1024, self._max_rows), dim))
         self._stored = 0
 
     def keys(self, vertices: IntArray, controls: FloatArray) -> IntArray:
@@ -95,16 +100,24 @@ class Expansions:
         """Per key: UNKNOWN, EXPANDED, or the row of its stored candidate."""
         return self._table[keys >> _CONTROL_BITS, keys & _CONTROL_MASK].astype(np.int64)
 
-    def store(self, keys: IntArray, candidates: FloatArray) -> IntArray:
-        """Keep propagated candidates (M, dim) of distinct unknown keys (M,); their rows."""
-        m = len(keys)
+    def store(self, keys: IntArray, candidates: FloatArray) -> None:
+        """Keep propagated candidates (M, dim) of distinct unknown keys (M,).
+
+        At most ``max_bytes`` of candidates are kept; once full, later ones are not (they are
+        propagated again when needed: the same bits either way).
+        """
+        m = min(len(keys), self._max_rows - self._stored)
+        if m <= 0:
+            return
         while self._stored + m > self._store.shape[0]:
-            self._store = np.concatenate([self._store, np.empty_like(self._store)])
+            grown = min(2 * self._store.shape[0], self._max_rows)
+            self._store = np.concatenate([self._store,
+                                          np.empty((grown - self._store.shape[0],
+                                                    self._store.shape[1]))])
         rows = np.arange(self._stored, self._stored + m)
-        self._store[rows] = candidates
+        self._store[rows] = candidates[:m]
         self._stored += m
-        self._table[keys >> _CONTROL_BITS, keys & _CONTROL_MASK] = rows
-        return rows
+        self._table[keys[:m] >> _CONTROL_BITS, keys[:m] & _CONTROL_MASK] = rows
 
     def candidates(self, status: IntArray) -> FloatArray:
         """Stored candidates of statuses (…,), NaN rows where none is stored."""

@@ -57,11 +57,13 @@ def propagate_unexpanded(
                                np.concatenate([t[2] for t in todo])[:, None, :])[0][:, 0]
     result, start = [], 0
     for tree, ctrl, keys, status, unknown, new in parts:
+        cand = tree.expansions.candidates(status)
         if len(new):
-            rows = tree.expansions.store(new, out[start : start + len(new)])
-            status[unknown] = rows[np.searchsorted(new, keys[unknown])]
+            fresh = out[start : start + len(new)]
+            cand[unknown] = fresh[np.searchsorted(new, keys[unknown])]
+            tree.expansions.store(new, fresh)
             start += len(new)
-        result.append((tree.expansions.candidates(status), ctrl, keys))
+        result.append((cand, ctrl, keys))
     return result
 
 
