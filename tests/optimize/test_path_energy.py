@@ -17,7 +17,7 @@ def test_the_energy_matrix_is_the_exact_energy_and_positive_definite(n_free):
     assert np.linalg.eigvalsh(Q).min() > 0.0  # 562 free points once left spans without nodes
     X = 0.3 * rng.normal(size=(path.K, 2))
     X[-1] = 0.0
-    u = np.linspace(0.0, 1.0, 400_001)
+    u = np.linspace(0.0, 1.0, 200 * path.K + 1)  # 200 samples per knot span: the trapezoid to 1e-4
     smp = path.sample(u)
     d1 = smp.dtheta(X)
     h = u[1] - u[0]
