@@ -93,7 +93,8 @@ joints = {goal}
 base_attitude = [1.3]
 [planner]
 algorithm = "optimize"
-''')
+n_vertices = 300
+''')  # small bi-RRT seed trees: the limits hold back every seed whatever its trees
     rc = main(["plan", str(scen), "-o", str(tmp_path / "run"), "--quiet"])
     assert rc == 1
     s = RunSummary.from_json(json.loads((tmp_path / "run" / "summary.json").read_text()))
