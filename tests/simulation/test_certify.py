@@ -201,3 +201,45 @@ def test_pair_margins(ur5):
     assert np.all(scene.pair_margins[owner == 0] == 0.03)
     assert np.all(scene.pair_margins[owner == 1] == 0.002)
     assert np.all(scene.pair_margins[owner < 0] == 0.004) and np.any(owner < 0)
+
+
+def _same_verdict(scene, theta, att, t):
+    """The pruned verdict against the reference that computes every pair everywhere."""
+    full = MotionCertifier(scene, prune=False).certify(theta, att, np.zeros(3), t)
+    pruned = MotionCertifier(scene).certify(theta, att, np.zeros(3), t)
+    assert pruned.collision_free == full.collision_free
+    assert pruned.reason == full.reason
+    np.testing.assert_array_equal(pruned.failed_segments, full.failed_segments)
+    assert [o.to_json() for o in pruned.obstacles] == [o.to_json() for o in full.obstacles]
+    assert (pruned.self_pairs is None) == (full.self_pairs is None)
+    if full.self_pairs is not None:
+        assert pruned.self_pairs.to_json() == full.self_pairs.to_json()
+    return full, pruned
+
+
+@pytest.mark.parametrize("name", ["panda_stowed_reach", "ur5_stuck_panel",
+                                  "xarm7_thruster_pod"])
+def test_pruned_pairs_give_the_verdict_and_minima_of_every_pair_everywhere(name):
+    """Computing a pair only near its clearance or its group's minimum changes nothing the
+    verdict reports (clear motions, motions that violate a clearance, self pairs)."""
+    from tests.optimize.conftest import SCENARIOS
+
+    from ffplan.scenario import load_scenario
+    from ffplan.scenario.problem import load_problem
+
+    p = load_problem(load_scenario(SCENARIOS / "suite" / f"{name}.toml"), n_threads=1)
+    rng = np.random.default_rng(7)
+    kin = BatchKinematics(p.chaser.model, p.chaser.kind)
+    assert MotionCertifier(p.scene).prune  # a 3D scene has enough pairs to be pruned
+    outcomes = set()
+    for case in range(4):
+        a = p.start_joints if case == 0 else p.start_joints + rng.uniform(-0.4, 0.4,
+                                                                          p.start_joints.size)
+        b = p.goal_joints + (0.0 if case == 0 else rng.uniform(-0.4, 0.4, a.size))
+        theta = np.clip(np.linspace(a, b, 120), p.chaser.lower_limits, p.chaser.upper_limits)
+        theta += 0.05 * np.sin(np.linspace(0.0, 6.0, 120))[:, None]  # not a straight line
+        att = attitude_along(kin, theta, p.chaser.kind.element(p.start_att))
+        full, pruned = _same_verdict(p.scene, theta, att, np.linspace(0.0, 10.0, 120))
+        outcomes.add(full.collision_free)
+    if name == "ur5_stuck_panel":  # paths past the stuck panel: clear and violating ones
+        assert outcomes == {True, False}

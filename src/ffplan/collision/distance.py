@@ -11,11 +11,13 @@ cylinder, so a distance to it is never larger than the distance to the cylinder.
 
 from __future__ import annotations
 
+import warnings
+
 import coal
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import FloatArray
+from ffplan._types import BoolArray, FloatArray, IntArray
 
 #: sides of the prism that stands for a cylinder
 PRISM_SIDES = 24
@@ -59,8 +61,15 @@ class PairDistances:
         self.geometry_model = distance_geometry(geometry_model)
         self.data = model.createData()
         self.gdata = self.geometry_model.createData()
-        for req in self.gdata.distanceRequests:
-            req.enable_signed_distance = True
+        with warnings.catch_warnings():  # coal deprecates the flag, but Pinocchio sets it
+            warnings.simplefilter("ignore", DeprecationWarning)
+            for req in self.gdata.distanceRequests:
+                req.enable_signed_distance = True
+                # every query from coal's default guess: a pair's distance then does not
+                # depend on which configurations it was asked at before (GJK's result moves by
+                # ~1e-7 m with its start), so evaluating only some pairs gives the same values
+                req.enable_cached_gjk_guess = False
+                req.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
         self.evaluations = 0
 
     @property
@@ -80,3 +89,32 @@ class PairDistances:
             out[i] = [r.min_distance for r in results]
         self.evaluations += q.shape[0]
         return np.where(np.isnan(out), -np.inf, out)
+
+    def at(self, q: FloatArray, pairs: IntArray) -> FloatArray:
+        """The signed distances of the pairs ``pairs`` at one configuration q (nq,).
+
+        NaN is reported as −∞. Counts as one evaluation.
+        """
+        gm, gd = self.geometry_model, self.gdata
+        pin.updateGeometryPlacements(self.model, self.data, gm, gd, q)
+        out = np.array([pin.computeDistance(gm, gd, k).min_distance for k in pairs.tolist()])
+        self.evaluations += 1
+        return np.where(np.isnan(out), -np.inf, out)
+
+    def some(self, q: FloatArray, mask: BoolArray, fill: FloatArray) -> FloatArray:
+        """(B, P): the distances of the pairs ``mask`` (B, P) selects at q (B, nq).
+
+        ``fill`` (B, P) elsewhere; NaN is reported as −∞. Configurations with a pair selected
+        count as evaluations.
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        out = np.array(fill, dtype=float, copy=True)
+        gm, gd = self.geometry_model, self.gdata
+        for i in np.flatnonzero(mask.any(axis=1)).tolist():
+            pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
+            ks = np.flatnonzero(mask[i]).tolist()
+            out[i, ks] = [pin.computeDistance(gm, gd, k).min_distance for k in ks]
+            self.evaluations += 1
+        bad = mask & np.isnan(out)
+        out[bad] = -np.inf
+        return out

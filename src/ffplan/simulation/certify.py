@@ -34,6 +34,9 @@ from ffplan.simulation.replay import place_along, segment_rates, segment_steps
 MAX_DEPTH = 14
 #: configurations the proof may evaluate between the rows: per segment, and in all
 EVALUATIONS_PER_SEGMENT, MIN_EVALUATIONS = 40, 20_000
+#: pairs from which on a scene's distances are pruned (below it every pair is computed
+#: everywhere: the bookkeeping would cost more than the queries it saves)
+PRUNE_MIN_PAIRS = 16
 #: a distance must exceed its clearance by this much (m): a touching pair (distance 0 against
 #: a clearance of 0, as coal reports some overlaps) is not clear
 TOLERANCE_M = 1e-9
@@ -98,9 +101,16 @@ class MotionCertifier:
 
     Args:
         scene: the collision scene: its pairs and their clearances (``pair_margins``).
+        max_depth: halvings of a segment before a piece that cannot be proven fails.
+        prune: compute a pair's distance only where it can matter: where its bound from the
+            last distance computed (less the motion since) comes near its clearance, or where
+            it could still be its group's nearest pair. The verdict, the failed segments and
+            the minima per obstacle are those of computing every pair everywhere (False, the
+            reference the tests compare with); only ``evaluations`` counts fewer pair queries.
     """
 
-    def __init__(self, scene: CollisionScene, max_depth: int = MAX_DEPTH) -> None:
+    def __init__(self, scene: CollisionScene, max_depth: int = MAX_DEPTH,
+                 prune: bool = True) -> None:
         self.scene = scene
         self.chaser = scene.chaser
         self.kin = BatchKinematics(scene.chaser.model, scene.chaser.kind)
@@ -114,6 +124,7 @@ class MotionCertifier:
         self.body_a = np.array([int(objs[p.first].parentJoint) - 1 for p in pairs], dtype=int)
         self.body_b = np.array([int(objs[p.second].parentJoint) - 1 for p in pairs], dtype=int)
         self.labels = [scene.pair_label(k) for k in range(len(pairs))]
+        self.prune = prune and len(pairs) >= PRUNE_MIN_PAIRS
 
     def certify(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray,
                 t: FloatArray | None = None) -> ClearanceVerdict:
@@ -131,31 +142,86 @@ class MotionCertifier:
         if self.distances.n_pairs == 0:
             return ClearanceVerdict(True, "", [], None)
         start = self.distances.evaluations
-        D = self.distances(place_along(self.chaser, self.kin, theta, att, r_cm).q)
-        track = _Minima(D, t, self.margins.size)
+        q = place_along(self.chaser, self.kin, theta, att, r_cm).q
+        lam = self._pair_motion(np.diff(theta, axis=0))
+        D, E = self._rows(q, lam)
+        track = _Minima(E, t, self.margins.size)
         fail = _Failures()
         for row in np.flatnonzero(np.any(D < self.margins + TOLERANCE_M, axis=1)).tolist():
             # a row below its clearance fails both segments it ends and starts
             fail.add([max(0, row - 1), min(row, max(N - 2, 0))],
                      self._violation(D[row], t[row]))
         if N >= 2:
-            self._bisect(theta, np.asarray(att), r_cm, t, D, track, fail)
+            self._bisect(theta, np.asarray(att), r_cm, t, D, lam, track, fail)
         return ClearanceVerdict(not fail.segments, fail.reason(), self._obstacle_minima(track),
                                 self._self_minimum(track),
                                 np.array(sorted(fail.segments), dtype=int),
                                 self.distances.evaluations - start)
 
-    def _bisect(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray, t: FloatArray,
-                D: FloatArray, track: _Minima, fail: _Failures) -> None:
-        """Halve the pieces whose bound misses a clearance until all are proven or refuted."""
-        dtheta = np.diff(theta, axis=0)
+    def _pair_motion(self, dtheta: FloatArray) -> FloatArray:
+        """(S, P) λ: how far each pair's distance can move over each joint step (m)."""
         delta = self.bound.body_motion(dtheta)  # (S, nb)
-        start = self.distances.evaluations
-        budget = max(MIN_EVALUATIONS, EVALUATIONS_PER_SEGMENT * dtheta.shape[0])
         own = self.obstacle < 0
-        lam = delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
+        return delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
                                                                                 None)], 0.0)
+
+    def _rows(self, q: FloatArray, lam: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(D, E) at the rows: D lower bounds of every pair's distance, E the distances computed.
+
+        Without pruning every pair is computed at every row (D = E). With it, a pair is computed
+        at the first row and at every row where its bound (its last distance less the motion
+        since, λ) at the next row would fall below its clearance, or where it could still be
+        the nearest pair of its group (obstacle, or the self pairs) at the rows; elsewhere
+        D holds the bound and E +∞. A row left out has a bound at or above the clearance, and
+        so does the next one, so every segment with a pair left out at one of its ends is
+        proven as it would be from the distances; the group minima at the rows are exact.
+        """
+        N, P = q.shape[0], self.margins.size
+        if not self.prune:
+            D = self.distances(q)
+            return D, D
+        m = self.margins + TOLERANCE_M
+        group, n_groups = self._groups()
+        members = [np.flatnonzero(group == g) for g in range(n_groups)]
+        D = np.empty((N, P))
+        E = np.full((N, P), np.inf)
+        D[0] = E[0] = self.distances(q[:1])[0]
+        best = np.array([D[0, ks].min() if ks.size else np.inf for ks in members])
+        floor = best[group]  # per pair: its group's smallest distance so far
+        slack = m + np.vstack([lam, np.zeros((1, P))])  # no segment after the last row
+        for i in range(1, N):
+            low = D[i - 1] - lam[i - 1]
+            D[i] = low
+            ks = np.flatnonzero((low < slack[i]) | (low <= floor))
+            if not ks.size:
+                continue
+            vals = self.distances.at(q[i], ks)
+            D[i, ks] = E[i, ks] = vals
+            for g in set(group[ks].tolist()):  # the groups whose minimum may have moved
+                new = float(np.min(D[i, members[g]]))
+                if new < best[g]:
+                    best[g] = new
+                    floor[members[g]] = new
+        return D, E
+
+    def _groups(self) -> tuple[IntArray, int]:
+        """The group of every pair (an obstacle's index, or one more for the self pairs)."""
+        n_obstacles = len(self.scene.obstacles)
+        group = np.where(self.obstacle < 0, n_obstacles, self.obstacle).astype(int)
+        return group, n_obstacles + 1
+
+    def _bisect(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray, t: FloatArray,
+                D: FloatArray, lam: FloatArray, track: _Minima, fail: _Failures) -> None:
+        """Halve the pieces whose bound misses a clearance until all are proven or refuted.
+
+        D holds lower bounds of the distances at the rows (:meth:`_rows`). At a piece's middle
+        the pairs it still has to prove are computed, and with pruning those that could still
+        be their group's nearest; the others keep the bound their piece gives them.
+        """
+        start = self.distances.evaluations
+        budget = max(MIN_EVALUATIONS, EVALUATIONS_PER_SEGMENT * lam.shape[0])
         m = self.margins[None, :] + TOLERANCE_M
+        group, _ = self._groups()
         seg = np.arange(theta.shape[0] - 1)
         s0, s1 = np.zeros(seg.size), np.ones(seg.size)
         d0, d1 = D[:-1], D[1:]
@@ -188,8 +254,16 @@ class MotionCertifier:
             seg, s0, s1, d0, d1, need = seg[keep], s0[keep], s1[keep], d0[keep], d1[keep], \
                 need[keep]
             mid = 0.5 * (s0 + s1)
-            Dm = self.distances(self._configurations(theta, att, r_cm, seg, mid))
-            track.add(Dm, t[seg] + mid * (t[seg + 1] - t[seg]))
+            qm = self._configurations(theta, att, r_cm, seg, mid)
+            if self.prune:
+                half = lam[seg] * (0.5 * (s1 - s0))[:, None]
+                low = np.maximum(d0, d1) - half  # what the piece bounds at its middle
+                ask = need | (low <= track.group_minima(group)[group][None, :])
+                Dm = self.distances.some(qm, ask, low)
+                track.add(np.where(ask, Dm, np.inf), t[seg] + mid * (t[seg + 1] - t[seg]))
+            else:
+                Dm = self.distances(qm)
+                track.add(Dm, t[seg] + mid * (t[seg + 1] - t[seg]))
             seg = np.r_[seg, seg]
             s0, s1 = np.r_[s0, mid], np.r_[mid, s1]
             d0, d1 = np.vstack([d0, Dm]), np.vstack([Dm, d1])
@@ -265,6 +339,12 @@ class _Minima:
         d = D[row, np.arange(D.shape[1])]
         better = d < self.d
         self.d[better], self.t[better] = d[better], np.asarray(t)[row[better]]
+
+    def group_minima(self, group: IntArray) -> FloatArray:
+        """The smallest distance seen so far in every group of pairs."""
+        out = np.full(int(group.max()) + 1 if group.size else 0, np.inf)
+        np.minimum.at(out, group, self.d)
+        return out
 
     def minimum(self, pairs: IntArray, name: str, labels: list[str], margins: FloatArray
                 ) -> PairMinimum:
