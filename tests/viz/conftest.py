@@ -42,6 +42,7 @@ u_rrt = 2.0
 g_rrt = -2.0
 control_subset = 8
 seed = 1
+exact_arrival = false
 """
 
 
@@ -55,7 +56,11 @@ def planar_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="session")
 def ur5_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A six-DoF free-flyer run with goal joints given directly and tiny trees."""
+    """A six-DoF free-flyer run with goal joints given directly and tiny trees.
+
+    No exact arrival (it took 25 s of CPU to fail, then the arrival stage steered): the run
+    misses the tolerances, which the figure and replay tests that read it do not need.
+    """
     base = tmp_path_factory.mktemp("viz3d")
     path = base / "ur5_small.toml"
     path.write_text(UR5_SCENARIO)
