@@ -30,14 +30,15 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, n_threads: int | None =
     sc = load_scenario(scenario).with_overrides(n_vertices=n_vertices, seed=seed, **overrides)
     problem = load_problem(sc, n_threads)
     p = sc.planner
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = BiRRTPlanner(p.tree).solve(PlanningProblem(problem.x_start, problem.system,
                                                    goal=problem.x_goal))
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     t = r.timings
     n_total = sum(tree.size for tree in r.trees)
     return {
         "scenario": sc.name, "n_vertices": n_vertices, "seed": seed, "wall_s": wall,
+        "cpu_s": cpu,  # process time: less sensitive than the wall time to other jobs
         "vertices_per_s_per_tree": n_total / 2 / wall, "dynamics_s": t.dynamics,
         "nearest_s": t.nearest, "collision_s": t.collision,
         "other_s": wall - t.dynamics - t.nearest - t.collision,

@@ -1,8 +1,9 @@
 """What a tree knows of its vertices' expansions (Alg. 2): candidates, children, failures.
 
 An extension propagates every candidate control from its vertex. A vertex is picked again and
-again (on the paper scenario at 50,000 vertices per tree, 53 % of the extensions start from a
-vertex extended before), and a candidate is a function of its vertex, control and time
+again (on the paper scenario, keeping the candidates cuts the forward-dynamics evaluations of a
+50,000-vertex run by a third: ``benchmarks/plan_paper.py``'s ``aba_evaluations``), and a
+candidate is a function of its vertex, control and time
 direction alone (the propagators integrate each row on its own), so it is propagated once and
 kept: a later extension of the vertex reads it back, bit for bit what propagating it again
 would give. Likewise a candidate found invalid stays invalid (the validity check is a function
@@ -37,8 +38,9 @@ class Expansions:
 
     Args:
         dim: state dimension (of the stored candidates).
-        max_bytes: memory for stored candidates (a 50,000-vertex tree of the paper keeps
-            ~155,000, 10 MB; of the UR5 under all 64 controls it would want ~700 MB).
+        max_bytes: memory for stored candidates (the paper's 50,000-vertex trees propagate
+            ~150,000 each, 10 MB; a UR5 tree under all 64 controls ~39 per vertex in
+            ``benchmarks/plan_3d.py``: ~340 MB at 50,000 vertices).
     """
 
     def __init__(self, dim: int, max_bytes: int = MAX_STORE_BYTES) -> None:

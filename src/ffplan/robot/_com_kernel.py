@@ -2,7 +2,7 @@
 
 What :meth:`ffplan.robot.kinematics.BatchKinematics.center_of_mass` computes with NumPy, for
 the planner's validity check, which places the base of a few candidates at a time (eq. 18):
-there the NumPy version's per-call cost (~200 µs for ten rows) was most of the check. Each
+there the NumPy version's per-call overhead was most of the check. Each
 product is summed left to right in plain double arithmetic (no fused multiply-add), so a row's
 result is the same on any machine and in any batch; NumPy's batched 3 × 3 products go through
 the BLAS kernel of the CPU, so the two agree to rounding (a few 1e-17 m), not bit for bit.
