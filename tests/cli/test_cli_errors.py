@@ -106,7 +106,8 @@ class _Terminal(io.StringIO):
 
 def test_the_progress_bar_shows_the_time_and_memory_estimates(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    text = PAPER.read_text().replace("n_vertices = 50000", "n_vertices = 30\nbatch_size = 8")
+    text = PAPER.read_text().replace(  # the bar of the tree growth; no arrival stage after it
+        "n_vertices = 50000", "n_vertices = 30\nbatch_size = 8\nexact_arrival = false")
     (tmp_path / "s.toml").write_text(text)
     terminal = _Terminal()
     monkeypatch.setattr(sys, "stderr", terminal)
