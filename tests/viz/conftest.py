@@ -48,9 +48,10 @@ exact_arrival = false
 
 @pytest.fixture(scope="session")
 def planar_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The paper's scenario with small trees (the plan may miss the tolerances)."""
+    """The paper's scenario with small trees and no exact arrival (it misses the tolerances)."""
     scenario = load_scenario(models_dir() / "scenarios" / "paper_planar.toml")
-    outcome = plan(scenario.with_overrides(n_vertices=800, batch_size=8), n_threads=1)
+    outcome = plan(scenario.with_overrides(n_vertices=800, batch_size=8, exact_arrival=False),
+                   n_threads=1)
     return write_run(outcome, tmp_path_factory.mktemp("viz") / "planar")
 
 
