@@ -39,7 +39,8 @@ PAPER = models_dir() / "scenarios" / "paper_planar.toml"
 
 @pytest.fixture(scope="module")
 def outcome() -> PlanOutcome:
-    return plan(load_scenario(PAPER).with_overrides(n_vertices=50, batch_size=8), n_threads=1)
+    return plan(load_scenario(PAPER).with_overrides(n_vertices=50, batch_size=8,
+                                                    exact_arrival=False), n_threads=1)
 
 
 def _files(path: Path) -> dict[str, bytes]:

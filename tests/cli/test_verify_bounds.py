@@ -23,7 +23,8 @@ PAPER = (ROOT / "models" / "scenarios" / "paper_planar.toml").read_text()
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     tmp = tmp_path_factory.mktemp("verify")
     scenario = tmp / "s.toml"
-    scenario.write_text(PAPER.replace("n_vertices = 50000", "n_vertices = 50\nbatch_size = 8"))
+    scenario.write_text(PAPER.replace("n_vertices = 50000",
+                                      "n_vertices = 50\nbatch_size = 8\nexact_arrival = false"))
     assert main(["plan", str(scenario), "-o", str(tmp / "run"), "--quiet"]) in (0, 1)
     return tmp / "run"
 
