@@ -23,17 +23,25 @@ distances below ``-PENETRATION_CAP`` are capped there.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import FloatArray, IntArray
+from ffplan._types import BoolArray, FloatArray, IntArray
 from ffplan.collision.distance import distance_geometry
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.motion_bound import geometry_radii
 
 #: deepest penetration (m) taken at face value
 PENETRATION_CAP = 0.05
+#: a pair is computed where its bound is within this of the activation distance (m): GJK's
+#: distances are accurate to ~1e-8 m
+LIPSCHITZ_TOL_M = 1e-6
+#: the bounds' reference is renewed when more than this fraction of the pair distances would
+#: have to be computed from it
+REFRESH_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -56,6 +64,12 @@ class Proximity:
     point_b: FloatArray
     normal: FloatArray
     min_per_sample: FloatArray
+
+    def subset(self, rows: IntArray) -> Proximity:
+        """The rows ``rows`` (indices into these rows; the per-sample minima stay)."""
+        return Proximity(self.sample[rows], self.pair[rows], self.distance[rows],
+                         self.point_a[rows], self.point_b[rows], self.normal[rows],
+                         self.min_per_sample)
 
 
 class ClearanceModel:
@@ -84,8 +98,14 @@ class ClearanceModel:
         self.gdata = gm.createData()
         for req in self.gdata.distanceRequests:
             req.enable_signed_distance = True
-        self._far: np.ndarray | None = None
-        self._calls = 0
+        self.body_a = self.joint_a - 1  # BatchKinematics body indices (0 = base)
+        self.body_b = np.clip(self.joint_b - 1, 0, None)  # (obstacle pairs: unused)
+        #: (nb,) radius of each body's geometry about its frame origin (m)
+        self.radii = geometry_radii(gm, kin.n_joints + 1)
+        #: the reference of the bounds: body placements and every pair's distance there
+        self._ref: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        #: pair distances computed so far (a count, for tests and benchmarks)
+        self.queries = 0
 
     @property
     def n_pairs(self) -> int:
@@ -96,68 +116,88 @@ class ClearanceModel:
         """Names of the two geometries of a pair (the scene's pairs, in the same order)."""
         return self.scene.pair_label(pair)
 
-    def proximity(self, q: FloatArray, active_m: float, *, refresh_every: int = 5,
-                  band_m: float = 0.2) -> Proximity:
+    def proximity(self, q: FloatArray, active_m: float,
+                  frames: tuple[FloatArray, FloatArray] | None = None) -> Proximity:
         """Every pair closer than ``active_m`` at each configuration q (N, nq).
 
-        Pairs that were farther than ``active_m + band_m`` at every sample of the last full
-        evaluation are skipped until the next one (every ``refresh_every`` calls): most pairs
-        of a 7-DoF arm are far apart, and the optimiser's steps are small compared with the
-        band. The output samples are always checked on every pair (:mod:`.steer`).
+        With ``frames``, the world placements of the bodies at q, a pair is computed only at
+        the samples where it can be closer than ``active_m``: its distance at the reference
+        evaluation (the last one that computed every pair at every sample) less how far the
+        points of its bodies can have moved since (:meth:`_moved`; the distance of two convex
+        bodies is 1-Lipschitz in the motion of their points). The rows are those of computing
+        every pair; ``min_per_sample`` is exact where it is below ``active_m`` and a lower bound
+        above it. The reference is renewed (every pair computed) at the first call after
+        :meth:`reset`, when the number of samples changes, and when more than
+        ``REFRESH_FRACTION`` of the pair distances would have to be computed.
+
+        Args:
+            q: (N, nq) configurations.
+            active_m: pairs closer than this become rows (m).
+            frames: (R (N, nb, 3, 3), p (N, nb, 3)) the world placements of the bodies
+                (:class:`BatchKinematics` order, 0 = base) at q, or None (every pair computed).
         """
-        gm, gd = self.geometry_model, self.gdata
-        far = self._far
-        full = self._calls % refresh_every == 0 or far is None
-        self._calls += 1
-        if far is None or full:
-            for pair in range(self.n_pairs):
-                gd.activateCollisionPair(pair)
-            active = np.ones(self.n_pairs, dtype=bool)
+        N, P = q.shape[0], self.n_pairs
+        ref = self._ref
+        need: BoolArray | None = None
+        if frames is not None and ref is not None and ref[0].shape[0] == N:
+            low = ref[2] - self._moved(ref[0], ref[1], *frames)
+            need = low < active_m + LIPSCHITZ_TOL_M
+            if need.sum() > REFRESH_FRACTION * N * P:
+                need = None
+        rows = _Rows()
+        self.queries += N * P if need is None else int(need.sum())
+        if need is None:
+            D = self._all_pairs(q, active_m, rows)
+            self._ref = None if frames is None else (frames[0], frames[1], D)
+            mins = np.min(D, axis=1, initial=np.inf)
         else:
-            for far_pair in np.flatnonzero(far).tolist():
-                gd.deactivateCollisionPair(far_pair)
-            active = ~far
-        idx = np.flatnonzero(active)
-        rows_i, rows_k, rows_d, pa_, pb_, n_ = [], [], [], [], [], []
-        mins = np.full(q.shape[0], np.inf)
-        closest = np.full(self.n_pairs, np.inf)
+            mins = np.min(np.where(need, np.inf, low), axis=1, initial=np.inf)
+            self._some_pairs(q, need, active_m, rows, mins)
+        return rows.proximity(mins)
+
+    def reset(self) -> None:
+        """Compute every pair at every sample at the next call."""
+        self._ref = None
+
+    def _moved(self, R0: FloatArray, p0: FloatArray, R1: FloatArray, p1: FloatArray
+               ) -> FloatArray:
+        """(N, P) bound on how far the points of each pair's bodies moved between placements.
+
+        A point x of body i (|x| ≤ ρ_i about its frame) moves by |Δp_i + ΔR_i·x| ≤ |Δp_i| +
+        ‖ΔR_i‖_F·ρ_i; an obstacle does not move.
+        """
+        dR = np.sqrt(np.sum((R1 - R0) ** 2, axis=(2, 3)))
+        delta = np.linalg.norm(p1 - p0, axis=2) + dR * self.radii[None, :]
+        return delta[:, self.body_a] + np.where(self.obstacle_pair[None, :], 0.0,
+                                                delta[:, self.body_b])
+
+    def _all_pairs(self, q: FloatArray, active_m: float, rows: _Rows) -> FloatArray:
+        """(N, P) distances of every pair (capped at −PENETRATION_CAP); the close ones' rows."""
+        gm, gd = self.geometry_model, self.gdata
+        D = np.empty((q.shape[0], self.n_pairs))
         results = gd.distanceResults
+        every = np.arange(self.n_pairs)
         for i, qi in enumerate(q):
             pin.updateGeometryPlacements(self.model, self.data, gm, gd, qi)
             pin.computeDistances(gm, gd)
-            d = np.fromiter((results[int(k)].min_distance for k in idx), float, idx.size)
-            d = np.where(np.isfinite(d) & (d > -PENETRATION_CAP), d, -PENETRATION_CAP)
-            closest[idx] = np.minimum(closest[idx], d)
-            if d.size:
-                mins[i] = d.min()
-            for j in np.flatnonzero(d < active_m):
-                res = results[int(idx[j])]
-                pa = np.array(res.getNearestPoint1())
-                pb = np.array(res.getNearestPoint2())
-                gap = pb - pa
-                dist = float(np.linalg.norm(gap))
-                nrm = gap / dist if d[j] > 1e-9 and dist > 1e-12 else np.array(res.normal)
-                nn = float(np.linalg.norm(nrm))
-                if not nn > 0.5:
-                    continue
-                rows_i.append(i)
-                rows_k.append(int(idx[j]))
-                rows_d.append(float(d[j]))
-                pa_.append(pa)
-                pb_.append(pb)
-                n_.append(nrm / nn)
-        if full:
-            self._far = closest > active_m + band_m
-        if not rows_i:
-            e3 = np.zeros((0, 3))
-            return Proximity(np.zeros(0, int), np.zeros(0, int), np.zeros(0), e3, e3, e3, mins)
-        return Proximity(np.array(rows_i), np.array(rows_k), np.array(rows_d), np.array(pa_),
-                         np.array(pb_), np.array(n_), mins)
+            D[i] = _capped(np.array([r.min_distance for r in results]))
+            for k in every[D[i] < active_m].tolist():
+                rows.add(i, k, float(D[i, k]), results[k])
+        return D
 
-    def reset(self) -> None:
-        """Evaluate every pair at the next call."""
-        self._far = None
-        self._calls = 0
+    def _some_pairs(self, q: FloatArray, need: BoolArray, active_m: float, rows: _Rows,
+                    mins: FloatArray) -> None:
+        """The rows of the pairs ``need`` selects; their distances enter ``mins``."""
+        gm, gd = self.geometry_model, self.gdata
+        for i in np.flatnonzero(need.any(axis=1)).tolist():
+            pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
+            for k in np.flatnonzero(need[i]).tolist():
+                res = pin.computeDistance(gm, gd, k)
+                d = float(_capped(np.array([res.min_distance]))[0])
+                mins[i] = min(mins[i], d)
+                if d < active_m:
+                    rows.add(i, k, d, res)
+
 
     def gradients(self, prox: Proximity, theta: FloatArray, R: FloatArray, base: FloatArray,
                   r_cm: FloatArray, phi: FloatArray, xi: FloatArray) -> FloatArray:
@@ -224,3 +264,45 @@ class ClearanceModel:
             else:
                 J[:, :, k] = a * m_i[sub].sum() / kin.total_mass
         return J
+
+
+class _Rows:
+    """The rows of a :class:`Proximity` as they are found."""
+
+    def __init__(self) -> None:
+        self.i: list[int] = []
+        self.k: list[int] = []
+        self.d: list[float] = []
+        self.pa: list[FloatArray] = []
+        self.pb: list[FloatArray] = []
+        self.n: list[FloatArray] = []
+
+    def add(self, i: int, k: int, d: float, res: Any) -> None:
+        """Pair k at sample i, at distance d, from its coal distance result."""
+        pa = np.array(res.getNearestPoint1())
+        pb = np.array(res.getNearestPoint2())
+        gap = pb - pa
+        dist = float(np.linalg.norm(gap))
+        nrm = gap / dist if d > 1e-9 and dist > 1e-12 else np.array(res.normal)
+        nn = float(np.linalg.norm(nrm))
+        if not nn > 0.5:
+            return
+        self.i.append(i)
+        self.k.append(k)
+        self.d.append(d)
+        self.pa.append(pa)
+        self.pb.append(pb)
+        self.n.append(nrm / nn)
+
+    def proximity(self, mins: FloatArray) -> Proximity:
+        """The rows found, sample by sample, and the per-sample minima."""
+        if not self.i:
+            e3 = np.zeros((0, 3))
+            return Proximity(np.zeros(0, int), np.zeros(0, int), np.zeros(0), e3, e3, e3, mins)
+        return Proximity(np.array(self.i), np.array(self.k), np.array(self.d),
+                         np.array(self.pa), np.array(self.pb), np.array(self.n), mins)
+
+
+def _capped(d: FloatArray) -> FloatArray:
+    """Distances below −PENETRATION_CAP (and NaN) taken as −PENETRATION_CAP."""
+    return np.where(np.isfinite(d) & (d > -PENETRATION_CAP), d, -PENETRATION_CAP)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import FloatArray
+from ffplan._types import FloatArray, IntArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.attitude import PathAttitude, attitude_variation, path_attitude
 from ffplan.optimize.clearance import ClearanceModel, Proximity
@@ -126,11 +126,19 @@ class SteerProblem:
         r_att = self.attitude_residual(pa.att[-1])
         r_ee = self.ee_residual(X)
         if proximity and self.clearance is not None:
-            prox = self.clearance.proximity(placed.q, self.active_m)
+            prox = self.clearance.proximity(placed.q, self.active_m,
+                                            self._body_frames(theta, pa.R, placed.base_position))
         else:
             prox = _no_proximity(theta.shape[0])
         return Evaluation(X, self.smp, theta, pa, placed.base_position, placed.q, r_att, r_ee,
                           prox)
+
+    def _body_frames(self, theta: FloatArray, R: FloatArray, base: FloatArray
+                     ) -> tuple[FloatArray, FloatArray]:
+        """World placements (N, nb, 3, 3), (N, nb, 3) of the bodies (0 = base) at the samples."""
+        Rj, pj = self.kin.joint_frames(theta)
+        return (np.einsum("nab,njbc->njac", R, Rj),
+                base[:, None, :] + np.einsum("nab,njb->nja", R, pj))
 
     def attitude_residual(self, att: FloatArray) -> FloatArray:
         """Residual (d,) of a final attitude element against the attitude target."""
@@ -160,8 +168,15 @@ class SteerProblem:
         keep = [k for k in rows_kept if k < r.size]
         return r[keep], Jm[keep]
 
-    def linearise(self, ev: Evaluation) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Jacobians wrt X (flattened K·n, row-major) of the attitude, EE and clearance rows."""
+    def linearise(self, ev: Evaluation, rows: IntArray | None = None
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Jacobians wrt X (flattened K·n, row-major) of the attitude, EE and clearance rows.
+
+        Args:
+            ev: the evaluation.
+            rows: the proximity rows to differentiate (default: all of them; the SQP keeps
+                only a few per pair, :func:`~.subproblem.select_rows`).
+        """
         K, n = self.path.K, self.chaser.n_joints
         smp = ev.smp
         xi = attitude_variation(self.kind, self.kin, smp, ev.X, self.smp_mid, ev.attitude.R)
@@ -174,8 +189,9 @@ class SteerProblem:
             J_ee = J_ee3.reshape(-1, K * n)
         else:
             J_ee = np.zeros((0, K * n))
-        if self.clearance is not None and ev.prox.distance.size:
-            G = self.clearance.gradients(ev.prox, ev.theta, ev.attitude.R, ev.base,
+        prox = ev.prox if rows is None else ev.prox.subset(rows)
+        if self.clearance is not None and prox.distance.size:
+            G = self.clearance.gradients(prox, ev.theta, ev.attitude.R, ev.base,
                                          self.target.r_cm, smp.phi, xi)
             J_d = G.reshape(-1, K * n)
         else:

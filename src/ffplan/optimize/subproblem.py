@@ -150,9 +150,9 @@ def qp_metric(p: SteerProblem, merit: Merit, limit_margin_rad: float) -> QPMetri
 
 def linearise(p: SteerProblem, ev: Evaluation, max_rows_per_pair: int) -> Linearised:
     """The problem's Jacobians at ev, with the clearance rows of :func:`select_rows`."""
-    J_att, J_ee, J_d = p.linearise(ev)
     rows = select_rows(ev, max_rows_per_pair) if ev.prox.distance.size else np.zeros(0, int)
-    J_d, d_rows = J_d[rows], ev.prox.distance[rows]
+    J_att, J_ee, J_d = p.linearise(ev, rows)  # the gradients of the kept rows only
+    d_rows = ev.prox.distance[rows]
     pair_of_row = ev.prox.pair[rows]
     pairs, pair_index = np.unique(pair_of_row, return_inverse=True)
     return Linearised(J_att, J_ee, J_d, d_rows, pair_index, pairs.size, pair_of_row)
