@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import BoolArray, FloatArray, IntArray
+from ffplan._types import FloatArray, IntArray
 from ffplan.collision.distance import distance_geometry
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
@@ -121,14 +121,15 @@ class ClearanceModel:
         """Every pair closer than ``active_m`` at each configuration q (N, nq).
 
         With ``frames``, the world placements of the bodies at q, a pair is computed only at
-        the samples where it can be closer than ``active_m``: its distance at the reference
-        evaluation (the last one that computed every pair at every sample) less how far the
-        points of its bodies can have moved since (:meth:`_moved`; the distance of two convex
-        bodies is 1-Lipschitz in the motion of their points). The rows are those of computing
-        every pair; ``min_per_sample`` is exact where it is below ``active_m`` and a lower bound
-        above it. The reference is renewed (every pair computed) at the first call after
-        :meth:`reset`, when the number of samples changes, and when more than
-        ``REFRESH_FRACTION`` of the pair distances would have to be computed.
+        the samples where it can be closer than ``active_m``: its distance at the sample's
+        reference (the last configuration of that sample at which every pair was computed)
+        less how far the points of its bodies can have moved since (:meth:`_moved`; the
+        distance of two convex bodies is 1-Lipschitz in the motion of their points). The rows
+        are those of computing every pair; ``min_per_sample`` is exact where it is below
+        ``active_m`` and a lower bound above it. A sample's reference is renewed (every pair
+        computed there) at the first call after :meth:`reset` or when the number of samples
+        changes, and where more than ``REFRESH_FRACTION`` of its pairs would have to be
+        computed.
 
         Args:
             q: (N, nq) configurations.
@@ -138,21 +139,36 @@ class ClearanceModel:
         """
         N, P = q.shape[0], self.n_pairs
         ref = self._ref
-        need: BoolArray | None = None
-        if frames is not None and ref is not None and ref[0].shape[0] == N:
-            low = ref[2] - self._moved(ref[0], ref[1], *frames)
-            need = low < active_m + LIPSCHITZ_TOL_M
-            if need.sum() > REFRESH_FRACTION * N * P:
-                need = None
-        rows = _Rows()
-        self.queries += N * P if need is None else int(need.sum())
-        if need is None:
-            D = self._all_pairs(q, active_m, rows)
-            self._ref = None if frames is None else (frames[0], frames[1], D)
-            mins = np.min(D, axis=1, initial=np.inf)
+        if frames is None or ref is None or ref[0].shape[0] != N:
+            low = np.full((N, P), -np.inf)
+            ref = (np.array(frames[0]), np.array(frames[1]), np.empty((N, P))) \
+                if frames is not None else None
         else:
-            mins = np.min(np.where(need, np.inf, low), axis=1, initial=np.inf)
-            self._some_pairs(q, need, active_m, rows, mins)
+            low = ref[2] - self._moved(ref[0], ref[1], *frames)
+        self._ref = ref
+        need = low < active_m + LIPSCHITZ_TOL_M
+        renew = need.sum(axis=1) > REFRESH_FRACTION * P
+        mins = np.min(np.where(need, np.inf, low), axis=1, initial=np.inf)
+        rows = _Rows()
+        gm, gd = self.geometry_model, self.gdata
+        results = gd.distanceResults
+        every = np.arange(P)
+        for i in np.flatnonzero(need.any(axis=1)).tolist():
+            pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
+            if renew[i]:
+                pin.computeDistances(gm, gd)
+                d = _capped(np.array([r.min_distance for r in results]))
+                ks, res = every, results
+                if ref is not None and frames is not None:  # the sample's new reference
+                    ref[0][i], ref[1][i], ref[2][i] = frames[0][i], frames[1][i], d
+            else:
+                ks = np.flatnonzero(need[i])
+                res = [pin.computeDistance(gm, gd, k) for k in ks.tolist()]
+                d = _capped(np.array([r.min_distance for r in res]))
+            self.queries += ks.size
+            mins[i] = min(mins[i], float(d.min()))
+            for j in np.flatnonzero(d < active_m).tolist():
+                rows.add(i, int(ks[j]), float(d[j]), res[int(ks[j]) if renew[i] else j])
         return rows.proximity(mins)
 
     def reset(self) -> None:
@@ -170,34 +186,6 @@ class ClearanceModel:
         delta = np.linalg.norm(p1 - p0, axis=2) + dR * self.radii[None, :]
         return delta[:, self.body_a] + np.where(self.obstacle_pair[None, :], 0.0,
                                                 delta[:, self.body_b])
-
-    def _all_pairs(self, q: FloatArray, active_m: float, rows: _Rows) -> FloatArray:
-        """(N, P) distances of every pair (capped at −PENETRATION_CAP); the close ones' rows."""
-        gm, gd = self.geometry_model, self.gdata
-        D = np.empty((q.shape[0], self.n_pairs))
-        results = gd.distanceResults
-        every = np.arange(self.n_pairs)
-        for i, qi in enumerate(q):
-            pin.updateGeometryPlacements(self.model, self.data, gm, gd, qi)
-            pin.computeDistances(gm, gd)
-            D[i] = _capped(np.array([r.min_distance for r in results]))
-            for k in every[D[i] < active_m].tolist():
-                rows.add(i, k, float(D[i, k]), results[k])
-        return D
-
-    def _some_pairs(self, q: FloatArray, need: BoolArray, active_m: float, rows: _Rows,
-                    mins: FloatArray) -> None:
-        """The rows of the pairs ``need`` selects; their distances enter ``mins``."""
-        gm, gd = self.geometry_model, self.gdata
-        for i in np.flatnonzero(need.any(axis=1)).tolist():
-            pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
-            for k in np.flatnonzero(need[i]).tolist():
-                res = pin.computeDistance(gm, gd, k)
-                d = float(_capped(np.array([res.min_distance]))[0])
-                mins[i] = min(mins[i], d)
-                if d < active_m:
-                    rows.add(i, k, d, res)
-
 
     def gradients(self, prox: Proximity, theta: FloatArray, R: FloatArray, base: FloatArray,
                   r_cm: FloatArray, phi: FloatArray, xi: FloatArray) -> FloatArray:
@@ -279,28 +267,33 @@ class _Rows:
 
     def add(self, i: int, k: int, d: float, res: Any) -> None:
         """Pair k at sample i, at distance d, from its coal distance result."""
-        pa = np.array(res.getNearestPoint1())
-        pb = np.array(res.getNearestPoint2())
-        gap = pb - pa
-        dist = float(np.linalg.norm(gap))
-        nrm = gap / dist if d > 1e-9 and dist > 1e-12 else np.array(res.normal)
-        nn = float(np.linalg.norm(nrm))
-        if not nn > 0.5:
-            return
         self.i.append(i)
         self.k.append(k)
         self.d.append(d)
-        self.pa.append(pa)
-        self.pb.append(pb)
-        self.n.append(nrm / nn)
+        self.pa.append(np.array(res.getNearestPoint1()))  # copies: coal reuses its results
+        self.pb.append(np.array(res.getNearestPoint2()))
+        self.n.append(np.array(res.normal))
 
     def proximity(self, mins: FloatArray) -> Proximity:
-        """The rows found, sample by sample, and the per-sample minima."""
+        """The rows found and the per-sample minima.
+
+        The normal is the witness points' direction where the pair is apart, coal's normal
+        where it touches or overlaps; rows without a usable normal are left out.
+        """
         if not self.i:
             e3 = np.zeros((0, 3))
             return Proximity(np.zeros(0, int), np.zeros(0, int), np.zeros(0), e3, e3, e3, mins)
-        return Proximity(np.array(self.i), np.array(self.k), np.array(self.d),
-                         np.array(self.pa), np.array(self.pb), np.array(self.n), mins)
+        d = np.array(self.d)
+        pa, pb = np.array(self.pa, dtype=float), np.array(self.pb, dtype=float)
+        gap = pb - pa
+        dist = np.linalg.norm(gap, axis=1)
+        apart = (d > 1e-9) & (dist > 1e-12)
+        nrm = np.where(apart[:, None], gap / np.where(apart, dist, 1.0)[:, None],
+                       np.array(self.n, dtype=float))
+        nn = np.linalg.norm(nrm, axis=1)
+        keep = nn > 0.5
+        return Proximity(np.array(self.i)[keep], np.array(self.k)[keep], d[keep], pa[keep],
+                         pb[keep], nrm[keep] / nn[keep, None], mins)
 
 
 def _capped(d: FloatArray) -> FloatArray:
