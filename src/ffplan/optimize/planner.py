@@ -103,7 +103,8 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     """Straight, RRT-Connect and cyclic seeds to one goal branch (k: its index).
 
     In the plane each RRT-Connect seed is followed by a cyclic one (preceded, when the
-    straight path leaves more than ``LOOPS_FIRST_RAD``): a two-joint path reaches only the
+    straight path leaves more than ``LOOPS_FIRST_RAD``, and then the first cyclic seed comes
+    before the straight path as well): a two-joint path reaches only the
     yaws of the area it can sweep, and large turns need loops. Each cyclic seed's station
     is kept away from the earlier ones', so that a near miss is followed by another way. A 3D
     arm's loop-free deformations already turn the base about every axis (the optimiser
@@ -126,13 +127,15 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
             yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
                        LOOP_CONTROL_POINTS * found.loops + 8)
 
+    interleaved = CYCLIC_AFTER_EACH_RRT[chaser.kind]
+    loops_first = interleaved and float(np.linalg.norm(need)) > LOOPS_FIRST_RAD
+    if loops_first:  # before the straight path too: a full turn's straight path stands still
+        yield from cyclic(0)
     free, _ = check.edge(start, goal, np.atleast_1d(problem.start_att))
     if free:
         yield Seed(f"straight{tag}", np.vstack([start, goal]), goal)
-    interleaved = CYCLIC_AFTER_EACH_RRT[chaser.kind]
-    loops_first = interleaved and float(np.linalg.norm(need)) > LOOPS_FIRST_RAD
     for i in range(RRT_SEEDS):
-        if loops_first:
+        if loops_first and i > 0:
             yield from cyclic(i)
         rng = np.random.default_rng([p.seed, k, i])
         path = rrt_connect(check, start, problem.start_att, goal, problem.goal_att, rng,
