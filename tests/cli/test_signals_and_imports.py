@@ -25,10 +25,18 @@ SCENARIO = ROOT / "models" / "scenarios" / "paper_planar.toml"
 ENTRY = "import sys; from ffplan.cli import main; sys.exit(main())"
 
 
+def _default_signals() -> None:
+    """In the child: Ctrl-C as a terminal delivers it, even where the tests run in the
+    background of a shell without job control (which starts them with SIGINT ignored, and
+    a process that inherits an ignored SIGINT rightly never sees one)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args: list[str], cwd: Path, **kw: object) -> subprocess.Popen[bytes]:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.Popen([sys.executable, "-c", ENTRY, *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=_default_signals, **kw)
 
 
 def test_importing_ffplan_leaves_a_programs_signal_handlers_as_they_were():

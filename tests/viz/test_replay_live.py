@@ -32,8 +32,11 @@ def _listening_addresses(port: int) -> set[str]:
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/net/tcp").is_file(), reason="needs Linux /proc/net")
 def test_live_server_is_local_and_stops_on_ctrl_c(planar_run):
+    # the default Ctrl-C even where the tests run as a background job of a shell without job
+    # control (which would start the server with SIGINT ignored)
     proc = subprocess.Popen([sys.executable, "-m", "ffplan", "replay", str(planar_run)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         assert proc.stdout is not None
         line = proc.stdout.readline()
