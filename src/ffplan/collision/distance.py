@@ -109,12 +109,7 @@ class PairDistances:
         """
         q = np.atleast_2d(np.asarray(q, dtype=float))
         out = np.array(fill, dtype=float, copy=True)
-        gm, gd = self.geometry_model, self.gdata
         for i in np.flatnonzero(mask.any(axis=1)).tolist():
-            pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
-            ks = np.flatnonzero(mask[i]).tolist()
-            out[i, ks] = [pin.computeDistance(gm, gd, k).min_distance for k in ks]
-            self.evaluations += 1
-        bad = mask & np.isnan(out)
-        out[bad] = -np.inf
+            ks = np.flatnonzero(mask[i])
+            out[i, ks] = self.at(q[i], ks)
         return out

@@ -125,6 +125,10 @@ class MotionCertifier:
         self.body_b = np.array([int(objs[p.second].parentJoint) - 1 for p in pairs], dtype=int)
         self.labels = [scene.pair_label(k) for k in range(len(pairs))]
         self.prune = prune and len(pairs) >= PRUNE_MIN_PAIRS
+        # the group of every pair: an obstacle's index, or one more for the self pairs
+        self.n_groups = len(scene.obstacles) + 1
+        self.group = np.where(self.obstacle < 0, self.n_groups - 1, self.obstacle).astype(int)
+        self.members = [np.flatnonzero(self.group == g) for g in range(self.n_groups)]
 
     def certify(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray,
                 t: FloatArray | None = None) -> ClearanceVerdict:
@@ -181,8 +185,7 @@ class MotionCertifier:
             D = self.distances(q)
             return D, D
         m = self.margins + TOLERANCE_M
-        group, n_groups = self._groups()
-        members = [np.flatnonzero(group == g) for g in range(n_groups)]
+        group, members = self.group, self.members
         D = np.empty((N, P))
         E = np.full((N, P), np.inf)
         D[0] = E[0] = self.distances(q[:1])[0]
@@ -198,17 +201,11 @@ class MotionCertifier:
             vals = self.distances.at(q[i], ks)
             D[i, ks] = E[i, ks] = vals
             for g in set(group[ks].tolist()):  # the groups whose minimum may have moved
-                new = float(np.min(D[i, members[g]]))
+                new = float(np.min(E[i, members[g]]))
                 if new < best[g]:
                     best[g] = new
                     floor[members[g]] = new
         return D, E
-
-    def _groups(self) -> tuple[IntArray, int]:
-        """The group of every pair (an obstacle's index, or one more for the self pairs)."""
-        n_obstacles = len(self.scene.obstacles)
-        group = np.where(self.obstacle < 0, n_obstacles, self.obstacle).astype(int)
-        return group, n_obstacles + 1
 
     def _bisect(self, theta: FloatArray, att: FloatArray, r_cm: FloatArray, t: FloatArray,
                 D: FloatArray, lam: FloatArray, track: _Minima, fail: _Failures) -> None:
@@ -221,7 +218,7 @@ class MotionCertifier:
         start = self.distances.evaluations
         budget = max(MIN_EVALUATIONS, EVALUATIONS_PER_SEGMENT * lam.shape[0])
         m = self.margins[None, :] + TOLERANCE_M
-        group, _ = self._groups()
+        group = self.group
         seg = np.arange(theta.shape[0] - 1)
         s0, s1 = np.zeros(seg.size), np.ones(seg.size)
         d0, d1 = D[:-1], D[1:]
