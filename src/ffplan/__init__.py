@@ -1,6 +1,6 @@
 """ffplan: motion planning for an arm on a free-floating satellite (bi-directional RRT)."""
 
-from ffplan.cli_support import exit_on_signal
+from ffplan.cli.support import exit_on_signal
 from ffplan.errors import (
     FfplanError,
     InfeasibleStartError,

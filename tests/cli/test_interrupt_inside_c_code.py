@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from ffplan import cli, cli_commands
+from ffplan.cli import app, commands
 
 
 def _compiled_call_interrupted(args: object) -> int:
@@ -17,8 +17,8 @@ def _compiled_call_interrupted(args: object) -> int:
 
 
 def test_a_systemerror_carrying_an_interrupt_exits_130_with_one_line(monkeypatch, capsys):
-    monkeypatch.setattr(cli_commands, "cmd_info", _compiled_call_interrupted)
-    code = cli.main(["info", "paper_planar_2dof"])
+    monkeypatch.setattr(commands, "cmd_info", _compiled_call_interrupted)
+    code = app.main(["info", "paper_planar_2dof"])
     err = capsys.readouterr().err
     assert code == 130
     assert err.strip().splitlines() == [
@@ -29,8 +29,8 @@ def test_an_unrelated_systemerror_is_still_an_internal_error(monkeypatch, capsys
     def broken(args: object) -> int:
         raise SystemError("something else")
 
-    monkeypatch.setattr(cli_commands, "cmd_info", broken)
-    assert cli.main(["info", "paper_planar_2dof"]) == 3
+    monkeypatch.setattr(commands, "cmd_info", broken)
+    assert app.main(["info", "paper_planar_2dof"]) == 3
     assert "internal error" in capsys.readouterr().err
 
 
@@ -41,5 +41,5 @@ def test_the_interrupt_is_found_through_chained_exceptions(depth: int):
         wrapped = RuntimeError("wrapped")
         wrapped.__context__ = err
         err = wrapped
-    assert cli._raised_by_interrupt(err)
-    assert not cli._raised_by_interrupt(RuntimeError("plain"))
+    assert app._raised_by_interrupt(err)
+    assert not app._raised_by_interrupt(RuntimeError("plain"))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ffplan.cli_support import EXIT_OK, fail, in_scenario
+from ffplan.cli.support import EXIT_OK, fail, in_scenario
 
 
 def cmd_info(args: argparse.Namespace) -> int:

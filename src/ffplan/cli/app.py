@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ffplan.cli_support import (
+from ffplan.cli.support import (
     EXIT_INTERRUPTED,
     EXIT_MISSED,
     EXIT_OK,
@@ -242,7 +242,7 @@ def _run(argv: list[str] | None, received: list[int]) -> int:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # --help (0) or a usage error, already reported in one line
         return int(exit_.code or 0)
-    from ffplan.cli_commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
+    from ffplan.cli.commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
 
     commands = {"plan": cmd_plan, "verify": cmd_verify, "info": cmd_info,
                 "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
