@@ -8,7 +8,10 @@ point to the importing module's own layer or one below it, in the order of the R
 from __future__ import annotations
 
 import ast
+import importlib
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -125,3 +128,67 @@ def test_no_base_kind_string_is_compared_outside_the_bases():
             if pattern.search(line):
                 found.append(f"{path.relative_to(ROOT)}:{k}: {line.strip()}")
     assert not found, "base kinds compared as strings:\n" + "\n".join(found)
+
+
+#: what a start must not load before a command needs it (every numba kernel imports numba)
+PLANNING_LIBRARIES = ("pinocchio", "coal", "numba")
+
+
+def _loaded_by(code: str) -> list[str]:
+    """The top-level modules a fresh interpreter has loaded after running ``code``."""
+    probe = f"{code}\nimport sys\nprint(' '.join(sorted({{m.split('.')[0] for m in sys.modules}})))"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          check=True, cwd=ROOT)
+    return done.stdout.split()
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["plan", "--help"], ["info", "--help"],
+                                  ["plan"]])
+def test_parsing_the_command_line_loads_no_planning_library(argv: list[str]):
+    code = ("import contextlib, io\nfrom ffplan.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()), "
+            f"contextlib.redirect_stderr(io.StringIO()):\n    main({argv!r})")
+    loaded = _loaded_by(code)
+    assert "ffplan" in loaded
+    assert not set(PLANNING_LIBRARIES) & set(loaded), (argv, loaded)
+
+
+def test_importing_ffplan_or_its_planner_registry_loads_no_planning_library():
+    loaded = _loaded_by("import ffplan, ffplan.planning.registry as r\n"
+                        "assert set(r.names()) >= {'birrt', 'rrt', 'apf', 'optimize'}")
+    assert not set(PLANNING_LIBRARIES) & set(loaded), loaded
+
+
+def test_ffplan_info_loads_the_model_without_compiling_a_kernel():
+    code = ("import contextlib, io\nfrom ffplan.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    assert main(['info', 'paper_planar_2dof']) == 0")
+    loaded = _loaded_by(code)
+    assert "pinocchio" in loaded and "numba" not in loaded, loaded
+
+
+@pytest.mark.parametrize("package", ["ffplan", "ffplan.planning"])
+def test_a_lazy_package_exports_every_name_of_its_all(package: str):
+    module = importlib.import_module(package)
+    for name in module.__all__:
+        value = getattr(module, name)
+        if name in module._WHERE:  # loaded on first use: the object its module defines
+            assert value is getattr(importlib.import_module(module._WHERE[name]), name)
+    assert set(module._WHERE) <= set(module.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        module.not_a_name  # noqa: B018 - the look-up is the test
+
+
+def test_planners_are_registered_by_the_registry_not_at_import():
+    """Every planner is an entry of the registry's table; no module calls ``register``."""
+    from ffplan.planning import registry
+
+    calls = []
+    for name, path in modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if (isinstance(node, ast.Call) and name != "ffplan.planning.registry"
+                    and ast.unparse(node.func).split(".")[-1] == "register"):
+                calls.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not calls, f"planners registered outside the registry: {calls}"
+    for name in registry.names():
+        assert callable(getattr(registry.make(name), "solve", None)), name

@@ -1,6 +1,17 @@
-"""ffplan: motion planning for an arm on a free-floating satellite (bi-directional RRT)."""
+"""ffplan: motion planning for an arm on a free-floating satellite (bi-directional RRT).
 
-from ffplan.cli.support import exit_on_signal
+The API below loads on first use (``ffplan.plan``, ``from ffplan import plan``): importing
+``ffplan`` loads numpy and the error classes only, not Pinocchio, coal or numba, so that
+``ffplan --help`` starts at once and a command loads only what it runs.
+"""
+
+from __future__ import annotations
+
+from contextlib import AbstractContextManager
+from typing import TYPE_CHECKING
+
+from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
+from ffplan._lazy import lazy_names, names_of
 from ffplan.errors import (
     FfplanError,
     InfeasibleStartError,
@@ -10,13 +21,32 @@ from ffplan.errors import (
     UnreachableGoalError,
 )
 
-with exit_on_signal():  # Ctrl-C or SIGTERM while the libraries load: one line, 130 / 143
-    from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
+if TYPE_CHECKING:
     from ffplan.planning import BiRRTOptions, PlannerResult
     from ffplan.run.plan import PlanOutcome, plan
     from ffplan.run.summary import RunSummary
     from ffplan.run.verify import Verification, verify_run
     from ffplan.scenario import Scenario, load_scenario
+
+#: the module of each name loaded on first use
+_WHERE = names_of({
+    "ffplan.planning": ("BiRRTOptions", "PlannerResult"),
+    "ffplan.run.plan": ("PlanOutcome", "plan"),
+    "ffplan.run.summary": ("RunSummary",),
+    "ffplan.run.verify": ("Verification", "verify_run"),
+    "ffplan.scenario": ("Scenario", "load_scenario"),
+})
+
+
+def _loading() -> AbstractContextManager[None]:
+    """Ctrl-C or SIGTERM while the libraries load: one line, 130 / 143."""
+    from ffplan.cli.support import exit_on_signal
+
+    return exit_on_signal()
+
+
+if not TYPE_CHECKING:
+    __getattr__ = lazy_names(__name__, _WHERE, guard=_loading)
 
 __all__ = [
     "BiRRTOptions",
@@ -35,3 +65,4 @@ __all__ = [
     "plan",
     "verify_run",
 ]
+

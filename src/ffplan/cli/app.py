@@ -50,7 +50,7 @@ def _parser() -> argparse.ArgumentParser:
 def _planning_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     """``plan``, ``verify``, ``info``, ``compose``."""
     from ffplan.bases import BASE_KINDS
-    from ffplan.scenario.settings import planner_names
+    from ffplan.planning.registry import names as planner_names
 
     p = sub.add_parser("plan", help="plan a scenario and write a run directory")
     p.add_argument("scenario", type=Path)

@@ -1,8 +1,5 @@
 """Attitude steering: seeded, constrained optimisation of the joint path.
 
-Importing the package registers its planner, ``optimize``, with :mod:`ffplan.planning.registry`.
+Its planner, ``optimize`` (:class:`~ffplan.optimize.planner.OptimizePlanner`), is known to
+:mod:`ffplan.planning.registry` by name; importing the package registers nothing.
 """
-
-from ffplan.planning.registry import register
-
-register("optimize", "ffplan.optimize.planner:OptimizePlanner")

@@ -10,40 +10,68 @@ Extension points:
 
 Built-in planners: ``birrt`` (:class:`BiRRTPlanner`, the paper's), ``rrt``
 (:class:`RRTPlanner`) and ``apf`` (:class:`APFPlanner`), the baselines of section 5.
+
+The names load on first use: importing the package (or its registry, to list the planners)
+compiles no kernel.
 """
 
-from ffplan.planning.apf import APFOptions, APFPlanner
-from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
-from ffplan.planning.planner import (
-    Planner,
-    PlannerResult,
-    PlanningProblem,
-    ProgressFn,
-    ScoreFn,
-    StatePath,
-    Timings,
-)
-from ffplan.planning.registry import PlannerFactory, get, make, names, register
-from ffplan.planning.retrace import (
-    JointPath,
-    branch_path,
-    connect_trees,
-    connected_path,
-    dense_edges,
-)
-from ffplan.planning.roles import (
-    ControlSet,
-    EmbeddingSpec,
-    PlanningSystem,
-    Propagator,
-    RecordingPropagator,
-    StateSpace,
-    ValidityChecker,
-    WorkspaceQuantities,
-    WorkspaceSystem,
-)
-from ffplan.planning.rrt import RRTOptions, RRTPlanner
-from ffplan.planning.tree import Tree
+from typing import TYPE_CHECKING
+
+from ffplan._lazy import lazy_names, names_of
+
+if TYPE_CHECKING:
+    from ffplan.planning.apf import APFOptions, APFPlanner
+    from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
+    from ffplan.planning.planner import (
+        Planner,
+        PlannerResult,
+        PlanningProblem,
+        ProgressFn,
+        ScoreFn,
+        StatePath,
+        Timings,
+    )
+    from ffplan.planning.registry import PlannerFactory, get, make, names, register
+    from ffplan.planning.retrace import (
+        JointPath,
+        branch_path,
+        connect_trees,
+        connected_path,
+        dense_edges,
+    )
+    from ffplan.planning.roles import (
+        ControlSet,
+        EmbeddingSpec,
+        PlanningSystem,
+        Propagator,
+        RecordingPropagator,
+        StateSpace,
+        ValidityChecker,
+        WorkspaceQuantities,
+        WorkspaceSystem,
+    )
+    from ffplan.planning.rrt import RRTOptions, RRTPlanner
+    from ffplan.planning.tree import Tree
+
+#: the module of each name
+_WHERE = names_of({
+    "ffplan.planning.apf": ("APFOptions", "APFPlanner"),
+    "ffplan.planning.birrt": ("BiRRTOptions", "BiRRTPlanner"),
+    "ffplan.planning.planner": (
+        "Planner", "PlannerResult", "PlanningProblem", "ProgressFn", "ScoreFn", "StatePath",
+        "Timings"),
+    "ffplan.planning.registry": ("PlannerFactory", "get", "make", "names", "register"),
+    "ffplan.planning.retrace": (
+        "JointPath", "branch_path", "connect_trees", "connected_path", "dense_edges"),
+    "ffplan.planning.roles": (
+        "ControlSet", "EmbeddingSpec", "PlanningSystem", "Propagator", "RecordingPropagator",
+        "StateSpace", "ValidityChecker", "WorkspaceQuantities", "WorkspaceSystem"),
+    "ffplan.planning.rrt": ("RRTOptions", "RRTPlanner"),
+    "ffplan.planning.tree": ("Tree",),
+})
+
+if not TYPE_CHECKING:
+    __getattr__ = lazy_names(__name__, _WHERE)
 
 __all__ = [
     "APFOptions",

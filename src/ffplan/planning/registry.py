@@ -5,29 +5,33 @@ A factory makes a :class:`~ffplan.planning.planner.Planner` from its options
 be a lazy reference ``"package.module:attribute"``, imported on the first :func:`get`, so
 that registering a planner costs no import.
 
-The layer that defines a planner registers it. This package registers its own three (birrt,
-rrt, apf) and never names a module above it: the ``optimize`` planner of :mod:`ffplan.optimize`
-is registered from there, at its import (``register("optimize",
-"ffplan.optimize.planner:OptimizePlanner")`` in ``ffplan/optimize/__init__.py``), so every
-program that can run it lists it. A new planner is one file plus one ``register`` call.
+The registry knows ffplan's planners by name and by where each is defined, as references:
+the three of this package (birrt, rrt, apf) and the ``optimize`` planner of
+:mod:`ffplan.optimize`. A reference is a name, not an import: listing the planners
+(``ffplan --help``, a scenario's ``[planner] algorithm`` checked) imports none of them, and
+no layer registers a planner as a side effect of being imported. Another program's planner is
+one :func:`register` call.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ffplan.errors import ScenarioError
-from ffplan.planning.planner import Planner
+
+if TYPE_CHECKING:
+    from ffplan.planning.planner import Planner
 
 #: makes a planner from its options (None: the defaults)
-PlannerFactory = Callable[..., Planner]
+PlannerFactory = Callable[..., "Planner"]
 
 _ENTRIES: dict[str, PlannerFactory | str] = {
     "birrt": "ffplan.planning.birrt:BiRRTPlanner",
     "rrt": "ffplan.planning.rrt:RRTPlanner",
     "apf": "ffplan.planning.apf:APFPlanner",
+    "optimize": "ffplan.optimize.planner:OptimizePlanner",
 }
 _RESOLVED: dict[str, PlannerFactory] = {}  # lazy entries once imported
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.dynamics.workspace import ChaserWorkspace
-from ffplan.optimize.planner import OptimizeResult  # importing it registers "optimize"
+from ffplan.optimize.planner import OptimizeResult
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import (
     APFOptions,
