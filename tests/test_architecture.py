@@ -149,8 +149,8 @@ def test_parsing_the_command_line_loads_no_planning_library(argv: list[str]):
             "with contextlib.redirect_stdout(io.StringIO()), "
             f"contextlib.redirect_stderr(io.StringIO()):\n    main({argv!r})")
     loaded = _loaded_by(code)
-    assert "ffplan" in loaded
-    assert not set(PLANNING_LIBRARIES) & set(loaded), (argv, loaded)
+    assert "ffplan" in loaded and "numpy" in loaded  # one BLAS thread, set at ffplan's import
+    assert not {"scipy", *PLANNING_LIBRARIES} & set(loaded), (argv, loaded)
 
 
 def test_importing_ffplan_or_its_planner_registry_loads_no_planning_library():

@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 from ffplan._types import FloatArray
 from ffplan.bases.kind import BaseKind
@@ -76,14 +75,20 @@ class FreeFlyerBase(BaseKind):
 
     def exp(self, xi: FloatArray) -> FloatArray:
         """Quaternion of a rotation vector."""
+        from scipy.spatial.transform import Rotation
+
         return np.asarray(Rotation.from_rotvec(np.asarray(xi, dtype=float)).as_quat())
 
     def log(self, g: FloatArray) -> FloatArray:
         """Rotation vector of a quaternion."""
+        from scipy.spatial.transform import Rotation
+
         return np.asarray(Rotation.from_quat(np.asarray(g, dtype=float)).as_rotvec())
 
     def residual(self, g: FloatArray, goal: FloatArray) -> FloatArray:
         """log(R_goal⁻¹·R) as a body rotation vector (3,)."""
+        from scipy.spatial.transform import Rotation
+
         err = Rotation.from_quat(np.asarray(goal, dtype=float).reshape(4)).inv() * \
             Rotation.from_quat(np.asarray(g, dtype=float).reshape(4))
         return np.asarray(err.as_rotvec())
@@ -106,6 +111,8 @@ class FreeFlyerBase(BaseKind):
 
     def interpolate(self, a: FloatArray, b: FloatArray, t: float) -> FloatArray:
         """Slerp."""
+        from scipy.spatial.transform import Rotation, Slerp
+
         rots = Rotation.from_quat(np.vstack([a, b]))
         return np.asarray(Slerp([0.0, 1.0], rots)([t]).as_quat()[0])
 

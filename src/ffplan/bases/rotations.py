@@ -1,13 +1,14 @@
 """Rotation arithmetic: ZYX Euler angles at the interface, quaternions inside, geodesics.
 
 Quaternions are stored (x, y, z, w) as in Pinocchio and scipy. Planar attitudes are a single
-yaw angle ψ (rad), kept unwrapped so that a trajectory's attitude is continuous.
+yaw angle ψ (rad), kept unwrapped so that a trajectory's attitude is continuous. scipy's
+``Rotation`` is imported where it is used: the kinds load with numpy alone (``ffplan --help``
+lists them without loading scipy).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ffplan._types import FloatArray
 
@@ -20,11 +21,15 @@ def wrap_angle(angle: FloatArray | float) -> FloatArray:
 
 def zyx_to_quat(zyx: FloatArray) -> FloatArray:
     """ZYX Euler [yaw, pitch, roll] (rad; R = Rz(yaw)·Ry(pitch)·Rx(roll)) to quaternions."""
+    from scipy.spatial.transform import Rotation
+
     return np.asarray(Rotation.from_euler("ZYX", np.asarray(zyx, dtype=float)).as_quat())
 
 
 def quat_to_zyx(quat: FloatArray) -> FloatArray:
     """Quaternions (x, y, z, w) to ZYX Euler [yaw, pitch, roll] (rad)."""
+    from scipy.spatial.transform import Rotation
+
     with np.errstate(all="ignore"):
         return np.asarray(Rotation.from_quat(np.asarray(quat, dtype=float)).as_euler("ZYX"))
 
