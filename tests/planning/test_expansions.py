@@ -54,9 +54,9 @@ class _Forgetful(Expansions):
         out = super().status(keys)
         return np.where(out == EXPANDED, EXPANDED, UNKNOWN)
 
-    @property
-    def invalid(self) -> set[int]:
-        return set()
+    def begin_batch(self) -> int:
+        self.tables()[1][:] = 0  # no verdict of an earlier batch is known
+        return super().begin_batch()
 
 
 def _trees(name: str, n_vertices: int):  # type: ignore[no-untyped-def]

@@ -35,3 +35,20 @@ def test_compiled_center_of_mass_of_a_row_does_not_depend_on_the_batch(
     alone = np.concatenate([kin.center_of_mass_rows(theta[k : k + 1]) for k in range(33)])
     strided = kin.center_of_mass_rows(np.asfortranarray(theta)[::-1])[::-1]
     assert np.array_equal(batch, alone) and np.array_equal(batch, strided)
+
+
+def test_compiled_planar_placement_is_the_numpy_one_bit_for_bit(planar) -> None:  # type: ignore[no-untyped-def]
+    """Eq. 18's base placement and eq. 23's limits of the validity check, compiled and NumPy."""
+    kin = BatchKinematics(planar.model, planar.kind)
+    rng = np.random.default_rng(9)
+    lower, upper = planar.lower_limits, planar.upper_limits
+    theta = rng.uniform(lower - 0.3, upper + 0.3, size=(400, planar.n_joints))
+    psi = rng.uniform(-7.0, 7.0, size=400)
+    r_cm = np.array([0.31, -0.17, 0.0])
+    q, ok = kin.planar_configurations(theta, psi, r_cm, lower, upper)
+    assert np.array_equal(ok, np.all((theta > lower) & (theta < upper), axis=1))
+    assert 0 < ok.sum() < len(ok)
+    R = planar.kind.matrix(psi)
+    p = r_cm[None, :] - np.einsum("bij,bj->bi", R, kin.center_of_mass_rows(theta))
+    ref = np.concatenate([planar.kind.root_q(p, psi), theta], axis=1)
+    assert np.array_equal(q[ok], ref[ok])

@@ -320,6 +320,12 @@ class FreeFloatingSystem:
     def is_valid(self, s: FloatArray) -> BoolArray:
         """Joint limits (eq. 23) and no collision, for states (M, dim)."""
         s = np.atleast_2d(s)
+        if self.kind.kernel_code:  # planar: limits and base placement compiled, row by row
+            q, ok = self.kinematics.planar_configurations(
+                self.theta(s), self.attitude(s)[:, 0], self.r_cm, self.lower, self.upper)
+            if np.any(ok):
+                ok[ok] = ~self.scene.collides(q[ok], with_margin=True)
+            return ok
         ok = self.within_limits(s)
         if np.any(ok):
             idx = np.flatnonzero(ok)

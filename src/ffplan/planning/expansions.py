@@ -49,7 +49,9 @@ class Expansions:
         # the ids of the last broadcast block of controls (the same block every batch)
         self._last_block: tuple[bytes, IntArray] = (b"", np.empty(0, dtype=np.int64))
         self._table = np.full((1024, 4), UNKNOWN, dtype=np.int32)
-        self._invalid: set[int] = set()
+        # per key: 0, or the number of the batch whose validity check found it invalid
+        self._invalid = np.zeros((1024, 4), dtype=np.int32)
+        self._batch = 0
         self._store = np.empty((min(1024, self._max_rows), dim))
         self._stored = 0
 
@@ -97,6 +99,9 @@ class Expansions:
         table = np.full((rows, cols), UNKNOWN, dtype=np.int32)
         table[: self._table.shape[0], : self._table.shape[1]] = self._table
         self._table = table
+        invalid = np.zeros((rows, cols), dtype=np.int32)
+        invalid[: self._invalid.shape[0], : self._invalid.shape[1]] = self._invalid
+        self._invalid = invalid
 
     def status(self, keys: IntArray) -> IntArray:
         """Per key: UNKNOWN, EXPANDED, or the row of its stored candidate."""
@@ -133,14 +138,33 @@ class Expansions:
         self._table[k >> _CONTROL_BITS, k & _CONTROL_MASK] = EXPANDED
 
     def mark_invalid(self, keys: list[int]) -> None:
-        """Record candidates found invalid."""
-        self._invalid.update(keys)
+        """Record candidates found invalid (in a batch of their own)."""
+        k = np.asarray(keys, dtype=np.int64)
+        self._invalid[k >> _CONTROL_BITS, k & _CONTROL_MASK] = self.begin_batch()
+
+    def is_invalid(self, key: int) -> bool:
+        """Whether the candidate of ``key`` was found invalid."""
+        return bool(self._invalid[key >> _CONTROL_BITS, key & _CONTROL_MASK] != 0)
+
+    def begin_batch(self) -> int:
+        """The number of a new batch of choices (the invalid table's stamps, from 1)."""
+        self._batch += 1
+        return self._batch
+
+    def tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """The status and invalid tables [vertex, control id], for compiled choices.
+
+        Status: as :meth:`status`; invalid: 0, or the number of the batch that found the
+        candidate invalid (:func:`ffplan.planning._choose_kernel.propose`). Keys of both
+        are split by :func:`split`. Valid until the next :meth:`keys` grows them.
+        """
+        return self._table, self._invalid
 
     def is_expanded(self, key: int) -> bool:
         """Whether the vertex of ``key`` was expanded with its control."""
         return bool(self.status(np.array([key], dtype=np.int64))[0] == EXPANDED)
 
-    @property
-    def invalid(self) -> set[int]:
-        """Keys of the candidates found invalid (read-only use)."""
-        return self._invalid
+
+def split(keys: IntArray) -> tuple[IntArray, IntArray]:
+    """(vertex, control id) of keys."""
+    return keys >> _CONTROL_BITS, keys & _CONTROL_MASK

@@ -13,7 +13,8 @@ import time
 import numpy as np
 
 from ffplan._types import BoolArray, FloatArray, IntArray
-from ffplan.planning.expansions import EXPANDED, UNKNOWN
+from ffplan.planning import _choose_kernel as _choose
+from ffplan.planning.expansions import UNKNOWN, split
 from ffplan.planning.planner import Timings
 from ffplan.planning.roles import PlanningSystem, ValidityChecker
 from ffplan.planning.tree import Tree
@@ -67,51 +68,30 @@ def propagate_unexpanded(
     return result
 
 
-def _propose(
-    active: list[int], order: list[list[int]], pos: list[int], usable: list[list[bool]],
-    keys: list[list[int]], skip: tuple[set[int], set[int], set[int]],
-) -> tuple[dict[int, int], list[int], list[int], list[int]]:
-    """Per active row its next untried candidate: one validity trial each.
-
-    Returns:
-        the proposed expansions (key → row), the trial rows and columns, and the rows waiting
-        for an earlier row's trial of the same vertex and control.
-    """
-    k = len(order[0]) if order else 0
-    known, taken, invalid = skip
-    proposed: dict[int, int] = {}
-    trial_rows, trial_cols, waiting = [], [], []
-    for r in active:
-        order_r, usable_r, keys_r = order[r], usable[r], keys[r]
-        while pos[r] < k:
-            j = order_r[pos[r]]
-            if not usable_r[j]:  # NaN sorts last: not propagated, diverged, or known
-                pos[r] = k
-                break
-            key = keys_r[j]
-            if key in known or key in taken or key in invalid:
-                pos[r] += 1
-                continue
-            if key in proposed:  # same vertex and control as an earlier row: wait for it
-                waiting.append(r)
-                break
-            proposed[key] = r
-            trial_rows.append(r)
-            trial_cols.append(j)
-            pos[r] += 1
+def _trial_rounds(system: ValidityChecker, cand: FloatArray, order: IntArray, usable: BoolArray,
+                  vert: IntArray, cid: IntArray, tables: tuple[IntArray, IntArray, int],
+                  timings: Timings) -> IntArray:
+    """The picks of :func:`choose_candidates` (−1: none), one validity call per round."""
+    status, invalid, batch = tables
+    n_rows = order.shape[0]
+    active, pos, trial_rows, trial_cols, need_check, waiting, picks, retry = \
+        _choose.scratch(n_rows)
+    n_active = n_rows
+    while n_active:
+        n_trials, n_wait = _choose.propose(active, n_active, pos, order, usable, vert, cid,
+                                           status, invalid, batch, trial_rows, trial_cols,
+                                           need_check, waiting)
+        if not n_trials:
             break
-    return proposed, trial_rows, trial_cols, waiting
-
-
-def _verdicts(system: ValidityChecker, trials: FloatArray, keys: list[int],
-              known_invalid: set[int], timings: Timings) -> BoolArray:
-    """Validity of trial candidates (M, dim): False where found invalid before, else checked."""
-    t0 = time.perf_counter()
-    ok = np.array([key not in known_invalid for key in keys], dtype=bool)
-    if np.any(ok):  # the verdicts not known yet
-        ok[ok] = system.is_valid(trials[ok])
-    timings.collision += time.perf_counter() - t0
-    return ok
+        rr, jj, t0 = trial_rows[:n_trials], trial_cols[:n_trials], time.perf_counter()
+        ok = need_check[:n_trials].copy()  # False: found invalid in an earlier batch
+        if np.any(ok):
+            ok[ok] = system.is_valid(cand[rr[ok], jj[ok]])
+        timings.collision += time.perf_counter() - t0
+        n_active = _choose.apply_verdicts(ok, n_trials, trial_rows, trial_cols, waiting,
+                                          n_wait, pos, vert, cid, status, invalid, batch,
+                                          picks, retry, active)
+    return picks
 
 
 def choose_candidates(
@@ -131,7 +111,8 @@ def choose_candidates(
     is the one a full check of every candidate would give; collision queries drop from 2^n per
     extension to about one. Expansions the vertex already had (same control) are skipped. A
     candidate found invalid in an earlier batch is tried in its turn as any other, but its
-    verdict is read back instead of computed (:class:`ffplan.planning.expansions.Expansions`).
+    verdict is read back (:class:`ffplan.planning.expansions.Expansions`). The trial rounds'
+    bookkeeping is compiled (:mod:`ffplan.planning._choose_kernel`).
 
     Args:
         system: the validity checker.
@@ -146,33 +127,18 @@ def choose_candidates(
     Returns:
         (rows, chosen candidate index per row).
     """
-    n_rows, k = d.shape
-    known_keys = tree.expansions
+    n_rows = d.shape[0]
+    expansions = tree.expansions
     if keys is None:
-        keys = known_keys.keys(near, controls)
-    known = set(keys[known_keys.status(keys) == EXPANDED].tolist())
-    order = np.argsort(d, axis=1).tolist()
-    usable = np.isfinite(d).tolist()
-    key_rows = keys.tolist()
-    pos, active = [0] * n_rows, list(range(n_rows))  # pos: next position in ``order``
-    picks = np.full(n_rows, -1, dtype=np.int64)
-    taken: set[int] = set()  # picked in this batch (earlier rows first)
-    invalid: set[int] = set()
-    while active:
-        proposed, trial_rows, trial_cols, waiting = _propose(
-            active, order, pos, usable, key_rows, (known, taken, invalid))
-        if not trial_rows:
-            break
-        rr, jj = np.asarray(trial_rows), np.asarray(trial_cols)
-        ok = _verdicts(system, cand[rr, jj], list(proposed), known_keys.invalid, timings)
-        for key, good in zip(proposed, ok.tolist(), strict=True):
-            (taken if good else invalid).add(key)
-        picks[rr[ok]] = jj[ok]
-        retry = set(rr[~ok].tolist()) | set(waiting)
-        active = [r for r in sorted(retry) if pos[r] < k or r in waiting]
+        keys = expansions.keys(near, controls)
+    status, invalid = expansions.tables()
+    batch = expansions.begin_batch()
+    vert, cid = split(keys)
+    vert = np.ascontiguousarray(vert[:, 0]) if n_rows else np.zeros(0, dtype=np.int64)
+    order, usable = np.argsort(d, axis=1), np.isfinite(d)
+    picks = _trial_rounds(system, cand, order, usable, vert, cid, (status, invalid, batch),
+                          timings)
     rows = np.flatnonzero(picks >= 0)
-    known_keys.mark_expanded(list(taken))
-    known_keys.mark_invalid(list(invalid))
     return rows, picks[rows]
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import FloatArray
+from ffplan._types import BoolArray, FloatArray
 from ffplan.bases import BASE_KINDS, BaseKind
 from ffplan.robot import _com_kernel as _com
 
@@ -140,6 +140,22 @@ class BatchKinematics:
         out = np.empty((theta.shape[0], 3))
         _com.center_of_mass(theta, *self._com_arrays, out)
         return out
+
+    def planar_configurations(self, theta: FloatArray, psi: FloatArray, r_cm: FloatArray,
+                              lower: FloatArray, upper: FloatArray
+                              ) -> tuple[FloatArray, BoolArray]:
+        """Planar base: q (B, 4 + n) placed by the fixed CoM (eq. 18), and eq. 23's limits.
+
+        Row by row in compiled code; q only for the rows within the limits (the others are
+        undefined), in the arithmetic of NumPy's ``r_cm − R(ψ)·CoM(θ)``
+        (:mod:`ffplan.robot._com_kernel`).
+        """
+        theta = np.ascontiguousarray(theta, dtype=float)
+        q = np.empty((theta.shape[0], 4 + theta.shape[1]))
+        ok = np.empty(theta.shape[0], dtype=np.bool_)
+        _com.planar_configurations(theta, np.ascontiguousarray(psi, dtype=float), r_cm, lower,
+                                   upper, *self._com_arrays, q, ok)
+        return q, ok
 
     def center_of_mass(self, theta: FloatArray) -> FloatArray:
         """System centre of mass in the base frame, shape (B, 3)."""
