@@ -1,33 +1,29 @@
-"""Command line: ``ffplan plan | verify | replay | figures | campaign | info | compose``."""
+"""The parser of ``ffplan`` and its dispatch: exit codes, one-line errors, interrupts.
+
+The subcommands are ``plan | verify | replay | figures | campaign | info | compose``.
+Parsing loads no planning library; each command (:mod:`ffplan.cli.commands`) imports its
+modules when it runs, inside the signal handling of :func:`main`.
+"""
 
 from __future__ import annotations
 
 import argparse
 import signal
 import sys
-import time
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ffplan.cli.support import (
     EXIT_INTERRUPTED,
-    EXIT_MISSED,
-    EXIT_OK,
     OneLineParser,
     broken_pipe,
     fail,
     finite,
-    in_scenario,
     internal_error,
     positive,
     sigterm_as_interrupt,
     thread_count,
 )
-from ffplan.errors import FfplanError, OptionError
-
-if TYPE_CHECKING:  # the commands import their modules lazily (a fast ``ffplan --help``)
-    from ffplan.run.plan import PlanOutcome
-    from ffplan.scenario import Scenario
+from ffplan.errors import FfplanError
 
 _DESCRIPTION = """Motion planning for an arm on a free-floating satellite: plan a scenario
 into a run directory, verify it, replay it in the browser, draw the paper's figures, run
@@ -116,110 +112,6 @@ def _run_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     k.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
 
 
-def cmd_plan(args: argparse.Namespace) -> int:
-    """``ffplan plan``: the output location is checked and reserved before planning."""
-    from ffplan.run.outdir import reserve_outdir
-    from ffplan.run.rundir import write_run
-    from ffplan.scenario import load_scenario
-    from ffplan.scenario.fields import short
-    from ffplan.scenario.preflight import preflight
-
-    scenario = load_scenario(args.scenario)
-    for flag, key, value in (("--seed", "seed", args.seed),
-                             ("--n-vertices", "n_vertices", args.n_vertices),
-                             ("--planner", "algorithm", args.planner)):
-        try:  # the same checks as the scenario's [planner] key
-            scenario = scenario.with_overrides(**{key: value})
-        except OptionError as err:
-            return fail(f"{flag} {err.message}")
-    with in_scenario(scenario.path, scenario.model):
-        est = preflight(scenario)
-    outdir = args.outdir or Path("runs") / f"{args.scenario.stem}-{time.strftime('%Y%m%d-%H%M%S')}"
-    try:
-        location = reserve_outdir(outdir, args.overwrite)
-    except OSError as err:  # a name longer than the file system allows, ...
-        return fail(f"-o {short(str(outdir))}: {err.strerror or err}")
-    try:
-        with in_scenario(scenario.path, scenario.model):
-            outcome = _plan_with_progress(scenario, est.text(), args.quiet, args.threads)
-        write_run(outcome, outdir, location=location)
-    except BaseException:
-        location.abandon()
-        raise
-    s = outcome.summary
-    if not args.quiet:
-        if scenario.planner.algorithm == "optimize":
-            how = (f"seed={s.steering.get('seed') or 'none'} "
-                   f"gap={s.straight_path_gap_deg:.3g} deg")
-        else:
-            d_ab = "n/a" if s.d_ab is None else f"{s.d_ab:.5g}"
-            how = f"d_AB={d_ab} n_AB={s.n_ab}"
-        print(f"{outdir}: success={s.success} {how} "
-              f"ee_error={s.final_end_effector_error_m:.4g} m "
-              f"attitude_error={s.final_base_attitude_error_deg:.4g} deg "
-              f"planning={s.planning_time_s:.1f} s total={s.total_time_s:.1f} s")
-        if s.reason:
-            print(f"reason: {s.reason}")
-    return EXIT_OK if s.success else EXIT_MISSED
-
-
-def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool,
-                        n_threads: int | None) -> PlanOutcome:
-    from ffplan.run.plan import plan
-
-    bar = None
-    progress = None
-    if not quiet and sys.stderr.isatty() and scenario.planner.algorithm != "optimize":
-        from tqdm import tqdm
-
-        bar = tqdm(total=2 * scenario.planner.n_vertices, unit="vtx",
-                   desc=f"growing trees ({estimate})", file=sys.stderr, dynamic_ncols=True)
-
-        def progress(done: int, total: int, d_ab: float) -> None:
-            bar.n = min(done, total)
-            bar.set_postfix_str(f"d_AB={d_ab:.4g}", refresh=False)
-            bar.refresh()
-
-    try:
-        return plan(scenario, progress=progress, n_threads=n_threads)
-    finally:
-        if bar is not None:
-            bar.close()
-
-
-def cmd_verify(args: argparse.Namespace) -> int:
-    """``ffplan verify``."""
-    from ffplan.run.verify import verify_run
-
-    if not (args.outdir / "summary.json").is_file():
-        return fail(f"{args.outdir} is not a run directory (no summary.json)")
-    result = verify_run(args.outdir, forward=not args.no_forward)
-    for key, value in result.report.items():
-        print(f"{key}: {value}")
-    print("verified: within tolerance" if result.ok else "NOT within tolerance")
-    return EXIT_OK if result.ok else EXIT_MISSED
-
-
-def cmd_campaign(args: argparse.Namespace) -> int:
-    """``ffplan campaign``: exit 0 all finished, 1 some raised, 130 Ctrl-C, 143 SIGTERM."""
-    from ffplan.campaign import load_campaign, run_campaign
-
-    if args.workers is not None and args.workers < 1:
-        return fail(f"--workers must be ≥ 1, got {args.workers}")
-    spec = load_campaign(args.campaign)
-    res = run_campaign(spec, args.outdir, workers=args.workers, scheduler=args.scheduler,
-                       progress=False if args.quiet else None, ompl_log=args.ompl_log)
-    if res.interrupted:
-        print(f"ffplan: interrupted; {res.finished} of {res.total} runs are in "
-              f"{args.outdir / 'runs'} (run again to resume)", file=sys.stderr)
-        return 128 + signal.SIGTERM if getattr(args, "sigterm", None) else EXIT_INTERRUPTED
-    if not args.quiet:
-        print(f"{args.outdir}: {res.finished} of {res.total} runs finished ({res.skipped} "
-              f"earlier, {res.completed} now, {len(res.failed)} failed) in {res.wall_s:.0f} s; "
-              f"report: {args.outdir / 'report.html'} ({args.outdir / 'report.md'})")
-    return EXIT_OK if not res.failed else EXIT_MISSED
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``ffplan`` console script.
 
@@ -242,14 +134,14 @@ def _run(argv: list[str] | None, received: list[int]) -> int:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # --help (0) or a usage error, already reported in one line
         return int(exit_.code or 0)
-    from ffplan.cli.commands import cmd_compose, cmd_figures, cmd_info, cmd_replay
+    from ffplan.cli import commands as c
 
-    commands = {"plan": cmd_plan, "verify": cmd_verify, "info": cmd_info,
-                "compose": cmd_compose, "replay": cmd_replay, "figures": cmd_figures,
-                "campaign": cmd_campaign}
+    run = {"plan": c.cmd_plan, "verify": c.cmd_verify, "info": c.cmd_info,
+           "compose": c.cmd_compose, "replay": c.cmd_replay, "figures": c.cmd_figures,
+           "campaign": c.cmd_campaign}
     args.sigterm = received  # a command that handles its own interrupt reads it
     try:
-        return commands[args.command](args)
+        return run[args.command](args)
     except FfplanError as err:
         return fail(" ".join(str(err).split("\n")))
     except (KeyboardInterrupt, BrokenPipeError):
