@@ -7,11 +7,10 @@ The API below loads on first use (``ffplan.plan``, ``from ffplan import plan``):
 
 from __future__ import annotations
 
-from contextlib import AbstractContextManager
 from typing import TYPE_CHECKING
 
-from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
 from ffplan._lazy import lazy_names, names_of
+from ffplan.cli.support import exit_on_signal
 from ffplan.errors import (
     FfplanError,
     InfeasibleStartError,
@@ -20,6 +19,9 @@ from ffplan.errors import (
     ScenarioError,
     UnreachableGoalError,
 )
+
+with exit_on_signal():  # Ctrl-C or SIGTERM while numpy loads: one line, 130 / 143
+    from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
 
 if TYPE_CHECKING:
     from ffplan.planning import BiRRTOptions, PlannerResult
@@ -37,16 +39,8 @@ _WHERE = names_of({
     "ffplan.scenario": ("Scenario", "load_scenario"),
 })
 
-
-def _loading() -> AbstractContextManager[None]:
-    """Ctrl-C or SIGTERM while the libraries load: one line, 130 / 143."""
-    from ffplan.cli.support import exit_on_signal
-
-    return exit_on_signal()
-
-
-if not TYPE_CHECKING:
-    __getattr__ = lazy_names(__name__, _WHERE, guard=_loading)
+if not TYPE_CHECKING:  # the libraries load under the same signal handling
+    __getattr__ = lazy_names(__name__, _WHERE, guard=exit_on_signal)
 
 __all__ = [
     "BiRRTOptions",

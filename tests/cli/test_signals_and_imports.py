@@ -51,10 +51,14 @@ def test_importing_ffplan_leaves_a_programs_signal_handlers_as_they_were():
 
 @pytest.mark.parametrize("signum,code,name", [(signal.SIGINT, 130, "Ctrl-C"),
                                               (signal.SIGTERM, 143, "SIGTERM")])
+@pytest.mark.parametrize("delay_s", [0.3, 0.9])
 def test_a_signal_during_the_imports_exits_with_one_line(signum: int, code: int, name: str,
-                                                         tmp_path: Path):
+                                                         delay_s: float, tmp_path: Path):
+    """At 0.3 s ffplan itself loads; at 0.9 s the command's libraries, among them trimesh,
+    whose optional imports catch every exception (a KeyboardInterrupt was lost there, and the
+    plan ran to its end)."""
     proc = _start(["plan", str(SCENARIO), "-o", str(tmp_path / "out"), "--quiet"], tmp_path)
-    time.sleep(0.3)  # the interpreter is up; the planning libraries are still loading
+    time.sleep(delay_s)  # the interpreter is up; the planning libraries are still loading
     proc.send_signal(signum)
     out, err = proc.communicate(timeout=120)
     lines = err.decode().strip().splitlines()

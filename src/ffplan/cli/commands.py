@@ -1,6 +1,8 @@
 """The commands of ``ffplan``: ``cmd_<name>(args) -> exit code``, one per subcommand.
 
-Each imports what it runs when it runs (a fast ``ffplan --help``).
+Each imports what it runs when it runs (a fast ``ffplan --help``), before it writes anything,
+under :func:`~ffplan.cli.support.loading`: a Ctrl-C or SIGTERM while the libraries load
+ends the process in one line.
 """
 
 from __future__ import annotations
@@ -15,7 +17,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffplan.cli.support import EXIT_INTERRUPTED, EXIT_MISSED, EXIT_OK, fail, in_scenario
+from ffplan.cli.support import (
+    EXIT_INTERRUPTED,
+    EXIT_MISSED,
+    EXIT_OK,
+    fail,
+    in_scenario,
+    loading,
+)
 from ffplan.errors import OptionError
 
 if TYPE_CHECKING:
@@ -25,11 +34,12 @@ if TYPE_CHECKING:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     """``ffplan plan``: the output location is checked and reserved before planning."""
-    from ffplan.run.outdir import reserve_outdir
-    from ffplan.run.rundir import write_run
-    from ffplan.scenario import load_scenario
-    from ffplan.scenario.fields import short
-    from ffplan.scenario.preflight import preflight
+    with loading():
+        from ffplan.run.outdir import reserve_outdir
+        from ffplan.run.rundir import write_run
+        from ffplan.scenario import load_scenario
+        from ffplan.scenario.fields import short
+        from ffplan.scenario.preflight import preflight
 
     scenario = load_scenario(args.scenario)
     for flag, key, value in (("--seed", "seed", args.seed),
@@ -96,7 +106,8 @@ def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool,
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """``ffplan verify``."""
-    from ffplan.run.verify import verify_run
+    with loading():
+        from ffplan.run.verify import verify_run
 
     if not (args.outdir / "summary.json").is_file():
         return fail(f"{args.outdir} is not a run directory (no summary.json)")
@@ -109,7 +120,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """``ffplan campaign``: exit 0 all finished, 1 some raised, 130 Ctrl-C, 143 SIGTERM."""
-    from ffplan.campaign import load_campaign, run_campaign
+    with loading():
+        from ffplan.campaign import load_campaign, run_campaign
 
     if args.workers is not None and args.workers < 1:
         return fail(f"--workers must be ≥ 1, got {args.workers}")
@@ -129,8 +141,9 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
 def cmd_info(args: argparse.Namespace) -> int:
     """``ffplan info``: mass properties of a model."""
-    from ffplan.dynamics.state import com_in_base
-    from ffplan.robot import load_chaser
+    with loading():
+        from ffplan.dynamics.state import com_in_base
+        from ffplan.robot import load_chaser
 
     if args.gap is not None:
         return _info_gap(args.gap)
@@ -159,9 +172,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 def _info_gap(path: Path) -> int:
     """``ffplan info --gap SCENARIO``: the straight-path gap and what the straight path meets."""
-    from ffplan.optimize.gap import straight_path_report
-    from ffplan.scenario import load_scenario
-    from ffplan.scenario.problem import load_problem
+    with loading():
+        from ffplan.optimize.gap import straight_path_report
+        from ffplan.scenario import load_scenario
+        from ffplan.scenario.problem import load_problem
 
     scenario = load_scenario(path)
     with in_scenario(scenario.path, scenario.model):
@@ -172,7 +186,8 @@ def _info_gap(path: Path) -> int:
 
 def cmd_compose(args: argparse.Namespace) -> int:
     """``ffplan compose``."""
-    from ffplan.robot.compose import SatelliteBody, compose_chaser
+    with loading():
+        from ffplan.robot.compose import SatelliteBody, compose_chaser
 
     if args.output.exists() and not args.overwrite:
         return fail(f"{args.output} exists; use --overwrite to replace it")
@@ -194,9 +209,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """``ffplan replay``: Meshcat live on 127.0.0.1, or a static HTML page with ``--html``."""
     import webbrowser
 
-    from ffplan.run.owned import check_replaceable, write_atomic
-    from ffplan.viz.replay import replay_html, serve_replay
-    from ffplan.viz.scene import ReplayOptions
+    with loading():
+        from ffplan.run.owned import check_replaceable, write_atomic
+        from ffplan.viz.replay import replay_html, serve_replay
+        from ffplan.viz.scene import ReplayOptions
 
     options = ReplayOptions(trees=args.trees, collision_geometry=args.collision_geometry)
     if args.html is None:
@@ -213,9 +229,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 def cmd_figures(args: argparse.Namespace) -> int:
     """``ffplan figures``: the paper's figures of a run as PNG files in OUTDIR/figures/."""
-    from ffplan.viz.figures import figure_numbers, paper_figures
-    from ffplan.viz.plotting import write_pngs
-    from ffplan.viz.run_data import load_run_data
+    with loading():
+        from ffplan.viz.figures import figure_numbers, paper_figures
+        from ffplan.viz.plotting import write_pngs
+        from ffplan.viz.run_data import load_run_data
 
     try:
         numbers = figure_numbers(args.paper_figs)

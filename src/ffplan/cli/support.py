@@ -13,7 +13,7 @@ import signal
 import sys
 import traceback
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import NoReturn
 
@@ -119,12 +119,15 @@ def sigterm_as_interrupt() -> Iterator[list[int]]:
 
 
 @contextmanager
-def exit_on_signal() -> Iterator[None]:
+def exit_on_signal(*, replace: bool = False) -> Iterator[None]:
     """Ctrl-C and SIGTERM end the process at once, in one line, while the libraries load.
 
     Loading Pinocchio, coal and numba takes about a second; a signal then exits 130 / 143
-    (nothing has been written yet). Only where the default handlers are in place (a
-    program's own handlers are left alone); they are back when the block ends.
+    (nothing has been written yet). An interrupt raised as an exception could be lost
+    there: trimesh's optional imports catch every exception, KeyboardInterrupt included.
+    Only where the default handlers are in place (a program's own handlers are left
+    alone) unless ``replace`` (a command of :mod:`ffplan.cli`, whose handlers they are);
+    the handlers are back when the block ends.
     """
     def leave(signum: int, frame: object) -> None:
         name = "SIGTERM" if signum == signal.SIGTERM else "Ctrl-C"
@@ -135,7 +138,7 @@ def exit_on_signal() -> Iterator[None]:
     previous = {}
     try:
         for signum, default in defaults.items():
-            if signal.getsignal(signum) is default:
+            if replace or signal.getsignal(signum) is default:
                 previous[signum] = signal.signal(signum, leave)
     except ValueError:  # not the main thread: signals are not ours to handle
         pass
@@ -144,6 +147,11 @@ def exit_on_signal() -> Iterator[None]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+def loading() -> AbstractContextManager[None]:
+    """Where a command imports its libraries: :func:`exit_on_signal` over the CLI's handlers."""
+    return exit_on_signal(replace=True)
 
 
 def broken_pipe() -> int:
