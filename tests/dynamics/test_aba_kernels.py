@@ -15,7 +15,7 @@ import pinocchio as pin
 import pytest
 
 from ffplan.bases import FREE_FLYER, PLANAR
-from ffplan.dynamics import _aba_planar
+from ffplan.dynamics import _aba_chain, _aba_planar
 from ffplan.dynamics.rigid_body import rigid_bodies
 from ffplan.robot.chaser import ChaserModel
 
@@ -139,3 +139,32 @@ def test_an_arm_out_of_the_plane_is_left_to_pinocchio() -> None:
 
 def test_a_free_flyer_tree_is_left_to_pinocchio() -> None:
     assert not rigid_bodies(_spatial_tree(0)).planar
+
+
+def _two_link_chain(seed: int) -> ChaserModel:
+    """Planar base and two revolute links in series (about +z and −z), random bodies."""
+    return _tree_chaser("planar", [(1, pin.JointModelRZ()),
+                                   (2, pin.JointModelRevoluteUnaligned(0.0, 0.0, -1.0))],
+                        seed, planar_placements=True)
+
+
+@pytest.mark.parametrize("seed", [None, 0, 1])
+def test_the_unrolled_two_link_kernel_is_the_general_one_bit_for_bit(planar, seed) -> None:
+    """Same accelerations to the last bit, at rest (zeros of either sign) and anywhere."""
+    chaser = planar if seed is None else _two_link_chain(seed)
+    rb = rigid_bodies(chaser)
+    assert _aba_chain.applies(rb.parent, rb.joint)
+    rng = np.random.default_rng(seed)
+    got, want = np.empty(5), np.empty(5)
+    for k in range(2000):
+        theta = rng.uniform(-4.0, 4.0, 2)
+        v = rng.normal(size=5) * (k % 3 != 0)  # every third state at rest
+        tau = rng.choice([-0.5, 0.5, 0.0, -0.0], size=2) if k % 2 else rng.normal(size=2)
+        _aba_chain.aba(theta, v, tau, got, rb.planar_frame, rb.inertia3)
+        want = _kernel_acc(chaser, theta, v, tau)
+        assert got.tobytes() == want.tobytes(), (theta, v, tau)
+
+
+def test_the_unrolled_kernel_is_only_for_two_revolute_links_in_series() -> None:
+    rb = rigid_bodies(_in_plane_tree(0))
+    assert not _aba_chain.applies(rb.parent, rb.joint)

@@ -11,21 +11,41 @@ order of :mod:`ffplan.dynamics._rk4_kernel`.
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
+from numba import prange, types
+from numba.extending import overload
 
 from ffplan._jit import cached_njit
-from ffplan.dynamics import _aba_planar
+from ffplan.dynamics import _aba_chain, _aba_planar
 
 NVB = 3  # the planar root's velocity coordinates (vx, vy, ω)
 
 
+def _aba(theta, v, tau, acc, bodies, ws):  # pragma: no cover - compiled via the overload
+    """The planar ABA of the bodies: unrolled when ``ws`` is None, else the general one."""
+
+
+@overload(_aba, inline="always")
+def _aba_overload(theta, v, tau, acc, bodies, ws):  # noqa: D103
+    if isinstance(ws, types.NoneType):  # chosen when compiling: no branch per call
+        def chain(theta, v, tau, acc, bodies, ws):
+            _aba_chain.aba(theta, v, tau, acc, bodies[2], bodies[3])
+        return chain
+
+    def general(theta, v, tau, acc, bodies, ws):
+        _aba_planar.aba(theta, v, tau, acc, bodies[0], bodies[1], bodies[2], bodies[3], ws)
+    return general
+
+
 @cached_njit(boundscheck=False, error_model="numpy", inline="always")
 def _derivative(xt, k, b, tau_bang, damp, bang, n, nv, tau, acc, bodies, ws):
-    """d/dt of the packed row ``xt`` into ``k``: [θ̇, a (ABA), ψ̇ = ω]."""
+    """d/dt of the packed row ``xt`` into ``k``: [θ̇, a (ABA), ψ̇ = ω].
+
+    ``ws`` None: the bodies are a base and two revolute links in series, for the unrolled
+    kernel of :mod:`ffplan.dynamics._aba_chain` (the same bits as the general one).
+    """
     for j in range(n):
         tau[j] = tau_bang[b, j] if bang else damp[b] * xt[n + NVB + j]
-    parent, joint, frame, inertia = bodies
-    _aba_planar.aba(xt[:n], xt[n : n + nv], tau, acc, parent, joint, frame, inertia, ws)
+    _aba(xt[:n], xt[n : n + nv], tau, acc, bodies, ws)
     for j in range(n):
         k[j] = xt[n + NVB + j]
     for j in range(nv):
@@ -71,6 +91,26 @@ def _scratch(dim, n, nb):
 
 
 @cached_njit(boundscheck=False, error_model="numpy")
+def _scratch_chain(dim, n):
+    """:func:`_scratch` without the general kernel's workspace (None: the unrolled kernel)."""
+    return (np.empty(dim), np.empty(dim), np.empty((4, dim)), np.empty(n), np.empty(NVB + n),
+            None)
+
+
+@cached_njit(boundscheck=False, error_model="numpy")
+def _rows(first, end, x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
+    """Rows [first, end) of :func:`propagate`, on the unrolled kernel where it applies."""
+    if _aba_chain.applies(bodies[0], bodies[1]):
+        chain = _scratch_chain(x.shape[1], tau_bang.shape[1])
+        for b in range(first, end):
+            _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, chain)
+    else:
+        scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
+        for b in range(first, end):
+            _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch)
+
+
+@cached_njit(boundscheck=False, error_model="numpy")
 def propagate(x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
     """Rows ``x`` (B, dim) after k_RK steps of size h (B,), one after another.
 
@@ -85,9 +125,7 @@ def propagate(x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
         hist: every step's rows (B, k_rk, dim), written when ``record``.
         record: whether to write ``hist``.
     """
-    scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
-    for b in range(x.shape[0]):
-        _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch)
+    _rows(0, x.shape[0], x, h, tau_bang, damp, k_rk, bodies, out, hist, record)
 
 
 @cached_njit(boundscheck=False, error_model="numpy", parallel=True)
@@ -95,6 +133,5 @@ def propagate_parallel(x, h, tau_bang, damp, k_rk, bodies, out, hist, record, n_
     """:func:`propagate` with the rows split into ``n_chunks`` contiguous parts on threads."""
     rows = x.shape[0]
     for c in prange(n_chunks):
-        scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
-        for b in range(c * rows // n_chunks, (c + 1) * rows // n_chunks):
-            _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, scratch)
+        _rows(c * rows // n_chunks, (c + 1) * rows // n_chunks, x, h, tau_bang, damp, k_rk,
+              bodies, out, hist, record)
