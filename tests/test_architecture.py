@@ -3,6 +3,11 @@
 Every ``ffplan`` import (at module level, inside functions, and under TYPE_CHECKING) must
 point to the importing module's own layer or one below it, in the order of the README's
 "What is where" table. That rules out import loops between packages.
+
+Imports are lazy where a start needs it: importing ``ffplan`` or parsing the command line
+loads no Pinocchio, coal or numba (``--help`` not even scipy), ``ffplan info MODEL`` no numba,
+and the planner registry lists every planner without importing one (no module registers a
+planner as a side effect of its import).
 """
 
 from __future__ import annotations
@@ -154,8 +159,10 @@ def test_parsing_the_command_line_loads_no_planning_library(argv: list[str]):
 
 
 def test_importing_ffplan_or_its_planner_registry_loads_no_planning_library():
-    loaded = _loaded_by("import ffplan, ffplan.planning.registry as r\n"
-                        "assert set(r.names()) >= {'birrt', 'rrt', 'apf', 'optimize'}")
+    loaded = _loaded_by("import sys, ffplan, ffplan.planning.registry as r\n"
+                        "assert set(r.names()) >= {'birrt', 'rrt', 'apf', 'optimize'}\n"
+                        "planners = [r._ENTRIES[n].split(':')[0] for n in r.names()]\n"
+                        "assert not set(planners) & set(sys.modules), planners")
     assert not set(PLANNING_LIBRARIES) & set(loaded), loaded
 
 
