@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ffplan.optimize.aims import aims, end_capped
 from ffplan.optimize.planner import plan_path
-from ffplan.optimize.steer import SteerOptions, aims, end_capped
+from ffplan.optimize.steer import SteerOptions
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
 

@@ -30,6 +30,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.collision.scene import CollisionScene
+from ffplan.optimize.aims import SeedAims, aims
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.polish import filled, output_parameters, polish, unproven_samples
@@ -39,7 +40,6 @@ from ffplan.optimize.sqp import SQPOptions, solve_sqp
 from ffplan.optimize.stages import continuation, limiter, push_clear
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.certify import MotionCertifier
-from ffplan.simulation.replay import place_along
 
 
 @dataclass(frozen=True)
@@ -136,60 +136,14 @@ class _Context:
     scene: CollisionScene | None
     clearance: ClearanceModel | None
     certifier: MotionCertifier | None
-    aims: tuple[FloatArray, FloatArray, FloatArray]  # (aim, accept, floor) of :func:`aims`
+    aims: SeedAims
     sample_dt: float
     max_joint_step_rad: float
     iterations: int = 0
-    # the aims of the seed being steered: capped at its ends' distances (:func:`end_capped`)
+    # the aims of the seed being steered (:class:`~.aims.SeedAims`)
     aim: FloatArray = field(default_factory=lambda: np.zeros(0))
     accept: FloatArray = field(default_factory=lambda: np.zeros(0))
     floor: FloatArray = field(default_factory=lambda: np.zeros(0))
-    ends: dict[bytes, FloatArray] = field(default_factory=dict)  # goal joints → end distances
-
-
-def aims(margins: FloatArray, own: FloatArray, o: SteerOptions
-         ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(aim, accepted, fit floor) per pair (m): a little beyond each hard clearance.
-
-    Args:
-        margins: the hard clearance of every pair (m).
-        own: which pairs are self pairs (bool).
-        o: the buffers.
-
-    The fit floor is the distance below which a seed's spline fit gets more control points.
-    """
-    m = np.asarray(margins, dtype=float)
-    aim = np.maximum(o.margin_factor * m, m + o.aim_buffer_m)
-    accept = 0.5 * (m + aim)
-    aim = np.where(own, m + o.self_aim_m, aim)
-    accept = np.where(own, m + o.self_accept_m, accept)
-    floor = 0.5 * np.where(own, m + o.self_aim_m / o.margin_factor, m)
-    return aim, accept, floor
-
-
-def end_capped(aims: tuple[FloatArray, FloatArray, FloatArray], margins: FloatArray,
-               ends: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The aims of :func:`aims`, lowered where the path's fixed ends are closer than them.
-
-    The start and the goal configuration keep every hard clearance (the scenario checks it),
-    but either may be closer than the aim beyond it (a stowed arm's links a few millimetres
-    apart, a goal a little nearer an obstacle than 1.25 × its clearance). No path can then meet
-    the aim at its first or last sample; for such a pair the aim, the accepted distance and the
-    fit floor are set inside the room the ends leave (the hard clearance stays what it is and
-    is still what the continuous proof checks).
-
-    Args:
-        aims: (aim, accept, floor) per pair (m).
-        margins: the hard clearance of every pair (m).
-        ends: the smaller of each pair's distances at the start and at the goal (m).
-    """
-    aim, accept, floor = aims
-    m = np.asarray(margins, dtype=float)
-    room = np.maximum(ends - m, 0.0)
-    short = ends < aim
-    return (np.where(short, m + 0.9 * room, aim),
-            np.where(short, np.minimum(accept, m + 0.8 * room), accept),
-            np.where(short, np.minimum(floor, m + 0.5 * room), floor))
 
 
 def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
@@ -215,7 +169,8 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
     margins = shared.margins if shared is not None else np.zeros(0)
     own = ~shared.obstacle_pair if shared is not None else np.zeros(0, dtype=bool)
     certifier = MotionCertifier(scene) if scene is not None and scene.n_pairs else None
-    ctx = _Context(scene, shared, certifier, aims(margins, own, o), sample_dt,
+    ctx = _Context(scene, shared, certifier,
+                   SeedAims(chaser, certifier, aims(margins, own, o)), sample_dt,
                    max_joint_step_rad)
     tried: list[str] = []
     seed_times: list[float] = []  # per seed: building it and steering it (s)
@@ -244,7 +199,7 @@ def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOp
     """One seed at each resolution in turn: (result or None, best attempt so far)."""
     tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
                       target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
-    ctx.aim, ctx.accept, ctx.floor = _seed_aims(chaser, ctx, tgt)
+    ctx.aim, ctx.accept, ctx.floor = ctx.aims(tgt)
     used: set[int] = set()  # control-point counts tried (fits may add some)
     for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
         if ctx.iterations >= o.max_iterations:
@@ -257,22 +212,6 @@ def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOp
         if why[0] < best.residual_deg:
             best = _Best(why[0], why[1], seed.name, why[2], why[3])
     return None, best
-
-def _seed_aims(chaser: ChaserModel, ctx: _Context, target: SteerTarget
-               ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The aims for a path between the target's start and goal (:func:`end_capped`)."""
-    if ctx.certifier is None:
-        return ctx.aims
-    key = np.asarray(target.goal_joints, dtype=float).tobytes()
-    if key not in ctx.ends:
-        kin = ctx.certifier.kin
-        theta = np.vstack([target.start_joints, target.goal_joints])
-        kind = chaser.kind
-        att = np.array([kind.element(target.start_att), kind.element(target.goal_att)])
-        q = place_along(chaser, kin, theta, att, target.r_cm).q
-        ctx.ends[key] = np.min(ctx.certifier.distances(q), axis=0)
-    return end_capped(ctx.aims, ctx.certifier.margins, ctx.ends[key])
-
 
 def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
              iterations: int, t0: float, max_joint_step_rad: float) -> SteerResult:

@@ -15,6 +15,7 @@ import pinocchio as pin
 from ffplan._types import BoolArray, FloatArray
 from ffplan.bases import BASE_KINDS, BaseKind
 from ffplan.robot import _com_kernel as _com
+from ffplan.robot import _momentum_kernel as _momentum
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
          "Z": np.array([0.0, 0.0, 1.0])}
@@ -93,6 +94,7 @@ class BatchKinematics:
             np.array(self.axis_skew).reshape(-1, 3, 3), np.array(self.axis).reshape(-1, 3),
             np.array(self.revolute, dtype=np.bool_), np.ascontiguousarray(self.levers),
             self.masses, self.total_mass)
+        self._rot_inertias = np.ascontiguousarray(self.rot_inertias)
         # every axis is z (a planar root and an arm of z joints): the momentum map has one row
         self._about_z = self.kind.tangent_dim == 1 and all(
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
@@ -185,6 +187,13 @@ class BatchKinematics:
         """
         if self._about_z:
             return self._momentum_map_about_z(theta)
+        theta = np.ascontiguousarray(theta, dtype=float)
+        out = np.empty((theta.shape[0], 6, self.n_joints))
+        _momentum.momentum_map(theta, *self._com_arrays, self._rot_inertias, self.subtree, out)
+        return out
+
+    def momentum_map_numpy(self, theta: FloatArray) -> FloatArray:
+        """:meth:`momentum_map` in NumPy (the reference the compiled kernel is tested on)."""
         R, p = self.joint_frames(theta)
         B = theta.shape[0]
         m = self.masses
