@@ -50,9 +50,8 @@ class _Forgetful(Expansions):
     """Expansions that keep nothing but the children: every candidate propagated again and
     every verdict computed again (the planner before candidates were stored)."""
 
-    def status(self, keys):  # type: ignore[no-untyped-def]
-        out = super().status(keys)
-        return np.where(out == EXPANDED, EXPANDED, UNKNOWN)
+    def __init__(self, dim: int) -> None:
+        super().__init__(dim, max_bytes=0)
 
     def begin_batch(self) -> int:
         self.tables()[1][:] = 0  # no verdict of an earlier batch is known

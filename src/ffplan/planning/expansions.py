@@ -16,9 +16,12 @@ integer per distinct control, by its bytes) in the low 32.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.planning import _store_kernel as _store
 
 #: status of a key: never propagated, or expanded (the vertex has that child); a status ≥ 0 is
 #: the row of the propagated candidate in the store
@@ -27,6 +30,21 @@ UNKNOWN, EXPANDED = -1, -2
 MAX_STORE_BYTES = 128 * 2**20
 _CONTROL_BITS = 32
 _CONTROL_MASK = (1 << _CONTROL_BITS) - 1
+
+
+@dataclass(frozen=True)
+class Pending:
+    """The new expansions of an :meth:`Expansions.read`, to propagate.
+
+    ``rows``, ``cols``: the first entry of each; ``slot``: per entry its index among them
+    (−1: none); ``vert``, ``cid``: the rows' vertices and control ids.
+    """
+
+    vert: IntArray
+    cid: IntArray
+    slot: IntArray
+    rows: IntArray
+    cols: IntArray
 
 
 class Expansions:
@@ -40,11 +58,11 @@ class Expansions:
         dim: state dimension (of the stored candidates).
         max_bytes: memory for stored candidates (the paper's 50,000-vertex trees propagate
             ~150,000 each, 10 MB; a UR5 tree under all 64 controls ~39 per vertex in
-            ``benchmarks/plan_3d.py``: ~340 MB at 50,000 vertices).
+            ``benchmarks/plan_3d.py``: ~340 MB at 50,000 vertices; 0: none stored).
     """
 
     def __init__(self, dim: int, max_bytes: int = MAX_STORE_BYTES) -> None:
-        self._max_rows = max(1, max_bytes // (8 * dim))
+        self._max_rows = max(0, max_bytes // (8 * dim))
         self._control_ids: dict[bytes, int] = {}
         # the ids of the last broadcast block of controls (the same block every batch)
         self._last_block: tuple[bytes, IntArray] = (b"", np.empty(0, dtype=np.int64))
@@ -125,6 +143,32 @@ class Expansions:
         self._store[rows] = candidates[:m]
         self._stored += m
         self._table[keys[:m] >> _CONTROL_BITS, keys[:m] & _CONTROL_MASK] = rows
+
+    def read(self, keys: IntArray) -> tuple[FloatArray, Pending]:
+        """Candidates (B, k, dim) of keys (B, k) and what must be propagated (compiled).
+
+        Stored candidates are read back, NaN where expanded; the rest waits for
+        :meth:`keep`, each new expansion once.
+        """
+        vert, cid = split(keys)
+        vert = np.ascontiguousarray(vert[:, 0]) if len(keys) else np.zeros(0, dtype=np.int64)
+        cand = np.empty(keys.shape + (self._store.shape[1],))
+        slot = np.empty(keys.shape, dtype=np.int64)
+        todo_r, todo_j = np.empty(keys.size, dtype=np.int64), np.empty(keys.size, dtype=np.int64)
+        n = _store.read(self._table, self._store, vert, cid, cand, slot, todo_r, todo_j)
+        return cand, Pending(vert, cid, slot, todo_r[:n], todo_j[:n])
+
+    def keep(self, pending: Pending, fresh: FloatArray, cand: FloatArray) -> None:
+        """Store the propagated candidates of :meth:`read` (as room allows); fill ``cand``."""
+        need = min(self._stored + len(fresh), self._max_rows)
+        while need > self._store.shape[0]:
+            grown = min(2 * self._store.shape[0], self._max_rows)
+            self._store = np.concatenate([self._store,
+                                          np.empty((grown - self._store.shape[0],
+                                                    self._store.shape[1]))])
+        self._stored = _store.keep(self._table, self._store, self._stored, self._max_rows,
+                                   pending.vert, pending.cid, pending.rows, pending.cols,
+                                   np.ascontiguousarray(fresh, dtype=float), cand, pending.slot)
 
     def candidates(self, status: IntArray) -> FloatArray:
         """Stored candidates of statuses (…,), NaN rows where none is stored."""

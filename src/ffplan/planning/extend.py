@@ -14,7 +14,7 @@ import numpy as np
 
 from ffplan._types import BoolArray, FloatArray, IntArray
 from ffplan.planning import _choose_kernel as _choose
-from ffplan.planning.expansions import UNKNOWN, split
+from ffplan.planning.expansions import split
 from ffplan.planning.planner import Timings
 from ffplan.planning.roles import PlanningSystem, ValidityChecker
 from ffplan.planning.tree import Tree
@@ -44,26 +44,19 @@ def propagate_unexpanded(
         ctrl = controls[row : row + len(near)]
         row += len(near)
         keys = tree.expansions.keys(near, ctrl)
-        status = tree.expansions.status(keys)
-        unknown = status == UNKNOWN
-        rr, jj = np.nonzero(unknown)
-        new, first = np.unique(keys[rr, jj], return_index=True)  # once per expansion
-        rr, jj = rr[first], jj[first]
-        parts.append((tree, ctrl, keys, status, unknown, new))
-        todo.append((tree.states[near[rr]], np.full(len(rr), direction), ctrl[rr, jj]))
+        cand, pending = tree.expansions.read(keys)  # each new expansion once
+        parts.append((tree, ctrl, keys, cand, pending))
+        todo.append((tree.states[near[pending.rows]], np.full(len(pending.rows), direction),
+                     ctrl[pending.rows, pending.cols]))
     states = np.concatenate([t[0] for t in todo])
     out = np.empty((0, system.dim))
     if len(states):
         out = system.propagate(states, np.concatenate([t[1] for t in todo]),
                                np.concatenate([t[2] for t in todo])[:, None, :])[0][:, 0]
     result, start = [], 0
-    for tree, ctrl, keys, status, unknown, new in parts:
-        cand = tree.expansions.candidates(status)
-        if len(new):
-            fresh = out[start : start + len(new)]
-            cand[unknown] = fresh[np.searchsorted(new, keys[unknown])]
-            tree.expansions.store(new, fresh)
-            start += len(new)
+    for tree, ctrl, keys, cand, pending in parts:
+        tree.expansions.keep(pending, out[start : start + len(pending.rows)], cand)
+        start += len(pending.rows)
         result.append((cand, ctrl, keys))
     return result
 
