@@ -55,7 +55,7 @@ def _free_flyer_arm_with_a_prismatic_joint() -> pin.Model:
     return model
 
 
-@pytest.mark.parametrize("name", ["ur5", "panda", "prismatic"])
+@pytest.mark.parametrize("name", ["planar", "ur5", "panda", "prismatic"])
 def test_the_compiled_momentum_map_is_numpys_row_by_row(name: str,
                                                         request: pytest.FixtureRequest) -> None:
     if name == "prismatic":

@@ -123,3 +123,44 @@ def _inverse3(A, out):
     out[0, 2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * inv_det
     out[1, 2] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * inv_det
     out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * inv_det
+
+
+@cached_njit(boundscheck=False, error_model="numpy")
+def momentum_map_about_z(theta, parents, placement_R, placement_p, axis_skew, axis, revolute,
+                         levers, masses, total_mass, izz, subtree, out):
+    """:func:`momentum_map` of a planar chaser whose every axis is z (B, 6, n), into ``out``.
+
+    Only the x, y positions and the z inertias ``izz`` (n + 1,) enter; rows 2, 3, 4 are 0.
+    """  # noqa: D417
+    n = theta.shape[1]
+    nb = n + 1
+    R, p, Rf, Rm, KK = _scratch(n, axis_skew)
+    com = np.empty((1, 3))
+    cx = np.empty(nb)
+    cy = np.empty(nb)
+    out[:] = 0.0
+    for b in range(theta.shape[0]):
+        _com_row(theta, b, parents, placement_R, placement_p, axis_skew, axis, revolute,
+                 levers, masses, total_mass, R, p, Rf, Rm, KK, com, 0)
+        kw = 0.0
+        for j in range(nb):
+            cx[j] = p[j, 0] + (R[j, 0, 0] * levers[j, 0] + R[j, 0, 1] * levers[j, 1]
+                               + R[j, 0, 2] * levers[j, 2])
+            cy[j] = p[j, 1] + (R[j, 1, 0] * levers[j, 0] + R[j, 1, 1] * levers[j, 1]
+                               + R[j, 1, 2] * levers[j, 2])
+            rx, ry = cx[j] - com[0, 0], cy[j] - com[0, 1]
+            kw += izz[j] + masses[j] * (rx * rx + ry * ry)
+        for k in range(n):
+            lx = ly = kt = 0.0
+            for j in range(nb):
+                if not subtree[k, j]:
+                    continue
+                m = masses[j]
+                dx, dy = cx[j] - p[k + 1, 0], cy[j] - p[k + 1, 1]
+                lx -= m * dy
+                ly += m * dx
+                kt += izz[j] + m * ((cx[j] - com[0, 0]) * dx + (cy[j] - com[0, 1]) * dy)
+            w = -kt / kw
+            out[b, 5, k] = w
+            out[b, 0, k] = com[0, 1] * w - lx / total_mass
+            out[b, 1, k] = -com[0, 0] * w - ly / total_mass

@@ -95,6 +95,7 @@ class BatchKinematics:
             np.array(self.revolute, dtype=np.bool_), np.ascontiguousarray(self.levers),
             self.masses, self.total_mass)
         self._rot_inertias = np.ascontiguousarray(self.rot_inertias)
+        self._izz = np.ascontiguousarray(self.rot_inertias[:, 2, 2])
         # every axis is z (a planar root and an arm of z joints): the momentum map has one row
         self._about_z = self.kind.tangent_dim == 1 and all(
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
@@ -185,15 +186,20 @@ class BatchKinematics:
         K_w·ω = −K_θ·θ̇ where K_w = Σ I_i + m_i(|r_i|²·1 − r_i r_iᵀ), and v = c × ω − L_θ·θ̇/M.
         Rows are [v (3), ω (3)] like Pinocchio's free-flyer twist.
         """
-        if self._about_z:
-            return self._momentum_map_about_z(theta)
         theta = np.ascontiguousarray(theta, dtype=float)
         out = np.empty((theta.shape[0], 6, self.n_joints))
-        _momentum.momentum_map(theta, *self._com_arrays, self._rot_inertias, self.subtree, out)
+        if self._about_z:
+            _momentum.momentum_map_about_z(theta, *self._com_arrays, self._izz, self.subtree,
+                                           out)
+        else:
+            _momentum.momentum_map(theta, *self._com_arrays, self._rot_inertias, self.subtree,
+                                   out)
         return out
 
     def momentum_map_numpy(self, theta: FloatArray) -> FloatArray:
-        """:meth:`momentum_map` in NumPy (the reference the compiled kernel is tested on)."""
+        """:meth:`momentum_map` in NumPy (the reference the compiled kernels are tested on)."""
+        if self._about_z:
+            return self._momentum_map_about_z(theta)
         R, p = self.joint_frames(theta)
         B = theta.shape[0]
         m = self.masses
