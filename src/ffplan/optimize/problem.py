@@ -78,6 +78,8 @@ def clearance_model(chaser: ChaserModel, scene: CollisionScene | None
 class SteerProblem:
     """Evaluation and linearisation of the constraints on a sample grid.
 
+    It is the :class:`~.sqp_problem.SQPProblem` that :func:`~.sqp.solve_sqp` solves.
+
     Args:
         chaser, scene: the system and its collision scene.
         target: start and goal.
@@ -112,6 +114,21 @@ class SteerProblem:
         self.u = np.asarray(u, dtype=float)
         self.smp = self.path.sample(self.u)
         self.smp_mid = self.path.sample(0.5 * (self.u[1:] + self.u[:-1]))
+
+    @property
+    def lower_limits(self) -> FloatArray:
+        """(n,) lower joint limits: the bound of every control point (rad or m)."""
+        return self.chaser.lower_limits
+
+    @property
+    def upper_limits(self) -> FloatArray:
+        """(n,) upper joint limits (rad or m)."""
+        return self.chaser.upper_limits
+
+    @property
+    def goal_joints(self) -> FloatArray:
+        """(n,) the goal joints that the goal shift (the last row of X) moves."""
+        return self.target.goal_joints
 
     @property
     def d_att(self) -> int:

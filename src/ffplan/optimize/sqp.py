@@ -15,11 +15,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Generic
 
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.optimize.problem import Evaluation, SteerProblem
+from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
 from ffplan.optimize.subproblem import (
     Linearised,
     Merit,
@@ -90,7 +91,7 @@ class SQPOptions:
 
 
 @dataclass(frozen=True)
-class SQPResult:
+class SQPResult(Generic[EvaluationT]):
     """Outcome of :func:`solve_sqp`.
 
     Attributes:
@@ -104,7 +105,7 @@ class SQPResult:
     """
 
     X: FloatArray
-    evaluation: Evaluation
+    evaluation: EvaluationT
     feasible: bool
     iterations: int
     penalty: float
@@ -114,22 +115,22 @@ class SQPResult:
     time_s: float
 
 
-IterationCallback = Callable[[int, Evaluation, float], None]
+IterationCallback = Callable[[int, SQPEvaluation, float], None]
 
 
 @dataclass
-class _Iterate:
+class _Iterate(Generic[EvaluationT]):
     """The state of a solve: the accepted point, μ, ρ and the iteration count."""
 
     X: FloatArray
-    ev: Evaluation
+    ev: EvaluationT
     mu: float
     rho: float
     it: int = 0
     last_drop: float = np.inf  # relative energy drop of the last accepted step
 
 
-def _met(e: Evaluation, accept_m: FloatArray, tol_att: float, tol_ee: float) -> bool:
+def _met(e: SQPEvaluation, accept_m: FloatArray, tol_att: float, tol_ee: float) -> bool:
     """Whether the clearance, end-effector and attitude residuals are within the tolerances."""
     prox = e.prox
     dist_ok = (not prox.distance.size) or bool(np.all(prox.distance
@@ -138,12 +139,13 @@ def _met(e: Evaluation, accept_m: FloatArray, tol_att: float, tol_ee: float) -> 
     return bool(np.max(np.abs(e.r_att)) <= tol_att and ee_ok and dist_ok)
 
 
-def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = None,
-              callback: IterationCallback | None = None) -> SQPResult:
+def solve_sqp(problem: SQPProblem[EvaluationT], X0: FloatArray, opts: SQPOptions | None = None,
+              callback: IterationCallback | None = None) -> SQPResult[EvaluationT]:
     """Minimise the path energy subject to the steering constraints, from X0.
 
     Args:
-        problem: constraints and samples.
+        problem: constraints and samples (:class:`~.problem.SteerProblem`, or any
+            :class:`~.sqp_problem.SQPProblem`).
         X0: initial variables (K, n) (the seed path).
         opts: settings.
         callback: called after every accepted step with (iteration, evaluation, μ).
@@ -160,10 +162,10 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
     aim = per_pair(p, o.margin_m)
     accept = aim if o.accept_margin_m is None else per_pair(p, o.accept_margin_m)
 
-    def ok(e: Evaluation) -> bool:
+    def ok(e: SQPEvaluation) -> bool:
         return _met(e, accept, o.tol_att_rad, o.tol_ee)
 
-    def restoring(e: Evaluation) -> bool:
+    def restoring(e: SQPEvaluation) -> bool:
         return o.restoration and _met(e, accept, o.restore_att_rad, 10.0 * o.tol_ee)
 
     if o.soft_m is not None:
@@ -197,11 +199,11 @@ def solve_sqp(problem: SteerProblem, X0: FloatArray, opts: SQPOptions | None = N
                      time.perf_counter() - t0)
 
 
-def _trust_region_step(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised,
-                       st: _Iterate, o: SQPOptions, w: float,
+def _trust_region_step(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetric,
+                       lin: Linearised, st: _Iterate[EvaluationT], o: SQPOptions, w: float,
                        callback: IterationCallback | None) -> bool:
     """QPs of shrinking trust regions until a step is accepted (True; ``st`` moves on)."""
-    K, n = p.path.K, p.chaser.n_joints
+    K, n = p.path.K, p.path.n_joints
     while st.it < o.max_iterations and st.rho >= o.min_trust_radius_rad:
         st.it += 1
         step, model_drop = qp_step(merit, st.ev, lin, metric, p, st.mu, st.rho, w)
@@ -228,9 +230,9 @@ def _trust_region_step(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Lin
     return False
 
 
-def _corrected(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised, st: _Iterate,
-               step: FloatArray, ev_new: Evaluation, ratio: float, model_drop: float, w: float
-               ) -> tuple[FloatArray, Evaluation, float]:
+def _corrected(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetric, lin: Linearised,
+               st: _Iterate[EvaluationT], step: FloatArray, ev_new: EvaluationT, ratio: float,
+               model_drop: float, w: float) -> tuple[FloatArray, EvaluationT, float]:
     """(step, evaluation, ratio) after a second-order correction of a poor trial, if better.
 
     The correction (Maratos effect) cancels the equality residuals left at the trial point by
@@ -239,13 +241,13 @@ def _corrected(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised,
     soc = _second_order_correction(ev_new, lin, metric)
     if soc is None:
         return step, ev_new, ratio
-    K, n = p.path.K, p.chaser.n_joints
+    K, n = p.path.K, p.path.n_joints
     lo, hi = metric.lo, metric.hi
     X_new = ev_new.X
     X_soc = X_new + soc.reshape(K, n)
     X_soc[:-1] = np.clip(X_soc[:-1], lo, hi)  # the correction keeps the limits
-    X_soc[-1] = np.clip(p.target.goal_joints + X_soc[-1], lo, hi) \
-        - p.target.goal_joints if p.free_goal else 0.0
+    X_soc[-1] = np.clip(p.goal_joints + X_soc[-1], lo, hi) \
+        - p.goal_joints if p.free_goal else 0.0
     soc = (X_soc - X_new).reshape(-1)
     ev_soc = p.evaluate(X_soc)
     ratio_soc = (merit(st.ev, st.mu, w) - merit(ev_soc, st.mu, w)) / model_drop
@@ -254,7 +256,7 @@ def _corrected(p: SteerProblem, merit: Merit, metric: QPMetric, lin: Linearised,
     return step, ev_new, ratio
 
 
-def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
+def _refine_grid(p: SQPModel, ev: SQPEvaluation, o: SQPOptions) -> bool:
     """Add uniform samples where the joints move more than allowed between samples."""
     step = float(np.max(np.abs(np.diff(ev.theta, axis=0))))
     if step <= o.max_sample_step_rad or p.u.size >= o.max_samples:
@@ -265,7 +267,7 @@ def _refine_grid(p: SteerProblem, ev: Evaluation, o: SQPOptions) -> bool:
     return True
 
 
-def _second_order_correction(ev: Evaluation, lin: Linearised, metric: QPMetric
+def _second_order_correction(ev: SQPEvaluation, lin: Linearised, metric: QPMetric
                              ) -> FloatArray | None:
     """δ = −H⁻¹Jᵀ(JH⁻¹Jᵀ)⁻¹·r at a trial point: its equality residuals r to first order."""
     J = np.vstack([lin.J_att, lin.J_ee])[:, metric.free_idx]

@@ -22,7 +22,7 @@ import daqp
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.optimize.problem import Evaluation, SteerProblem
+from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
 
 #: residual scales of the penalty: 1 mrad, 1 mm, 1 mm
 ATT_SCALE_RAD, EE_SCALE, DIST_SCALE_M = 1e-3, 1e-3, 1e-3
@@ -32,12 +32,12 @@ class Merit:
     """Energy + μ·(scaled violations) of an evaluation, and the pieces it is made of.
 
     Args:
-        problem: the steering problem.
+        problem: the problem (its energy and pairs).
         margin_m: the clearance the penalty measures against, per pair (P,) or one for all
             (m; the solve may change it).
     """
 
-    def __init__(self, problem: SteerProblem, margin_m: FloatArray | float) -> None:
+    def __init__(self, problem: SQPModel, margin_m: FloatArray | float) -> None:
         self.p = problem
         self.Q, self.B = problem.path.energy_matrices()
         self.margin = per_pair(problem, margin_m)
@@ -53,11 +53,11 @@ class Merit:
         """Gradient (K, n) of the energy."""
         return 2.0 * (self.Q @ X + self.B)
 
-    def objective(self, ev: Evaluation) -> float:
+    def objective(self, ev: SQPEvaluation) -> float:
         """What the solve minimises: the energy plus the weighted soft-clearance shortfall."""
         return self.energy(ev.X) + self.soft_weight * self.soft_shortfall(ev)
 
-    def soft_shortfall(self, ev: Evaluation) -> float:
+    def soft_shortfall(self, ev: SQPEvaluation) -> float:
         """Sum over the pairs of their largest shortfall below the soft clearance (mm)."""
         prox = ev.prox
         if not self.soft_weight or not prox.distance.size:
@@ -67,12 +67,12 @@ class Merit:
         np.maximum.at(worst, prox.pair, short)
         return float(worst.sum() / DIST_SCALE_M)
 
-    def violation(self, ev: Evaluation) -> float:
+    def violation(self, ev: SQPEvaluation) -> float:
         """Scaled ℓ1 violation of the equalities plus the clearance shortfall."""
         v = np.sum(np.abs(ev.r_att)) / ATT_SCALE_RAD + np.sum(np.abs(ev.r_ee)) / EE_SCALE
         return float(v + self.clearance_violation(ev))
 
-    def clearance_violation(self, ev: Evaluation) -> float:
+    def clearance_violation(self, ev: SQPEvaluation) -> float:
         """Sum over the pairs of their largest shortfall below the margin, scaled."""
         prox = ev.prox
         if not prox.distance.size:
@@ -82,7 +82,7 @@ class Merit:
         np.maximum.at(worst, prox.pair, short)
         return float(worst.sum() / DIST_SCALE_M)
 
-    def __call__(self, ev: Evaluation, mu: float, w: float = 1.0) -> float:
+    def __call__(self, ev: SQPEvaluation, mu: float, w: float = 1.0) -> float:
         """The merit: w·(energy + soft shortfall) + μ·violation."""
         return w * self.objective(ev) + mu * self.violation(ev)
 
@@ -126,17 +126,17 @@ class QPMetric:
     hi: FloatArray
 
 
-def per_pair(p: SteerProblem, margin_m: FloatArray | float) -> FloatArray:
+def per_pair(p: SQPModel, margin_m: FloatArray | float) -> FloatArray:
     """A clearance per pair of the problem's scene (m) from one value or one per pair."""
     n = p.clearance.n_pairs if p.clearance is not None else 0
     return np.array(np.broadcast_to(np.asarray(margin_m, dtype=float), (n,)))
 
 
-def qp_metric(p: SteerProblem, merit: Merit, limit_margin_rad: float) -> QPMetric:
+def qp_metric(p: SQPModel, merit: Merit, limit_margin_rad: float) -> QPMetric:
     """The :class:`QPMetric` of a problem, the control points ``limit_margin_rad`` inside."""
-    K, n = p.path.K, p.chaser.n_joints
-    lo = np.asarray(p.chaser.lower_limits + limit_margin_rad, dtype=float)
-    hi = np.asarray(p.chaser.upper_limits - limit_margin_rad, dtype=float)
+    K, n = p.path.K, p.path.n_joints
+    lo = np.asarray(p.lower_limits + limit_margin_rad, dtype=float)
+    hi = np.asarray(p.upper_limits - limit_margin_rad, dtype=float)
     free = np.ones((K, n), dtype=bool)
     if not p.free_goal:
         free[-1] = False
@@ -148,7 +148,8 @@ def qp_metric(p: SteerProblem, merit: Merit, limit_margin_rad: float) -> QPMetri
     return QPMetric(H_x, H_inv, free_idx, K * n, lo, hi)
 
 
-def linearise(p: SteerProblem, ev: Evaluation, max_rows_per_pair: int) -> Linearised:
+def linearise(p: SQPProblem[EvaluationT], ev: EvaluationT, max_rows_per_pair: int
+              ) -> Linearised:
     """The problem's Jacobians at ev, with the clearance rows of :func:`select_rows`."""
     rows = select_rows(ev, max_rows_per_pair) if ev.prox.distance.size else np.zeros(0, int)
     J_att, J_ee, J_d = p.linearise(ev, rows)  # the gradients of the kept rows only
@@ -158,7 +159,7 @@ def linearise(p: SteerProblem, ev: Evaluation, max_rows_per_pair: int) -> Linear
     return Linearised(J_att, J_ee, J_d, d_rows, pair_index, pairs.size, pair_of_row)
 
 
-def select_rows(ev: Evaluation, max_rows: int) -> IntArray:
+def select_rows(ev: SQPEvaluation, max_rows: int) -> IntArray:
     """Indices of the clearance rows: local minima along the path per pair, and neighbours."""
     prox = ev.prox
     keep: list[int] = []
@@ -183,7 +184,7 @@ def select_rows(ev: Evaluation, max_rows: int) -> IntArray:
     return np.array(keep, dtype=int)
 
 
-def qp_step(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, p: SteerProblem,
+def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, p: SQPModel,
             mu: float, rho: float, w: float = 1.0) -> tuple[FloatArray | None, float]:
     """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
 
@@ -233,7 +234,7 @@ def _soft_rows(merit: Merit, lin: Linearised, w: float) -> tuple[IntArray, IntAr
     return rows, index, int(pairs.size)
 
 
-def _penalty_rows(ev: Evaluation, lin: Linearised, free_idx: IntArray, ns: int,
+def _penalty_rows(ev: SQPEvaluation, lin: Linearised, free_idx: IntArray, ns: int,
                   margin_m: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(C, u) of the rows C·z ≤ u: |r + JΔ| ≤ s per equality, margin − (d + gΔ) ≤ s_pair."""
     nf = free_idx.size
@@ -264,12 +265,12 @@ def _penalty_rows(ev: Evaluation, lin: Linearised, free_idx: IntArray, ns: int,
     return C, u
 
 
-def _boxes(p: SteerProblem, ev: Evaluation, metric: QPMetric, rho: float, ns: int
+def _boxes(p: SQPModel, ev: SQPEvaluation, metric: QPMetric, rho: float, ns: int
            ) -> tuple[FloatArray, FloatArray]:
     """(lb, ub) of z: the trust region, the joint limits on the control points, slacks ≥ 0."""
     lo, hi, free_idx = metric.lo, metric.hi, metric.free_idx
     X_now = ev.X
-    goal_now = p.target.goal_joints + X_now[-1]
+    goal_now = p.goal_joints + X_now[-1]
     box_lo_full = np.vstack([lo - X_now[:-1], (lo - goal_now)[None]]).reshape(-1)
     box_hi_full = np.vstack([hi - X_now[:-1], (hi - goal_now)[None]]).reshape(-1)
     lb = np.r_[np.maximum(-rho, np.minimum(box_lo_full[free_idx], 0.0)), np.zeros(ns)]
@@ -277,7 +278,7 @@ def _boxes(p: SteerProblem, ev: Evaluation, metric: QPMetric, rho: float, ns: in
     return lb, ub
 
 
-def _model_drop(merit: Merit, ev: Evaluation, lin: Linearised, metric: QPMetric, mu: float,
+def _model_drop(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, mu: float,
                 dz: FloatArray, w: float) -> float:
     """Drop of the model merit for the step dz (free variables).
 
