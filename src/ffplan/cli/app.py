@@ -2,7 +2,7 @@
 
 The subcommands are ``plan | verify | replay | figures | campaign | info | compose``.
 Parsing loads no planning library; each command (:mod:`ffplan.cli.commands`) imports its
-modules when it runs, inside the signal handling of :func:`main`.
+modules when it runs, under :func:`~ffplan.cli.support.loading`.
 """
 
 from __future__ import annotations
