@@ -1,7 +1,7 @@
 """What the SQP reads from a problem: the interface :func:`~.sqp.solve_sqp` is written against.
 
 The variables are X (K, n): K − 1 free control points and, as the last row, a shift Δg of the
-goal control point ``goal_joints`` (held where it is unless ``free_goal``). The objective is
+goal control point ``goal_joints`` (zero unless ``free_goal``: X0 must have it so). The objective is
 the quadratic energy of ``path.energy_matrices``; the constraints are the equality residuals
 ``r_att`` (d ≥ 1 rows) and ``r_ee`` (e ≥ 0 rows), and per pair of ``clearance``, the
 inequalities ``prox.distance`` ≥ a margin at the rows the problem reports; the problem
@@ -113,7 +113,7 @@ class SQPModel(Protocol):
 
     @property
     def free_goal(self) -> bool:
-        """Whether the goal shift is a variable (else the last row of X stays as it is)."""
+        """Whether the goal shift is a variable (else the last row of X is held at zero)."""
 
     @property
     def clearance(self) -> SQPPairs | None:
