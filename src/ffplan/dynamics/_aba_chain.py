@@ -27,25 +27,33 @@ def applies(parent, joint):
 
 
 @cached_njit(boundscheck=False, error_model="numpy", inline="always")
-def _link(w, tx, ty, q, qd, frame, b):
-    """Transform, velocity and velocity product c = v × (S q̇) of revolute body b."""
-    s0, s1, s2 = frame[b, 5], 0.0, 0.0
-    ang, px, py = frame[b, 0] + s0 * q, frame[b, 1], frame[b, 2]
-    c, s = math.cos(ang), math.sin(ang)
+def angle(frame, b, q):
+    """The turn of revolute body b in its parent at joint position q (rad)."""
+    return frame[b, 0] + frame[b, 5] * q
+
+
+@cached_njit(boundscheck=False, error_model="numpy", inline="always")
+def _link(w, tx, ty, c, s, qd, s0, px, py):
+    """Transform, velocity and velocity product c = v × (S q̇) of a revolute body.
+
+    ``c``, ``s``: cos and sin of its :func:`angle`; ``s0``: its axis (±1 about z); ``px``,
+    ``py``: its joint's position in the parent.
+    """
+    s1, s2 = 0.0, 0.0
     r0, r1 = s * px - c * py, c * px + s * py
     w1 = w + s0 * qd
     v1x = r0 * w + c * tx + s * ty + s1 * qd
     v1y = r1 * w - s * tx + c * ty + s2 * qd
     cb1 = -w1 * s2 * qd + s0 * qd * v1y
     cb2 = w1 * s1 * qd - s0 * qd * v1x
-    return c, s, r0, r1, w1, v1x, v1y, cb1, cb2
+    return r0, r1, w1, v1x, v1y, cb1, cb2
 
 
 @cached_njit(boundscheck=False, error_model="numpy", inline="always")
-def _bias(inertia, b, w1, v1x, v1y):
-    """The bias force p = v ×* (I v) of body b."""
-    hx = inertia[b, 1, 0] * w1 + inertia[b, 1, 1] * v1x + inertia[b, 1, 2] * v1y
-    hy = inertia[b, 2, 0] * w1 + inertia[b, 2, 1] * v1x + inertia[b, 2, 2] * v1y
+def _bias(inertia, w1, v1x, v1y):
+    """The bias force p = v ×* (I v) of a body of inertia (9, row-major)."""
+    hx = inertia[3] * w1 + inertia[4] * v1x + inertia[5] * v1y
+    hy = inertia[6] * w1 + inertia[7] * v1x + inertia[8] * v1y
     return v1x * hy - v1y * hx, -w1 * hy, w1 * hx
 
 
@@ -120,6 +128,13 @@ def _inertia(inertia, b):
 
 
 @cached_njit(boundscheck=False, error_model="numpy", inline="always")
+def constants(frame, inertia):
+    """What :func:`accelerations` reads of the bodies, as one tuple of floats (registers)."""
+    return ((frame[1, 5], frame[1, 1], frame[1, 2]), (frame[2, 5], frame[2, 1], frame[2, 2]),
+            _inertia(inertia, 0), _inertia(inertia, 1), _inertia(inertia, 2))
+
+
+@cached_njit(boundscheck=False, error_model="numpy", inline="always")
 def _solve3(A, r):
     """A·x = r for symmetric positive-definite A (9, row-major): ``spd_solve``'s Cholesky."""
     a00, _, _, a10, a11, _, a20, a21, a22 = A
@@ -155,19 +170,42 @@ def aba(theta, v, tau, acc, frame, inertia):
     Arguments as :func:`ffplan.dynamics._aba_planar.aba` (no parents, joints or scratch: the
     bodies are those of :func:`applies`).
     """
+    a1, a2 = angle(frame, 1, theta[0]), angle(frame, 2, theta[1])
+    out = accelerations(math.cos(a1), math.sin(a1), math.cos(a2), math.sin(a2),
+                        (v[0], v[1], v[2], v[3], v[4]), (tau[0], tau[1]),
+                        constants(frame, inertia))
+    for j in range(5):
+        acc[j] = out[j]
+
+
+@cached_njit(boundscheck=False, error_model="numpy", inline="always")
+def accelerations(c1, s1, c2, s2, v, tau, bodies):
+    """:func:`aba` given the cos and sin of both links' :func:`angle` (no call in it).
+
+    Args:
+        c1: cos of link 1's turn.
+        s1: its sin.
+        c2: cos of link 2's turn.
+        s2: its sin.
+        v: the velocities (5 floats).
+        tau: the joint torques (2 floats).
+        bodies: :func:`constants`.
+
+    Returns:
+        the accelerations (5 floats).
+    """
+    (ax1, px1, py1), (ax2, px2, py2), I0, I1, I2 = bodies
     w0, vx0, vy0 = v[2], v[0], v[1]
-    c1, s1, x1, y1, w1, vx1, vy1, cb11, cb12 = _link(w0, vx0, vy0, theta[0], v[3], frame, 1)
-    c2, s2, x2, y2, w2, vx2, vy2, cb21, cb22 = _link(w1, vx1, vy1, theta[1], v[4], frame, 2)
-    p0 = _bias(inertia, 0, w0, vx0, vy0)
-    p1 = _bias(inertia, 1, w1, vx1, vy1)
-    p2 = _bias(inertia, 2, w2, vx2, vy2)
-    U2, D2, u2, IA2, r2 = _articulate(_inertia(inertia, 2), p2, cb21, cb22, frame[2, 5],
-                                      tau[1])
-    IA1, p1 = _to_parent(_inertia(inertia, 1), p1, IA2, r2, c2, s2, x2, y2)
-    U1, D1, u1, IA1, r1 = _articulate(IA1, p1, cb11, cb12, frame[1, 5], tau[0])
-    IA0, p0 = _to_parent(_inertia(inertia, 0), p0, IA1, r1, c1, s1, x1, y1)
+    x1, y1, w1, vx1, vy1, cb11, cb12 = _link(w0, vx0, vy0, c1, s1, v[3], ax1, px1, py1)
+    x2, y2, w2, vx2, vy2, cb21, cb22 = _link(w1, vx1, vy1, c2, s2, v[4], ax2, px2, py2)
+    p0 = _bias(I0, w0, vx0, vy0)
+    p1 = _bias(I1, w1, vx1, vy1)
+    p2 = _bias(I2, w2, vx2, vy2)
+    U2, D2, u2, IA2, r2 = _articulate(I2, p2, cb21, cb22, ax2, tau[1])
+    IA1, p1 = _to_parent(I1, p1, IA2, r2, c2, s2, x2, y2)
+    U1, D1, u1, IA1, r1 = _articulate(IA1, p1, cb11, cb12, ax1, tau[0])
+    IA0, p0 = _to_parent(I0, p0, IA1, r1, c1, s1, x1, y1)
     a0 = _solve3(IA0, (-p0[0], -p0[1], -p0[2]))
-    acc[0], acc[1], acc[2] = a0[1], a0[2], a0[0]
-    qdd1, a1 = _accelerate(a0, c1, s1, x1, y1, cb11, cb12, U1, D1, u1, frame[1, 5])
-    qdd2, _ = _accelerate(a1, c2, s2, x2, y2, cb21, cb22, U2, D2, u2, frame[2, 5])
-    acc[3], acc[4] = qdd1, qdd2
+    qdd1, a1 = _accelerate(a0, c1, s1, x1, y1, cb11, cb12, U1, D1, u1, ax1)
+    qdd2, _ = _accelerate(a1, c2, s2, x2, y2, cb21, cb22, U2, D2, u2, ax2)
+    return a0[1], a0[2], a0[0], qdd1, qdd2

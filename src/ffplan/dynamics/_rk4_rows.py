@@ -10,6 +10,8 @@ order of :mod:`ffplan.dynamics._rk4_kernel`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import prange, types
 from numba.extending import overload
@@ -18,6 +20,7 @@ from ffplan._jit import cached_njit
 from ffplan.dynamics import _aba_chain, _aba_planar
 
 NVB = 3  # the planar root's velocity coordinates (vx, vy, ω)
+LANES = 8  # rows integrated in lock step by the two-link kernel
 
 
 def _aba(theta, v, tau, acc, bodies, ws):  # pragma: no cover - compiled via the overload
@@ -98,12 +101,77 @@ def _scratch_chain(dim, n):
 
 
 @cached_njit(boundscheck=False, error_model="numpy")
+def _chain_block(b0, end, x, h, tau_bang, damp, k_rk, frame, inertia, out, hist, record, S):
+    """Rows [b0, min(b0 + LANES, end)) of a base and two links, in lock step (:func:`_row`).
+
+    Every quantity is a block of LANES values, one per row (lane ln of quantity j at
+    ``[j·LANES + ln]``): the loop over the lanes of the articulated-body algorithm has no call
+    (the cosines and sines come first), so the compiler runs the lanes in vector registers,
+    each lane with the operations of :func:`_row`, in their order. A block past ``end`` is
+    padded with row end − 1, whose extra lanes are not written.
+    """
+    xs, xt, ks, tq, cs, hb, db = S
+    L, dim = LANES, 8
+    bodies = _aba_chain.constants(frame, inertia)  # in registers: the lanes' loop only
+    # reads and writes the scratch blocks
+    for ln in range(L):
+        b = min(b0 + ln, end - 1)
+        hb[ln], db[ln] = h[b], damp[b]
+        for j in range(dim):
+            xs[j * L + ln] = x[b, j]
+    for step in range(k_rk):
+        bang = step < k_rk // 2
+        for st in range(4):
+            for ln in range(L):
+                b = min(b0 + ln, end - 1)
+                if st == 0:
+                    for j in range(dim):
+                        xt[j * L + ln] = xs[j * L + ln]
+                else:
+                    ch = (1.0 if st == 3 else 0.5) * hb[ln]
+                    for j in range(dim):
+                        xt[j * L + ln] = xs[j * L + ln] + ch * ks[((st - 1) * dim + j) * L + ln]
+                for j in range(2):
+                    tq[j * L + ln] = tau_bang[b, j] if bang else db[ln] * xt[(5 + j) * L + ln]
+                a1 = _aba_chain.angle(frame, 1, xt[ln])
+                a2 = _aba_chain.angle(frame, 2, xt[L + ln])
+                cs[ln], cs[L + ln] = math.cos(a1), math.sin(a1)
+                cs[2 * L + ln], cs[3 * L + ln] = math.cos(a2), math.sin(a2)
+            k = st * dim * L
+            for ln in range(L):  # no call
+                acc = _aba_chain.accelerations(
+                    cs[ln], cs[L + ln], cs[2 * L + ln], cs[3 * L + ln],
+                    (xt[2 * L + ln], xt[3 * L + ln], xt[4 * L + ln], xt[5 * L + ln],
+                     xt[6 * L + ln]), (tq[ln], tq[L + ln]), bodies)
+                ks[k + ln], ks[k + L + ln] = xt[5 * L + ln], xt[6 * L + ln]
+                for j in range(5):
+                    ks[k + (2 + j) * L + ln] = acc[j]
+                ks[k + 7 * L + ln] = xt[4 * L + ln]
+        for ln in range(L):
+            w = hb[ln] / 6.0
+            for j in range(dim):
+                q = j * L + ln
+                xs[q] = xs[q] + (((ks[q] + (ks[dim * L + q] + ks[2 * dim * L + q]) * 2.0)
+                                  + ks[3 * dim * L + q]) * w)
+        if record:
+            for ln in range(min(L, end - b0)):
+                for j in range(dim):
+                    hist[b0 + ln, step, j] = xs[j * L + ln]
+    for ln in range(min(L, end - b0)):
+        for j in range(dim):
+            out[b0 + ln, j] = xs[j * L + ln]
+
+
+@cached_njit(boundscheck=False, error_model="numpy")
 def _rows(first, end, x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
     """Rows [first, end) of :func:`propagate`, on the unrolled kernel where it applies."""
     if _aba_chain.applies(bodies[0], bodies[1]):
-        chain = _scratch_chain(x.shape[1], tau_bang.shape[1])
-        for b in range(first, end):
-            _row(b, x, h, tau_bang, damp, k_rk, bodies, out, hist, record, chain)
+        L = LANES
+        S = (np.empty(8 * L), np.empty(8 * L), np.empty(32 * L), np.empty(2 * L),
+             np.empty(4 * L), np.empty(L), np.empty(L))
+        for b0 in range(first, end, L):
+            _chain_block(b0, end, x, h, tau_bang, damp, k_rk, bodies[2], bodies[3], out, hist,
+                         record, S)
     else:
         scratch = _scratch(x.shape[1], tau_bang.shape[1], bodies[0].shape[0])
         for b in range(first, end):

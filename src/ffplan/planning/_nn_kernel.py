@@ -14,7 +14,8 @@ of a KD-tree node still bounds every point below it. A query scans the unsorted 
 hint, then walks each KD-tree depth-first, nearer child first, skipping a node whose bound
 exceeds the best distance so far by more than ``slack`` (rounding in the bound and in the exact
 term can differ by a few ulps; the slack keeps the answer exact, ties included: equal distances
-go to the lowest index, as a brute-force argmin would).
+go to the lowest index, as a brute-force argmin would). The query kernels use NumPy's error
+model (no check for a division by zero: none can occur).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from ffplan._jit import cached_njit
 EUCLIDEAN, CIRCLE, ROTATION = 0, 1, 2
 
 
-@cached_njit(inline="always")
+@cached_njit(inline="always", error_model="numpy")
 def _exact(x, emb, p, acc, gstart, kinds, scales):
     """Eq. 21 from the embeddings, given the squared chord of every group in ``acc``."""
     total = 0.0
@@ -48,7 +49,7 @@ def _exact(x, emb, p, acc, gstart, kinds, scales):
     return total
 
 
-@cached_njit(inline="always")
+@cached_njit(inline="always", error_model="numpy")
 def _rotation_angle(x, emb, p, s, k):
     """Angle of RaᵀRb from embedded rows (Ra = √k·x[s:s+9] as 3×3, Rb from emb[p])."""
     tr = 0.0
@@ -71,7 +72,7 @@ def _rotation_angle(x, emb, p, s, k):
     return math.atan2(0.5 * math.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
 
 
-@cached_njit(inline="always")
+@cached_njit(inline="always", error_model="numpy")
 def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
               ):
     """Lower best = [distance, index] by row p of emb, the point of index pid (ties: lowest).
@@ -80,6 +81,7 @@ def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
     a point whose bound can still win gets its exact distance.
     """
     bound = 0.0
+    limit = best[0] + slack
     for g in range(acc.shape[0]):
         sq = 0.0
         for i in range(gstart[g], gstart[g + 1]):
@@ -87,15 +89,15 @@ def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
             sq += d * d
         acc[g] = sq
         bound += math.sqrt(sq)
-    if bound > best[0] + slack:
-        return
+        if bound > limit:  # the rest only adds to it
+            return
     d = _exact(x, emb, p, acc, gstart, kinds, scales)
     if d < best[0] or (d == best[0] and pid < best[1]):
         best[0] = d
         best[1] = pid
 
 
-@cached_njit(inline="always")
+@cached_njit(inline="always", error_model="numpy")
 def _box_bound(x, lo, hi, node, gstart):
     """Σ_g dist(x_g, box_g) of one node."""
     total = 0.0
@@ -109,7 +111,7 @@ def _box_bound(x, lo, hi, node, gstart):
     return total
 
 
-@cached_njit(boundscheck=False, parallel=True)
+@cached_njit(boundscheck=False, parallel=True, error_model="numpy")
 def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf_end,
             leaf_emb, order, roots, gstart, kinds, scales, slack, n_chunks
             ):
