@@ -51,7 +51,7 @@ def keep_out(sc: Any, clearance: float) -> Any:
     near = np.full(len(sc.obstacles), np.inf)
     for theta, att in ((problem.start_joints, problem.start_att),
                        (problem.goal_joints, problem.goal_att)):
-        q = kind.configuration(chaser.model, theta, kind.element(att), problem.r_cm)
+        q = kind.layout.configuration(chaser.model, theta, kind.element(att), problem.r_cm)
         for k, (_, _, d, _, _) in enumerate(scene.pair_distances(q)):
             j = scene.pair_obstacle[k]
             if j >= 0:

@@ -135,6 +135,33 @@ def test_no_base_kind_string_is_compared_outside_the_bases():
     assert not found, "base kinds compared as strings:\n" + "\n".join(found)
 
 
+#: modules allowed to compare a kind's dimensions, and why. robot.kinematics: its ``_about_z``
+#: (the one-row momentum map of a planar arm) is being reworked in the same change as the
+#: compiled momentum kernel; it is to ask ``kind.turn_axis`` as motion_bound does.
+DIMENSION_SWITCHES_ALLOWED = {"ffplan.robot.kinematics"}
+
+
+def test_no_kind_dimension_is_compared_outside_the_bases():
+    """``tangent_dim`` and ``workspace_dim`` size arrays; what differs between kinds is a method.
+
+    A comparison such as ``kind.tangent_dim == 1`` asks "is it planar?"; the kind answers that
+    with its group methods (``rk4_along``, ``turn_axis``), ``kind.io`` or ``kind.policy``.
+    """
+    found = []
+    for name, path in modules():
+        if top(name) == "bases" or name in DIMENSION_SWITCHES_ALLOWED:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.Compare) or not any(
+                    isinstance(op, ast.Eq | ast.NotEq) for op in node.ops):
+                continue
+            if any(isinstance(side, ast.Attribute) and side.attr in ("tangent_dim",
+                                                                     "workspace_dim")
+                   for side in (node.left, *node.comparators)):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {ast.unparse(node)}")
+    assert not found, "kind dimensions compared (ask the kind instead):\n" + "\n".join(found)
+
+
 #: what a start must not load before a command needs it (every numba kernel imports numba)
 PLANNING_LIBRARIES = ("pinocchio", "coal", "numba")
 

@@ -63,13 +63,13 @@ def test_samples_stay_in_their_ball_and_fill_it(kind: BaseKind) -> None:
 def test_interface_and_root_coordinates_round_trip(kind: BaseKind) -> None:
     rng = np.random.default_rng(7)
     for g in _random(kind, rng, 10):
-        back = kind.from_interface(kind.to_interface(g))
+        back = kind.io.from_interface(kind.io.to_interface(g))
         assert float(kind.distance(back, g)) < 1e-12
         p = rng.normal(size=3)
         if kind.workspace_dim == 2:
             p[2] = 0.0
-        q = np.concatenate([kind.root_q(p, g), np.zeros(2)])
-        p2, g2 = kind.split_q(q)
+        q = np.concatenate([kind.layout.root_q(p, g), np.zeros(2)])
+        p2, g2 = kind.layout.split_q(q)
         np.testing.assert_allclose(p2, p, atol=1e-15)
         assert float(kind.distance(g2, g)) < 1e-12
         np.testing.assert_allclose(kind.element(kind.coords(g)), g)
@@ -87,10 +87,10 @@ def test_configuration_keeps_the_system_com_where_it_is(request, name: str) -> N
     for _ in range(5):
         theta = rng.uniform(np.maximum(chaser.lower_limits, -2), np.minimum(chaser.upper_limits, 2))
         g = _random(kind, rng, 1)[0]
-        q = kind.configuration(chaser.model, theta, g, r_cm)
+        q = kind.layout.configuration(chaser.model, theta, g, r_cm)
         com = pin.centerOfMass(chaser.model, chaser.model.createData(), q)
         np.testing.assert_allclose(np.asarray(com), r_cm, atol=1e-12)
-        assert float(kind.distance(kind.split_q(q)[1], g)) < 1e-12
+        assert float(kind.distance(kind.layout.split_q(q)[1], g)) < 1e-12
 
 
 def test_kinds_by_name() -> None:

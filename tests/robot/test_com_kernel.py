@@ -50,5 +50,5 @@ def test_compiled_planar_placement_is_the_numpy_one_bit_for_bit(planar) -> None:
     assert 0 < ok.sum() < len(ok)
     R = planar.kind.matrix(psi)
     p = r_cm[None, :] - np.einsum("bij,bj->bi", R, kin.center_of_mass_rows(theta))
-    ref = np.concatenate([planar.kind.root_q(p, psi), theta], axis=1)
+    ref = np.concatenate([planar.kind.layout.root_q(p, psi), theta], axis=1)
     assert np.array_equal(q[ok], ref[ok])

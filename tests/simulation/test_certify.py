@@ -17,7 +17,7 @@ from ffplan.simulation.replay import attitude_along, place_along, replay_joint_p
 
 def _att0(chaser):
     """The identity attitude of the chaser's base kind."""
-    return chaser.kind.from_interface(np.zeros(1 if chaser.kind.tangent_dim == 1 else 3))
+    return chaser.kind.io.from_interface(np.zeros(1 if chaser.kind.tangent_dim == 1 else 3))
 
 
 def _corners(geom) -> np.ndarray:
@@ -175,7 +175,7 @@ def test_margin_violation_inside_a_segment_is_reported(ur5):
 def test_link_through_a_disc_axis_is_a_collision(ur5):
     """The coal false negative of the collide path: a link through a thin disc's axis."""
     theta = np.array([0.3, -1.2, 1.0, -1.4, -1.5, 0.2])
-    q = ur5.kind.configuration(ur5.model, theta, _att0(ur5), np.zeros(3))
+    q = ur5.kind.layout.configuration(ur5.model, theta, _att0(ur5), np.zeros(3))
     data = ur5.model.createData()
     pin.forwardKinematics(ur5.model, data, q)
     elbow, wrist = np.array(data.oMi[4].translation), np.array(data.oMi[5].translation)

@@ -74,7 +74,7 @@ def test_time_optimal_is_faster_within_the_limits(arm: str,
                                                      optimal.ddtheta))
     # the same rows replay to the same final attitude, whatever their times
     kind = chaser.kind
-    att0 = kind.element(kind.coords(kind.from_interface(np.zeros(kind.n_interface))))
+    att0 = kind.element(kind.coords(kind.io.from_interface(np.zeros(kind.io.n_interface))))
     end = [kind.element(kind.coords(replay_joint_path(chaser, tr.theta, att0,
                                                       np.zeros(3)).att[-1]))
            for tr in (uniform, optimal)]

@@ -2,60 +2,39 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.bases.io import FreeFlyerIO
 from ffplan.bases.kind import BaseKind
+from ffplan.bases.layout import FreeFlyerLayout
+from ffplan.bases.policy import FREE_FLYER_POLICY
 from ffplan.bases.rotations import (
     inverse_right_jacobian,
     quat_geodesic,
     quat_rate,
+    quat_rk4_steps,
     quat_to_matrix,
-    quat_to_zyx,
     sample_rotations_in_ball,
-    zyx_to_quat,
 )
-
-if TYPE_CHECKING:  # Pinocchio is imported where it is used (a fast ``ffplan --help``)
-    import pinocchio as pin
 
 
 class FreeFlyerBase(BaseKind):
-    """Pinocchio's free-flyer root: q = [p, quat, θ…], v = [v, ω, θ̇…] in the base frame."""
+    """SO(3): a free-flying satellite, its attitude a unit quaternion (x, y, z, w)."""
 
     name = "free-flyer"
-    nq = 7
-    nv = 6
     n_coords = 4
-    n_interface = 3
     tangent_dim = 3
     workspace_dim = 3
     embed_size = 9
     embed_kind = "rotation"
-    momentum_rows = [0, 1, 2, 3, 4, 5]
-    omega_rows = slice(3, 6)
-    self_collision_default = True
-    kernel_code = False
-    angular_momentum_rows = slice(3, 6)
     rotation_axes = slice(0, 3)
+    turn_axis = None
 
-    def root_joint(self) -> pin.JointModel:
-        """Pinocchio's free-flyer joint."""
-        import pinocchio as pin
-
-        return pin.JointModelFreeFlyer()
-
-    def root_q(self, position: FloatArray, g: FloatArray) -> FloatArray:
-        """[x, y, z, qx, qy, qz, qw] (…, 7)."""
-        return np.concatenate([np.asarray(position, dtype=float), np.asarray(g, dtype=float)],
-                              axis=-1)
-
-    def split_q(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(position, quaternion) of configurations."""
-        q = np.asarray(q, dtype=float)
-        return q[..., :3], q[..., 3:7]
+    def __init__(self) -> None:
+        self.layout = FreeFlyerLayout(self)
+        self.io = FreeFlyerIO()
+        self.policy = FREE_FLYER_POLICY
 
     def element(self, c: FloatArray) -> FloatArray:
         """The quaternion itself."""
@@ -156,22 +135,33 @@ class FreeFlyerBase(BaseKind):
             return c / np.linalg.norm(c)
         return c / np.linalg.norm(c, axis=-1, keepdims=True)
 
-    def from_interface(self, attitude: FloatArray) -> FloatArray:
-        """Quaternion of ZYX Euler [yaw, pitch, roll] (R = Rz·Ry·Rx)."""
-        return zyx_to_quat(np.asarray(attitude, dtype=float).reshape(3))
+    def rk4_step(self, g: FloatArray, w0: FloatArray, wh: FloatArray, w1: FloatArray
+                 ) -> FloatArray:
+        """A·q per segment (:func:`quat_rk4_steps`), renormalised."""
+        q = np.einsum("bij,bj->bi", quat_rk4_steps(w0, wh, w1), g)
+        return q / np.linalg.norm(q, axis=1, keepdims=True)
 
-    def to_interface(self, g: FloatArray) -> list[float]:
-        """ZYX Euler [yaw, pitch, roll] of a quaternion."""
-        return [float(x) for x in quat_to_zyx(np.asarray(g, dtype=float))]
+    def rk4_along(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                  w1: FloatArray) -> FloatArray:
+        """The steps in time order, each renormalised (N, 4)."""
+        A = quat_rk4_steps(w0, wh, w1)
+        out = np.empty((A.shape[0] + 1, 4))
+        q = np.asarray(g0, dtype=float).reshape(4)
+        out[0] = q
+        for k in range(A.shape[0]):
+            q = A[k] @ q
+            q = q / np.sqrt(q @ q)
+            out[k + 1] = q
+        return out
 
-    def interface_values(self, g: FloatArray) -> FloatArray:
-        """ZYX Euler [yaw, pitch, roll] (…, 3) of quaternions."""
-        return quat_to_zyx(np.asarray(g, dtype=float))
-
-    def csv_columns(self) -> list[str]:
-        """``base_qx, base_qy, base_qz, base_qw``."""
-        return ["base_qx", "base_qy", "base_qz", "base_qw"]
-
-    def csv_values(self, g: FloatArray) -> FloatArray:
-        """Quaternions per sample (N, 4)."""
-        return np.asarray(g, dtype=float).reshape(-1, 4)
+    def rk4_end(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                w1: FloatArray) -> FloatArray:
+        """The product of each path's steps in time order, pairwise, applied to q0 (P, 4)."""
+        A = quat_rk4_steps(w0, wh, w1)  # (P, N-1, 4, 4)
+        while A.shape[1] > 1:
+            odd = A[:, -1:] if A.shape[1] % 2 else None
+            A = A[:, 1::2] @ A[:, 0 : A.shape[1] - (A.shape[1] % 2) : 2]
+            if odd is not None:
+                A = np.concatenate([A, odd], axis=1)
+        q = A[:, 0] @ np.asarray(g0, dtype=float).reshape(4)
+        return q / np.linalg.norm(q, axis=-1, keepdims=True)

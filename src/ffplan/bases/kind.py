@@ -1,9 +1,14 @@
-"""What a base kind is: the satellite's attitude group and the root joint that carries it.
+"""What a base kind is: the satellite's attitude group, with its layout, interface and policy.
 
 A base kind is an attitude space in the manner of mink's ``lie/`` (a matrix Lie group with
-exp, log and sampling), plus the layout of Pinocchio's root joint (its q and v coordinates)
-and of the interface (scenario, summary, trajectory.csv). Every place that differs between a
-planar satellite (SO(2), yaw ψ) and a free-flying one (SO(3), a quaternion) asks the kind.
+exp, log and sampling). Every place that differs between a planar satellite (SO(2), yaw ψ)
+and a free-flying one (SO(3), a quaternion) asks the kind, or one of its three companions:
+
+* ``kind.layout`` (:class:`~ffplan.bases.layout.BaseLayout`): Pinocchio's root joint, its q
+  and v coordinates and the momentum rows it moves;
+* ``kind.io`` (:class:`~ffplan.bases.io.BaseIO`): the attitude at the interface (scenario,
+  summary, trajectory.csv, tables);
+* ``kind.policy`` (:class:`~ffplan.bases.policy.BasePolicy`): defaults that are not geometry.
 
 Two representations of an attitude are used:
 
@@ -25,85 +30,47 @@ from ffplan._types import FloatArray
 if TYPE_CHECKING:  # Pinocchio is imported where it is used (a fast ``ffplan --help``)
     import pinocchio as pin
 
+    from ffplan.bases.io import BaseIO
+    from ffplan.bases.layout import BaseLayout
+    from ffplan.bases.policy import BasePolicy
+
 
 class BaseKind(ABC):
-    """The attitude group of a satellite base and the root joint's coordinates.
+    """The attitude group of a satellite base.
 
     Attributes:
         name: the interface name (``[robot] base``, summary.json ``base``).
-        nq: configuration coordinates of the root joint.
-        nv: velocity coordinates of the root joint.
         n_coords: attitude coordinates of a state (1 yaw, 4 quaternion).
-        n_interface: attitude values at the interface (1 yaw, 3 ZYX Euler angles).
-        tangent_dim: dimension of the rotation algebra (1 or 3).
-        workspace_dim: dimensions the motion spans (2 planar, 3).
+        tangent_dim: dimension of the rotation algebra (1 or 3), for shapes.
+        workspace_dim: dimensions the motion spans (2 planar, 3), for shapes.
         embed_size: length of :meth:`embed` (2: cos/sin; 9: the rotation matrix).
         embed_kind: how the nearest-neighbour kernels turn embeddings into the geodesic.
-        momentum_rows: rows of the centroidal momentum [linear xyz, angular xyz] the root can
-            change (planar: x, y and the z moment).
-        omega_rows: where the angular velocity sits in the root joint's velocity.
-        self_collision_default: check self-collision unless the scenario says otherwise.
-        kernel_code: the kind as the compiled RK4 kernels take it (they cannot take objects).
-        angular_momentum_rows: rows of a 6-row momentum (map) [linear xyz, angular xyz] that
-            hold the rotation the attitude has (planar: the z moment).
         rotation_axes: the axes of x, y, z the attitude turns about (planar: z).
+        turn_axis: the one axis (0 x, 1 y, 2 z) of the satellite frame and CS_ine that the
+            attitude turns about (planar: 2), or None when it turns about every axis.
+        layout: where the kind sits in Pinocchio (root joint, q, v, momentum rows).
+        io: how its attitudes read and write at the interface.
+        policy: its defaults.
     """
 
     name: str
-    nq: int
-    nv: int
     n_coords: int
-    n_interface: int
     tangent_dim: int
     workspace_dim: int
     embed_size: int
     embed_kind: str
-    momentum_rows: list[int]
-    omega_rows: slice
-    self_collision_default: bool
-    kernel_code: bool
-    angular_momentum_rows: slice
     rotation_axes: slice
+    turn_axis: int | None
+    layout: BaseLayout
+    io: BaseIO
+    policy: BasePolicy
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
 
-    # -- Pinocchio ------------------------------------------------------------------------
-    @abstractmethod
     def root_joint(self) -> pin.JointModel:
-        """Pinocchio's root joint of this kind."""
-
-    @abstractmethod
-    def root_q(self, position: FloatArray, g: FloatArray) -> FloatArray:
-        """Root joint q (…, nq) of a satellite-frame position (…, 3) and attitude g."""
-
-    @abstractmethod
-    def split_q(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(position (…, 3), attitude g) of Pinocchio configurations (…, nq_model)."""
-
-    def configuration(self, model: pin.Model, theta: FloatArray, g: FloatArray | float,
-                      r_cm: FloatArray) -> FloatArray:
-        """Pinocchio q of joints θ and attitude g with the base placed by eq. 18.
-
-        The satellite frame sits where the system centre of mass stays at ``r_cm`` (CS_ine):
-        r_s = r_cm − R(g)·c(θ), with c(θ) the CoM in the satellite frame.
-
-        Args:
-            model: the chaser's Pinocchio model (root joint of this kind).
-            theta: joint positions (n,), rad.
-            g: attitude element (a yaw or a quaternion).
-            r_cm: fixed system CoM in CS_ine (3,), m.
-        """
-        import pinocchio as pin
-
-        theta = np.asarray(theta, dtype=float)
-        q = np.array(pin.neutral(model), dtype=float)
-        q[self.nq :] = theta
-        com = np.array(pin.centerOfMass(model, model.createData(), q))
-        g = np.asarray(g, dtype=float)
-        position = np.asarray(r_cm, dtype=float) - self.matrix(g) @ com
-        q[: self.nq] = self.root_q(position, g)
-        return q
+        """Pinocchio's root joint (``layout.root_joint()``, as robot.kinematics asks it)."""
+        return self.layout.root_joint()
 
     # -- the group ------------------------------------------------------------------------
     @abstractmethod
@@ -196,34 +163,27 @@ class BaseKind(ABC):
         Args:
             c: state coordinates (…, n_coords).
             omega_local: body angular velocity (…, tangent_dim), rad/s (the root joint's
-                ``omega_rows``).
+                ``layout.omega_rows``).
         """
 
     @abstractmethod
     def normalized_coords(self, c: FloatArray) -> FloatArray:
         """State coordinates (…, n_coords) put back on the group after an integration step."""
 
-    # -- the interface --------------------------------------------------------------------
+    # -- the attitude along a joint path ---------------------------------------------------
+    # w0, wh, w1: body rotation increments ω·Δs (…, tangent_dim) at the start, middle and end
+    # of each segment of a path, from the momentum map (simulation.replay.segment_rates).
     @abstractmethod
-    def from_interface(self, attitude: FloatArray) -> FloatArray:
-        """The element of an interface attitude ([ψ] or ZYX Euler [yaw, pitch, roll], rad)."""
-
-    def goal_interface(self, goal: FloatArray, start: FloatArray) -> FloatArray:
-        """The interface goal attitude as planned for (planar: the turn nearest the start)."""
-        return np.asarray(goal, dtype=float)
-
-    @abstractmethod
-    def to_interface(self, g: FloatArray) -> list[float]:
-        """Interface attitude ([ψ] or ZYX Euler) of an element."""
+    def rk4_step(self, g: FloatArray, w0: FloatArray, wh: FloatArray, w1: FloatArray
+                 ) -> FloatArray:
+        """Elements (B, …) after one RK4 step of ġ = g·ω̂ each: g (B, …), w (B, tangent_dim)."""
 
     @abstractmethod
-    def interface_values(self, g: FloatArray) -> FloatArray:
-        """Interface attitudes (…, n_interface) of elements (…): :meth:`to_interface` batched."""
+    def rk4_along(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                  w1: FloatArray) -> FloatArray:
+        """Elements (N, …) at the N samples of one path of N − 1 segments, w (N − 1, d)."""
 
     @abstractmethod
-    def csv_columns(self) -> list[str]:
-        """trajectory.csv columns of the base attitude."""
-
-    @abstractmethod
-    def csv_values(self, g: FloatArray) -> FloatArray:
-        """trajectory.csv values (N, len(csv_columns)) of elements along a path."""
+    def rk4_end(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                w1: FloatArray) -> FloatArray:
+        """Final elements (P, …) of P paths from one start, w (P, N − 1, d)."""

@@ -2,57 +2,34 @@
 
 from __future__ import annotations
 
-import math
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.bases.io import PlanarIO
 from ffplan.bases.kind import BaseKind
+from ffplan.bases.layout import PlanarLayout
+from ffplan.bases.policy import PLANAR_POLICY
 from ffplan.bases.rotations import yaw_to_matrix
 
 _TWO_PI = 2.0 * np.pi
 
-if TYPE_CHECKING:  # Pinocchio is imported where it is used (a fast ``ffplan --help``)
-    import pinocchio as pin
-
 
 class PlanarBase(BaseKind):
-    """Pinocchio's planar root: q = [x, y, cos ψ, sin ψ, θ…], v = [vx, vy, ω, θ̇…] (base frame)."""
+    """SO(2): a satellite turning about z, its attitude an unwrapped yaw ψ (rad)."""
 
     name = "planar"
-    nq = 4
-    nv = 3
     n_coords = 1
-    n_interface = 1
     tangent_dim = 1
     workspace_dim = 2
     embed_size = 2
     embed_kind = "circle"
-    momentum_rows = [0, 1, 5]
-    omega_rows = slice(2, 3)
-    self_collision_default = False
-    kernel_code = True
-    angular_momentum_rows = slice(5, 6)
     rotation_axes = slice(2, 3)
+    turn_axis = 2
 
-    def root_joint(self) -> pin.JointModel:
-        """Pinocchio's planar joint."""
-        import pinocchio as pin
-
-        return pin.JointModelPlanar()
-
-    def root_q(self, position: FloatArray, g: FloatArray) -> FloatArray:
-        """[x, y, cos ψ, sin ψ] (…, 4)."""
-        p, psi = np.asarray(position, dtype=float), np.asarray(g, dtype=float)
-        return np.concatenate([p[..., :2], np.cos(psi)[..., None], np.sin(psi)[..., None]],
-                              axis=-1)
-
-    def split_q(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(position with z = 0, ψ in (−π, π]) of configurations."""
-        q = np.asarray(q, dtype=float)
-        p = np.concatenate([q[..., :2], np.zeros(q.shape[:-1] + (1,))], axis=-1)
-        return p, np.arctan2(q[..., 3], q[..., 2])
+    def __init__(self) -> None:
+        self.layout = PlanarLayout(self)
+        self.io = PlanarIO()
+        self.policy = PLANAR_POLICY
 
     def element(self, c: FloatArray) -> FloatArray:
         """ψ of (…, 1) coordinates."""
@@ -145,28 +122,23 @@ class PlanarBase(BaseKind):
         """Any yaw is on the group: ψ as it is."""
         return np.asarray(c, dtype=float)
 
-    def from_interface(self, attitude: FloatArray) -> FloatArray:
-        """ψ of [ψ]."""
-        return np.asarray(float(np.asarray(attitude, dtype=float).reshape(-1)[0]))
+    def rk4_step(self, g: FloatArray, w0: FloatArray, wh: FloatArray, w1: FloatArray
+                 ) -> FloatArray:
+        """ψ + Simpson's rule of ω_z: rotations about one axis commute, the turns add up."""
+        return np.asarray(g, dtype=float) + _simpson(w0, wh, w1)
 
-    def to_interface(self, g: FloatArray) -> list[float]:
-        """[ψ]."""
-        return [float(np.asarray(g).reshape(-1)[0])]
+    def rk4_along(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                  w1: FloatArray) -> FloatArray:
+        """ψ0 plus the running sum of the segments' turns (N,)."""
+        return float(np.asarray(g0).reshape(-1)[0]) + np.concatenate(
+            [[0.0], np.cumsum(_simpson(w0, wh, w1))])
 
-    def goal_interface(self, goal: FloatArray, start: FloatArray) -> FloatArray:
-        """The goal yaw as the turn nearest the start's (|ψ_goal − ψ_start| ≤ π)."""
-        psi0 = float(np.asarray(start).reshape(-1)[0])
-        return np.array([psi0 + math.remainder(float(np.asarray(goal).reshape(-1)[0]) - psi0,
-                                               _TWO_PI)])
+    def rk4_end(self, g0: FloatArray | float, w0: FloatArray, wh: FloatArray,
+                w1: FloatArray) -> FloatArray:
+        """ψ0 plus the sum of each path's turns (P,)."""
+        return float(np.asarray(g0).reshape(-1)[0]) + _simpson(w0, wh, w1).sum(axis=-1)
 
-    def interface_values(self, g: FloatArray) -> FloatArray:
-        """ψ (…, 1)."""
-        return np.asarray(g, dtype=float)[..., None]
 
-    def csv_columns(self) -> list[str]:
-        """``base_yaw``."""
-        return ["base_yaw"]
-
-    def csv_values(self, g: FloatArray) -> FloatArray:
-        """ψ per sample (N, 1)."""
-        return np.asarray(g, dtype=float).reshape(-1, 1)
+def _simpson(w0: FloatArray, wh: FloatArray, w1: FloatArray) -> FloatArray:
+    """The turn (…) of each segment: Simpson's rule of its ω_z increments (…, 1)."""
+    return (w0[..., 0] + 4.0 * wh[..., 0] + w1[..., 0]) / 6.0

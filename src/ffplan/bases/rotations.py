@@ -133,3 +133,31 @@ def inverse_right_jacobian(phi: FloatArray) -> FloatArray:
     S = np.array([[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]])
     coef = 1.0 / 12.0 if a < 1e-6 else 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a))
     return np.eye(3) + 0.5 * S + coef * (S @ S)
+
+
+def _omega_matrix(w: FloatArray) -> FloatArray:
+    """Ω(w) with q ⊗ (w, 0) = Ω(w)·q for quaternions (x, y, z, w)."""
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    Om = np.zeros(w.shape[:-1] + (4, 4))
+    Om[..., 0, 1], Om[..., 0, 2], Om[..., 0, 3] = z, -y, x
+    Om[..., 1, 0], Om[..., 1, 2], Om[..., 1, 3] = -z, x, y
+    Om[..., 2, 0], Om[..., 2, 1], Om[..., 2, 3] = y, -x, z
+    Om[..., 3, 0], Om[..., 3, 1], Om[..., 3, 2] = -x, -y, -z
+    return Om
+
+
+def quat_rk4_steps(w0: FloatArray, wh: FloatArray, w1: FloatArray) -> FloatArray:
+    """4×4 matrices of one RK4 step of q̇ = ½ q ⊗ (ω, 0) per segment, shape (..., 4, 4).
+
+    Args:
+        w0: body rotation increments ω·Δs (..., 3) at the segments' starts, rad.
+        wh: the same at their middles.
+        w1: the same at their ends.
+    """
+    eye = np.eye(4)
+    K1 = 0.5 * _omega_matrix(w0)
+    Kh = 0.5 * _omega_matrix(wh)
+    K2 = Kh @ (eye + 0.5 * K1)
+    K3 = Kh @ (eye + 0.5 * K2)
+    K4 = 0.5 * _omega_matrix(w1) @ (eye + K3)
+    return eye + (K1 + 2.0 * K2 + 2.0 * K3 + K4) / 6.0

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ffplan.bases import base_kind
+from ffplan.bases import PLANAR, base_kind
 from ffplan.campaign.results import RunRecord
 from ffplan.campaign.spec import CampaignSpec
 from ffplan.run.summary import RunSummary
@@ -130,17 +130,16 @@ def _att_error_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int
 
 def _pose_rows(records: Sequence[RunRecord]) -> list[tuple[str, Getter, int]]:
     """Final end-effector position and its error, final attitude and its error (deg)."""
-    planar = all(base_kind(r.summary.base).workspace_dim == 2 for r in records)
+    # the widest kind of the records: a table of planar and 3D runs shows every axis
+    io = max((base_kind(r.summary.base) for r in records), key=lambda k: k.workspace_dim,
+             default=PLANAR).io
     rows: list[tuple[str, Getter, int]] = [
-        (f"End-effector position {axis} (m)", _index("final_end_effector", i), 4)
-        for i, axis in enumerate("XY" if planar else "XYZ")]
+        (f"End-effector position {axis.upper()} (m)", _index("final_end_effector", i), 4)
+        for i, axis in enumerate(io.axis_names)]
     rows += _ee_error_rows(records)
     deg = 180.0 / math.pi
-    if planar:
-        rows.append(("Chaser satellite orientation (°)", _index("final_base_attitude", 0, deg), 4))
-    else:
-        rows += [(f"Chaser satellite {name} (°)", _index("final_base_attitude", i, deg), 4)
-                 for i, name in enumerate(("yaw", "pitch", "roll"))]
+    rows += [(f"Chaser satellite {name} (°)", _index("final_base_attitude", i, deg), 4)
+             for i, name in enumerate(io.attitude_labels)]
     return rows + _att_error_rows(records)
 
 

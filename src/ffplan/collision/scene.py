@@ -109,7 +109,8 @@ class CollisionScene:
         self.options = options or CollisionOptions()
         self.n_threads = n_threads
         chosen = self.options.self_collision
-        self.self_collision = chaser.kind.self_collision_default if chosen is None else chosen
+        default = chaser.kind.policy.self_collision_default
+        self.self_collision = default if chosen is None else chosen
         model = chaser.model
         gm, self.obstacle_ids = self._geometry_model()
         self.geometry_model = gm
@@ -286,5 +287,5 @@ class CollisionScene:
 
 def base_pose(chaser: ChaserModel, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Base rotation (B, 3, 3) and position (B, 3) from a batch of configurations."""
-    position, g = chaser.kind.split_q(np.atleast_2d(q))
+    position, g = chaser.kind.layout.split_q(np.atleast_2d(q))
     return chaser.kind.matrix(g), np.array(position)

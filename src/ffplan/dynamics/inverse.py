@@ -56,7 +56,7 @@ def joint_torques(
     dtheta = np.atleast_2d(dtheta)
     ddtheta = np.atleast_2d(ddtheta)
     # the zero-momentum base twist of every sample in one batched call (base frame)
-    V = BatchKinematics(model, chaser.kind).momentum_map(theta)[:, chaser.kind.momentum_rows]
+    V = BatchKinematics(model, chaser.kind).momentum_map(theta)[:, chaser.kind.layout.momentum_rows]
     v_base = np.einsum("bij,bj->bi", V, dtheta)
     N = theta.shape[0]
     f = np.empty((N, model.nv))

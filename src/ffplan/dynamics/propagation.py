@@ -75,7 +75,7 @@ class BatchPropagator:
         self.nvb = chaser.nv_base
         self.nqb = chaser.nq_base
         self.n = chaser.n_joints
-        self.kernel_code = chaser.kind.kernel_code  # the base kind as the kernels take it
+        self.kernel_code = chaser.kind.layout.planar_root  # the base kind as the kernels take it
         b = rigid_bodies(chaser)
         #: the bodies of the compiled planar kernel, or None (Pinocchio's ABA per stage)
         self.planar_bodies = (b.parent, b.joint, b.planar_frame, b.inertia3) if b.planar \

@@ -73,7 +73,7 @@ def rigid_bodies(chaser: ChaserModel) -> RigidBodies:
     joint = np.zeros(nb, dtype=np.int64)
     planar_frame = np.zeros((nb, 6))
     inertia3 = np.zeros((nb, 3, 3))
-    planar = bool(chaser.kind.kernel_code)  # the kernels' code of a planar root
+    planar = bool(chaser.kind.layout.planar_root)  # the kernels' code of a planar root
     for b in range(nb):
         j = b + 1
         inertia = model.inertias[j]

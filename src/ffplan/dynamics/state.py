@@ -39,14 +39,14 @@ def configuration(
     """
     kind = chaser.kind
     g = kind.element(np.asarray(attitude_coords, dtype=float).reshape(kind.n_coords))
-    return kind.configuration(chaser.model, theta, g, r_cm)
+    return kind.layout.configuration(chaser.model, theta, g, r_cm)
 
 
 def _centroidal_rows(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
     """Rows of the centroidal momentum matrix (at the base origin) the root can change."""
     data = chaser.model.createData()
     A = np.array(pin.computeCentroidalMap(chaser.model, data, chaser.neutral_q(theta)))
-    return A[chaser.kind.momentum_rows]
+    return A[chaser.kind.layout.momentum_rows]
 
 
 def zero_momentum_base_velocity(

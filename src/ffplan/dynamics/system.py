@@ -142,7 +142,7 @@ class FreeFloatingSystem:
     def omega_inertial(self, s: FloatArray) -> FloatArray:
         """ω_s in CS_ine (…, 1|3)."""
         g = self.kind.element(self.attitude(s))
-        return self.kind.omega_world(g, self.velocity(s)[..., self.kind.omega_rows])
+        return self.kind.omega_world(g, self.velocity(s)[..., self.kind.layout.omega_rows])
 
     def rotation(self, s: FloatArray) -> FloatArray:
         """Base rotation matrices (…, 3, 3)."""
@@ -163,7 +163,7 @@ class FreeFloatingSystem:
                                                size=(count, self.n))
         g = kind.sample_ball(rng, kind.element(self.attitude_center), o.attitude_range_rad,
                              count)
-        v[:, kind.omega_rows] = rng.uniform(-o.omega_range, o.omega_range,
+        v[:, kind.layout.omega_rows] = rng.uniform(-o.omega_range, o.omega_range,
                                             size=(count, kind.tangent_dim))
         return self.pack(theta, v, kind.coords(g))
 
@@ -300,7 +300,7 @@ class FreeFloatingSystem:
         com = self.kinematics.center_of_mass_rows(theta)
         R = self.rotation(s)
         p = self.r_cm[None, :] - np.einsum("bij,bj->bi", R, com)
-        base = self.kind.root_q(p, self.kind.element(self.attitude(s)))
+        base = self.kind.layout.root_q(p, self.kind.element(self.attitude(s)))
         return np.concatenate([base, theta], axis=1)
 
     def end_effector_positions(self, s: FloatArray) -> FloatArray:
@@ -320,7 +320,7 @@ class FreeFloatingSystem:
     def is_valid(self, s: FloatArray) -> BoolArray:
         """Joint limits (eq. 23) and no collision, for states (M, dim)."""
         s = np.atleast_2d(s)
-        if self.kind.kernel_code:  # planar: limits and base placement compiled, row by row
+        if self.kind.layout.planar_root:  # planar: limits and base placement compiled, row by row
             q, ok = self.kinematics.planar_configurations(
                 self.theta(s), self.attitude(s)[:, 0], self.r_cm, self.lower, self.upper)
             if np.any(ok):

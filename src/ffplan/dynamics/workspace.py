@@ -165,7 +165,7 @@ class ChaserWorkspace:
         tau = np.zeros(self.model.nv)
         tau[self.nvb :] = tau_joints
         a = np.array(pin.aba(self.model, self.data, q, v, tau))
-        datt = self.kind.coords_rate(att, v[self.kind.omega_rows])
+        datt = self.kind.coords_rate(att, v[self.kind.layout.omega_rows])
         return v[self.nvb :], a, datt
 
     def step(self, state: FloatArray, tau_nm: FloatArray, damping_nms: float,

@@ -72,7 +72,7 @@ def attitude_variation(kind: BaseKind, kin: BatchKinematics, node: Sampled, X: F
     pts = np.concatenate([theta[None], theta[None] + h * np.eye(n)[:, None, :]])
     M = kin.momentum_map(pts.reshape(-1, n))
     d = kind.tangent_dim
-    M = M[:, kind.angular_momentum_rows].reshape(n + 1, P, d, n)
+    M = M[:, kind.layout.angular_momentum_rows].reshape(n + 1, P, d, n)
     W = M[0]
     D = np.einsum("jnab,nb->naj", (M[1:] - W[None]) / h, dtheta)  # ∂_jW·θ'
     dw = (phi[:, None, :, None] * D[:, :, None, :]

@@ -103,8 +103,8 @@ def straight_path_report(problem: Problem) -> dict[str, object]:
     dim = kind.workspace_dim
     return {
         "straight_path_gap_deg": gap,
-        "straight_path_final_base_attitude": kind.to_interface(end),
-        "goal_base_attitude": kind.to_interface(goal),
+        "straight_path_final_base_attitude": kind.io.to_interface(end),
+        "goal_base_attitude": kind.io.to_interface(goal),
         "start_goal_attitude_deg": kind.error_deg(start, goal),
         "goal_joints": [float(x) for x in problem.goal_joints],
         "joint_travel_rad": float(np.max(np.abs(problem.goal_joints - problem.start_joints))),

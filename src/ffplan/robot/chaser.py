@@ -70,17 +70,17 @@ class ChaserModel:
     @property
     def nq_base(self) -> int:
         """Configuration coordinates of the root joint (4 planar, 7 free-flyer)."""
-        return self.kind.nq
+        return self.kind.layout.nq
 
     @property
     def nv_base(self) -> int:
         """Velocity coordinates of the root joint (3 planar, 6 free-flyer)."""
-        return self.kind.nv
+        return self.kind.layout.nv
 
     @property
     def n_attitude(self) -> int:
         """Attitude coordinates at the interface: planar yaw (1) or ZYX Euler (3)."""
-        return self.kind.n_interface
+        return self.kind.io.n_interface
 
     @property
     def ee_frame_id(self) -> int:
@@ -140,7 +140,7 @@ def frame_index(model: pin.Model, name: str, where: Path | None = None) -> int:
 
 def root_joint(base: BaseKind | str) -> pin.JointModel:
     """Pinocchio's root joint of a base kind (planar or free flyer)."""
-    return base_kind(base).root_joint()
+    return base_kind(base).layout.root_joint()
 
 
 def resolve_model(name_or_path: str | os.PathLike[str]) -> tuple[Path, BaseKind | None, str | None]:
@@ -203,7 +203,7 @@ def load_chaser(
     kind = base_kind(base or default_base or detect_base(path))
     dirs = [str(path.parent), *package_dirs()]
     check_urdf(path, dirs)
-    model = _build_model(path, kind.root_joint())
+    model = _build_model(path, kind.layout.root_joint())
     _check_floating(model, path, kind)
     model.gravity.setZero()
     collision, visual = _load_geometry(model, path, dirs, load_visuals)
@@ -316,12 +316,12 @@ def _check_floating(model: pin.Model, path: Path, kind: BaseKind) -> None:
     pin.forwardKinematics(model, data, pin.neutral(model))
     off_z = [model.names[j] for j in range(2, model.njoints)
              if not _revolute_about_z(model, data, j)]
-    if kind.tangent_dim == 1 and off_z:  # a base that turns about z only
+    if kind.turn_axis is not None and off_z:  # a base that turns about z only
         raise ModelError(
             f"joint '{off_z[0]}' of {path} does not turn about z; a planar base"
             " needs every arm joint to be revolute about the satellite's z axis"
         )
-    if kind.tangent_dim != 1 and not off_z:
+    if kind.turn_axis is None and not off_z:  # a base free to turn about every axis
         raise ModelError(
             f"every arm joint of {path} turns about the satellite's z axis: the arm moves in a"
             " plane and could turn a free-flying satellite about z only; use base = \"planar\""

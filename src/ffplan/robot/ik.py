@@ -83,7 +83,7 @@ def _task_rows(chaser: ChaserModel, with_rotation: bool) -> list[int]:
     kind = chaser.kind
     rows = list(range(kind.workspace_dim))
     if with_rotation:
-        rows += list(range(6))[kind.angular_momentum_rows]
+        rows += list(range(6))[kind.layout.angular_momentum_rows]
     return rows
 
 

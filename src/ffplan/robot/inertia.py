@@ -33,10 +33,11 @@ def set_base_inertia(
     rot = np.array(body.inertia, dtype=float)
     if inertia is not None:
         arr = np.asarray(inertia, dtype=float)
-        if arr.ndim == 0:
-            if chaser.kind.tangent_dim != 1:
+        if arr.ndim == 0:  # the moment about the one axis the base turns about
+            axis = chaser.kind.turn_axis
+            if axis is None:
                 raise ModelError("base_inertia: a 3D base needs [Ixx, Iyy, Izz] or a 3×3 matrix")
-            rot[2, 2] = float(arr)
+            rot[axis, axis] = float(arr)
         elif arr.shape == (3,):
             rot = np.diag(arr)
         elif arr.shape == (3, 3):

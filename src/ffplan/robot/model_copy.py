@@ -136,7 +136,7 @@ def _set_base_inertial(doc: UrdfDoc, chaser: ChaserModel) -> None:
 def _build(text: str, chaser: ChaserModel) -> pin.Model:
     with quiet_stderr():
         try:
-            return pin.buildModelFromXML(text, chaser.kind.root_joint())
+            return pin.buildModelFromXML(text, chaser.kind.layout.root_joint())
         except Exception as err:  # noqa: BLE001 - urdfdom's errors carry C++ text
             raise ModelError(f"the copy of {chaser.urdf_path} does not load: "
                              f"{str(err).splitlines()[0] if str(err) else err}") from err

@@ -35,7 +35,7 @@ def clearance_verdict(problem: Problem, theta: FloatArray, q: FloatArray,
         q: (N, nq) their replayed configurations.
         t: (N,) times of the rows (s), for the report.
     """
-    att = problem.chaser.kind.split_q(np.atleast_2d(q))[1]
+    att = problem.chaser.kind.layout.split_q(np.atleast_2d(q))[1]
     return MotionCertifier(problem.scene).certify(theta, att, problem.r_cm, t)
 
 

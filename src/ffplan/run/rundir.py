@@ -40,10 +40,10 @@ def trajectory_table(outcome: PlanOutcome) -> tuple[list[str], np.ndarray]:
     axes = "xyz"[: kind.workspace_dim]
     header = ["t"] + [f"theta_{i + 1}" for i in range(n)] + [f"dtheta_{i + 1}" for i in range(n)]
     header += [f"tau_{i + 1}" for i in range(n)]
-    header += [f"base_{a}" for a in axes] + kind.csv_columns() + [f"ee_{a}" for a in axes]
+    header += [f"base_{a}" for a in axes] + kind.io.csv_columns() + [f"ee_{a}" for a in axes]
     dim = kind.workspace_dim
     rows = np.column_stack([traj.t, traj.theta, traj.dtheta, traj.tau,
-                            rep.base_position[:, :dim], kind.csv_values(rep.att),
+                            rep.base_position[:, :dim], kind.io.csv_values(rep.att),
                             rep.ee_position[:, :dim]])
     return header, rows
 

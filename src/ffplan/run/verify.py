@@ -95,7 +95,7 @@ def _forward(problem: Problem, rep: ReplayResult, t: np.ndarray, theta: np.ndarr
     data = chaser.model.createData()
     pin.framesForwardKinematics(chaser.model, data, q_end)
     ee_fwd = np.array(data.oMf[chaser.ee_frame_id].translation)
-    att_fwd = kind.unwrap_near(kind.split_q(q_end)[1], rep.att[-1])
+    att_fwd = kind.unwrap_near(kind.layout.split_q(q_end)[1], rep.att[-1])
     every = range(0, len(sim.t), max(1, len(sim.t) // 200))
     momenta = np.array([momentum_world(chaser, sim.q[k], sim.v[k]) for k in every])
     coms = np.array([np.array(pin.centerOfMass(chaser.model, data, sim.q[k])) for k in every])

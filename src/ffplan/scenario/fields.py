@@ -165,7 +165,7 @@ def read_obstacles(r: FieldReader, items: Any, kind: BaseKind, base_dir: Path
     if len(items) > MAX_OBSTACLES:
         raise r.fail("[[obstacles]]", f"at most {MAX_OBSTACLES} obstacles, got {len(items)} "
                      "(each is checked against every link at every candidate)")
-    planar = kind.workspace_dim == 2
+    planar = kind.io.in_plane
     return [_obstacle(r, k, item, planar, base_dir) for k, item in enumerate(items)]
 
 
@@ -272,7 +272,7 @@ def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
     """``[robot] base_inertia``: planar a scalar about z; 3 moments or a 3×3 matrix."""
     if value is None:
         return None
-    planar = kind.tangent_dim == 1  # a scalar is the moment about the one axis it turns about
+    planar = kind.turn_axis is not None  # a scalar: the moment about the one axis it turns about
     key = "[robot] base_inertia"
     shapes = "a number (planar, about z), 3 numbers or a 3×3 list" if planar else \
         "3 numbers [Ixx, Iyy, Izz] or a 3×3 list (a 3D base)"

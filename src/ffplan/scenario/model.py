@@ -138,13 +138,12 @@ def obstacle_table(ob: Obstacle, kind: BaseKind) -> dict[str, Any]:
     dim = kind.workspace_dim
     item: dict[str, Any] = {"name": ob.name, "shape": ob.shape,
                             "center": _floats(ob.center[:dim])}
-    rot = ob.rotation_zyx
-    item["rotation"] = _floats(rot[:1] if dim == 2 else rot)
+    item["rotation"] = _floats(ob.rotation_zyx[: kind.io.n_interface])  # planar: the yaw
     if ob.size is not None:
         item["size"] = _floats(ob.size[:dim])
     if ob.radius is not None:
         item["radius"] = float(ob.radius)
-    if ob.length is not None and not (dim == 2 and ob.shape == "cylinder"
+    if ob.length is not None and not (kind.io.in_plane and ob.shape == "cylinder"
                                       and ob.length == PLANAR_PRISM_HEIGHT):
         item["length"] = float(ob.length)
     if ob.file is not None:

@@ -79,8 +79,8 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     nt = plan_threads(n_threads)
     scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
                            n_threads=nt)
-    start_att = kind.coords(kind.from_interface(scenario.start_attitude))
-    goal_att = kind.coords(kind.from_interface(scenario.goal_attitude))
+    start_att = kind.coords(kind.io.from_interface(scenario.start_attitude))
+    goal_att = kind.coords(kind.io.from_interface(scenario.goal_attitude))
     # CS_ine is at the start position of the satellite frame (section 5)
     r_cm = _com_at_start(chaser, scenario.start_joints, start_att)
     _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
@@ -166,7 +166,7 @@ def goal_end_effector_target(scenario: Scenario, chaser: ChaserModel
     att = scenario.goal_end_effector_attitude
     if att is None:
         return target, None
-    return target, kind.matrix(kind.from_interface(att))
+    return target, kind.matrix(kind.io.from_interface(att))
 
 
 def goal_checker(scene: CollisionScene, chaser: ChaserModel, goal_att: FloatArray,

@@ -161,7 +161,7 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     With ``[goal] base_attitude_unwrapped = true`` a planar goal yaw is the turn as written
     (2π: one full turn anticlockwise).
     """
-    n_att, dim = kind.n_interface, kind.workspace_dim
+    n_att, dim = kind.io.n_interface, kind.workspace_dim
     start = r.table("start")
     start_joints = r.vector(start, "start", "joints", required=True)
     start_att = r.vector(start, "start", "base_attitude", n_att, angles=True)
@@ -185,11 +185,11 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     unwrapped = goal.get("base_attitude_unwrapped", False)
     if not isinstance(unwrapped, bool):
         raise r.fail("[goal] base_attitude_unwrapped", f"expected true or false, got {unwrapped!r}")
-    if unwrapped and kind.tangent_dim != 1:
+    if unwrapped and not kind.io.counts_turns:
         raise r.fail("[goal] base_attitude_unwrapped", "planar bases only (a 3D attitude is "
                      "a rotation, with no count of turns)")
     if not unwrapped:
-        att = kind.goal_interface(att, start_att)
+        att = kind.io.goal_interface(att, start_att)
     return start_joints, start_att, {"ee": ee, "ee_att": ee_att, "joints": joints, "att": att,
                                      "unwrapped": unwrapped}
 

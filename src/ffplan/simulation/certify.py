@@ -28,7 +28,7 @@ from ffplan.collision.distance import PairDistances
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.motion_bound import MotionBound
-from ffplan.simulation.replay import place_along, segment_rates, segment_steps
+from ffplan.simulation.replay import place_along, segment_rates
 
 #: halvings of a segment before a piece that cannot be proven counts as a violation
 MAX_DEPTH = 14
@@ -272,11 +272,7 @@ class MotionCertifier:
         th_a = theta[seg]
         th_s = th_a + s[:, None] * (theta[seg + 1] - th_a)
         w0, wh, w1 = segment_rates(self.kin, np.stack([th_a, th_s], axis=1))
-        if self.chaser.kind.tangent_dim == 1:
-            a = att[seg] + (w0[:, 0, 0] + 4.0 * wh[:, 0, 0] + w1[:, 0, 0]) / 6.0
-        else:
-            q = np.einsum("bij,bj->bi", segment_steps(w0, wh, w1)[:, 0], att[seg])
-            a = q / np.linalg.norm(q, axis=1, keepdims=True)
+        a = self.chaser.kind.rk4_step(att[seg], w0[:, 0], wh[:, 0], w1[:, 0])
         return place_along(self.chaser, self.kin, th_s, a, r_cm).q
 
     def _violation(self, d: FloatArray, t: float) -> str:

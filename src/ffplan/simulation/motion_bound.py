@@ -112,7 +112,7 @@ def _locked_inertia_floor(kin: BatchKinematics) -> float:
     z = np.array([0.0, 0.0, 1.0])
     keeps_z = all(np.allclose(a, z) for a in kin.axis) and all(
         np.allclose(Rp @ z, z) for Rp in kin.placement_R[2:])
-    if kin.kind.tangent_dim == 1 and keeps_z:  # every body frame turns about z only
+    if kin.kind.turn_axis is not None and keeps_z:  # every body frame turns about z only
         R = kin.joint_frames(np.zeros((1, kin.n_joints)))[0][0]  # (nb, 3, 3)
         v = np.einsum("bji,j->bi", R, z)  # the z axis in each body frame
         return float(np.sum(np.einsum("bi,bij,bj->b", v, inertia, v)))

@@ -57,35 +57,13 @@ def segment_rates(kin: BatchKinematics, theta: FloatArray) -> tuple[FloatArray, 
     mid = 0.5 * (theta[..., 1:, :] + theta[..., :-1, :])
     pts = np.concatenate([theta, mid], axis=-2).reshape(-1, n)
     M = kin.momentum_map(pts)
-    rows = M[:, kin.kind.angular_momentum_rows]
+    rows = M[:, kin.kind.layout.angular_momentum_rows]
     rows = rows.reshape(*lead, 2 * N - 1, rows.shape[1], n)
     node, half = rows[..., :N, :, :], rows[..., N:, :, :]
     w0 = np.einsum("...kj,...j->...k", node[..., :-1, :, :], d)
     wh = np.einsum("...kj,...j->...k", half, d)
     w1 = np.einsum("...kj,...j->...k", node[..., 1:, :, :], d)
     return w0, wh, w1
-
-
-def _omega_matrix(w: FloatArray) -> FloatArray:
-    """Ω(w) with q ⊗ (w, 0) = Ω(w)·q for quaternions (x, y, z, w)."""
-    x, y, z = w[..., 0], w[..., 1], w[..., 2]
-    Om = np.zeros(w.shape[:-1] + (4, 4))
-    Om[..., 0, 1], Om[..., 0, 2], Om[..., 0, 3] = z, -y, x
-    Om[..., 1, 0], Om[..., 1, 2], Om[..., 1, 3] = -z, x, y
-    Om[..., 2, 0], Om[..., 2, 1], Om[..., 2, 3] = y, -x, z
-    Om[..., 3, 0], Om[..., 3, 1], Om[..., 3, 2] = -x, -y, -z
-    return Om
-
-
-def segment_steps(w0: FloatArray, wh: FloatArray, w1: FloatArray) -> FloatArray:
-    """4×4 matrices of one RK4 step of q̇ = ½ q ⊗ (ω, 0) per segment, shape (..., 4, 4)."""
-    eye = np.eye(4)
-    K1 = 0.5 * _omega_matrix(w0)
-    Kh = 0.5 * _omega_matrix(wh)
-    K2 = Kh @ (eye + 0.5 * K1)
-    K3 = Kh @ (eye + 0.5 * K2)
-    K4 = 0.5 * _omega_matrix(w1) @ (eye + K3)
-    return eye + (K1 + 2.0 * K2 + 2.0 * K3 + K4) / 6.0
 
 
 def attitude_along(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | float
@@ -105,19 +83,7 @@ def attitude_along(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | f
     kind = kin.kind
     if N < 2:
         return kind.element(np.asarray(att0, dtype=float).reshape(1, kind.n_coords))
-    w0, wh, w1 = segment_rates(kin, theta)
-    if kind.tangent_dim == 1:  # rotations about one axis commute: the turns add up
-        inc = (w0[:, 0] + 4.0 * wh[:, 0] + w1[:, 0]) / 6.0
-        return float(np.asarray(att0).reshape(-1)[0]) + np.concatenate([[0.0], np.cumsum(inc)])
-    A = segment_steps(w0, wh, w1)
-    out = np.empty((N, 4))
-    q = np.asarray(att0, dtype=float).reshape(4)
-    out[0] = q
-    for k in range(N - 1):
-        q = A[k] @ q
-        q = q / np.sqrt(q @ q)
-        out[k + 1] = q
-    return out
+    return kind.rk4_along(att0, *segment_rates(kin, theta))
 
 
 def final_attitude(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | float
@@ -132,19 +98,7 @@ def final_attitude(kin: BatchKinematics, theta: FloatArray, att0: FloatArray | f
     Returns:
         (P,) yaw or (P, 4) quaternions.
     """
-    theta = np.asarray(theta, dtype=float)
-    w0, wh, w1 = segment_rates(kin, theta)
-    if kin.kind.tangent_dim == 1:  # the turns add up
-        inc = (w0[..., 0] + 4.0 * wh[..., 0] + w1[..., 0]) / 6.0
-        return float(np.asarray(att0).reshape(-1)[0]) + inc.sum(axis=-1)
-    A = segment_steps(w0, wh, w1)  # (P, N-1, 4, 4); the product in time order, pairwise
-    while A.shape[1] > 1:
-        odd = A[:, -1:] if A.shape[1] % 2 else None
-        A = A[:, 1::2] @ A[:, 0 : A.shape[1] - (A.shape[1] % 2) : 2]
-        if odd is not None:
-            A = np.concatenate([A, odd], axis=1)
-    q = A[:, 0] @ np.asarray(att0, dtype=float).reshape(4)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return kin.kind.rk4_end(att0, *segment_rates(kin, np.asarray(theta, dtype=float)))
 
 
 def integrate_attitude(
@@ -164,7 +118,7 @@ def integrate_attitude(
 
 
 def _omega_map(chaser: ChaserModel, theta: FloatArray) -> FloatArray:
-    return momentum_map(chaser, theta)[chaser.kind.omega_rows]
+    return momentum_map(chaser, theta)[chaser.kind.layout.omega_rows]
 
 
 def integrate_attitude_reference(
@@ -211,7 +165,7 @@ def place_along(chaser: ChaserModel, kin: BatchKinematics, theta: FloatArray, at
     ee = base + np.einsum("bij,bj->bi", R, ee_b)
     qs = np.tile(chaser.neutral_q(), (N, 1))
     qs[:, chaser.nq_base :] = theta
-    qs[:, : kind.nq] = kind.root_q(base, np.asarray(att))
+    qs[:, : kind.layout.nq] = kind.layout.root_q(base, np.asarray(att))
     return ReplayResult(np.asarray(att), base, ee, qs)
 
 

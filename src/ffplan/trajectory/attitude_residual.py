@@ -54,7 +54,7 @@ class AttitudeResidual:
         N, n = theta.shape
         pts = np.concatenate([theta[None], theta[None] + h * np.eye(n)[:, None, :]])
         M = self.kin.momentum_map(pts.reshape(-1, n))
-        M = M[:, self.kind.angular_momentum_rows].reshape(n + 1, N, self.dim, n)
+        M = M[:, self.kind.layout.angular_momentum_rows].reshape(n + 1, N, self.dim, n)
         W = M[0]
         dtheta = np.gradient(theta, u, axis=0)
         D = np.einsum("jnab,nb->naj", (M[1:] - W[None]) / h, dtheta)  # ∂_jW·θ'

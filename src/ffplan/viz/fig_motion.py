@@ -112,7 +112,7 @@ def end_effector_figure(runs: Sequence[RunData], labels: Sequence[str] | None = 
     return fig
 
 
-#: names of the interface attitude's components, by their number (``kind.n_interface``)
+#: names of the interface attitude's components, by their number (``kind.io.n_interface``)
 ATTITUDE_NAMES = {1: [r"$\psi_s$"], 3: ["yaw", "pitch", "roll"]}
 
 
@@ -122,9 +122,9 @@ def attitude_degrees(run: RunData) -> tuple[FloatArray, FloatArray, list[str]]:
     Planar: ψ (unwrapped along the run); 3D: ZYX Euler angles, unwrapped over time.
     """
     kind = run.kind
-    series = np.unwrap(kind.interface_values(run.att), axis=0)
-    goal = kind.interface_values(kind.element(run.goal_att))
-    return np.rad2deg(series), np.rad2deg(goal), ATTITUDE_NAMES[kind.n_interface]
+    series = np.unwrap(kind.io.interface_values(run.att), axis=0)
+    goal = kind.io.interface_values(kind.element(run.goal_att))
+    return np.rad2deg(series), np.rad2deg(goal), ATTITUDE_NAMES[kind.io.n_interface]
 
 
 def path_attitude_figure(runs: Sequence[RunData], labels: Sequence[str] | None = None,

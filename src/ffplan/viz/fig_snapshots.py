@@ -62,7 +62,7 @@ def snapshots_figure(run: RunData, count: int = N_SNAPSHOTS) -> Figure:
     q_all = run.configurations()
     idx = snapshot_indices(run, count)
     fig = new_figure(7.5, 6.5)
-    flat = run.dim == 2  # the workspace is the plane
+    flat = run.kind.io.in_plane
     ax: Axes = fig.add_subplot(projection=None if flat else "3d")
     axes = tuple(range(run.dim))
     if flat:

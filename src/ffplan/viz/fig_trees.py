@@ -69,7 +69,7 @@ def end_effector_space_figure(run: RunData, which: int) -> Figure:
     tree = run.trees[which]
     theta, _, att = split_states(run.chaser, tree.states)
     ee = end_effector_positions(run.chaser, theta, att, run.r_cm)
-    planes = [(0, 1)] if run.dim == 2 else [(0, 1), (0, 2)]
+    planes = [(0, 1)] if run.kind.io.in_plane else [(0, 1), (0, 2)]
     fig = new_figure(6.5 * len(planes), 5.5)
     path = tree_path(run, which)
     for k, plane in enumerate(planes):

@@ -102,13 +102,13 @@ class RunData:
         N = self.t.size
         q = np.tile(self.chaser.neutral_q(), (N, 1))
         q[:, self.chaser.nq_base :] = self.theta
-        q[:, : self.chaser.nq_base] = self.kind.root_q(self.base_position, self.att)
+        q[:, : self.chaser.nq_base] = self.kind.layout.root_q(self.base_position, self.att)
         return q
 
     def goal_configuration(self) -> FloatArray:
         """Pinocchio configuration of the goal state, the base placed by eq. 18."""
         kind = self.kind
-        return kind.configuration(self.chaser.model, self.goal_joints,
+        return kind.layout.configuration(self.chaser.model, self.goal_joints,
                                   kind.element(self.goal_att), self.r_cm)
 
 
@@ -152,10 +152,10 @@ def load_run_data(outdir: Path | str, *, load_visuals: bool = False) -> RunData:
     ee = np.zeros((rows.shape[0], 3))
     base[:, : len(xyz)] = cols(*[f"base_{a}" for a in xyz])
     ee[:, : len(xyz)] = cols(*[f"ee_{a}" for a in xyz])
-    att = kind.element(cols(*kind.csv_columns()))
+    att = kind.element(cols(*kind.io.csv_columns()))
     r_cm = np.asarray(summary.system_com, dtype=float)
     goal_att_iface = np.asarray(summary.goal_base_attitude)
-    goal_att = kind.coords(kind.from_interface(goal_att_iface))
+    goal_att = kind.coords(kind.io.from_interface(goal_att_iface))
     goal_ee = np.zeros(3)
     goal_ee_given = summary.goal_end_effector
     if goal_ee_given is not None:
@@ -189,7 +189,7 @@ def _check_summary(summary: RunSummary, chaser: ChaserModel, path: Path) -> None
     kind = chaser.kind
     sizes = {"goal_joints": (summary.goal_joints, chaser.n_joints),
              "joint_names": (summary.joint_names, chaser.n_joints),
-             "goal_base_attitude": (summary.goal_base_attitude, kind.n_interface),
+             "goal_base_attitude": (summary.goal_base_attitude, kind.io.n_interface),
              "system_com": (summary.system_com, 3)}
     if summary.goal_end_effector is not None:
         sizes["goal_end_effector"] = (summary.goal_end_effector, kind.workspace_dim)

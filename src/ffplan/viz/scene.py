@@ -256,7 +256,7 @@ def _framing(run: RunData) -> tuple[FloatArray, float]:
 def _camera(vis: meshcat.Visualizer, run: RunData, radius: float) -> None:
     """Planar: looking down on the plane (X right, Y up); 3D: an oblique view from −Y."""
     distance = 1.05 * radius / np.tan(np.deg2rad(0.5 * CAMERA_FOV_DEG))
-    if run.dim == 2:
+    if run.kind.io.in_plane:
         offset_world = np.array([0.0, -0.02, 1.0]) * distance
     else:
         direction = np.array([0.35, -1.0, 0.6])
