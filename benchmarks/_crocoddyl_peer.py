@@ -90,7 +90,7 @@ class CrocSetup:
 
 def not_applicable(problem: Problem) -> str | None:
     """Why the Crocoddyl peer does not apply to this problem (None: it does)."""
-    if problem.chaser.kind.workspace_dim != 2:
+    if not problem.chaser.kind.layout.planar_root:
         return "3D (free-flyer) root: the Crocoddyl peer is set up for planar roots only"
     try:
         obstacle_circles(problem, CrocSetup().cell_m)

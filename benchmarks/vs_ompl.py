@@ -45,7 +45,7 @@ def ompl_run(problem: Problem, planner_name: str, budget_s: float, seed: int,
 
     ou.setLogLevel(ou.LogLevel.LOG_WARN)
     system, sc = problem.system, problem.scenario
-    if problem.chaser.kind.workspace_dim != 2:
+    if not problem.chaser.kind.layout.planar_root:
         raise SystemExit("vs_ompl.py supports planar scenarios only")
     ws = ChaserWorkspace(system)
     dim, n = system.dim, system.n

@@ -66,8 +66,7 @@ def test_interface_and_root_coordinates_round_trip(kind: BaseKind) -> None:
         back = kind.io.from_interface(kind.io.to_interface(g))
         assert float(kind.distance(back, g)) < 1e-12
         p = rng.normal(size=3)
-        if kind.workspace_dim == 2:
-            p[2] = 0.0
+        p[kind.workspace_dim :] = 0.0  # a planar base stays in z = 0
         q = np.concatenate([kind.layout.root_q(p, g), np.zeros(2)])
         p2, g2 = kind.layout.split_q(q)
         np.testing.assert_allclose(p2, p, atol=1e-15)
@@ -83,7 +82,8 @@ def test_configuration_keeps_the_system_com_where_it_is(request, name: str) -> N
     chaser: ChaserModel = request.getfixturevalue(name)
     kind = chaser.kind
     rng = np.random.default_rng(11)
-    r_cm = np.array([0.3, -0.2, 0.1 if kind.workspace_dim == 3 else 0.0])
+    r_cm = np.array([0.3, -0.2, 0.1])
+    r_cm[kind.workspace_dim :] = 0.0
     for _ in range(5):
         theta = rng.uniform(np.maximum(chaser.lower_limits, -2), np.minimum(chaser.upper_limits, 2))
         g = _random(kind, rng, 1)[0]

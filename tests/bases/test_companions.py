@@ -77,6 +77,7 @@ def test_the_interface_sizes_match_the_group(kind: BaseKind) -> None:
     assert io.csv_values(g).shape == (3, len(io.csv_columns()))
     assert kind.element(io.csv_values(g)).shape == g.shape
     assert len(io.axis_names) == kind.workspace_dim
+    assert io.in_plane == (kind.turn_axis is not None)
     assert len(io.attitude_labels) == io.n_interface
     # a goal 2π + 0.1 away: where an attitude counts turns, the turn nearest the start is
     # planned for (a scenario asks for the one written with base_attitude_unwrapped)

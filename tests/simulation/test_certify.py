@@ -17,7 +17,7 @@ from ffplan.simulation.replay import attitude_along, place_along, replay_joint_p
 
 def _att0(chaser):
     """The identity attitude of the chaser's base kind."""
-    return chaser.kind.io.from_interface(np.zeros(1 if chaser.kind.tangent_dim == 1 else 3))
+    return chaser.kind.identity()
 
 
 def _corners(geom) -> np.ndarray:
