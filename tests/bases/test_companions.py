@@ -94,3 +94,18 @@ def test_the_interface_sizes_match_the_group(kind: BaseKind) -> None:
 def test_policies_differ_where_the_kinds_do() -> None:
     assert PLANAR.policy.self_collision_default is False  # planar links overlap by design
     assert FREE_FLYER.policy.self_collision_default is True
+
+
+@pytest.mark.parametrize("kind", KINDS, ids=lambda k: k.name)
+def test_compose_and_inverse_are_the_products_of_rotation_matrices(kind: BaseKind) -> None:
+    rng = np.random.default_rng(5)
+    a, b, c = (kind.sample_ball(rng, kind.identity(), np.pi, 6) for _ in range(3))
+    np.testing.assert_allclose(kind.matrix(kind.compose(a, b)),
+                               kind.matrix(a) @ kind.matrix(b), atol=1e-13)
+    np.testing.assert_allclose(kind.matrix(kind.compose(kind.compose(a, b), c)),
+                               kind.matrix(kind.compose(a, kind.compose(b, c))), atol=1e-13)
+    assert float(np.max(kind.distance(kind.compose(a, kind.inverse(a)), kind.identity()))) \
+        < 1e-12
+    for x, y in zip(a, b, strict=True):  # the residual is the log of goal⁻¹·g
+        xi = kind.residual(x, y)
+        assert float(kind.distance(kind.compose(y, kind.exp(xi)), x)) < 1e-12

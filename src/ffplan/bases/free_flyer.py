@@ -12,6 +12,7 @@ from ffplan.bases.policy import FREE_FLYER_POLICY
 from ffplan.bases.rotations import (
     inverse_right_jacobian,
     quat_geodesic,
+    quat_multiply,
     quat_rate,
     quat_rk4_steps,
     quat_to_matrix,
@@ -47,6 +48,14 @@ class FreeFlyerBase(BaseKind):
     def identity(self) -> FloatArray:
         """(0, 0, 0, 1)."""
         return np.array([0.0, 0.0, 0.0, 1.0])
+
+    def compose(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """The Hamilton product a ⊗ b."""
+        return quat_multiply(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+
+    def inverse(self, g: FloatArray) -> FloatArray:
+        """The conjugate (−x, −y, −z, w) of unit quaternions."""
+        return np.asarray(g, dtype=float) * np.array([-1.0, -1.0, -1.0, 1.0])
 
     def matrix(self, g: FloatArray) -> FloatArray:
         """Rotation matrices of quaternions."""

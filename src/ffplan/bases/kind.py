@@ -86,6 +86,14 @@ class BaseKind(ABC):
         """The identity attitude as an element."""
 
     @abstractmethod
+    def compose(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """The product a·b of elements, broadcasting (R(a·b) = R(a)·R(b))."""
+
+    @abstractmethod
+    def inverse(self, g: FloatArray) -> FloatArray:
+        """The inverse g⁻¹ of elements (R(g⁻¹) = R(g)ᵀ)."""
+
+    @abstractmethod
     def matrix(self, g: FloatArray) -> FloatArray:
         """Rotation matrices (…, 3, 3) of elements."""
 

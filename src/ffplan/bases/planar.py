@@ -43,6 +43,14 @@ class PlanarBase(BaseKind):
         """ψ = 0."""
         return np.asarray(0.0)
 
+    def compose(self, a: FloatArray, b: FloatArray) -> FloatArray:
+        """ψ_a + ψ_b (the turns add up, unwrapped)."""
+        return np.asarray(a, dtype=float) + np.asarray(b, dtype=float)
+
+    def inverse(self, g: FloatArray) -> FloatArray:
+        """−ψ."""
+        return -np.asarray(g, dtype=float)
+
     def matrix(self, g: FloatArray) -> FloatArray:
         """Rotations about z."""
         return yaw_to_matrix(np.asarray(g, dtype=float))
