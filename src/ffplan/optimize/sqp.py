@@ -130,6 +130,21 @@ class _Iterate(Generic[EvaluationT]):
     last_drop: float = np.inf  # relative energy drop of the last accepted step
 
 
+@dataclass(frozen=True)
+class _Trial(Generic[EvaluationT]):
+    """A trial step of the trust region.
+
+    Attributes:
+        step: (K·n,) the step; ev: the point it reaches.
+        ratio: true over predicted drop of the merit; model_drop: the predicted drop.
+    """
+
+    step: FloatArray
+    ev: EvaluationT
+    ratio: float
+    model_drop: float
+
+
 def _met(e: SQPEvaluation, accept_m: FloatArray, tol_att: float, tol_ee: float) -> bool:
     """Whether the clearance, end-effector and attitude residuals are within the tolerances."""
     prox = e.prox
@@ -215,8 +230,9 @@ def _trust_region_step(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetri
         ev_new = p.evaluate(st.X + step.reshape(K, n))
         ratio = (merit(st.ev, st.mu, w) - merit(ev_new, st.mu, w)) / model_drop
         if ratio <= 0.25:
-            step, ev_new, ratio = _corrected(p, merit, metric, lin, st, step, ev_new, ratio,
-                                             model_drop, w)
+            trial = _corrected(p, merit, metric, lin, st,
+                               _Trial(step, ev_new, ratio, model_drop), w)
+            step, ev_new, ratio = trial.step, trial.ev, trial.ratio
         if ratio > 0.25:
             e_old = merit.objective(st.ev)
             st.X, st.ev = ev_new.X, ev_new
@@ -231,16 +247,17 @@ def _trust_region_step(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetri
 
 
 def _corrected(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetric, lin: Linearised,
-               st: _Iterate[EvaluationT], step: FloatArray, ev_new: EvaluationT, ratio: float,
-               model_drop: float, w: float) -> tuple[FloatArray, EvaluationT, float]:
-    """(step, evaluation, ratio) after a second-order correction of a poor trial, if better.
+               st: _Iterate[EvaluationT], trial: _Trial[EvaluationT], w: float
+               ) -> _Trial[EvaluationT]:
+    """A poor trial after a second-order correction, if that is better (else the trial).
 
     The correction (Maratos effect) cancels the equality residuals left at the trial point by
     a minimum-norm step in the energy's metric, kept within the joint limits.
     """
+    ev_new = trial.ev
     soc = _second_order_correction(ev_new, lin, metric)
     if soc is None:
-        return step, ev_new, ratio
+        return trial
     K, n = p.path.K, p.path.n_joints
     lo, hi = metric.lo, metric.hi
     X_new = ev_new.X
@@ -250,10 +267,10 @@ def _corrected(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetric, lin: 
         - p.goal_joints if p.free_goal else 0.0
     soc = (X_soc - X_new).reshape(-1)
     ev_soc = p.evaluate(X_soc)
-    ratio_soc = (merit(st.ev, st.mu, w) - merit(ev_soc, st.mu, w)) / model_drop
-    if ratio_soc > ratio:
-        return step + soc, ev_soc, ratio_soc
-    return step, ev_new, ratio
+    ratio_soc = (merit(st.ev, st.mu, w) - merit(ev_soc, st.mu, w)) / trial.model_drop
+    if ratio_soc > trial.ratio:
+        return _Trial(trial.step + soc, ev_soc, ratio_soc, trial.model_drop)
+    return trial
 
 
 def _refine_grid(p: SQPModel, ev: SQPEvaluation, o: SQPOptions) -> bool:
