@@ -64,3 +64,22 @@ def test_eq21_from_the_embedding_alone_equals_the_metric(system: FreeFloatingSys
     d = system.distance(a, b)
     assert np.allclose(d_emb, d, rtol=1e-10, atol=1e-12)
     assert d[:1000].max() < 1e-4  # the near pairs are near
+
+
+@pytest.mark.parametrize("zeta", [(0.0, 0.0, 1.0, 1.0), (0.0, 0.0, 0.0, 2.0)])
+def test_the_planar_compiled_metric_and_embedding_are_numpys_bit_for_bit(zeta) -> None:
+    """The planner's per-round calls (candidates against their goals; embeddings of states)."""
+    sc = load_scenario(SCENARIOS / "paper_planar.toml").with_overrides(zeta=list(zeta))
+    system = load_problem(sc).system
+    assert system._compiled_metric
+    rng = np.random.default_rng(11)
+    cand = system.sample(rng, 800).reshape(200, 4, system.dim)
+    goals = system.sample(rng, 200)
+    cand[..., -1] += rng.normal(0.0, 10.0, size=(200, 4))  # turns beyond ±π
+    goals[:4, -1] = [np.pi, -np.pi, 3 * np.pi, 0.0]  # gaps of exactly π: rounding half to even
+    cand[:4, :, -1] = 0.0
+    cand[4:8, 1] = np.nan  # diverged candidates stay NaN
+    got_d, got_e = system.distance(cand, goals[:, None, :]), system.embed(cand[:, 0])
+    system._compiled_metric = False  # the NumPy reference
+    want_d, want_e = system.distance(cand, goals[:, None, :]), system.embed(cand[:, 0])
+    assert got_d.tobytes() == want_d.tobytes() and got_e.tobytes() == want_e.tobytes()

@@ -22,6 +22,7 @@ import numpy as np
 from ffplan._types import BoolArray, FloatArray
 from ffplan.bounds import Bound, bounded, check_fields
 from ffplan.collision.scene import CollisionScene
+from ffplan.dynamics import _metric_kernel as _metric
 from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_signs
 from ffplan.errors import OptionError
 from ffplan.planning.roles import EmbeddingSpec
@@ -121,6 +122,10 @@ class FreeFloatingSystem:
         self.upper = chaser.upper_limits
         self.attitude_center = np.asarray(attitude_center, dtype=float).reshape(-1)
         self.signs = bang_bang_signs(self.n)  # the control set: every bang-bang sign vector
+        # a planar base, at most two joints, ζ1 = ζ2 = 0: eq. 21 and its embedding compiled
+        # (dynamics/_metric_kernel.py, NumPy's bits)
+        self._compiled_metric = bool(self.kind.layout.planar_root) and self.n <= 2 and \
+            options.zeta[0] == 0.0 and options.zeta[1] == 0.0
 
     # -- layout -----------------------------------------------------------------------
     def theta(self, s: FloatArray) -> FloatArray:
@@ -175,6 +180,12 @@ class FreeFloatingSystem:
     def distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Eq. 21: ζ1‖Δω_s‖ + ζ2‖Δθ̇‖ + ζ3·angle(ΔΘ_s) + ζ4‖Δθ‖, broadcasting."""
         z1, z2, z3, z4 = self.options.zeta
+        if self._compiled_metric and a.ndim == 3 and b.shape == (a.shape[0], 1, a.shape[2]):
+            # the planner's candidates against each row's goal: compiled, the same bits
+            out = np.empty(a.shape[:2])
+            _metric.distances_to_goals(np.ascontiguousarray(a), np.ascontiguousarray(b[:, 0]),
+                                       self.n, z3, z4, out)
+            return out
         dth = self.theta(a) - self.theta(b)
         d = z4 * np.sqrt(np.einsum("...i,...i->...", dth, dth))
         if z3:
@@ -215,6 +226,10 @@ class FreeFloatingSystem:
         term (:attr:`embedding`), and √(Σ a_k²) ≤ Σ a_k for the whole.
         """
         z1, z2, z3, z4 = self.options.zeta
+        if self._compiled_metric and s.ndim == 2:
+            out = np.empty((s.shape[0], self.n + (2 if z3 else 0)))
+            _metric.embed(np.ascontiguousarray(s, dtype=float), self.n, z3, z4, out)
+            return out
         parts = [z4 * self.theta(s)]
         if z3:
             parts.append(z3 * self.kind.embed(self.kind.element(self.attitude(s))))
