@@ -141,10 +141,11 @@ def energy(path: SplinePath, X: np.ndarray) -> float:
     return float(np.sum(X * (Q @ X)) + 2.0 * np.sum(B * X))
 
 
-def kkt(path: SplinePath, A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(X, λ) minimising the energy subject to A·vec(X) + b = 0, the goal shift held at 0.
+def kkt(path: SplinePath, A: np.ndarray, b: np.ndarray, pull: np.ndarray | None = None
+        ) -> tuple[np.ndarray, np.ndarray]:
+    """(X, λ) minimising E − pullᵀx subject to A·vec(X) + b = 0, the goal shift held at 0.
 
-    The stationarity of the Lagrangian E + λᵀ(A x + b) with E = xᵀ(Q ⊗ I)x + 2·bᴱᵀx.
+    The stationarity of the Lagrangian E − pullᵀx + λᵀ(A x + b) with E = xᵀ(Q ⊗ I)x + 2·bᴱᵀx.
     """
     Q, B = path.energy_matrices()
     n = path.n_joints
@@ -153,7 +154,8 @@ def kkt(path: SplinePath, A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.
     Af = A[:, free]
     m = A.shape[0]
     KKT = np.block([[H, Af.T], [Af, np.zeros((m, m))]])
-    sol = np.linalg.solve(KKT, np.r_[-2.0 * B.reshape(-1)[free], -b])
+    g = -2.0 * B.reshape(-1)[free] + (pull[free] if pull is not None else 0.0)
+    sol = np.linalg.solve(KKT, np.r_[g, -b])
     X = np.zeros((path.K, n))
     X[:-1] = sol[: free.size].reshape(-1, n)
     return X, sol[free.size :]
@@ -254,6 +256,36 @@ def test_a_wall_along_the_path_holds_at_the_optimum_of_the_full_qp():
     X_star, lam = kkt(prob.path, A, b)
     assert np.max(np.abs(res.X - X_star)) < 1e-10
     assert np.all(lam[1:] < 0.0)
+
+
+
+@pytest.mark.parametrize("weight, where", [(0.001, "margin"), (0.0023, "between"),
+                                           (0.003, "soft")])
+def test_the_soft_clearance_is_bought_while_a_metre_costs_less_energy_than_its_weight(
+        weight, where):
+    """From the hard optimum, the soft shortfall (weight per mm) pulls the path off the wall.
+
+    Without the hard and soft rows, E − (weight / 1 mm)·d is smallest at the ``d`` of a KKT
+    system; the solve ends there when that lies between the margin and the soft clearance, at
+    the nearer one otherwise (the QP's 1e-8 weight on its slacks moves it by ~2e-5 m).
+    """
+    margin, soft = 0.01, 0.05
+    prob, att, wall, psi = wall_problem()
+    hard = solve_sqp(prob, prob.path.straight(), SQPOptions(margin_m=margin))
+    slope = weight / 1e-3  # energy per metre of clearance
+    X_lin, _ = kkt(prob.path, att[0][None], np.array([att[1] - psi]), pull=slope * wall[0])
+    d_lin = wall[0] @ X_lin.reshape(-1) + wall[1] - WALL_B
+    assert {"margin": d_lin < margin, "between": margin < d_lin < soft,
+            "soft": d_lin > soft}[where]
+    res = solve_sqp(prob, hard.X, SQPOptions(margin_m=margin, soft_m=soft, soft_weight=weight,
+                                             restoration=False, energy_rtol=1e-6))
+    d = res.evaluation.prox.distance[0]
+    assert res.feasible and abs(res.evaluation.r_att[0]) < 1e-12
+    if where == "between":
+        assert d == pytest.approx(d_lin, abs=1e-4)
+        assert np.max(np.abs(res.X - X_lin)) < 1e-4
+    else:
+        assert d == pytest.approx(margin if where == "margin" else soft, abs=1e-9)
 
 
 def test_a_start_the_initial_penalty_does_not_pull_to_feasibility_ends_feasible():
