@@ -231,7 +231,6 @@ def test_an_active_clearance_row_holds_at_its_margin_at_the_kkt_point():
     assert prob.clearance is not None and prob.clearance.resets == 1
 
 
-
 def test_a_wall_along_the_path_holds_at_the_optimum_of_the_full_qp():
     """Rows at 15 samples of which the QPs keep a few: the point is the KKT point of them all.
 
@@ -256,7 +255,6 @@ def test_a_wall_along_the_path_holds_at_the_optimum_of_the_full_qp():
     X_star, lam = kkt(prob.path, A, b)
     assert np.max(np.abs(res.X - X_star)) < 1e-10
     assert np.all(lam[1:] < 0.0)
-
 
 
 @pytest.mark.parametrize("weight, where", [(0.001, "margin"), (0.0023, "between"),
@@ -434,7 +432,6 @@ def test_a_curved_problem_ends_at_a_kkt_point_without_restoration():
     for t in (N.T * 1e-2).tolist() + (N.T * -1e-2).tolist():
         X = projected(prob, res.X + np.reshape(t, res.X.shape))
         assert energy(prob.path, X) > E_star
-
 
 
 def test_a_step_the_curvature_spoils_is_saved_by_the_second_order_correction():
