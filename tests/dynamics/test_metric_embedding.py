@@ -83,3 +83,19 @@ def test_the_planar_compiled_metric_and_embedding_are_numpys_bit_for_bit(zeta) -
     system._compiled_metric = False  # the NumPy reference
     want_d, want_e = system.distance(cand, goals[:, None, :]), system.embed(cand[:, 0])
     assert got_d.tobytes() == want_d.tobytes() and got_e.tobytes() == want_e.tobytes()
+
+
+@pytest.mark.parametrize("name", ["paper_planar", "ur5_capture"])
+def test_sampled_joints_are_rng_uniforms_numbers(name: str) -> None:
+    """The joints are drawn as ``rng.uniform(lower, upper)`` would: the same numbers and the
+    same generator state after (the planner's trees depend on both)."""
+    system = load_problem(load_scenario(SCENARIOS / f"{name}.toml")).system
+    r1, r2 = np.random.default_rng(4), np.random.default_rng(4)
+    for count in (1, 16, 33):
+        got = system.sample(r1, count)
+        want = r2.uniform(system.lower, system.upper, size=(count, system.n))
+        r2.uniform(size=(count, system.n))  # the joint rates
+        system.kind.sample_ball(r2, system.kind.element(system.attitude_center), 0.1, count)
+        r2.uniform(size=(count, system.kind.tangent_dim))  # the base rates
+        assert got[:, : system.n].tobytes() == want.tobytes()
+    assert r1.random() == r2.random()

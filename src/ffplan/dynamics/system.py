@@ -122,6 +122,8 @@ class FreeFloatingSystem:
         self.upper = chaser.upper_limits
         self.attitude_center = np.asarray(attitude_center, dtype=float).reshape(-1)
         self.signs = bang_bang_signs(self.n)  # the control set: every bang-bang sign vector
+        self._joint_span = self.upper - self.lower  # as rng.uniform(lower, upper) takes it
+        self._finite_span = bool(np.all(np.isfinite(self._joint_span)))
         # a planar base, at most two joints, ζ1 = ζ2 = 0: eq. 21 and its embedding compiled
         # (dynamics/_metric_kernel.py, NumPy's bits)
         self._compiled_metric = bool(self.kind.layout.planar_root) and self.n <= 2 and \
@@ -161,16 +163,20 @@ class FreeFloatingSystem:
         within ``attitude_range_rad`` of the mid attitude (uniform on SO(3) restricted to a
         geodesic ball in 3D).
         """
-        o, kind = self.options, self.kind
-        theta = rng.uniform(self.lower, self.upper, size=(count, self.n))
-        v = np.zeros((count, self.nv))
-        v[:, self.nv - self.n :] = rng.uniform(-o.joint_rate_range, o.joint_rate_range,
-                                               size=(count, self.n))
+        o, kind, n, nv = self.options, self.kind, self.n, self.nv
+        out = np.zeros((count, self.dim))
+        if self._finite_span:  # rng.uniform(lower, upper)'s numbers, without its slow checks
+            out[:, :n] = self.lower + self._joint_span * rng.random((count, n))
+        else:
+            out[:, :n] = rng.uniform(self.lower, self.upper, size=(count, n))
+        out[:, nv : n + nv] = rng.uniform(-o.joint_rate_range, o.joint_rate_range,
+                                          size=(count, n))
         g = kind.sample_ball(rng, kind.element(self.attitude_center), o.attitude_range_rad,
                              count)
-        v[:, kind.layout.omega_rows] = rng.uniform(-o.omega_range, o.omega_range,
-                                            size=(count, kind.tangent_dim))
-        return self.pack(theta, v, kind.coords(g))
+        out[:, n : n + nv][:, kind.layout.omega_rows] = rng.uniform(
+            -o.omega_range, o.omega_range, size=(count, kind.tangent_dim))
+        out[:, n + nv :] = kind.coords(g)
+        return out
 
     def attitude_distance(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """Geodesic attitude distance (rad) between states."""
