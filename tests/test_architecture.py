@@ -135,10 +135,9 @@ def test_no_base_kind_string_is_compared_outside_the_bases():
     assert not found, "base kinds compared as strings:\n" + "\n".join(found)
 
 
-#: modules allowed to compare a kind's dimensions, and why. robot.kinematics: its ``_about_z``
-#: (the one-row momentum map of a planar arm) is being reworked in the same change as the
-#: compiled momentum kernel; it is to ask ``kind.turn_axis`` as motion_bound does.
-DIMENSION_SWITCHES_ALLOWED = {"ffplan.robot.kinematics"}
+#: modules allowed to compare a kind's dimensions, and why (none: every kind question is a
+#: method or a companion's attribute)
+DIMENSION_SWITCHES_ALLOWED: set[str] = set()
 
 
 def test_no_kind_dimension_is_compared_outside_the_bases():

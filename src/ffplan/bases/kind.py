@@ -27,9 +27,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 
-if TYPE_CHECKING:  # Pinocchio is imported where it is used (a fast ``ffplan --help``)
-    import pinocchio as pin
-
+if TYPE_CHECKING:
     from ffplan.bases.io import BaseIO
     from ffplan.bases.layout import BaseLayout
     from ffplan.bases.policy import BasePolicy
@@ -67,10 +65,6 @@ class BaseKind(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
-
-    def root_joint(self) -> pin.JointModel:
-        """Pinocchio's root joint (``layout.root_joint()``, as robot.kinematics asks it)."""
-        return self.layout.root_joint()
 
     # -- the group ------------------------------------------------------------------------
     @abstractmethod

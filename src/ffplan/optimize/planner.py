@@ -27,7 +27,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.bases import FREE_FLYER, PLANAR, BaseKind
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
@@ -44,9 +43,6 @@ RRT_SEEDS = 3
 MAX_BRANCHES = 3
 #: free spline control points per joint a seed needs for each of its circles
 LOOP_CONTROL_POINTS = 7
-#: per base kind, whether a cyclic seed follows each RRT-Connect seed (True) or all of them come
-#: after the RRT-Connect seeds (False); see :func:`_branch_seeds`
-CYCLIC_AFTER_EACH_RRT: dict[BaseKind, bool] = {PLANAR: True, FREE_FLYER: False}
 #: in the plane, a straight-path gap above this (rad) puts each cyclic seed before its
 #: RRT-Connect seed: loop-free paths of a two-link arm steer a few tens of degrees at most
 #: (planar_turn_40's 14° from RRT-Connect seeds), larger turns need the loops
@@ -109,7 +105,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     is kept away from the earlier ones', so that a near miss is followed by another way. A 3D
     arm's loop-free deformations already turn the base about every axis (the optimiser
     steers 15° from the straight seed), so there the cyclic seeds come after the RRT-Connect
-    ones (``CYCLIC_AFTER_EACH_RRT``).
+    ones (the kind's ``policy.cyclic_after_each_rrt``).
     """
     p = problem.scenario.planner
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
@@ -127,7 +123,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
             yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
                        LOOP_CONTROL_POINTS * found.loops + 8)
 
-    interleaved = CYCLIC_AFTER_EACH_RRT[chaser.kind]
+    interleaved = chaser.kind.policy.cyclic_after_each_rrt
     loops_first = interleaved and float(np.linalg.norm(need)) > LOOPS_FIRST_RAD
     if loops_first:  # before the straight path too: a full turn's straight path stands still
         yield from cyclic(0)

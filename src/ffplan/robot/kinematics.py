@@ -33,7 +33,7 @@ def root_kind(model: pin.Model) -> BaseKind:
     """
     name = model.joints[1].shortname()
     for kind in BASE_KINDS.values():
-        if kind.root_joint().shortname() == name:
+        if kind.layout.root_joint().shortname() == name:
             return kind
     raise ValueError(f"joint 1 of the model is a {name}, the root joint of no base kind")
 
@@ -97,7 +97,7 @@ class BatchKinematics:
         self._rot_inertias = np.ascontiguousarray(self.rot_inertias)
         self._izz = np.ascontiguousarray(self.rot_inertias[:, 2, 2])
         # every axis is z (a planar root and an arm of z joints): the momentum map has one row
-        self._about_z = self.kind.tangent_dim == 1 and all(
+        self._about_z = self.kind.turn_axis is not None and all(
             model.joints[j].shortname() == "JointModelRZ" for j in range(2, model.njoints)
         )
 
