@@ -98,26 +98,28 @@ def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
 
 
 @cached_njit(inline="always", error_model="numpy")
-def _box_bound(x, lo, hi, node, gstart):
-    """Σ_g dist(x_g, box_g) of one node."""
+def _box_bound(x, box, node, gstart):
+    """Σ_g dist(x_g, box_g) of one node (``box[node]``: its lower corner, then its upper)."""
+    E = x.shape[0]
     total = 0.0
     for g in range(gstart.shape[0] - 1):
         sq = 0.0
         for i in range(gstart[g], gstart[g + 1]):
             v = x[i]
-            d = max(lo[node, i] - v, v - hi[node, i], 0.0)
+            d = max(box[node, i] - v, v - box[node, E + i], 0.0)
             sq += d * d
         total += math.sqrt(sq)
     return total
 
 
 @cached_njit(boundscheck=False, parallel=True, error_model="numpy")
-def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf_end,
+def nearest(q_emb, hint, emb, buf_start, buf_end, box, left, leaf_start, leaf_end,
             leaf_emb, order, roots, gstart, kinds, scales, slack, n_chunks
             ):
     """Exact nearest stored embedding for each query embedding: (indices, distances).
 
     ``emb`` holds the embeddings by index (the hint and the buffer rows are read there);
+    ``box`` each node's bounding box, [lower corner, upper corner] (one cache line per node);
     ``leaf_emb`` the KD-trees' points in leaf order (``order``: their indices), so that a
     leaf's points are adjacent in memory. Queries are split in ``n_chunks`` chunks, run in
     parallel threads.
@@ -141,7 +143,7 @@ def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf
                 _consider(x, emb, p, p, acc, gstart, kinds, scales, best, slack)
             for r in range(roots.shape[0]):
                 stack_node[0] = roots[r]
-                stack_bound[0] = _box_bound(x, lo, hi, roots[r], gstart)
+                stack_bound[0] = _box_bound(x, box, roots[r], gstart)
                 top = 1
                 while top > 0:
                     top -= 1
@@ -154,8 +156,8 @@ def nearest(q_emb, hint, emb, buf_start, buf_end, lo, hi, left, leaf_start, leaf
                             _consider(x, leaf_emb, j, order[j], acc, gstart, kinds, scales,
                                       best, slack)
                         continue
-                    b1 = _box_bound(x, lo, hi, child, gstart)
-                    b2 = _box_bound(x, lo, hi, child + 1, gstart)
+                    b1 = _box_bound(x, box, child, gstart)
+                    b2 = _box_bound(x, box, child + 1, gstart)
                     # push the farther child first so that the nearer one is visited next
                     if b1 <= b2:
                         far, fb, near, nb = child + 1, b2, child, b1

@@ -171,12 +171,15 @@ class NearestNeighbors:
         end = np.full(k, -1, dtype=np.int64)
         start[first_leaf:] = t.leaf_bounds[:-1] + n_points
         end[first_leaf:] = t.leaf_bounds[1:] + n_points
-        nodes = {"lo": t.lo, "hi": t.hi, "left": child, "leaf_start": start, "leaf_end": end,
+        nodes = {"box": np.concatenate([t.lo, t.hi], axis=1), "left": child,
+                 "leaf_start": start, "leaf_end": end,
                  "node_root": np.full(k, n_nodes, dtype=np.int64)}
         points = {"order": t.ids, "leaf_emb": self.emb[t.ids]}  # a leaf's points adjacent
         views = {name: self._put(name, n_nodes, v) for name, v in nodes.items()}
         views |= {name: self._put(name, n_points, v) for name, v in points.items()}
-        self._lo, self._hi, self._left = views["lo"], views["hi"], views["left"]
+        n_emb = self.emb.shape[1]
+        self._box, self._left = views["box"], views["left"]
+        self._lo, self._hi = self._box[:, :n_emb], self._box[:, n_emb:]
         self._leaf_start, self._leaf_end = views["leaf_start"], views["leaf_end"]
         self._node_root, self._order = views["node_root"], views["order"]
         self._leaf_emb = views["leaf_emb"]
@@ -231,11 +234,12 @@ class NearestNeighbors:
                           ) -> tuple[IntArray, FloatArray]:
         assert self.emb is not None and self.kinds is not None
         if self._trees:
-            forest = (self._lo, self._hi, self._left, self._leaf_start, self._leaf_end,
+            forest = (self._box, self._left, self._leaf_start, self._leaf_end,
                       self._leaf_emb, self._order, self._roots)
         else:
             empty_f, empty_i = np.empty((0, self.emb.shape[1])), np.empty(0, dtype=np.int64)
-            forest = (empty_f, empty_f, empty_i, empty_i, empty_i, empty_f, empty_i, empty_i)
+            forest = (np.empty((0, 2 * self.emb.shape[1])), empty_i, empty_i, empty_i, empty_f,
+                      empty_i, empty_i)
         q_emb = np.ascontiguousarray(self.embed_fn(queries), dtype=float)
         slack = 1e-12 * (1.0 + self._emb_scale)
         return _kernel.nearest(q_emb, np.ascontiguousarray(hint), self.emb, self._sorted,
