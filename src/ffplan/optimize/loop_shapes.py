@@ -43,12 +43,14 @@ class LoopOptions:
             shorter seeds that the optimiser then missed by a clearance, the first passed).
         loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
             for collision along their own attitudes at one station.
-        rank_stations: stations, drawn at random among those that hold the coarse sweep,
+        rank_stations: stations with loops, drawn at random among those that hold the coarse sweep,
             whose loops are estimated before any is checked: they are tried first, shortest
             legs + loops first (the loops, not the legs, are most of a seed's length: on
             planar_turn_90 the shortest legs leave room only for ~50 small circles, stations
             a few radians further for 2–4 large ones).
         rank_radii: loop semi-axes of that estimate (a subset of ``radii``, to keep it cheap).
+        rank_draws: stations drawn at most for those estimates: the draws stop at
+            ``rank_stations`` stations with loops, or after this many.
     """
 
     n_stations: int = 400
@@ -64,6 +66,7 @@ class LoopOptions:
     loop_checks: int = 8
     compare: int = 1
     rank_stations: int = 32
+    rank_draws: int = 128
     rank_radii: tuple[float, ...] = (0.3, 0.6, 1.0, 1.5, 2.0)
 
 

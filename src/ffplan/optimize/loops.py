@@ -136,7 +136,8 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
 
     First the stations whose loops were estimated (``rank_stations`` of them, drawn at random
     among those that hold the coarse sweep), by the joint path length of legs + loops; then
-    the others by leg length. The estimate takes the turn a1 → a2 from the joining vertex's
+    the others by leg length, and last those drawn whose estimate found no loops (the
+    estimate's shapes are fewer than the full check's, so they are not dropped). The estimate takes the turn a1 → a2 from the joining vertex's
     attitude (the edge's own short turn left out) and the shortest loop set, over the
     ``rank_radii`` shapes, whose corners clear the coarse sweep. ``held`` records the coarse
     sweeps done.
@@ -147,9 +148,12 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
     keys = list(stations)
     estimate: dict[tuple[int, int], float] = {}
     shapes = _shapes(o.rank_radii, len(pairs))
+    drawn = 0
     for i in rng.permutation(len(keys)):
-        if len(estimate) >= o.rank_stations:
+        if sum(np.isfinite(list(estimate.values()))) >= o.rank_stations \
+                or drawn >= o.rank_draws:
             break
+        drawn += 1
         key = keys[int(i)]
         first = stations[key][0]
         held[key] = _holds_turn(check, trees, first, o)
@@ -166,9 +170,11 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
             continue
         loops = next(_loop_sets(check, own.theta[first.iv], a1, a2, pairs, shapes, o), None)
         estimate[key] = first.cost + (_length(loops[0]) if loops is not None else np.inf)
-    first_keys = sorted(estimate, key=lambda k: (estimate[k], k))
+    first_keys = sorted((k for k in estimate if np.isfinite(estimate[k])),
+                        key=lambda k: (estimate[k], k))
     rest = [c for c in cands if (c.side, c.iv) not in estimate]
-    return [c for k in first_keys for c in stations[k]] + rest
+    last = [c for c in cands if not np.isfinite(estimate.get((c.side, c.iv), 0.0))]
+    return [c for k in first_keys for c in stations[k]] + rest + last
 
 
 def _holds_turn(check: EdgeChecker, trees: tuple[JointTree, JointTree], cand: _Candidate,
