@@ -137,10 +137,10 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
     First the stations whose loops were estimated (``rank_stations`` of them, drawn at random
     among those that hold the coarse sweep), by the joint path length of legs + loops; then
     the others by leg length, and last those drawn whose estimate found no loops (the
-    estimate's shapes are fewer than the full check's, so they are not dropped). The estimate takes the turn a1 → a2 from the joining vertex's
-    attitude (the edge's own short turn left out) and the shortest loop set, over the
-    ``rank_radii`` shapes, whose corners clear the coarse sweep. ``held`` records the coarse
-    sweeps done.
+    estimate's shapes are fewer than the full check's, so they are not dropped). The estimate
+    takes the turn a1 → a2 from the joining vertex's attitude (the edge's own short turn left
+    out) and the shortest loop set, over the ``rank_radii`` shapes, whose corners clear the
+    coarse sweep. ``held`` records the coarse sweeps done.
     """
     stations: dict[tuple[int, int], list[_Candidate]] = {}
     for cand in cands:  # cost order within a station
