@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from scipy.linalg import null_space
 
+from ffplan.optimize.newton import energy_hessian, free_variables, min_norm_step
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.sqp import SQPOptions, _second_order_correction, solve_sqp
 from ffplan.optimize.subproblem import Merit, linearise, qp_metric, select_rows
@@ -490,6 +491,30 @@ def test_the_second_order_correction_is_the_minimum_energy_norm_newton_step(tip_
     H = 2.0 * np.kron(merit.Q, np.eye(2))[np.ix_(free, free)]
     N = null_space(J[:, free])  # any other solution adds a null-space move, and costs more
     assert np.linalg.norm(N.T @ (H @ delta[free])) < 1e-12 * np.linalg.norm(H @ delta[free])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_newton_step_is_the_least_energy_solution_of_the_linearised_equalities(seed):
+    """min_norm_step (polish, second-order correction) against the KKT system of
+    min ½δᵀHδ s.t. Jδ = −r, with H as a solve and as a kept inverse; fixed variables stay 0."""
+    rng = np.random.default_rng(seed)
+    K, n, m = 6, 3, 4
+    free = free_variables(K, n, free_goal=bool(seed % 2))
+    Q = rng.normal(size=(K, K))
+    H = energy_hessian(Q @ Q.T + K * np.eye(K), n, free)
+    J = rng.normal(size=(m, free.size))
+    r = rng.normal(size=m)
+    kkt = np.block([[H, J.T], [J, np.zeros((m, m))]])
+    expected = np.linalg.solve(kkt, np.r_[np.zeros(free.size), -r])[: free.size]
+    for HiJt in (np.linalg.solve(H, J.T), np.linalg.inv(H) @ J.T):
+        delta = min_norm_step(HiJt, J, r, free, K * n)
+        np.testing.assert_allclose(delta[free], expected, rtol=1e-10, atol=1e-12)
+        assert np.max(np.abs(J @ delta[free] + r)) < 1e-12
+        assert np.all(np.delete(delta, free) == 0.0)
+        assert free.size == (K if seed % 2 else K - 1) * n
+    J0 = np.vstack([J[0], np.zeros(free.size)])  # a row that moves nothing: no step
+    with pytest.raises(np.linalg.LinAlgError):
+        min_norm_step(np.linalg.solve(H, J0.T), J0, r[:2], free, K * n)
 
 
 def test_the_rows_kept_are_the_closest_local_minima_of_each_pair_and_their_neighbours():

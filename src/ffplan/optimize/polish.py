@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.newton import energy_hessian, free_variables, min_norm_step
 from ffplan.optimize.problem import SteerProblem
 from ffplan.simulation.certify import MotionCertifier
 from ffplan.simulation.replay import attitude_along, final_attitude
@@ -44,14 +45,10 @@ def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
     J_att, J_ee, _ = prob.linearise(prob.evaluate(X, proximity=False))
     Q, _ = prob.path.energy_matrices()
     K, n = X.shape
-    free = np.ones((K, n), dtype=bool)
-    if not prob.free_goal:
-        free[-1] = False
-    idx = np.flatnonzero(free.reshape(-1))
-    H = np.kron(Q, np.eye(n))[np.ix_(idx, idx)]
+    idx = free_variables(K, n, prob.free_goal)
     J = np.vstack([J_att, J_ee])[:, idx]
-    HiJt = np.linalg.solve(H, J.T)
-    S = J @ HiJt
+    # J is kept: H⁻¹Jᵀ is solved for once
+    HiJt = np.asarray(np.linalg.solve(energy_hessian(Q, n, idx), J.T), dtype=np.float64)
     X = X.copy()
     kind = prob.kind
     for _ in range(10):
@@ -60,9 +57,7 @@ def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
                             prob.ee_residual(X)])
         if np.max(np.abs(r)) < tol:
             return X, True
-        step = np.zeros(K * n)
-        step[idx] = -HiJt @ np.linalg.solve(S, r)
-        X = X + step.reshape(K, n)
+        X = X + min_norm_step(HiJt, J, r, idx, K * n).reshape(K, n)
     return X, bool(np.max(np.abs(r)) < 1e3 * tol)
 
 

@@ -20,6 +20,7 @@ from typing import Generic
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.newton import min_norm_step
 from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
 from ffplan.optimize.subproblem import (
     Linearised,
@@ -291,11 +292,7 @@ def _second_order_correction(ev: SQPEvaluation, lin: Linearised, metric: QPMetri
     r = np.concatenate([ev.r_att, ev.r_ee])
     if not r.size:
         return None
-    HiJt = metric.H_inv @ J.T
     try:
-        lam = np.linalg.solve(J @ HiJt, r)
+        return min_norm_step(metric.H_inv @ J.T, J, r, metric.free_idx, metric.nx)
     except np.linalg.LinAlgError:
         return None
-    out = np.zeros(metric.nx)
-    out[metric.free_idx] = -HiJt @ lam
-    return out

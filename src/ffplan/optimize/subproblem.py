@@ -22,6 +22,7 @@ import daqp
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
+from ffplan.optimize.newton import energy_hessian, free_variables
 from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
 
 #: residual scales of the penalty: 1 mrad, 1 mm, 1 mm
@@ -137,12 +138,8 @@ def qp_metric(p: SQPModel, merit: Merit, limit_margin_rad: float) -> QPMetric:
     K, n = p.path.K, p.path.n_joints
     lo = np.asarray(p.lower_limits + limit_margin_rad, dtype=float)
     hi = np.asarray(p.upper_limits - limit_margin_rad, dtype=float)
-    free = np.ones((K, n), dtype=bool)
-    if not p.free_goal:
-        free[-1] = False
-    free_idx = np.flatnonzero(free.reshape(-1))
-    H_full = 2.0 * np.kron(merit.Q, np.eye(n))
-    H_x = np.asarray(H_full[np.ix_(free_idx, free_idx)], dtype=np.float64)
+    free_idx = free_variables(K, n, p.free_goal)
+    H_x = np.asarray(2.0 * energy_hessian(merit.Q, n, free_idx), dtype=np.float64)
     # constant: the second-order corrections reuse it
     H_inv = np.asarray(np.linalg.inv(H_x), dtype=np.float64)
     return QPMetric(H_x, H_inv, free_idx, K * n, lo, hi)
