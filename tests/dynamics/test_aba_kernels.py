@@ -168,3 +168,27 @@ def test_the_unrolled_two_link_kernel_is_the_general_one_bit_for_bit(planar, see
 def test_the_unrolled_kernel_is_only_for_two_revolute_links_in_series() -> None:
     rb = rigid_bodies(_in_plane_tree(0))
     assert not _aba_chain.applies(rb.parent, rb.joint)
+
+
+def test_two_link_rows_in_lock_step_are_the_general_rows_bit_for_bit(planar) -> None:
+    """The eight-lane integrator of the paper's arm against the general kernel row by row."""
+    from ffplan.dynamics import _rk4_rows
+
+    rb = rigid_bodies(planar)
+    bodies = (rb.parent, rb.joint, rb.planar_frame, rb.inertia3)
+    rng = np.random.default_rng(3)
+    rows = 13  # a block and a padded one
+    x = np.zeros((rows, 8))
+    x[:, :2] = rng.uniform(-3.0, 3.0, (rows, 2))
+    x[:, 2:7] = rng.normal(size=(rows, 5)) * (np.arange(rows) % 4 != 0)[:, None]  # some at rest
+    x[:, 7] = rng.uniform(-1.0, 1.0, rows)
+    h = np.where(rng.random(rows) < 0.5, 0.01, -0.01)
+    tau = rng.choice([-0.5, 0.5], size=(rows, 2))
+    damp = np.sign(h) * -5.0
+    got, got_hist = np.empty_like(x), np.empty((rows, 10, 8))
+    _rk4_rows.propagate(x, h, tau, damp, 10, bodies, got, got_hist, True)
+    want, want_hist = np.empty_like(x), np.empty((rows, 10, 8))
+    scratch = _rk4_rows._scratch(8, 2, rb.n_bodies)  # the general kernel's workspace
+    for b in range(rows):
+        _rk4_rows._row(b, x, h, tau, damp, 10, bodies, want, want_hist, True, scratch)
+    assert got.tobytes() == want.tobytes() and got_hist.tobytes() == want_hist.tobytes()

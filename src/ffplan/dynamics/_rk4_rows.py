@@ -21,6 +21,10 @@ from ffplan.dynamics import _aba_chain, _aba_planar
 
 NVB = 3  # the planar root's velocity coordinates (vx, vy, ω)
 LANES = 8  # rows integrated in lock step by the two-link kernel
+# offsets of the lane blocks in the kernel's one scratch array (constant: the compiler sees
+# that the blocks do not overlap)
+XS, XT, KS, TQ, CS, HB, DB = 0, 8 * LANES, 16 * LANES, 48 * LANES, 50 * LANES, 54 * LANES, \
+    55 * LANES
 
 
 def _aba(theta, v, tau, acc, bodies, ws):  # pragma: no cover - compiled via the overload
@@ -105,20 +109,21 @@ def _chain_block(b0, end, x, h, tau_bang, damp, k_rk, frame, inertia, out, hist,
     """Rows [b0, min(b0 + LANES, end)) of a base and two links, in lock step (:func:`_row`).
 
     Every quantity is a block of LANES values, one per row (lane ln of quantity j at
-    ``[j·LANES + ln]``): the loop over the lanes of the articulated-body algorithm has no call
-    (the cosines and sines come first), so the compiler runs the lanes in vector registers,
-    each lane with the operations of :func:`_row`, in their order. A block past ``end`` is
+    ``S[offset + j·LANES + ln]``), each lane computed with the operations of :func:`_row`, in
+    their order. The loop over the lanes of the articulated-body algorithm has no call (the
+    cosines and sines come first) and reads and writes one array at constant offsets, so the
+    compiler runs the lanes in vector registers: IEEE operations lane by lane, the same bits
+    as one row at a time (``tests/dynamics/test_aba_kernels.py``). A block past ``end`` is
     padded with row end − 1, whose extra lanes are not written.
     """
-    xs, xt, ks, tq, cs, hb, db = S
     L, dim = LANES, 8
     bodies = _aba_chain.constants(frame, inertia)  # in registers: the lanes' loop only
-    # reads and writes the scratch blocks
+    # reads and writes S
     for ln in range(L):
         b = min(b0 + ln, end - 1)
-        hb[ln], db[ln] = h[b], damp[b]
+        S[HB + ln], S[DB + ln] = h[b], damp[b]
         for j in range(dim):
-            xs[j * L + ln] = x[b, j]
+            S[XS + j * L + ln] = x[b, j]
     for step in range(k_rk):
         bang = step < k_rk // 2
         for st in range(4):
@@ -126,40 +131,43 @@ def _chain_block(b0, end, x, h, tau_bang, damp, k_rk, frame, inertia, out, hist,
                 b = min(b0 + ln, end - 1)
                 if st == 0:
                     for j in range(dim):
-                        xt[j * L + ln] = xs[j * L + ln]
+                        S[XT + j * L + ln] = S[XS + j * L + ln]
                 else:
-                    ch = (1.0 if st == 3 else 0.5) * hb[ln]
+                    ch = (1.0 if st == 3 else 0.5) * S[HB + ln]
                     for j in range(dim):
-                        xt[j * L + ln] = xs[j * L + ln] + ch * ks[((st - 1) * dim + j) * L + ln]
+                        S[XT + j * L + ln] = (S[XS + j * L + ln]
+                                              + ch * S[KS + ((st - 1) * dim + j) * L + ln])
                 for j in range(2):
-                    tq[j * L + ln] = tau_bang[b, j] if bang else db[ln] * xt[(5 + j) * L + ln]
-                a1 = _aba_chain.angle(frame, 1, xt[ln])
-                a2 = _aba_chain.angle(frame, 2, xt[L + ln])
-                cs[ln], cs[L + ln] = math.cos(a1), math.sin(a1)
-                cs[2 * L + ln], cs[3 * L + ln] = math.cos(a2), math.sin(a2)
+                    S[TQ + j * L + ln] = (tau_bang[b, j] if bang
+                                          else S[DB + ln] * S[XT + (5 + j) * L + ln])
+                a1 = _aba_chain.angle(frame, 1, S[XT + ln])
+                a2 = _aba_chain.angle(frame, 2, S[XT + L + ln])
+                S[CS + ln], S[CS + L + ln] = math.cos(a1), math.sin(a1)
+                S[CS + 2 * L + ln], S[CS + 3 * L + ln] = math.cos(a2), math.sin(a2)
             k = st * dim * L
             for ln in range(L):  # no call
                 acc = _aba_chain.accelerations(
-                    cs[ln], cs[L + ln], cs[2 * L + ln], cs[3 * L + ln],
-                    (xt[2 * L + ln], xt[3 * L + ln], xt[4 * L + ln], xt[5 * L + ln],
-                     xt[6 * L + ln]), (tq[ln], tq[L + ln]), bodies)
-                ks[k + ln], ks[k + L + ln] = xt[5 * L + ln], xt[6 * L + ln]
+                    S[CS + ln], S[CS + L + ln], S[CS + 2 * L + ln], S[CS + 3 * L + ln],
+                    (S[XT + 2 * L + ln], S[XT + 3 * L + ln], S[XT + 4 * L + ln], S[XT + 5 * L + ln],
+                     S[XT + 6 * L + ln]), (S[TQ + ln], S[TQ + L + ln]), bodies)
+                S[KS + k + ln], S[KS + k + L + ln] = S[XT + 5 * L + ln], S[XT + 6 * L + ln]
                 for j in range(5):
-                    ks[k + (2 + j) * L + ln] = acc[j]
-                ks[k + 7 * L + ln] = xt[4 * L + ln]
+                    S[KS + k + (2 + j) * L + ln] = acc[j]
+                S[KS + k + 7 * L + ln] = S[XT + 4 * L + ln]
         for ln in range(L):
-            w = hb[ln] / 6.0
+            w = S[HB + ln] / 6.0
             for j in range(dim):
                 q = j * L + ln
-                xs[q] = xs[q] + (((ks[q] + (ks[dim * L + q] + ks[2 * dim * L + q]) * 2.0)
-                                  + ks[3 * dim * L + q]) * w)
+                k1, k2 = S[KS + q], S[KS + dim * L + q]
+                k3, k4 = S[KS + 2 * dim * L + q], S[KS + 3 * dim * L + q]
+                S[XS + q] = S[XS + q] + (((k1 + (k2 + k3) * 2.0) + k4) * w)
         if record:
             for ln in range(min(L, end - b0)):
                 for j in range(dim):
-                    hist[b0 + ln, step, j] = xs[j * L + ln]
+                    hist[b0 + ln, step, j] = S[XS + j * L + ln]
     for ln in range(min(L, end - b0)):
         for j in range(dim):
-            out[b0 + ln, j] = xs[j * L + ln]
+            out[b0 + ln, j] = S[XS + j * L + ln]
 
 
 @cached_njit(boundscheck=False, error_model="numpy")
@@ -167,8 +175,7 @@ def _rows(first, end, x, h, tau_bang, damp, k_rk, bodies, out, hist, record):
     """Rows [first, end) of :func:`propagate`, on the unrolled kernel where it applies."""
     if _aba_chain.applies(bodies[0], bodies[1]):
         L = LANES
-        S = (np.empty(8 * L), np.empty(8 * L), np.empty(32 * L), np.empty(2 * L),
-             np.empty(4 * L), np.empty(L), np.empty(L))
+        S = np.empty(56 * L)
         for b0 in range(first, end, L):
             _chain_block(b0, end, x, h, tau_bang, damp, k_rk, bodies[2], bodies[3], out, hist,
                          record, S)
