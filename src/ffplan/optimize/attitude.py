@@ -8,8 +8,9 @@ base at u by the world-frame rotation vector
 
 (planar: the yaw change, the same integral without R). For δθ = Φ·ΔX it is linear in ΔX;
 :func:`attitude_variation` returns it at every sample, for all basis columns and joints at once
-(∂W/∂θ by finite differences, every joint in one batched call of the momentum map). The final
-sample gives the attitude constraint's Jacobian, the others move the collision witness points.
+(the integrand from :func:`ffplan.trajectory.attitude_variation.rate_variation`, which exact
+arrival integrates too). The final sample gives the attitude constraint's Jacobian, the others
+move the collision witness points.
 Everything that differs between SO(2) and SO(3) is asked of the base kind.
 """
 
@@ -24,6 +25,7 @@ from ffplan.bases import BaseKind
 from ffplan.optimize.path import Sampled
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import attitude_along
+from ffplan.trajectory.attitude_variation import rate_variation
 
 
 @dataclass(frozen=True)
@@ -63,18 +65,11 @@ def attitude_variation(kind: BaseKind, kin: BatchKinematics, node: Sampled, X: F
         h: finite-difference step of ∂W/∂θ (rad).
     """
     N = node.u.size
-    n = X.shape[1]
     theta = np.concatenate([node.theta(X), mid.theta(X)])
     dtheta = np.concatenate([node.dtheta(X), mid.dtheta(X)])
     phi = np.concatenate([node.phi, mid.phi])
     dphi = np.concatenate([node.dphi, mid.dphi])
-    P = theta.shape[0]
-    pts = np.concatenate([theta[None], theta[None] + h * np.eye(n)[:, None, :]])
-    M = kin.momentum_map(pts.reshape(-1, n))
-    d = kind.tangent_dim
-    M = M[:, kind.layout.angular_momentum_rows].reshape(n + 1, P, d, n)
-    W = M[0]
-    D = np.einsum("jnab,nb->naj", (M[1:] - W[None]) / h, dtheta)  # ∂_jW·θ'
+    W, D = rate_variation(kin, theta, dtheta, h)
     dw = (phi[:, None, :, None] * D[:, :, None, :]
           + dphi[:, None, :, None] * W[:, :, None, :])  # (P, d, K, n) body frame
     R_mid = 0.5 * (R[1:] + R[:-1])  # O(Δu²) on an O(Δu) increment
