@@ -97,6 +97,51 @@ def _consider(x, emb, p, pid, acc, gstart, kinds, scales, best, slack
         best[1] = pid
 
 
+#: leaves of at most this many points are scanned in one pass per group (points innermost)
+_LEAF_SCRATCH = 64
+
+
+@cached_njit(inline="always", error_model="numpy")
+def _scan_leaf(x, leaf_emb, order, start, end, acc, lsq, lb, gstart, kinds, scales, best,
+               slack):
+    """:func:`_consider` for the points [start, end) of a leaf, their chord bounds first.
+
+    The squared chords of each group are summed for all the leaf's points in loops with the
+    points innermost (the compiler runs them in vector registers), each point's terms in the
+    order of :func:`_consider`; then the points are taken in turn as there, so the same
+    points get their exact distance and the answer is the same.
+    """
+    m = end - start
+    if m > lsq.shape[1]:
+        for j in range(start, end):
+            _consider(x, leaf_emb, j, order[j], acc, gstart, kinds, scales, best, slack)
+        return
+    n_groups = kinds.shape[0]
+    for g in range(n_groups):
+        for jj in range(m):
+            lsq[g, jj] = 0.0
+        for i in range(gstart[g], gstart[g + 1]):
+            xi = x[i]
+            for jj in range(m):
+                d = xi - leaf_emb[start + jj, i]
+                lsq[g, jj] += d * d
+    for jj in range(m):
+        lb[jj] = 0.0
+    for g in range(n_groups):
+        for jj in range(m):
+            lb[jj] += math.sqrt(lsq[g, jj])
+    for jj in range(m):
+        if lb[jj] > best[0] + slack:
+            continue
+        for g in range(n_groups):
+            acc[g] = lsq[g, jj]
+        j = start + jj
+        d = _exact(x, leaf_emb, j, acc, gstart, kinds, scales)
+        if d < best[0] or (d == best[0] and order[j] < best[1]):
+            best[0] = d
+            best[1] = order[j]
+
+
 @cached_njit(inline="always", error_model="numpy")
 def _box_bound(x, box, node, gstart):
     """Σ_g dist(x_g, box_g) of one node (``box[node]``: its lower corner, then its upper)."""
@@ -132,6 +177,8 @@ def nearest(q_emb, hint, emb, buf_start, buf_end, box, left, leaf_start, leaf_en
         acc = np.empty(kinds.shape[0])
         stack_node = np.empty(256, dtype=np.int64)
         stack_bound = np.empty(256)
+        lsq = np.empty((kinds.shape[0], _LEAF_SCRATCH))
+        lb = np.empty(_LEAF_SCRATCH)
         best = np.empty(2)
         for qi in range(c * nq // n_chunks, (c + 1) * nq // n_chunks):
             x = q_emb[qi]
@@ -152,9 +199,8 @@ def nearest(q_emb, hint, emb, buf_start, buf_end, box, left, leaf_start, leaf_en
                         continue
                     child = left[node]
                     if child < 0:
-                        for j in range(leaf_start[node], leaf_end[node]):
-                            _consider(x, leaf_emb, j, order[j], acc, gstart, kinds, scales,
-                                      best, slack)
+                        _scan_leaf(x, leaf_emb, order, leaf_start[node], leaf_end[node], acc,
+                                   lsq, lb, gstart, kinds, scales, best, slack)
                         continue
                     b1 = _box_bound(x, box, child, gstart)
                     b2 = _box_bound(x, box, child + 1, gstart)
