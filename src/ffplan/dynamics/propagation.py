@@ -142,6 +142,17 @@ class BatchPropagator:
         self.evaluations += 4 * k_rk * rows
         return out, hist
 
+    def propagate_rows(self, x: FloatArray, signs: FloatArray, dt: FloatArray, k_rk: int,
+                       u_rrt: float, g_rrt: float) -> FloatArray:
+        """The end rows of :meth:`propagate` from packed rows [θ, v, attitude] (B, dim).
+
+        For a chaser of compiled planar rows (``planar_bodies``): the same arithmetic, without
+        splitting the rows into a :class:`BatchState` and packing them again.
+        """
+        h = np.asarray(dt, dtype=float)[:, None]
+        return self._rows_compiled(np.ascontiguousarray(x, dtype=float), h, signs * u_rrt,
+                                   np.sign(h) * g_rrt, k_rk, False)[0]
+
     def propagate(
         self,
         state: BatchState,

@@ -288,6 +288,13 @@ class FreeFloatingSystem:
             candidates (B, k, dim) and the sign vectors (B, k, n).
         """
         B, k = controls.shape[:2]
+        if self.propagator.planar_bodies is not None:  # compiled rows: packed as the states
+            o = self.options
+            end_rows = self.propagator.propagate_rows(
+                np.repeat(states, k, axis=0), controls.reshape(B * k, self.n),
+                np.asarray(np.repeat(direction, k), dtype=float) * o.t_rk_s, o.k_rk,
+                o.u_rrt_nm, o.g_rrt)
+            return end_rows.reshape(B, k, self.dim), np.asarray(controls)
         end, _ = self._integrate(np.repeat(states, k, axis=0), np.repeat(direction, k),
                                  controls.reshape(B * k, self.n), record=False)
         return self.pack(end.theta, end.v, end.att).reshape(B, k, self.dim), np.asarray(controls)

@@ -65,7 +65,7 @@ class Expansions:
         self._max_rows = max(0, max_bytes // (8 * dim))
         self._control_ids: dict[bytes, int] = {}
         # the ids of the last broadcast block of controls (the same block every batch)
-        self._last_block: tuple[bytes, IntArray] = (b"", np.empty(0, dtype=np.int64))
+        self._last_block: tuple[bytes, IntArray, int] = (b"", np.empty(0, dtype=np.int64), -1)
         self._table = np.full((1024, 4), UNKNOWN, dtype=np.int32)
         # per key: 0, or the number of the batch whose validity check found it invalid
         self._invalid = np.zeros((1024, 4), dtype=np.int32)
@@ -79,12 +79,15 @@ class Expansions:
         if B and controls.strides[0] == 0:  # every row the same controls (broadcast)
             block = np.ascontiguousarray(controls[0]).tobytes()
             if self._last_block[0] != block:
-                self._last_block = (block, self._ids(controls[0]))
+                ids = self._ids(controls[0])
+                self._last_block = (block, ids, int(ids.max(initial=-1)))
             control = np.broadcast_to(self._last_block[1][None, :], (B, k))
+            top = self._last_block[2]
         else:
             control = self._ids(controls.reshape(B * k, width)).reshape(B, k)
+            top = int(control.max(initial=-1))
         vertices = np.asarray(vertices, dtype=np.int64)
-        self._reserve(int(vertices.max(initial=-1)) + 1, int(control.max(initial=-1)) + 1)
+        self._reserve(int(vertices.max(initial=-1)) + 1, top + 1)
         return (vertices[:, None] << _CONTROL_BITS) | control
 
     def _ids(self, controls: FloatArray) -> IntArray:
