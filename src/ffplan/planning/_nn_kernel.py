@@ -325,3 +325,36 @@ def build_order(pts, depth):
         new[count] = n
         bounds[: count + 1] = new[: count + 1]
     return order, bounds
+
+
+@cached_njit(boundscheck=False)
+def node_boxes(pts, order, leaf_bounds, depth):
+    """Bounding boxes (lo, hi) of every node of a KD-tree in heap order, (nodes, E) each.
+
+    A leaf's box is that of its points ``pts[order[leaf_bounds[j]:leaf_bounds[j + 1]]]``, an
+    inner node's that of its children; an empty leaf (a one-point segment split in two) takes
+    its parent's box. Minima and maxima are exact: the boxes of NumPy's reductions.
+    """
+    E = pts.shape[1]
+    n_nodes = 2 ** (depth + 1) - 1
+    first_leaf = 2**depth - 1
+    lo = np.full((n_nodes, E), np.inf)
+    hi = np.full((n_nodes, E), -np.inf)
+    for leaf in range(2**depth):
+        node = first_leaf + leaf
+        for p in range(leaf_bounds[leaf], leaf_bounds[leaf + 1]):
+            for i in range(E):
+                v = pts[order[p], i]
+                lo[node, i] = min(lo[node, i], v)
+                hi[node, i] = max(hi[node, i], v)
+    for node in range(first_leaf - 1, -1, -1):
+        for i in range(E):
+            lo[node, i] = min(lo[2 * node + 1, i], lo[2 * node + 2, i])
+            hi[node, i] = max(hi[2 * node + 1, i], hi[2 * node + 2, i])
+    for leaf in range(2**depth):
+        if leaf_bounds[leaf] == leaf_bounds[leaf + 1]:
+            node = first_leaf + leaf
+            for i in range(E):
+                lo[node, i] = lo[(node - 1) // 2, i]
+                hi[node, i] = hi[(node - 1) // 2, i]
+    return lo, hi

@@ -42,24 +42,8 @@ def build_kdtree(ids: IntArray, pts: FloatArray, leaf_size: int) -> KDTree:
     n = len(ids)
     depth = max(0, int(np.ceil(np.log2(max(n / leaf_size, 1.0)))))
     order, leaf_bounds = _kernel.build_order(np.ascontiguousarray(pts, dtype=float), depth)
-    sorted_pts = pts[order]
-    n_nodes = 2 ** (depth + 1) - 1
-    first_leaf = 2**depth - 1
-    lo = np.full((n_nodes, pts.shape[1]), np.inf)  # empty leaves: neutral in the min/max
-    hi = np.full((n_nodes, pts.shape[1]), -np.inf)
-    full = leaf_bounds[:-1] < leaf_bounds[1:]
-    if n:
-        lo[first_leaf + np.flatnonzero(full)] = np.minimum.reduceat(
-            sorted_pts, leaf_bounds[:-1][full], axis=0)
-        hi[first_leaf + np.flatnonzero(full)] = np.maximum.reduceat(
-            sorted_pts, leaf_bounds[:-1][full], axis=0)
-    for level in range(depth - 1, -1, -1):
-        k = np.arange(2**level - 1, 2 ** (level + 1) - 1)
-        lo[k] = np.minimum(lo[2 * k + 1], lo[2 * k + 2])
-        hi[k] = np.maximum(hi[2 * k + 1], hi[2 * k + 2])
-    # then an empty leaf (a one-point segment split in two) takes its parent's finite box
-    empty = first_leaf + np.flatnonzero(~full)
-    lo[empty], hi[empty] = lo[(empty - 1) // 2], hi[(empty - 1) // 2]
+    lo, hi = _kernel.node_boxes(np.ascontiguousarray(pts, dtype=float), order, leaf_bounds,
+                                depth)
     return KDTree(ids[order], depth, leaf_bounds, lo, hi)
 
 
