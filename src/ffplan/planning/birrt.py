@@ -84,15 +84,13 @@ class _PairHeap:
         self.best = (np.inf, -1, -1)
 
     def push(self, d: FloatArray, ia: IntArray, ib: IntArray) -> bool:
-        heap = self.heap
-        for item in zip(d.tolist(), ia.tolist(), ib.tolist(), strict=True):
-            heapq.heappush(heap, item)
-        # the first of the smallest (NaN never is), as taking them in turn would find
-        k = int(np.argmin(np.where(np.isnan(d), np.inf, d))) if len(d) else -1
-        if k >= 0 and d[k] < self.best[0]:
-            self.best = (float(d[k]), int(ia[k]), int(ib[k]))
-            return True
-        return False
+        improved = False
+        for dk, a, b in zip(d.tolist(), ia.tolist(), ib.tolist(), strict=True):
+            heapq.heappush(self.heap, (dk, a, b))
+            if dk < self.best[0]:
+                self.best = (dk, a, b)
+                improved = True
+        return improved
 
     def pop(self, count: int) -> list[tuple[int, int]]:
         out: list[tuple[int, int]] = []
