@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Generic
 
 import numpy as np
@@ -26,6 +26,7 @@ from ffplan.optimize.subproblem import (
     Linearised,
     Merit,
     QPMetric,
+    QPReuse,
     linearise,
     per_pair,
     qp_metric,
@@ -129,6 +130,7 @@ class _Iterate(Generic[EvaluationT]):
     rho: float
     it: int = 0
     last_drop: float = np.inf  # relative energy drop of the last accepted step
+    qp: QPReuse = field(default_factory=QPReuse)  # the last QP, for a smaller trust region
 
 
 @dataclass(frozen=True)
@@ -222,7 +224,7 @@ def _trust_region_step(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetri
     K, n = p.path.K, p.path.n_joints
     while st.it < o.max_iterations and st.rho >= o.min_trust_radius_rad:
         st.it += 1
-        step, model_drop = qp_step(merit, st.ev, lin, metric, p, st.mu, st.rho, w)
+        step, model_drop = qp_step(merit, st.ev, lin, metric, p, st.mu, st.rho, w, st.qp)
         if step is None:
             st.rho *= 0.5
             continue

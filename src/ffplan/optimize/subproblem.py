@@ -17,6 +17,7 @@ distance, and their neighbours (the rows the trust region can make binding).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import daqp
 import numpy as np
@@ -181,16 +182,44 @@ def select_rows(ev: SQPEvaluation, max_rows: int) -> IntArray:
     return np.array(keep, dtype=int)
 
 
+class QPReuse:
+    """The last trust-region QP of a solve, set up in DAQP, for the next radius at one point.
+
+    The trust-region loop shrinks ρ at the same point and linearisation: only the simple
+    bounds of the QP change. DAQP's setup (the Cholesky factor of the dense Hessian and the
+    constraints in its metric) is most of a large QP's time (0.47 of 0.57 s at 1,122
+    variables on ur10_handle_sweep); its ``update`` of the bounds keeps the factor.
+    """
+
+    def __init__(self) -> None:
+        self.key: tuple[Any, ...] | None = None
+        self.model: Any = None
+        self.u = np.zeros(0)
+        self.keep: tuple[Any, ...] = ()  # the objects of the key, alive while it is held
+
+    def holds(self, key: tuple[Any, ...]) -> bool:
+        """Whether the QP set up last is the one of ``key``."""
+        return self.key is not None and self.key == key
+
+
 def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, p: SQPModel,
-            mu: float, rho: float, w: float = 1.0) -> tuple[FloatArray | None, float]:
+            mu: float, rho: float, w: float = 1.0, reuse: QPReuse | None = None
+            ) -> tuple[FloatArray | None, float]:
     """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
 
     ``w`` weighs the energy and the soft clearance in the merit (0: restoration, the energy is
-    only the metric).
+    only the metric). ``reuse``: the solve's last QP; when it was set up at the same point,
+    linearisation, μ and w, only its trust-region bounds are updated.
     """
     nf = metric.free_idx.size
     ns = lin.J_att.shape[0] + lin.J_ee.shape[0] + lin.n_pairs  # slacks
     soft_rows, soft_index, n_soft = _soft_rows(merit, lin, w)
+    key = (id(ev), id(lin), id(metric), mu, w)
+    if reuse is not None and reuse.holds(key):
+        lb, ub = _boxes(p, ev, metric, rho, ns + n_soft)
+        reuse.model.update(bupper=np.r_[ub, reuse.u],
+                           blower=np.r_[lb, np.full(reuse.u.size, -1e30)])
+        return _step(reuse.model.solve(), merit, ev, lin, metric, mu, w)
     nz = nf + ns + n_soft
     H = np.zeros((nz, nz))
     H[:nf, :nf] = metric.H_x
@@ -212,10 +241,20 @@ def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, 
     # DAQP: the first nz bounds are simple bounds on z, the rest bound the rows of C
     m_in = C.shape[0]
     sense = np.zeros(nz + m_in, dtype=np.int32)
-    z, _, exitflag, _ = daqp.solve(H, g, C, np.r_[ub, u], np.r_[lb, np.full(m_in, -1e30)],
-                                   sense)
+    model = daqp.Model()
+    model.setup(H, g, C, np.r_[ub, u], np.r_[lb, np.full(m_in, -1e30)], sense)
+    if reuse is not None:
+        reuse.key, reuse.model, reuse.u, reuse.keep = key, model, u, (ev, lin, metric)
+    return _step(model.solve(), merit, ev, lin, metric, mu, w)
+
+
+def _step(solved: tuple[Any, ...], merit: Merit, ev: SQPEvaluation, lin: Linearised,
+          metric: QPMetric, mu: float, w: float) -> tuple[FloatArray | None, float]:
+    """(step, model drop) of DAQP's result, or (None, 0) when it failed."""
+    z, _, exitflag, _ = solved
     if exitflag < 1:
         return None, 0.0
+    nf = metric.free_idx.size
     z = np.asarray(z)
     dx = np.zeros(metric.nx)
     dx[metric.free_idx] = z[:nf]
