@@ -124,8 +124,7 @@ class FreeFloatingSystem:
         self.signs = bang_bang_signs(self.n)  # the control set: every bang-bang sign vector
         self._joint_span = self.upper - self.lower  # as rng.uniform(lower, upper) takes it
         self._finite_span = bool(np.all(np.isfinite(self._joint_span)))
-        # a planar base, at most two joints, ζ1 = ζ2 = 0: eq. 21 and its embedding compiled
-        # (dynamics/_metric_kernel.py, NumPy's bits)
+        # planar, ≤ 2 joints, ζ1 = ζ2 = 0: eq. 21 and its embedding compiled (NumPy's bits)
         self._compiled_metric = bool(self.kind.layout.planar_root) and self.n <= 2 and \
             options.zeta[0] == 0.0 and options.zeta[1] == 0.0
 
@@ -165,10 +164,9 @@ class FreeFloatingSystem:
         """
         o, kind, n, nv = self.options, self.kind, self.n, self.nv
         out = np.zeros((count, self.dim))
-        if self._finite_span:  # rng.uniform(lower, upper)'s numbers, without its slow checks
-            out[:, :n] = self.lower + self._joint_span * rng.random((count, n))
-        else:
-            out[:, :n] = rng.uniform(self.lower, self.upper, size=(count, n))
+        # rng.uniform(lower, upper)'s numbers, without its slow checks of array bounds
+        out[:, :n] = (self.lower + self._joint_span * rng.random((count, n)) if self._finite_span
+                      else rng.uniform(self.lower, self.upper, size=(count, n)))
         out[:, nv : n + nv] = rng.uniform(-o.joint_rate_range, o.joint_rate_range,
                                           size=(count, n))
         g = kind.sample_ball(rng, kind.element(self.attitude_center), o.attitude_range_rad,
