@@ -20,7 +20,14 @@ from scipy.linalg import null_space
 from ffplan.optimize.newton import energy_hessian, free_variables, min_norm_step
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.sqp import SQPOptions, _second_order_correction, solve_sqp
-from ffplan.optimize.subproblem import Merit, linearise, qp_metric, select_rows
+from ffplan.optimize.subproblem import (
+    Merit,
+    QPReuse,
+    linearise,
+    qp_metric,
+    qp_step,
+    select_rows,
+)
 
 START, GOAL = np.array([0.0, 0.0]), np.array([1.0, 0.5])
 N_FREE = 4
@@ -532,3 +539,30 @@ def test_the_rows_kept_are_the_closest_local_minima_of_each_pair_and_their_neigh
     assert got == {(0, 1), (0, 2), (0, 3), (0, 8), (0, 9), (0, 10), (1, 0), (1, 2),
                    (1, 4)}
     assert kept.size == len(got)
+
+
+@pytest.mark.parametrize("radius", [0.3, 0.05, 0.01])
+def test_a_smaller_trust_region_at_the_same_point_reuses_the_qp_and_gives_a_fresh_solves_step(
+        radius):
+    """The trust-region loop shrinks ρ at one point: the reused QP (DAQP's setup kept, the
+    bounds updated) gives the step a QP set up from scratch gives, and its model drop."""
+    prob, _, _, _ = wall_problem()
+    merit = Merit(prob, 0.01)
+    merit.margin = np.full(1, 0.01)
+    metric = qp_metric(prob, merit, 1e-3)
+    ev = prob.evaluate(prob.path.straight())
+    lin = linearise(prob, ev, 12)
+    reuse = QPReuse()
+    first, _ = qp_step(merit, ev, lin, metric, prob, 100.0, 1.0, 1.0, reuse)
+    assert first is not None and reuse.holds((id(ev), id(lin), id(metric), 100.0, 1.0))
+    kept = reuse.model
+    step, drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0, reuse)
+    fresh, fresh_drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0)
+    assert reuse.model is kept  # updated, not set up again
+    assert step is not None and fresh is not None
+    assert np.max(np.abs(step)) <= radius + 1e-9  # the smaller box holds
+    np.testing.assert_allclose(step, fresh, atol=1e-7)
+    assert drop == pytest.approx(fresh_drop, rel=1e-6, abs=1e-9)
+    # another μ is another QP: set up anew
+    qp_step(merit, ev, lin, metric, prob, 1000.0, radius, 1.0, reuse)
+    assert reuse.model is not kept
