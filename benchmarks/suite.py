@@ -5,6 +5,7 @@
     python benchmarks/suite.py models/scenarios/paper_planar.toml --seeds 5
     python benchmarks/suite.py --planners optimize --clearance 0.02      # a 2 cm keep-out
     python benchmarks/suite.py --planners optimize --desired-clearance 0.05
+    python benchmarks/suite.py --merge a.json b.json    # the table of a suite split in two
 
 ``--clearance C`` sets ``[planner] clearance`` (the hard distance from every obstacle) to C,
 a mission-like keep-out around the target's panels and bodies; an obstacle that the start or
@@ -211,7 +212,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--desired-clearance", type=float, default=None,
                     help="[planner] desired_clearance (m)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "suite.json")
+    ap.add_argument("--merge", nargs="+", type=Path, default=None, metavar="JSON",
+                    help="instead: the table of the runs of several earlier --out files (one "
+                         "suite split over processes)")
     args = ap.parse_args(argv)
+    if args.merge:
+        rows = [r for f in args.merge for r in json.loads(f.read_text())["rows"]]
+        print_table(table(rows))
+        return 0
     files = args.scenarios or sorted((ROOT / "models" / "scenarios" / "suite").glob("*.toml"))
     if not files:
         print("no scenarios", file=sys.stderr)
