@@ -167,14 +167,15 @@ def test_the_estimates_draw_until_they_have_stations_with_loops():
     """ur10_handle_sweep, seed 2: of the first 32 stations drawn only 2 had an estimated loop
     set, and after them the station with the shortest legs held only 42 small circles (a QP
     of 1,800 variables); drawing until 32 stations have loops (at most 128 draws), with the
-    stations that have none tried last, the seed has 25."""
+    stations that have none tried last, the first station that passes has 25, and comparing
+    it with three more stations (its QP would exceed 600 variables) gives 16."""
     check, p = _checker("suite/ur10_handle_sweep")
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
     seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
                            np.random.default_rng([2, 0, 0, 1]))
     assert seed is not None
-    assert seed.loops <= 30
+    assert seed.loops <= 20
 
 
 def test_a_station_whose_arm_is_hit_somewhere_on_its_turn_is_refused():

@@ -41,6 +41,10 @@ class LoopOptions:
         compare: stations that pass, of one round, compared before the shortest path of
             them is returned (1: the first; on planar_turn_180 seed 1, four compared gave
             shorter seeds that the optimiser then missed by a clearance, the first passed).
+        compare_large, compare_above_variables: stations compared when the best seed found
+            would give the optimiser more than ``compare_above_variables`` variables (joints ×
+            (``points_per_circle`` × circles + 8)); the seed with the fewest is kept.
+        points_per_circle: free spline control points per joint a circle needs.
         loop_checks: loop sets (the shortest first, whose corners pass the sweep) checked
             for collision along their own attitudes at one station.
         rank_stations: stations with loops, drawn at random among those that hold the coarse sweep,
@@ -65,6 +69,9 @@ class LoopOptions:
     sweep_step_rad: float = float(np.deg2rad(3.0))
     loop_checks: int = 8
     compare: int = 1
+    compare_large: int = 4
+    compare_above_variables: int = 600
+    points_per_circle: int = 7
     rank_stations: int = 32
     rank_draws: int = 128
     rank_radii: tuple[float, ...] = (0.3, 0.6, 1.0, 1.5, 2.0)

@@ -104,6 +104,7 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
         cands = _ranked(check, trees, _candidates(trees, rng, o, avoid or []), pairs, o, rng,
                         held)
         found: list[LoopSeed] = []
+        passed: set[tuple[int, int]] = set()
         tried = 0
         for cand in cands:
             key = (cand.side, cand.iv)
@@ -111,17 +112,38 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
                 held[key] = _holds_turn(check, trees, cand, o)
             if not held[key]:
                 continue
+            if found and key in passed:  # compared with other stations, not its own edges
+                continue
             seed = _via_station(check, trees, att_start, cand, pairs, o)
             if seed is not None:
                 found.append(seed)
-                if len(found) >= o.compare:
+                passed.add(key)
+                if len(found) >= _to_compare(found, n, o):
                     break
             tried += 1
             if tried >= o.max_candidates:
                 break
-        if found:  # the shortest path of those found: fewer and smaller loops
-            return min(found, key=lambda f: _length(f.waypoints))
+        if found:  # the fewest optimiser variables, then the shortest path
+            return min(found, key=lambda f: (_variables(f.loops, n, o), _length(f.waypoints)))
     return None
+
+
+def _variables(circles: int, n: int, o: LoopOptions) -> int:
+    """The optimiser's variables for a seed of ``circles`` circles (0 when they are few)."""
+    v = n * (o.points_per_circle * circles + 8)
+    return v if v > o.compare_above_variables else 0
+
+
+def _to_compare(found: list[LoopSeed], n: int, o: LoopOptions) -> int:
+    """Passing stations to compare before the choice: more while the best is a large QP.
+
+    Each circle costs the optimiser ~``points_per_circle`` control points per joint; the QPs'
+    setup grows with the cube of their variables (a 6-joint seed of 58 circles is a QP of
+    2,484 variables, of 9 circles one of 426), so a seed whose loops make a QP of more than
+    ``compare_above_variables`` is compared with up to ``compare_large`` - 1 more stations.
+    """
+    best = min(_variables(f.loops, n, o) for f in found)
+    return o.compare if best == 0 else max(o.compare, o.compare_large)
 
 
 def _length(path: FloatArray) -> float:

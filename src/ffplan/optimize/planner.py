@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.loop_shapes import LoopOptions
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.problem import SteerTarget
 from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
@@ -41,8 +42,6 @@ if TYPE_CHECKING:
 RRT_SEEDS = 3
 #: inverse-kinematics branches tried (the documented choice first)
 MAX_BRANCHES = 3
-#: free spline control points per joint a seed needs for each of its circles
-LOOP_CONTROL_POINTS = 7
 #: in the plane, a straight-path gap above this (rad) puts each cyclic seed before its
 #: RRT-Connect seed: loop-free paths of a two-link arm steer a few tens of degrees at most
 #: (planar_turn_40's 14° from RRT-Connect seeds), larger turns need the loops
@@ -121,7 +120,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
         if found is not None:
             stations.append(found.station)
             yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
-                       LOOP_CONTROL_POINTS * found.loops + 8)
+                       LoopOptions().points_per_circle * found.loops + 8)
 
     interleaved = chaser.kind.policy.cyclic_after_each_rrt
     loops_first = interleaved and float(np.linalg.norm(need)) > LOOPS_FIRST_RAD
