@@ -137,10 +137,9 @@ def _variables(circles: int, n: int, o: LoopOptions) -> int:
 def _to_compare(found: list[LoopSeed], n: int, o: LoopOptions) -> int:
     """Passing stations to compare before the choice: more while the best is a large QP.
 
-    Each circle costs the optimiser ~``points_per_circle`` control points per joint; the QPs'
-    setup grows with the cube of their variables (a 6-joint seed of 58 circles is a QP of
-    2,484 variables, of 9 circles one of 426), so a seed whose loops make a QP of more than
-    ``compare_above_variables`` is compared with up to ``compare_large`` - 1 more stations.
+    A QP's setup grows with the cube of its variables (a 6-joint seed of 58 circles gives
+    2,484, of 9 circles 426): a seed above ``compare_above_variables`` is compared with up
+    to ``compare_large`` − 1 more stations.
     """
     best = min(_variables(f.loops, n, o) for f in found)
     return o.compare if best == 0 else max(o.compare, o.compare_large)
