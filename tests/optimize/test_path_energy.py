@@ -8,7 +8,8 @@ import pytest
 from ffplan.optimize.path import SplinePath
 
 
-@pytest.mark.parametrize("n_free", [12, 60, 300, 562])
+# 562 free points (the case that once left knot spans without nodes) takes 6 s: in the slow set
+@pytest.mark.parametrize("n_free", [12, 60, 300, pytest.param(562, marks=pytest.mark.slow)])
 def test_the_energy_matrix_is_the_exact_energy_and_positive_definite(n_free):
     """Σ XᵀQX + 2BᵀX + c against a dense trapezoid of ∫‖θ'‖² + 1e-3·∫‖θ''‖² du."""
     rng = np.random.default_rng(n_free)
