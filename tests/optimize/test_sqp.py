@@ -554,7 +554,7 @@ def test_a_smaller_trust_region_at_the_same_point_reuses_the_qp_and_gives_a_fres
     lin = linearise(prob, ev, 12)
     reuse = QPReuse()
     first, _ = qp_step(merit, ev, lin, metric, prob, 100.0, 1.0, 1.0, reuse)
-    assert first is not None and reuse.holds((id(ev), id(lin), id(metric), 100.0, 1.0))
+    assert first is not None and reuse.holds(ev, lin, metric, 100.0, 1.0)
     kept = reuse.model
     step, drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0, reuse)
     fresh, fresh_drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0)

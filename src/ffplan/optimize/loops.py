@@ -137,9 +137,8 @@ def _variables(circles: int, n: int, o: LoopOptions) -> int:
 def _to_compare(found: list[LoopSeed], n: int, o: LoopOptions) -> int:
     """Passing stations to compare before the choice: more while the best is a large QP.
 
-    A QP's setup grows with the cube of its variables (a 6-joint seed of 58 circles gives
-    2,484, of 9 circles 426): a seed above ``compare_above_variables`` is compared with up
-    to ``compare_large`` − 1 more stations.
+    A QP's setup grows with the cube of its variables: a seed above
+    ``compare_above_variables`` is compared with up to ``compare_large`` − 1 more stations.
     """
     best = min(_variables(f.loops, n, o) for f in found)
     return o.compare if best == 0 else max(o.compare, o.compare_large)
@@ -169,10 +168,9 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
     keys = list(stations)
     estimate: dict[tuple[int, int], float] = {}
     shapes = _shapes(o.rank_radii, len(pairs))
-    drawn = 0
+    drawn = with_loops = 0
     for i in rng.permutation(len(keys)):
-        if sum(np.isfinite(list(estimate.values()))) >= o.rank_stations \
-                or drawn >= o.rank_draws:
+        if with_loops >= o.rank_stations or drawn >= o.rank_draws:
             break
         drawn += 1
         key = keys[int(i)]
@@ -188,9 +186,11 @@ def _ranked(check: EdgeChecker, trees: tuple[JointTree, JointTree], cands: list[
         if float(np.linalg.norm(kind.between(kind.element(a1), kind.element(a2)))) \
                 < o.min_rotation_rad:  # the legs meet the attitude already: no loops
             estimate[key] = first.cost
+            with_loops += 1
             continue
         loops = next(_loop_sets(check, own.theta[first.iv], a1, a2, pairs, shapes, o), None)
         estimate[key] = first.cost + (_length(loops[0]) if loops is not None else np.inf)
+        with_loops += loops is not None
     first_keys = sorted((k for k in estimate if np.isfinite(estimate[k])),
                         key=lambda k: (estimate[k], k))
     rest = [c for c in cands if (c.side, c.iv) not in estimate]

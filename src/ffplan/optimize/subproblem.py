@@ -187,19 +187,21 @@ class QPReuse:
 
     The trust-region loop shrinks ρ at the same point and linearisation: only the simple
     bounds of the QP change. DAQP's setup (the Cholesky factor of the dense Hessian and the
-    constraints in its metric) is most of a large QP's time (0.47 of 0.57 s at 1,122
-    variables on ur10_handle_sweep); its ``update`` of the bounds keeps the factor.
+    constraints in its metric) is most of a large QP's time; its ``update`` of the bounds
+    keeps the factor.
     """
 
     def __init__(self) -> None:
-        self.key: tuple[Any, ...] | None = None
+        self.of: tuple[Any, ...] = ()  # (evaluation, linearisation, metric, μ, w) set up
         self.model: Any = None
         self.u = np.zeros(0)
-        self.keep: tuple[Any, ...] = ()  # the objects of the key, alive while it is held
 
-    def holds(self, key: tuple[Any, ...]) -> bool:
-        """Whether the QP set up last is the one of ``key``."""
-        return self.key is not None and self.key == key
+    def holds(self, ev: Any, lin: Any, metric: Any, mu: float, w: float) -> bool:
+        """Whether the QP set up last is the one of these objects (by identity) and weights."""
+        if not self.of:
+            return False
+        e, li, me, m, ww = self.of
+        return e is ev and li is lin and me is metric and m == mu and ww == w
 
 
 def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, p: SQPModel,
@@ -214,8 +216,7 @@ def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, 
     nf = metric.free_idx.size
     ns = lin.J_att.shape[0] + lin.J_ee.shape[0] + lin.n_pairs  # slacks
     soft_rows, soft_index, n_soft = _soft_rows(merit, lin, w)
-    key = (id(ev), id(lin), id(metric), mu, w)
-    if reuse is not None and reuse.holds(key):
+    if reuse is not None and reuse.holds(ev, lin, metric, mu, w):
         lb, ub = _boxes(p, ev, metric, rho, ns + n_soft)
         reuse.model.update(bupper=np.r_[ub, reuse.u],
                            blower=np.r_[lb, np.full(reuse.u.size, -1e30)])
@@ -244,7 +245,7 @@ def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, 
     model = daqp.Model()
     model.setup(H, g, C, np.r_[ub, u], np.r_[lb, np.full(m_in, -1e30)], sense)
     if reuse is not None:
-        reuse.key, reuse.model, reuse.u, reuse.keep = key, model, u, (ev, lin, metric)
+        reuse.of, reuse.model, reuse.u = (ev, lin, metric, mu, w), model, u
     return _step(model.solve(), merit, ev, lin, metric, mu, w)
 
 
