@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from _planbench import ROOT
 
-from ffplan.robot.ik import _solve_from, goal_branches
+from ffplan.robot.ik import IKGoal, _solve_from, goal_branches
 from ffplan.robot.ik_branches import nearest_turn
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import (
@@ -54,8 +54,8 @@ def branch_search_time(problem: Problem) -> float:
     target, rot = goal_end_effector_target(problem.scenario, chaser)
     args = (problem.scene, chaser, problem.goal_att, problem.r_cm)
     t0 = time.perf_counter()
-    goal_branches(chaser, target, kind.matrix(kind.element(problem.goal_att)), problem.r_cm,
-                  problem.start_joints, target_rotation=rot, is_free=goal_checker(*args),
+    goal = IKGoal(target, kind.matrix(kind.element(problem.goal_att)), problem.r_cm, rot)
+    goal_branches(chaser, goal, problem.start_joints, is_free=goal_checker(*args),
                   keeps_clearance=goal_checker(*args, with_margin=True),
                   clearance=goal_clearance(*args))
     return time.perf_counter() - t0

@@ -20,7 +20,7 @@ from ffplan.dynamics.state import (
     momentum_world,
     zero_momentum_base_velocity,
 )
-from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.robot.ik import IKGoal, end_effector_pose, solve_goal_joints
 
 # Tables I–II of the paper
 M_S, I_S = 60.0, 1.875  # satellite mass (kg), inertia about its CoM (kg m²)
@@ -188,7 +188,7 @@ def test_goal_inverse_kinematics_returns_paper_joints(planar) -> None:
     r_cm = com_in_base(planar, THETA_START)
     R = yaw_to_matrix(PSI_GOAL)
     target = np.array([1.2, -0.1, 0.0])
-    theta = solve_goal_joints(planar, target, R, r_cm, THETA_START)
+    theta = solve_goal_joints(planar, IKGoal(target, R, r_cm), THETA_START)
     np.testing.assert_allclose(theta, THETA_GOAL, atol=2e-3)
     pos, _, _ = end_effector_pose(planar, theta, R, r_cm)
     np.testing.assert_allclose(pos, target, atol=1e-8)

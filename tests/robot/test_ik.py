@@ -9,7 +9,7 @@ import pytest
 from ffplan.bases.rotations import quat_to_matrix, zyx_to_quat
 from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.errors import UnreachableGoalError
-from ffplan.robot.ik import end_effector_pose, solve_goal_joints
+from ffplan.robot.ik import IKGoal, end_effector_pose, solve_goal_joints
 
 BASE_ZYX = np.array([0.0524, 0.0349, 0.0])  # a base attitude of a few degrees: yaw 3°, pitch 2°
 
@@ -27,7 +27,7 @@ def test_ik_reaches_a_pose_at_the_goal_attitude(name: str, request: pytest.Fixtu
     # a reachable target: the pose of some other configuration at the goal attitude
     other = np.clip(start + rng.uniform(-0.6, 0.6, size=start.size), lo, hi)
     target_p, target_R, _ = end_effector_pose(chaser, other, R_base, r_cm)
-    theta = solve_goal_joints(chaser, target_p, R_base, r_cm, start, target_rotation=target_R)
+    theta = solve_goal_joints(chaser, IKGoal(target_p, R_base, r_cm, target_R), start)
     assert np.all(theta > chaser.lower_limits) and np.all(theta < chaser.upper_limits)
     # checked with Pinocchio directly: base placed by the fixed CoM (eq. 18)
     q = configuration(chaser, theta, q_base, r_cm)
@@ -43,12 +43,13 @@ def test_ik_unreachable_goal_names_it(ur5) -> None:  # type: ignore[no-untyped-d
     start = np.array([0.0, -1.2, 1.8, -3.8, -1.57, 0.0])
     r_cm = com_in_base(ur5, start)
     with pytest.raises(UnreachableGoalError, match=r"\[3, 0, 0\] m is out of reach"):
-        solve_goal_joints(ur5, np.array([3.0, 0.0, 0.0]), np.eye(3), r_cm, start, n_seeds=4)
+        solve_goal_joints(ur5, IKGoal(np.array([3.0, 0.0, 0.0]), np.eye(3), r_cm), start,
+                          n_seeds=4)
 
 
 def test_ik_prefers_the_solution_nearest_the_start(ur5) -> None:  # type: ignore[no-untyped-def]
     start = np.array([0.0, -1.2, 1.8, -3.8, -1.57, 0.0])
     r_cm = com_in_base(ur5, start)
     target, _, _ = end_effector_pose(ur5, start + 0.05, np.eye(3), r_cm)
-    theta = solve_goal_joints(ur5, target, np.eye(3), r_cm, start)
+    theta = solve_goal_joints(ur5, IKGoal(target, np.eye(3), r_cm), start)
     assert np.linalg.norm(theta - start) < 0.5  # not a far elbow-flipped or whole-turn twin

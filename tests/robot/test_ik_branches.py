@@ -11,7 +11,7 @@ from ffplan.collision import CollisionScene
 from ffplan.collision.obstacles import Obstacle
 from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.robot.chaser import ChaserModel
-from ffplan.robot.ik import _solve_from, end_effector_pose, goal_branches
+from ffplan.robot.ik import IKGoal, _solve_from, end_effector_pose, goal_branches
 from ffplan.robot.ik_branches import BranchSearch, branch_flips, nearest_turn
 
 GOAL_ZYX = np.array([0.05, -0.03, 0.02])  # goal base attitude: a few degrees about each axis
@@ -45,8 +45,7 @@ def _random_search(chaser: ChaserModel, target: np.ndarray, rot: np.ndarray | No
 
 def _search(chaser: ChaserModel, target: np.ndarray, rot: np.ndarray | None, r_cm: np.ndarray,
             start: np.ndarray, is_free) -> BranchSearch:  # type: ignore[no-untyped-def]
-    return goal_branches(chaser, target, R_GOAL, r_cm, start, target_rotation=rot,
-                         is_free=is_free)
+    return goal_branches(chaser, IKGoal(target, R_GOAL, r_cm, rot), start, is_free=is_free)
 
 
 def _joint_position(chaser: ChaserModel, theta: np.ndarray, r_cm: np.ndarray,

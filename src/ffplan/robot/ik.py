@@ -16,6 +16,7 @@ along its self-motion to its point nearest the start. For the paper's planar sce
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -125,14 +126,28 @@ def _solve_from(
     return theta, err_norm
 
 
+@dataclass(frozen=True)
+class IKGoal:
+    """Where the goal puts the end effector, with the base attitude and CoM it is solved at.
+
+    Attributes:
+        position: goal end-effector position in CS_ine (3,), m.
+        R_base: goal base rotation in CS_ine (3, 3).
+        r_cm: fixed system CoM in CS_ine (3,), m.
+        rotation: goal end-effector rotation in CS_ine (3, 3); None: position only.
+    """
+
+    position: FloatArray
+    R_base: FloatArray
+    r_cm: FloatArray
+    rotation: FloatArray | None = None
+
+
 def goal_branches(
     chaser: ChaserModel,
-    target_position: FloatArray,
-    R_base: FloatArray,
-    r_cm: FloatArray,
+    goal: IKGoal,
     start_joints: FloatArray,
     *,
-    target_rotation: FloatArray | None = None,
     is_free: Callable[[FloatArray], bool] | None = None,
     keeps_clearance: Callable[[FloatArray], bool] | None = None,
     clearance: Callable[[FloatArray], float] | None = None,
@@ -142,11 +157,8 @@ def goal_branches(
 
     Args:
         chaser: the system.
-        target_position: goal end-effector position in CS_ine (3,), m.
-        R_base: goal base rotation.
-        r_cm: fixed system CoM (3,).
+        goal: the end-effector goal, the base rotation and the system CoM.
         start_joints: the start joints (first seed, and the travel reference).
-        target_rotation: goal end-effector rotation (optional).
         is_free: collision test of a joint vector at the goal attitude.
         keeps_clearance: the same test with the planning clearance.
         clearance: smallest pair distance at the goal attitude (m).
@@ -155,6 +167,8 @@ def goal_branches(
     Raises:
         UnreachableGoalError: no seed converges to a collision-free solution.
     """
+    target_position, target_rotation = goal.position, goal.rotation
+    R_base, r_cm = goal.R_base, goal.r_cm
     target = np.asarray(target_position, dtype=float)
     keep = _task_rows(chaser, target_rotation is not None)
     opts = options or BranchSearchOptions()
@@ -184,23 +198,18 @@ def goal_branches(
     return found
 
 
-def solve_goal_joints(chaser: ChaserModel, target_position: FloatArray, R_base: FloatArray,
-                      r_cm: FloatArray, start_joints: FloatArray, *,
-                      target_rotation: FloatArray | None = None,
+def solve_goal_joints(chaser: ChaserModel, goal: IKGoal, start_joints: FloatArray, *,
                       is_free: Callable[[FloatArray], bool] | None = None,
                       n_seeds: int = BranchSearchOptions.random_seeds, seed: int = 0
                       ) -> FloatArray:
-    """Joints that put the end effector at the goal with the base at R_base (eq. 18).
+    """Joints that put the end effector at the goal with the base at ``goal.R_base`` (eq. 18).
 
     The first branch of :func:`goal_branches`: the collision-free one nearest the start.
 
     Args:
         chaser: the system.
-        target_position: goal end-effector position in CS_ine (3,), m.
-        R_base: goal base rotation.
-        r_cm: fixed system CoM (3,).
+        goal: the end-effector goal, the base rotation and the system CoM.
         start_joints: the start joints.
-        target_rotation: goal end-effector rotation (optional).
         is_free: collision test of a joint vector at the goal attitude.
         n_seeds: random seeds after the structured ones.
         seed: seed of the generator for the random seeds.
@@ -208,8 +217,7 @@ def solve_goal_joints(chaser: ChaserModel, target_position: FloatArray, R_base: 
     Raises:
         UnreachableGoalError: no seed converges to a valid solution.
     """
-    found = goal_branches(chaser, target_position, R_base, r_cm, start_joints,
-                          target_rotation=target_rotation, is_free=is_free,
+    found = goal_branches(chaser, goal, start_joints, is_free=is_free,
                           options=BranchSearchOptions(random_seeds=n_seeds, seed=seed))
     return found.branches[0].joints
 

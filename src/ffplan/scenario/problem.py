@@ -18,7 +18,7 @@ from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.errors import InfeasibleStartError, ScenarioError
 from ffplan.robot.chaser import ChaserModel
-from ffplan.robot.ik import end_effector_pose, goal_branches
+from ffplan.robot.ik import IKGoal, end_effector_pose, goal_branches
 from ffplan.robot.ik_branches import BranchSearch
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
@@ -148,8 +148,8 @@ def _goal_branches(scenario: Scenario, chaser: ChaserModel, scene: CollisionScen
         return None
     kind = chaser.kind
     target, target_rot = goal_end_effector_target(scenario, chaser)
-    return goal_branches(chaser, target, kind.matrix(kind.element(goal_att)), r_cm,
-                         scenario.start_joints, target_rotation=target_rot,
+    goal = IKGoal(target, kind.matrix(kind.element(goal_att)), r_cm, target_rot)
+    return goal_branches(chaser, goal, scenario.start_joints,
                          is_free=goal_checker(scene, chaser, goal_att, r_cm),
                          keeps_clearance=goal_checker(scene, chaser, goal_att, r_cm,
                                                       with_margin=True),
