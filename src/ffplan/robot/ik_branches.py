@@ -37,7 +37,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.robot.chaser import ChaserModel
-from ffplan.robot.self_motion import Solve, TaskJacobian, self_motion_minima
+from ffplan.robot.self_motion import SelfMotionOptions, Solve, TaskJacobian, self_motion_minima
 
 
 @dataclass(frozen=True)
@@ -244,10 +244,10 @@ def search_branches(chaser: ChaserModel, start: FloatArray, solve: Solve,
         run(f"random {k + 1}", seed)
     distinct = _distinct(found, start, opts.min_separation_rad)
     if task_jacobian(start).shape[0] < chaser.n_joints:
-        distinct = self_motion_minima(distinct, start, solve, task_jacobian, lo, hi,
-                                      branches=opts.self_motion_branches,
-                                      iterations=opts.self_motion_iterations,
-                                      separation=opts.min_separation_rad, tol=opts.tol)
+        slide = SelfMotionOptions(branches=opts.self_motion_branches,
+                                  iterations=opts.self_motion_iterations,
+                                  separation_rad=opts.min_separation_rad, tol=opts.tol)
+        distinct = self_motion_minima(distinct, start, solve, task_jacobian, lo, hi, slide)
     branches = [_branch(name, theta, start, is_free, keeps_clearance, clearance)
                 for name, theta in _distinct(distinct, start, opts.min_separation_rad)]
     branches.sort(key=_choice_key)

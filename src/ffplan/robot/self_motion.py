@@ -9,6 +9,7 @@ space, then back onto the goal, reaches the family's point nearest the start joi
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,11 +34,27 @@ Solve = Callable[[FloatArray, int], tuple[FloatArray, float]]
 TaskJacobian = Callable[[FloatArray], FloatArray]
 
 
+@dataclass(frozen=True)
+class SelfMotionOptions:
+    """How the solutions of a redundant goal are slid along their self-motion.
+
+    Attributes:
+        branches: families kept.
+        iterations: slide steps per solution.
+        separation_rad: points closer than this (∞-norm, rad) are one family.
+        tol: residual (m, rad) accepted as on the goal.
+    """
+
+    branches: int
+    iterations: int
+    separation_rad: float
+    tol: float
+
+
 def self_motion_minima(found: list[tuple[str, FloatArray]], start: FloatArray, solve: Solve,
-                       task_jacobian: TaskJacobian, lo: FloatArray, hi: FloatArray, *,
-                       branches: int, iterations: int, separation: float, tol: float
-                       ) -> list[tuple[str, FloatArray]]:
-    """The nearest points of up to ``branches`` distinct self-motion families.
+                       task_jacobian: TaskJacobian, lo: FloatArray, hi: FloatArray,
+                       options: SelfMotionOptions) -> list[tuple[str, FloatArray]]:
+    """The nearest points of up to ``options.branches`` distinct self-motion families.
 
     Args:
         found: named solutions, nearest the start first.
@@ -46,21 +63,18 @@ def self_motion_minima(found: list[tuple[str, FloatArray]], start: FloatArray, s
         task_jacobian: the goal's Jacobian rows at some joints.
         lo: the lower joint limits (rad).
         hi: the upper joint limits (rad).
-        branches: families kept.
-        iterations: slide steps per solution.
-        separation: points closer than this (∞-norm, rad) are one family.
-        tol: residual (m, rad) accepted as on the goal.
+        options: the families kept, the slide steps, the separation and the tolerance.
 
-    Solutions are slid in order of travel; at most twice ``branches`` slides, as several
-    solutions of one family end at the same point.
+    Solutions are slid in order of travel; at most twice ``options.branches`` slides, as
+    several solutions of one family end at the same point.
     """
     out: list[tuple[str, FloatArray]] = []
-    for name, theta in found[: 2 * branches]:
-        near = _nearest_on_self_motion(theta, start, solve, task_jacobian, lo, hi, iterations,
-                                       tol)
-        if all(np.max(np.abs(near - t)) > separation for _, t in out):
+    for name, theta in found[: 2 * options.branches]:
+        near = _nearest_on_self_motion(theta, start, solve, task_jacobian, lo, hi,
+                                       options.iterations, options.tol)
+        if all(np.max(np.abs(near - t)) > options.separation_rad for _, t in out):
             out.append((name, near))
-            if len(out) == branches:
+            if len(out) == options.branches:
                 break
     return out
 
