@@ -36,7 +36,7 @@ from ffplan.dynamics.propagation import BatchPropagator, BatchState, bang_bang_s
 from ffplan.dynamics.state import momentum_world, zero_momentum_base_velocity
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
-from ffplan.simulation.forward import simulate_torques
+from ffplan.simulation.forward import TorqueReference, TrackingOptions, simulate_torques
 
 RK4_REAL_STABILITY = 2.785  # RK4's stability interval on the negative real axis
 
@@ -207,8 +207,8 @@ def test_system_com_fixed_in_forward_simulation(request, name: str) -> None:
     if chaser.base != "planar":
         q0[3:7] = pin.Quaternion(pin.utils.rpyToMatrix(0.1, -0.2, 0.3)).coeffs()
     v0 = np.concatenate([zero_momentum_base_velocity(chaser, theta0, dtheta_ref[0]), dtheta_ref[0]])
-    sim = simulate_torques(chaser, q0, v0, t, theta_ref, dtheta_ref, tau_ff,
-                           kp=case.kp, kd=case.kd, dt=1e-3)
+    sim = simulate_torques(chaser, q0, v0, TorqueReference(t, theta_ref, dtheta_ref, tau_ff),
+                           TrackingOptions(kp=case.kp, kd=case.kd, dt=1e-3))
     data = chaser.model.createData()
     com = np.array([pin.centerOfMass(chaser.model, data, q) for q in sim.q])
     base = sim.q[:, :3]

@@ -26,7 +26,7 @@ from ffplan.run.rundir import read_run, trajectory_columns
 from ffplan.scenario.fields import MAX_DURATION_S
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.problem import Problem, load_problem
-from ffplan.simulation.forward import simulate_torques
+from ffplan.simulation.forward import TorqueReference, simulate_torques
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 
 
@@ -90,7 +90,8 @@ def _forward(problem: Problem, rep: ReplayResult, t: np.ndarray, theta: np.ndarr
     """Simulate the torques (PD-tracked) from the start: final errors, momentum, CoM drift."""
     chaser = problem.chaser
     kind, n = chaser.kind, chaser.n_joints
-    sim = simulate_torques(chaser, rep.q[0], np.zeros(chaser.model.nv), t, theta, dtheta, tau)
+    sim = simulate_torques(chaser, rep.q[0], np.zeros(chaser.model.nv),
+                           TorqueReference(t, theta, dtheta, tau))
     q_end = sim.q[-1]
     data = chaser.model.createData()
     pin.framesForwardKinematics(chaser.model, data, q_end)

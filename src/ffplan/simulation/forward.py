@@ -37,44 +37,62 @@ class ForwardResult:
     v: FloatArray
 
 
-def simulate_torques(
-    chaser: ChaserModel,
-    q0: FloatArray,
-    v0: FloatArray,
-    t_ref: FloatArray,
-    theta_ref: FloatArray,
-    dtheta_ref: FloatArray,
-    tau_ff: FloatArray,
-    *,
-    kp: float = 100.0,
-    kd: float = 20.0,
-    dt: float = 1e-3,
-) -> ForwardResult:
+@dataclass(frozen=True)
+class TorqueReference:
+    """The planned motion a simulation tracks, sampled in time.
+
+    Attributes:
+        t: reference times (s).
+        theta: (N, n) reference joints (rad).
+        dtheta: (N, n) reference joint rates (rad/s).
+        tau_ff: (N, n) feed-forward torques (N·m).
+    """
+
+    t: FloatArray
+    theta: FloatArray
+    dtheta: FloatArray
+    tau_ff: FloatArray
+
+
+@dataclass(frozen=True)
+class TrackingOptions:
+    """The PD tracking loop and the integration step.
+
+    Attributes:
+        kp: proportional gain (s⁻², scaled by H*); 0 disables the loop.
+        kd: derivative gain (s⁻¹, scaled by H*).
+        dt: integration step (s).
+    """
+
+    kp: float = 100.0
+    kd: float = 20.0
+    dt: float = 1e-3
+
+
+def simulate_torques(chaser: ChaserModel, q0: FloatArray, v0: FloatArray,
+                     reference: TorqueReference, options: TrackingOptions | None = None
+                     ) -> ForwardResult:
     """Integrate eq. 17 under feed-forward torques plus joint PD tracking.
 
     Args:
         chaser: the system.
         q0: initial Pinocchio configuration.
         v0: initial Pinocchio velocity.
-        t_ref: reference times (s).
-        theta_ref: (N, n) reference joints (rad).
-        dtheta_ref: (N, n) reference joint rates (rad/s).
-        tau_ff: (N, n) feed-forward torques (N·m).
-        kp: proportional gain (s⁻², scaled by H*); 0 disables the loop.
-        kd: derivative gain (s⁻¹, scaled by H*).
-        dt: integration step (s).
+        reference: the joints, rates and feed-forward torques tracked.
+        options: the PD gains and the step (default :class:`TrackingOptions`).
     """
     model = chaser.model
-    loop = _TrackingLoop(chaser, t_ref, theta_ref, dtheta_ref, tau_ff, kp, kd)
-    T = float(t_ref[-1])
-    steps = max(int(np.ceil(T / dt)), 1)
+    opts = options or TrackingOptions()
+    loop = _TrackingLoop(chaser, reference, opts.kp, opts.kd)
+    T = float(reference.t[-1])
+    steps = max(int(np.ceil(T / opts.dt)), 1)
     h = T / steps
     qs = np.empty((steps + 1, model.nq))
     vs = np.empty((steps + 1, model.nv))
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
     qs[0], vs[0] = q, v
     for i in range(steps):
-        if kp or kd:
+        if opts.kp or opts.kd:
             loop.H = loop.reduced_inertia(q)
         q, v = _rk4_step(model, loop.accel, i * h, h, q, v)
         qs[i + 1], vs[i + 1] = q, v
@@ -106,16 +124,16 @@ class _TrackingLoop:
             once per step (the identity until then).
     """
 
-    def __init__(self, chaser: ChaserModel, t_ref: FloatArray, theta_ref: FloatArray,
-                 dtheta_ref: FloatArray, tau_ff: FloatArray, kp: float, kd: float) -> None:
+    def __init__(self, chaser: ChaserModel, reference: TorqueReference, kp: float, kd: float
+                 ) -> None:
         self.model = chaser.model
         self.data = self.model.createData()
         self.nvb, self.nqb = chaser.nv_base, chaser.nq_base
-        self.t_ref = np.ascontiguousarray(t_ref, dtype=float)
+        self.t_ref = np.ascontiguousarray(reference.t, dtype=float)
         # one contiguous array per joint: np.interp copies a strided column on every call,
         # which made the copies most of a simulation's time
         self._columns = [[np.ascontiguousarray(a[:, j], dtype=float) for j in range(a.shape[1])]
-                         for a in (theta_ref, dtheta_ref, tau_ff)]
+                         for a in (reference.theta, reference.dtheta, reference.tau_ff)]
         self.kp, self.kd = kp, kd
         self.H = np.eye(chaser.n_joints)
 
