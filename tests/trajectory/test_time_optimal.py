@@ -15,7 +15,7 @@ from ffplan._types import FloatArray
 from ffplan.dynamics.inverse import joint_torques
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.replay import replay_joint_path
-from ffplan.trajectory import time_parametrize
+from ffplan.trajectory import TimingOptions, time_parametrize
 
 
 def wavy_path(chaser: ChaserModel, n_knots: int = 60) -> tuple[FloatArray, FloatArray]:
@@ -51,10 +51,11 @@ def test_time_optimal_is_faster_within_the_limits(arm: str,
     chaser: ChaserModel = request.getfixturevalue(arm)
     t_path, theta_path = wavy_path(chaser)
     torque, rate = limits(chaser)
-    uniform = time_parametrize(chaser, t_path, theta_path, torque_limits=torque,
-                               velocity_limits=rate)
-    optimal = time_parametrize(chaser, t_path, theta_path, torque_limits=torque,
-                               velocity_limits=rate, timing="time-optimal")
+    uniform = time_parametrize(chaser, t_path, theta_path,
+                               TimingOptions(torque_limits=torque, velocity_limits=rate))
+    optimal = time_parametrize(chaser, t_path, theta_path,
+                               TimingOptions(timing="time-optimal", torque_limits=torque,
+                                             velocity_limits=rate))
     assert optimal.timing == "time-optimal"
     assert optimal.duration < 0.95 * uniform.duration
     assert np.array_equal(optimal.theta, uniform.theta)  # the same rows, other times
@@ -85,9 +86,10 @@ def test_rate_limits_alone_give_the_closed_form_duration(planar: ChaserModel) ->
     t_path, theta_path = wavy_path(planar)
     torque = np.full(2, 1e6)  # never binding
     rate = np.array([0.05, 0.08])
-    optimal = time_parametrize(planar, t_path, theta_path, torque_limits=torque,
-                               velocity_limits=rate, timing="time-optimal")
-    uniform = time_parametrize(planar, t_path, theta_path, velocity_limits=rate)
+    optimal = time_parametrize(planar, t_path, theta_path,
+                               TimingOptions(timing="time-optimal", torque_limits=torque,
+                                             velocity_limits=rate))
+    uniform = time_parametrize(planar, t_path, theta_path, TimingOptions(velocity_limits=rate))
     # the rows' own rates at the nominal timing give dθ/dσ; σ̇ = min_j v_j / |dθ_j/dσ|
     sigma = np.linspace(0.0, 1.0, uniform.t.size)
     d_sigma = uniform.dtheta * uniform.duration
@@ -102,7 +104,8 @@ def test_uniform_rate_limits_change_nothing_when_kept(planar: ChaserModel) -> No
     """Limits the uniform timing already keeps leave it bit for bit as without them."""
     t_path, theta_path = wavy_path(planar)
     plain = time_parametrize(planar, t_path, theta_path)
-    kept = time_parametrize(planar, t_path, theta_path, velocity_limits=np.array([10.0, 10.0]))
+    kept = time_parametrize(planar, t_path, theta_path,
+                            TimingOptions(velocity_limits=np.array([10.0, 10.0])))
     for name in ("t", "dtheta", "ddtheta", "tau"):
         assert np.array_equal(getattr(plain, name), getattr(kept, name)), name
 
@@ -110,8 +113,8 @@ def test_uniform_rate_limits_change_nothing_when_kept(planar: ChaserModel) -> No
 def test_time_optimal_is_deterministic(ur5: ChaserModel) -> None:
     t_path, theta_path = wavy_path(ur5)
     torque, rate = limits(ur5)
-    runs = [time_parametrize(ur5, t_path, theta_path, torque_limits=torque,
-                             velocity_limits=rate, timing="time-optimal") for _ in range(2)]
+    optimal = TimingOptions(timing="time-optimal", torque_limits=torque, velocity_limits=rate)
+    runs = [time_parametrize(ur5, t_path, theta_path, optimal) for _ in range(2)]
     for name in ("t", "dtheta", "tau"):
         assert np.array_equal(getattr(runs[0], name), getattr(runs[1], name)), name
 
@@ -119,6 +122,6 @@ def test_time_optimal_is_deterministic(ur5: ChaserModel) -> None:
 def test_misuse_raises(planar: ChaserModel) -> None:
     t_path, theta_path = wavy_path(planar)
     with pytest.raises(ValueError, match="unknown timing 'fast'"):
-        time_parametrize(planar, t_path, theta_path, timing="fast")
+        time_parametrize(planar, t_path, theta_path, TimingOptions(timing="fast"))
     with pytest.raises(ValueError, match="torque limits and no duration"):
-        time_parametrize(planar, t_path, theta_path, timing="time-optimal")
+        time_parametrize(planar, t_path, theta_path, TimingOptions(timing="time-optimal"))

@@ -27,6 +27,7 @@ from ffplan.trajectory import (
     ArrivalResult,
     ArrivalTarget,
     TimedTrajectory,
+    TimingOptions,
     exact_arrival,
     moving_average,
     time_parametrize,
@@ -136,18 +137,17 @@ def _timed(problem: Problem, result: PlannerResult, t_path: FloatArray, theta: F
     dt = scenario.sample_dt_s
     if scenario.timing == "time-optimal":
         try:
-            return result, time_parametrize(chaser, t_path, theta, timing="time-optimal",
-                                            torque_limits=limits.torque_nm,
-                                            velocity_limits=limits.velocity, sample_dt=dt,
+            optimal = TimingOptions(timing="time-optimal", torque_limits=limits.torque_nm,
+                                    velocity_limits=limits.velocity, sample_dt=dt)
+            return result, time_parametrize(chaser, t_path, theta, optimal,
                                             t_connect=t_connect)
         except ValueError as err:
             duration = None
             result = replace(result, success=False, reason=f"the time-optimal timing failed: "
                              f"{err}") if result.success else result
-    return result, time_parametrize(chaser, t_path, theta, duration=duration,
-                                    torque_limits=limits.timing_torque,
-                                    velocity_limits=limits.velocity, sample_dt=dt,
-                                    t_connect=t_connect)
+    uniform = TimingOptions(duration=duration, torque_limits=limits.timing_torque,
+                            velocity_limits=limits.velocity, sample_dt=dt)
+    return result, time_parametrize(chaser, t_path, theta, uniform, t_connect=t_connect)
 
 
 def _did_not_grow(problem: Problem, result: PlannerResult, path: PlannedPath

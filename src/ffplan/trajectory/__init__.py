@@ -10,13 +10,14 @@ from ffplan.trajectory.exact_arrival import (
     exact_arrival,
 )
 from ffplan.trajectory.smoothing import moving_average
-from ffplan.trajectory.timing import TimedTrajectory, time_parametrize
+from ffplan.trajectory.timing import TimedTrajectory, TimingOptions, time_parametrize
 
 __all__ = [
     "ArrivalOptions",
     "ArrivalResult",
     "ArrivalTarget",
     "TimedTrajectory",
+    "TimingOptions",
     "exact_arrival",
     "moving_average",
     "time_parametrize",

@@ -59,52 +59,59 @@ def sample_times(t_path: FloatArray, sample_dt: float) -> FloatArray:
     return np.linspace(0.0, T0, max(int(np.ceil(T0 / sample_dt)) + 1, 2))
 
 
-def time_parametrize(
-    chaser: ChaserModel,
-    t_path: FloatArray,
-    theta_path: FloatArray,
-    *,
-    duration: float | None = None,
-    torque_limits: FloatArray | None = None,
-    velocity_limits: FloatArray | None = None,
-    timing: str = "uniform",
-    sample_dt: float = 0.0025,
-    t_connect: float | None = None,
-) -> TimedTrajectory:
-    """Fit a C² spline (at rest at both ends) through the path, time it, compute torques.
+@dataclass(frozen=True)
+class TimingOptions:
+    """How a joint path is timed (:func:`time_parametrize`).
 
-    Args:
-        chaser: the system.
-        t_path: path sample times (s) in the tree's own timing.
-        theta_path: (N, n) path samples.
+    Attributes:
+        timing: a name of :data:`TIMINGS`.
         duration: wanted duration (s) of the uniform timing; default the tree's own timing.
         torque_limits: per-joint |u| limits (N·m). Uniform: when given, the shortest duration
             whose torques stay within them (overrides ``duration`` if that one is shorter);
             time-optimal: required, finite.
         velocity_limits: per-joint |θ̇| limits (rad/s, ``inf``: none); uniform: stretched to
             respect them (when they are respected, the timing is as without them).
-        timing: a name of :data:`TIMINGS`.
         sample_dt: output sample spacing (s) in the tree's own timing, before scaling.
+    """
+
+    timing: str = "uniform"
+    duration: float | None = None
+    torque_limits: FloatArray | None = None
+    velocity_limits: FloatArray | None = None
+    sample_dt: float = 0.0025
+
+
+def time_parametrize(chaser: ChaserModel, t_path: FloatArray, theta_path: FloatArray,
+                     options: TimingOptions | None = None, *, t_connect: float | None = None
+                     ) -> TimedTrajectory:
+    """Fit a C² spline (at rest at both ends) through the path, time it, compute torques.
+
+    Args:
+        chaser: the system.
+        t_path: path sample times (s) in the tree's own timing.
+        theta_path: (N, n) path samples.
+        options: the timing, its limits and the sample spacing (default
+            :class:`TimingOptions`: uniform, the tree's own duration, no limits).
         t_connect: connection time in the tree's timing.
 
     Raises:
         ValueError: an unknown timing, a time-optimal one without torque limits or with a
             duration, or a path TOPP-RA cannot time.
     """
+    opts = options or TimingOptions()
+    timing = opts.timing
     if timing not in TIMINGS:
         raise ValueError(f"unknown timing {timing!r}; valid: {', '.join(TIMINGS)}")
     spline = CubicSpline(t_path, theta_path, axis=0, bc_type="clamped")
-    s = sample_times(t_path, sample_dt)
+    s = sample_times(t_path, opts.sample_dt)
     theta = spline(s)
     d1 = spline(s, 1)
     d2 = spline(s, 2)
     if timing == "time-optimal" and np.any(d1 != 0.0):
-        if torque_limits is None or duration is not None:
+        if opts.torque_limits is None or opts.duration is not None:
             raise ValueError("the time-optimal timing takes torque limits and no duration")
-        return _time_optimal(chaser, s, theta, d1, d2, torque_limits, velocity_limits,
-                             t_connect)
-    scale, tau0 = _uniform_scale(chaser, float(t_path[-1]), theta, d1, d2, duration,
-                                 torque_limits, velocity_limits)
+        return _time_optimal(chaser, s, theta, d1, d2, opts, t_connect)
+    scale, tau0 = _uniform_scale(chaser, float(t_path[-1]), theta, d1, d2, opts)
     return TimedTrajectory(
         t=s * scale,
         theta=theta,
@@ -117,9 +124,10 @@ def time_parametrize(
 
 
 def _uniform_scale(chaser: ChaserModel, T0: float, theta: FloatArray, d1: FloatArray,
-                   d2: FloatArray, duration: float | None, torque_limits: FloatArray | None,
-                   velocity_limits: FloatArray | None) -> tuple[float, FloatArray]:
+                   d2: FloatArray, opts: TimingOptions) -> tuple[float, FloatArray]:
     """(the uniform stretch c, the torques at the spline's own timing): τ/c², θ̇/c."""
+    duration, torque_limits = opts.duration, opts.torque_limits
+    velocity_limits = opts.velocity_limits
     tau0 = joint_torques(chaser, theta, d1, d2)
     scale = 1.0 if duration is None else float(duration) / T0
     if torque_limits is not None:
@@ -132,12 +140,13 @@ def _uniform_scale(chaser: ChaserModel, T0: float, theta: FloatArray, d1: FloatA
 
 
 def _time_optimal(chaser: ChaserModel, s: FloatArray, theta: FloatArray, d1: FloatArray,
-                  d2: FloatArray, torque_limits: FloatArray,
-                  velocity_limits: FloatArray | None, t_connect: float | None
+                  d2: FloatArray, opts: TimingOptions, t_connect: float | None
                   ) -> TimedTrajectory:
     """The rows θ(s) at the time-optimal timing (derivatives taken in σ = s / T0)."""
     from ffplan.trajectory.time_optimal import time_optimal
 
+    torque_limits, velocity_limits = opts.torque_limits, opts.velocity_limits
+    assert torque_limits is not None  # time_parametrize checked it
     T0 = float(s[-1])
     n = theta.shape[1]
     rates = np.full(n, np.inf) if velocity_limits is None else np.asarray(velocity_limits,
