@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ffplan.planning.nearest import NearestNeighbors
+from ffplan.planning.nearest import NearestNeighbors, NearestOptions
 
 
 def _metric(a, b):
@@ -34,8 +34,8 @@ _PATHS = [(None, None), ([2, 2], None), ([2, 2], ["euclidean", "circle"])]
 def test_nearest_equals_brute_force(seed, n, spread, path, leaf_size):
     rng = np.random.default_rng(seed)
     groups, kinds = path
-    nn = NearestNeighbors(3, _metric, _embed, groups, kinds, leaf_size=leaf_size,
-                          buffer_size=50)
+    nn = NearestNeighbors(3, _metric, _embed, groups, kinds,
+                          NearestOptions(leaf_size=leaf_size, buffer_size=50))
     pts = rng.uniform(-spread, spread, size=(n, 3))
     for chunk in np.array_split(pts, 9):
         if len(chunk):
@@ -58,8 +58,8 @@ def test_ties_go_to_the_lowest_index_like_argmin(kinds, leaf_size):
     rng = np.random.default_rng(3)
     base = rng.uniform(-1, 1, size=(200, 3))
     pts = np.concatenate([base, base, base])  # every point three times
-    nn = NearestNeighbors(3, _metric, _embed, [2, 2], kinds, leaf_size=leaf_size,
-                          buffer_size=64)
+    nn = NearestNeighbors(3, _metric, _embed, [2, 2], kinds,
+                          NearestOptions(leaf_size=leaf_size, buffer_size=64))
     for chunk in np.array_split(pts, 13):
         nn.add(chunk)
     queries = rng.uniform(-1.5, 1.5, size=(50, 3))

@@ -34,6 +34,7 @@ point is rebuilt O(log N) times, so building costs O(N log² N) overall).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -50,6 +51,24 @@ _MAX_THREADS = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 _CHUNK = 16
 
 
+@dataclass(frozen=True)
+class NearestOptions:
+    """How a :class:`NearestNeighbors` stores its points and scans its leaves.
+
+    The answers do not depend on these, only the work done to find them.
+
+    Attributes:
+        leaf_size: at most this many points per leaf.
+        buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
+        rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
+            round: ranks below rounds[0], then below rounds[1], ..., then the rest.
+    """
+
+    leaf_size: int = 16
+    buffer_size: int = 128
+    rounds: tuple[int, ...] = (2, 8, 32)
+
+
 class NearestNeighbors:
     """Growing set of states with exact nearest-neighbour queries.
 
@@ -63,28 +82,18 @@ class NearestNeighbors:
             "circle", "rotation": see :mod:`ffplan.planning._nn_kernel`). When given, the
             metric is Σ_g term_g and queries run compiled on the embeddings (``metric`` is then
             only the reference); otherwise they are vectorised NumPy calling ``metric``.
-        leaf_size: at most this many points per leaf.
-        buffer_size: points kept unsorted (scanned exactly) before they become a KD-tree.
-        rounds: leaves are scanned in rounds of increasing bound rank, pruned again before each
-            round: ranks below rounds[0], then below rounds[1], ..., then the rest.
+        options: the leaf and buffer sizes and the scan rounds (:class:`NearestOptions`).
         n_threads: threads of a compiled query (default: one, :mod:`ffplan._threads`; at most
             numba's). Numba's thread count is set to it once, here, for the calling thread (the
             one that queries). The answers do not depend on it: each query is answered whole by
             one thread, and a batch is cut into chunks of ``_CHUNK`` queries whatever the count.
     """
 
-    def __init__(
-        self,
-        dim: int,
-        metric: Metric,
-        embed: Callable[[FloatArray], FloatArray],
-        groups: Sequence[int] | None = None,
-        kinds: Sequence[str] | None = None,
-        leaf_size: int = 16,
-        buffer_size: int = 128,
-        rounds: Sequence[int] = (2, 8, 32),
-        n_threads: int | None = None,
-    ) -> None:
+    def __init__(self, dim: int, metric: Metric, embed: Callable[[FloatArray], FloatArray],
+                 groups: Sequence[int] | None = None, kinds: Sequence[str] | None = None,
+                 options: NearestOptions | None = None, *, n_threads: int | None = None
+                 ) -> None:
+        opts = options or NearestOptions()
         self.dim = dim
         self.metric = metric
         self.embed_fn = embed
@@ -94,9 +103,9 @@ class NearestNeighbors:
             raise ValueError(f"embedding group kinds {list(kinds or [])} need one group size "
                              f"each, got groups {self.groups}")
         self._emb_scale = 0.0  # max |embedding coordinate| stored: sets the pruning slack
-        self.leaf_size = leaf_size
-        self.buffer_size = buffer_size
-        self._rounds = [*rounds, np.iinfo(np.int64).max]
+        self.leaf_size = opts.leaf_size
+        self.buffer_size = opts.buffer_size
+        self._rounds = [*opts.rounds, np.iinfo(np.int64).max]
         self.n_threads = min(plan_threads(n_threads), _MAX_THREADS)
         if self.kinds is not None:
             numba.set_num_threads(self.n_threads)
