@@ -122,6 +122,46 @@ def test_modules_and_functions_stay_small(name: str, path: Path):
     assert not long, f"{name}: functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 
+#: STYLE.md's options objects: a function takes at most this many parameters (self and cls
+#: not counted; numba kernels are exempt, as they cannot take objects)
+MAX_PARAMETERS = 8
+#: functions allowed more, "module.function" → why
+LONG_PARAMETER_LISTS_ALLOWED: dict[str, str] = {
+    "ffplan.optimize.loops.loop_seed": "being reworked (issue 24)",
+    "ffplan.optimize.subproblem.qp_step": "being reworked (issue 24)",
+    "ffplan.trajectory.bump_correction.solve_coefficients": "being reworked (issue 24)",
+}
+
+
+def _parameters(node: ast.FunctionDef | ast.AsyncFunctionDef) -> list[str]:
+    """A function's parameter names (``*args`` and ``**kwargs`` too), without self and cls."""
+    a = node.args
+    names = [p.arg for p in (*a.posonlyargs, *a.args, *a.kwonlyargs)]
+    names += [p.arg for p in (a.vararg, a.kwarg) if p is not None]
+    return [n for n in names if n not in ("self", "cls")]
+
+
+def test_no_function_takes_a_long_parameter_list():
+    """More than ``MAX_PARAMETERS`` parameters want an options or inputs dataclass."""
+    found = []
+    for name, path in modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if (isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+                    and len(_parameters(node)) > MAX_PARAMETERS
+                    and not _is_numba_kernel(node)
+                    and f"{name}.{node.name}" not in LONG_PARAMETER_LISTS_ALLOWED):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {node.name} "
+                             f"({len(_parameters(node))} parameters)")
+    assert not found, (f"functions with more than {MAX_PARAMETERS} parameters (use an options "
+                       "dataclass):\n" + "\n".join(found))
+    defined = {f"{name}.{node.name}" for name, path in modules()
+               for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+               if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+               and len(_parameters(node)) > MAX_PARAMETERS}
+    stale = sorted(set(LONG_PARAMETER_LISTS_ALLOWED) - defined)
+    assert not stale, f"allowed long parameter lists that are gone (drop them): {stale}"
+
+
 def test_no_base_kind_string_is_compared_outside_the_bases():
     pattern = re.compile(r"""(==|!=|\bin)\s*\(?["'](planar|free-flyer)["']|"""
                          r"""["'](planar|free-flyer)["']\s*(==|!=)""")
