@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 from scipy.linalg import null_space
 
-from ffplan.optimize.newton import energy_hessian, free_variables, min_norm_step
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.sqp import SQPOptions, _second_order_correction, solve_sqp
 from ffplan.optimize.subproblem import (
@@ -28,6 +27,7 @@ from ffplan.optimize.subproblem import (
     qp_step,
     select_rows,
 )
+from ffplan.trajectory.arrival_newton import energy_hessian, free_variables, min_norm_step
 
 START, GOAL = np.array([0.0, 0.0]), np.array([1.0, 0.5])
 N_FREE = 4

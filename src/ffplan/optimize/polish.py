@@ -11,10 +11,17 @@ from __future__ import annotations
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.optimize.newton import energy_hessian, free_variables, min_norm_step
 from ffplan.optimize.problem import SteerProblem
 from ffplan.simulation.certify import MotionCertifier
 from ffplan.simulation.replay import attitude_along, final_attitude
+from ffplan.trajectory.arrival_newton import (
+    EnergyMetric,
+    NewtonOptions,
+    energy_hessian,
+    free_variables,
+    max_norm,
+    newton,
+)
 
 
 def output_parameters(theta_path: FloatArray, sample_dt: float, max_joint_step_rad: float
@@ -37,6 +44,9 @@ def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
            ) -> tuple[FloatArray, bool]:
     """Newton steps (minimum norm in the energy metric) on the output samples' residual.
 
+    The engine is exact arrival's (:func:`ffplan.trajectory.arrival_newton.newton`), with the
+    Jacobian of the optimiser's last linearisation kept.
+
     Returns:
         The polished variables, and whether the largest residual fell below ``tol`` (or
         within 1e3·tol after ten steps).
@@ -46,19 +56,23 @@ def polish(prob: SteerProblem, X: FloatArray, u_out: FloatArray, tol: float
     Q, _ = prob.path.energy_matrices()
     K, n = X.shape
     idx = free_variables(K, n, prob.free_goal)
-    J = np.vstack([J_att, J_ee])[:, idx]
-    # J is kept: H⁻¹Jᵀ is solved for once
-    HiJt = np.asarray(np.linalg.solve(energy_hessian(Q, n, idx), J.T), dtype=np.float64)
-    X = X.copy()
     kind = prob.kind
-    for _ in range(10):
-        att = final_attitude(prob.kin, fine.theta(X)[None], prob.att0)
-        r = np.concatenate([prob.attitude_residual(kind.element(np.asarray(att).reshape(-1))),
-                            prob.ee_residual(X)])
-        if np.max(np.abs(r)) < tol:
-            return X, True
-        X = X + min_norm_step(HiJt, J, r, idx, K * n).reshape(K, n)
-    return X, bool(np.max(np.abs(r)) < 1e3 * tol)
+
+    def variables(x: FloatArray) -> FloatArray:
+        out = X.copy()
+        out.reshape(-1)[idx] = x
+        return out
+
+    def residual(x: FloatArray) -> FloatArray:
+        Xi = variables(x)
+        att = final_attitude(prob.kin, fine.theta(Xi)[None], prob.att0)
+        return np.concatenate([prob.attitude_residual(kind.element(np.asarray(att).reshape(-1))),
+                               prob.ee_residual(Xi)])
+
+    found = newton(X.reshape(-1)[idx], residual, np.vstack([J_att, J_ee])[:, idx],
+                   EnergyMetric(H=energy_hessian(Q, n, idx)),
+                   NewtonOptions(tol, 10, accept_tol=1e3 * tol, norm=max_norm))
+    return variables(found.x), found.converged
 
 
 def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,

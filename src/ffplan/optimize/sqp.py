@@ -20,7 +20,6 @@ from typing import Generic
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.optimize.newton import min_norm_step
 from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
 from ffplan.optimize.subproblem import (
     Linearised,
@@ -32,6 +31,7 @@ from ffplan.optimize.subproblem import (
     qp_metric,
     qp_step,
 )
+from ffplan.trajectory.arrival_newton import min_norm_step
 
 
 @dataclass(frozen=True)

@@ -23,8 +23,8 @@ import daqp
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.optimize.newton import energy_hessian, free_variables
 from ffplan.optimize.sqp_problem import EvaluationT, SQPEvaluation, SQPModel, SQPProblem
+from ffplan.trajectory.arrival_newton import energy_hessian, free_variables
 
 #: residual scales of the penalty: 1 mrad, 1 mm, 1 mm
 ATT_SCALE_RAD, EE_SCALE, DIST_SCALE_M = 1e-3, 1e-3, 1e-3

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ffplan._types import BoolArray, FloatArray, IntArray
+from ffplan.trajectory.arrival_newton import DiagonalMetric, NewtonOptions, Stop, newton
 from ffplan.trajectory.attitude_residual import AttitudeResidual
 
 
@@ -99,8 +100,10 @@ def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, phi_fine: F
                        ) -> tuple[FloatArray, int, bool, str]:
     """Bump coefficients that cancel the attitude residual of base + Φ·C.
 
-    Gauss–Newton on the coarse path, then polishing with the residual of every sample. Steps
-    are the minimum of Σ (weight_k·ΔC_kj)² that cancel the linearised residual.
+    Gauss–Newton on the coarse path, then polishing with the residual of every sample (the
+    coarse J is accurate to its spacing²), both :func:`~.arrival_newton.newton` on the active
+    coefficients. Steps are the minimum of Σ (weight_k·ΔC_kj)² that cancel the linearised
+    residual.
 
     Args:
         res: the attitude residual of a path.
@@ -116,86 +119,59 @@ def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, phi_fine: F
     Returns:
         coefficients (K, n), iterations, success, reason.
     """
-    solver = _MinNormSolver(res, base_fine[coarse], phi_fine[coarse], u_coarse, dphi_coarse,
-                            active, opts, weight)
-    C, J, it, why = solver.gauss_newton()
-    if why:
-        return C, it, False, why
-    return solver.polish(C, J, it, base_fine, phi_fine)
+    coarse_path = _Corrected(res, base_fine[coarse], phi_fine[coarse], active)
+    fine_path = _Corrected(res, base_fine, phi_fine, active)
+    idx = coarse_path.idx
+
+    def jacobian(x: FloatArray, r: FloatArray) -> FloatArray:
+        G = res.jacobian(coarse_path.path(x), u_coarse, coarse_path.phi, dphi_coarse, r,
+                         opts.fd_step_rad)
+        return np.asarray(G.reshape(res.dim, -1)[:, idx])
+
+    def too_far(x: FloatArray) -> bool:
+        return float(np.max(np.abs(coarse_path.correction(x)))) > opts.max_correction_rad
+
+    metric = DiagonalMetric(np.repeat(weight, active.shape[1])[idx])
+    gn = newton(np.zeros(idx.size), coarse_path.residual, jacobian, metric,
+                NewtonOptions(0.1 * opts.tol_rad, opts.max_iterations,
+                              max_step=opts.max_step_rad, backtracks=12), reject=too_far)
+    C, size = coarse_path.coefficients(gn.x), np.linalg.norm(gn.r)
+    if gn.stop is Stop.NO_DESCENT:
+        return C, gn.iterations, False, f"no descent (attitude residual {size:.3g} rad)"
+    if gn.stop is Stop.REJECTED:
+        return C, gn.iterations, False, (
+            f"the correction would move a joint by more than {opts.max_correction_rad:g} rad "
+            f"(attitude residual {np.rad2deg(size):.3g}° left)")
+    fine = newton(gn.x, fine_path.residual, gn.J, metric,
+                  NewtonOptions(opts.tol_rad, 8, accept_tol=10 * opts.tol_rad))
+    C, it = fine_path.coefficients(fine.x), gn.iterations + fine.steps
+    if not fine.converged:
+        return C, it, False, f"attitude residual {np.linalg.norm(fine.r):.3g} rad remains"
+    return C, it, True, ""
 
 
-class _MinNormSolver:
-    """Gauss–Newton with weighted minimum-norm steps on the active bump coefficients."""
+class _Corrected:
+    """The path base + Φ·C on some samples, of the active coefficients x (the free C_kj)."""
 
-    def __init__(self, res: AttitudeResidual, base_c: FloatArray, phi_c: FloatArray,
-                 u_coarse: FloatArray, dphi_coarse: FloatArray, active: BoolArray,
-                 opts: ArrivalOptions, weight: FloatArray) -> None:
-        self.res, self.opts = res, opts
-        self.base_c, self.phi_c, self.u_coarse, self.dphi_coarse = (base_c, phi_c, u_coarse,
-                                                                    dphi_coarse)
-        self.shape = active.shape
-        self.idx = np.flatnonzero(active.reshape(-1))
-        self.w = np.repeat(weight, self.shape[1])[self.idx]  # C is (K, n), flattened row-major
+    def __init__(self, res: AttitudeResidual, base: FloatArray, phi: FloatArray,
+                 active: BoolArray) -> None:
+        self.res, self.base, self.phi, self.shape = res, base, phi, active.shape
+        self.idx = np.flatnonzero(active.reshape(-1))  # C is (K, n), flattened row-major
 
-    def min_norm(self, J: FloatArray, r: FloatArray) -> FloatArray:
-        """The step of least weighted norm with J·step = r."""
-        return np.asarray(np.linalg.lstsq(J / self.w, r, rcond=None)[0] / self.w)
-
-    def coarse_path(self, C: FloatArray) -> FloatArray:
-        """The corrected coarse path (M, n)."""
-        return self.base_c + self.phi_c @ C
-
-    def jac(self, C: FloatArray, r: FloatArray) -> FloatArray:
-        """Jacobian (dim, active) of the residual in the active coefficients."""
-        res = self.res
-        G = res.jacobian(self.coarse_path(C), self.u_coarse, self.phi_c, self.dphi_coarse, r,
-                         self.opts.fd_step_rad)
-        return G.reshape(res.dim, -1)[:, self.idx]
-
-    def gauss_newton(self) -> tuple[FloatArray, FloatArray, int, str]:
-        """Coefficients, their Jacobian, iterations, and why it failed (empty: it did not)."""
-        opts, idx = self.opts, self.idx
+    def coefficients(self, x: FloatArray) -> FloatArray:
+        """C (K, n): x on the active bumps, 0 elsewhere."""
         C = np.zeros(self.shape)
-        r = self.res(self.coarse_path(C)[None])[0]
-        J = self.jac(C, r)
-        it = 0
-        for it in range(1, opts.max_iterations + 1):  # noqa: B007
-            if np.linalg.norm(r) < 0.1 * opts.tol_rad:
-                break
-            step = -self.min_norm(J, r)
-            big = np.max(np.abs(step))
-            if big > opts.max_step_rad:
-                step *= opts.max_step_rad / big
-            for _ in range(12):
-                trial = C.copy()
-                trial.reshape(-1)[idx] += step
-                r_t = self.res(self.coarse_path(trial)[None])[0]
-                if np.linalg.norm(r_t) < np.linalg.norm(r):
-                    C, r = trial, r_t
-                    J = self.jac(C, r)
-                    break
-                step *= 0.5
-            else:
-                return C, J, it, f"no descent (attitude residual {np.linalg.norm(r):.3g} rad)"
-            dev = float(np.max(np.abs(self.phi_c @ C)))
-            if dev > opts.max_correction_rad:
-                return C, J, it, (f"the correction would move a joint by more than "
-                                  f"{opts.max_correction_rad:g} rad (attitude residual "
-                                  f"{np.rad2deg(np.linalg.norm(r)):.3g}° left)")
-        return C, J, it, ""
+        C.reshape(-1)[self.idx] = x
+        return C
 
-    def polish(self, C: FloatArray, J: FloatArray, it: int, base_fine: FloatArray,
-               phi_fine: FloatArray) -> tuple[FloatArray, int, bool, str]:
-        """Newton steps against every output sample (the coarse J is accurate to its spacing²)."""
-        tol = self.opts.tol_rad
-        fine = base_fine + phi_fine @ C
-        for _ in range(8):
-            r_f = self.res(fine[None])[0]
-            if np.linalg.norm(r_f) < tol:
-                return C, it, True, ""
-            C.reshape(-1)[self.idx] -= self.min_norm(J, r_f)
-            fine = base_fine + phi_fine @ C
-            it += 1
-        r_f = self.res(fine[None])[0]
-        ok = bool(np.linalg.norm(r_f) < 10 * tol)
-        return C, it, ok, "" if ok else f"attitude residual {np.linalg.norm(r_f):.3g} rad remains"
+    def correction(self, x: FloatArray) -> FloatArray:
+        """Φ·C on the samples."""
+        return np.asarray(self.phi @ self.coefficients(x))
+
+    def path(self, x: FloatArray) -> FloatArray:
+        """The corrected path base + Φ·C on the samples."""
+        return np.asarray(self.base + self.correction(x))
+
+    def residual(self, x: FloatArray) -> FloatArray:
+        """The attitude residual at the path's end."""
+        return np.asarray(self.res(self.path(x)[None])[0])
