@@ -93,7 +93,7 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
                    time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
         return row
     s = out.summary
-    steering = s.get("steering", {})
+    steering, clear, quality = s.steering, s.clearance, s.path_quality
     row.update(
         success=bool(s.success and v.ok),
         reason=s.reason,
@@ -106,16 +106,17 @@ def run_one(scenario: Path, planner: str, seed: int, n_vertices: int | None,
         attitude_error_deg=v.report["replay_base_attitude_error_deg"],
         collision_free=v.report["collision_free"],
         within_limits=v.report["within_joint_limits"],
-        min_clearance_m=steering.get("min_clearance_m"),
-        largest_joint_deviation_rad=steering.get("largest_joint_deviation_rad"),
-        seed_path=steering.get("seed"),
-        min_obstacle_distance_m=(s.clearance or {}).get("min_obstacle_distance_m"),
-        min_self_distance_m=((s.clearance or {}).get("self") or {}).get("min_distance_m"),
-        fixtures={o["name"]: o["clearance_m"] for o in (s.clearance or {}).get("obstacles", [])
-                  if clearance is not None and o["clearance_m"] < clearance},
+        min_clearance_m=steering.min_clearance_m if steering else None,
+        largest_joint_deviation_rad=steering.largest_joint_deviation_rad if steering else None,
+        seed_path=steering.seed if steering else None,
+        min_obstacle_distance_m=clear.min_obstacle_distance_m if clear else None,
+        min_self_distance_m=clear.self_pairs.min_distance_m
+        if clear and clear.self_pairs else None,
+        fixtures={o.name: o.clearance_m for o in (clear.obstacles if clear else ())
+                  if clearance is not None and o.clearance_m < clearance},
         joint_motion_rad=joint_motion(out.trajectory.theta),
-        length_ratio=(s.path_quality or {}).get("length_ratio"),
-        largest_joint_excursion_rad=(s.path_quality or {}).get("largest_joint_excursion_rad"),
+        length_ratio=quality.length_ratio if quality else None,
+        largest_joint_excursion_rad=quality.largest_joint_excursion_rad if quality else None,
     )
     return row
 

@@ -52,7 +52,8 @@ def timed_run(problem: Any, result: Any, path: Any, out: Path) -> dict[str, Any]
     replay_ok = abs(v["replay_base_attitude_error_deg"] - s.final_base_attitude_error_deg) <= 1e-9
     forward_ok = (v["forward_end_effector_error_m"] <= sc.tol_end_effector_m
                   and v["forward_base_attitude_error_deg"] <= sc.tol_attitude_deg)
-    timing = s.timing or {}
+    timing = s.get("timing", {})
+    assert isinstance(timing, dict)
     return {"success": s.success, "reason": s.reason, "duration_s": s.duration_s,
             "rows": int(outcome.trajectory.t.size), "finish_s": timing_s,
             "verify_s": time.perf_counter() - t1,

@@ -17,6 +17,7 @@ import importlib
 import re
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import pytest
@@ -265,3 +266,27 @@ def test_planners_are_registered_by_the_registry_not_at_import():
     assert not calls, f"planners registered outside the registry: {calls}"
     for name in registry.names():
         assert callable(getattr(registry.make(name), "solve", None)), name
+
+
+def _untyped(hint: object) -> bool:
+    """The annotation is, or holds, ``Any`` or a bare ``dict``/``object``."""
+    if hint is typing.Any or hint in (dict, object):
+        return True
+    return any(_untyped(arg) for arg in typing.get_args(hint))
+
+
+def test_every_field_of_the_run_summary_and_its_records_is_typed():
+    """No ``dict[str, Any]`` or ``Any`` field in RunSummary or in the records of its blocks."""
+    import dataclasses
+
+    from ffplan.run import records
+    from ffplan.run.summary import RunSummary
+
+    classes = [RunSummary] + [c for c in vars(records).values() if isinstance(c, type)
+                              and issubclass(c, records.Record)]
+    assert len(classes) > 10
+    loose = [f"{cls.__name__}.{f.name}: {typing.get_type_hints(cls)[f.name]}"
+             for cls in classes for f in dataclasses.fields(cls)
+             if _untyped(typing.get_type_hints(cls)[f.name])]
+    assert not loose, f"untyped summary fields: {loose}"
+    assert _untyped(dict[str, typing.Any])  # what the test rejects

@@ -50,9 +50,11 @@ def _summary(planner: str, seed: int, n_ver: int, scale: float, corrected: bool)
         "end_effector_frame": "end_effector",
         "base": "planar",
         "tree_sizes": [n_ver, n_ver] if planner == "birrt" else [n_ver],
-        "timings_s": {"dynamics": 0.5, "collision": 0.2},
-        "exact_arrival": {"enabled": corrected},
-        "versions": {"ffplan": "0.1.0", "pin": "4.1.0"},
+        "timings_s": {"dynamics": 0.5, "collision": 0.2, "nearest_neighbours": 0.1,
+                      "tree_growth": 1.0 + k},
+        "exact_arrival": _arrival(ee_err, 0.1 * k) if corrected else {"enabled": False},
+        "versions": {"python": "3.11.7", "ffplan": "0.1.0", "pin": "4.1.0", "coal": "3.0.3",
+                     "numpy": "2.4.6", "scipy": "1.17.1"},
         "goal_end_effector": [1.2, -0.1],
         "goal_base_attitude": [0.349],
         "goal_joints": [0.1366, -1.5205],
@@ -62,6 +64,14 @@ def _summary(planner: str, seed: int, n_ver: int, scale: float, corrected: bool)
         "straight_path_gap_deg": 9.6,
         "steering": {"enabled": False},
     }
+
+
+def _arrival(ee_err: float, att_err: float) -> dict:
+    """A converged exact arrival's block."""
+    return {"enabled": True, "converged": True, "reason": "", "iterations": 4, "rounds": 1,
+            "time_s": 0.3, "uncorrected_end_effector_error_m": 3.0 * ee_err,
+            "uncorrected_base_attitude_error_deg": 3.0 * att_err, "max_correction_rad": 0.01,
+            "n_bumps": 4, "active_bumps": 8, "frozen_until_s": 0.0}
 
 
 @pytest.fixture()
@@ -92,6 +102,7 @@ def test_results_csv_one_row_per_finished_run(campaign):
     assert first["final_base_attitude_1"] != ""
     assert first["joint_names"] == "joint_1;joint_2"
     assert first["timings_s.dynamics"] == "0.5" and first["versions.pin"] == "4.1.0"
+    assert first["exact_arrival.converged"] == "True" and first["exact_arrival.n_bumps"] == "4"
     assert first["tree_sizes_2"] == "100"
     apf = next(r for r in rows if r["planner"] == "apf")
     assert apf["d_ab"] == "" and apf["tree_sizes_2"] == ""

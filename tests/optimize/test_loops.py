@@ -98,11 +98,11 @@ def test_a_90_degree_planar_turn_is_planned_through_loops():
     assert s.success, s.reason
     assert s.straight_path_gap_deg > 50.0
     st = s.steering
-    assert st["seed"].startswith("loops")
-    assert st["seeds_tried"][-1] == st["seed"]
-    assert len(st["seed_times_s"]) == len(st["seeds_tried"])
-    assert all(t > 0 for t in st["seed_times_s"])
-    assert sum(st["seed_times_s"]) == pytest.approx(st["time_s"], rel=0.05)
+    assert st is not None and st.seed is not None and st.seed.startswith("loops")
+    assert st.seeds_tried[-1] == st.seed
+    assert len(st.seed_times_s) == len(st.seeds_tried)
+    assert all(t > 0 for t in st.seed_times_s)
+    assert sum(st.seed_times_s) == pytest.approx(st.time_s, rel=0.05)
     assert s.final_base_attitude_error_deg < 1e-6
     assert s.final_end_effector_error_m < 1e-6
     assert not np.any(out.problem.scene.collides(out.replay.q, with_margin=True))

@@ -35,9 +35,11 @@ def test_optimize_reaches_a_3d_goal_attitude_and_verifies(tmp_path):
     s = out.summary
     assert s.straight_path_gap_deg == pytest.approx(2.5, abs=0.05)
     _assert_exact(s)
-    assert s.steering["success"] and s.steering["seed"] == "straight"
-    assert s.steering["largest_joint_deviation_rad"] > 0.05  # it did steer
-    assert s.steering["min_clearance_m"] >= sc.planner.collision.margin_m
+    st = s.steering
+    assert st is not None and st.success and st.seed == "straight"
+    assert st.largest_joint_deviation_rad is not None
+    assert st.largest_joint_deviation_rad > 0.05  # it did steer
+    assert st.min_clearance_m is not None and st.min_clearance_m >= sc.planner.collision.margin_m
     run = write_run(out, tmp_path / "run")
     v = verify_run(run)
     assert v.ok
@@ -52,7 +54,8 @@ def test_optimize_goes_around_an_obstacle_the_straight_path_hits():
     out = plan(sc)
     s = out.summary
     _assert_exact(s)
-    assert s.steering["seed"].startswith("rrt-connect")
+    assert s.steering is not None and s.steering.seed is not None
+    assert s.steering.seed.startswith("rrt-connect")
     # every output sample keeps the planning clearance, not only the optimiser's samples
     scene = out.problem.scene
     assert not np.any(scene.collides(out.replay.q, with_margin=True))
@@ -103,7 +106,8 @@ n_vertices = 300
     assert "° of the attitude goal" in s.reason
     assert "seed tried" in s.reason or "seeds tried" in s.reason
     assert "needs" not in s.reason  # one attempt's limiter, not a claim about the task
-    assert s.steering["best_attitude_residual_deg"] > 1.0
+    assert s.steering is not None and s.steering.best_attitude_residual_deg is not None
+    assert s.steering.best_attitude_residual_deg > 1.0
 
 
 @pytest.mark.slow
@@ -113,7 +117,8 @@ def test_birrt_steers_what_its_trees_leave_through_the_arrival_stage():
     out = plan(sc)
     s = out.summary
     _assert_exact(s)
-    arrived = s.exact_arrival.get("converged") or s.steering.get("success")
+    arrived = (s.exact_arrival is not None and s.exact_arrival.converged) or (
+        s.steering is not None and s.steering.success)
     assert arrived
 
 

@@ -45,12 +45,14 @@ def both_timings(path: Path, **planner: object) -> tuple[PlanOutcome, PlanOutcom
 
 def check_time_optimal(uniform: PlanOutcome, optimal: PlanOutcome, tmp_path: Path) -> None:
     u, o = uniform.summary, optimal.summary
-    assert o.timing is not None and o.timing["method"] == "time-optimal"
+    timing = o.timing
+    assert timing is not None and timing.method == "time-optimal"
     assert o.success == u.success, o.reason
     assert o.duration_s < u.duration_s
-    assert o.timing["max_torque_ratio"] <= 1.0 + 1e-9
-    assert o.timing["max_joint_velocity_ratio"] <= 1.0 + 1e-9
-    assert max(o.timing["max_torque_ratio"], o.timing["max_joint_velocity_ratio"]) > 0.999
+    torque, rate = timing.max_torque_ratio, timing.max_joint_velocity_ratio
+    assert torque is not None and rate is not None
+    assert torque <= 1.0 + 1e-9 and rate <= 1.0 + 1e-9
+    assert max(torque, rate) > 0.999
     # zero momentum: the retimed rows arrive where the uniform ones do
     assert np.allclose(o.final_base_attitude, u.final_base_attitude, rtol=0, atol=1e-9)
     assert np.allclose(o.final_end_effector, u.final_end_effector, rtol=0, atol=1e-9)
@@ -61,7 +63,7 @@ def check_time_optimal(uniform: PlanOutcome, optimal: PlanOutcome, tmp_path: Pat
     v = verify_run(out)
     sc = optimal.problem.scenario
     assert v.ok == u.success and v.report["within_timing_limits"]  # apf misses the attitude
-    assert v.report["max_torque_ratio"] == o.timing["max_torque_ratio"]
+    assert v.report["max_torque_ratio"] == torque
     assert v.report["replay_base_attitude_error_deg"] == pytest.approx(
         u.final_base_attitude_error_deg, abs=1e-9)
     # the PD-tracked simulation of the torques arrives where the rows do, within tolerance

@@ -246,7 +246,7 @@ def test_paper_plan_at_5000_vertices_arrives_exactly(tmp_path: Path) -> None:
         n_vertices=5000, seed=1)
     out = plan(scenario)
     s = out.summary
-    assert s.exact_arrival["converged"] and s.success, s.reason
+    assert s.exact_arrival is not None and s.exact_arrival.converged and s.success, s.reason
     write_run(out, tmp_path / "run")
     report = verify_run(tmp_path / "run", forward=False).report  # replays trajectory.csv
     assert report["replay_base_attitude_error_deg"] <= 1e-4
@@ -257,7 +257,7 @@ def test_paper_plan_at_5000_vertices_arrives_exactly(tmp_path: Path) -> None:
     off_problem = dataclasses.replace(
         out.problem, scenario=scenario.with_overrides(exact_arrival=False))
     off = finish(off_problem, out.result, planned_path(off_problem, out.result), 0.0).summary
-    assert off.exact_arrival == {"enabled": False}
+    assert off.exact_arrival is None and off.to_json()["exact_arrival"] == {"enabled": False}
     assert off.final_base_attitude_error_deg == pytest.approx(
         s.uncorrected_base_attitude_error_deg, rel=1e-9)
     assert off.final_end_effector_error_m == pytest.approx(
@@ -274,9 +274,10 @@ def test_a_path_that_grazes_the_obstacle_early_arrives_exactly(tmp_path: Path) -
     raw["planner"].update(n_vertices=5000, seed=13)
     out = plan(parse_scenario(raw, MODELS / "scenarios/paper_planar.toml"))
     s = out.summary
-    assert s.exact_arrival["converged"] and s.success, s.reason
+    ea = s.exact_arrival
+    assert ea is not None and ea.converged and s.success, s.reason
     # the case this test is about (if a planner change grows other trees, find another seed)
-    assert s.exact_arrival["frozen_until_s"] > 0.0
+    assert ea.frozen_until_s is not None and ea.frozen_until_s > 0.0
     write_run(out, tmp_path / "run")
     report = verify_run(tmp_path / "run", forward=False).report
     assert report["replay_base_attitude_error_deg"] <= 1e-4

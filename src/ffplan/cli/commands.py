@@ -66,7 +66,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     s = outcome.summary
     if not args.quiet:
         if scenario.planner.algorithm == "optimize":
-            how = (f"seed={s.steering.get('seed') or 'none'} "
+            seed = s.steering.seed if s.steering is not None else None
+            how = (f"seed={seed or 'none'} "
                    f"gap={s.straight_path_gap_deg:.3g} deg")
         else:
             d_ab = "n/a" if s.d_ab is None else f"{s.d_ab:.5g}"

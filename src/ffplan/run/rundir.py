@@ -27,6 +27,7 @@ from ffplan.robot.model_copy import MESH_DIR, MODEL_FILE, ModelCopy, model_copy
 from ffplan.run.outdir import OutputLocation, reserve_outdir
 from ffplan.run.plan import PlanOutcome
 from ffplan.run.reader import read_run_bytes
+from ffplan.run.records import ModelSource
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.model import scenario_toml
 
@@ -51,7 +52,7 @@ def trajectory_table(outcome: PlanOutcome) -> tuple[list[str], np.ndarray]:
 _OVERRIDES = ("base_mass", "base_inertia", "base_mass_scale")
 
 
-def model_source(outcome: PlanOutcome) -> dict[str, Any]:
+def model_source(outcome: PlanOutcome) -> ModelSource:
     """Where model.urdf came from: the scenario's model and the base overrides it applies."""
     sc = outcome.problem.scenario
     source: dict[str, Any] = {"model": sc.model}
@@ -59,7 +60,7 @@ def model_source(outcome: PlanOutcome) -> dict[str, Any]:
         value = getattr(sc, key)
         if value is not None and not (key == "base_mass_scale" and value == 1.0):
             source[key] = value
-    return source
+    return ModelSource.from_json(source, "model source")
 
 
 def obstacle_copies(outcome: PlanOutcome) -> dict[Path, str]:

@@ -17,6 +17,17 @@ from ffplan.run.metrics import (
     end_effector_error_m,
     within_limits,
 )
+from ffplan.run.records import (
+    ApfReport,
+    ArrivalReport,
+    ClearanceReport,
+    GoalBranches,
+    PathQuality,
+    StageTimings,
+    SteeringReport,
+    TimingReport,
+    Versions,
+)
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.problem import Problem
@@ -51,10 +62,10 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     free = verdict.collision_free
     reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
     timing = timing_report(problem, traj)
-    if not timing["within_timing_limits"]:
+    if not timing.within_timing_limits:
         reasons.append("the trajectory exceeds the joint limits its timing keeps "
-                       f"(max_torque_ratio {timing['max_torque_ratio']}, "
-                       f"max_joint_velocity_ratio {timing['max_joint_velocity_ratio']})")
+                       f"(max_torque_ratio {timing.max_torque_ratio}, "
+                       f"max_joint_velocity_ratio {timing.max_joint_velocity_ratio})")
     success = not reasons
     arrival, steering = stages.arrival, stages.steering
     if arrival is not None and not arrival.converged and arrival.reason:
@@ -87,30 +98,30 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
         goal_joints=_floats(goal_joints), start_joints=_floats(problem.start_joints),
         base=kind.name, system_com=_floats(problem.r_cm), t_connect_s=traj.t_connect,
         tree_sizes=tree_sizes(result), timings_s=_timings(result, stages),
-        versions=versions(),
+        versions=Versions.from_json(versions(), "versions"), exact_arrival=_arrival(arrival),
         uncorrected_end_effector_error_m=uncorrected[0],
         uncorrected_base_attitude_error_deg=uncorrected[1],
-        exact_arrival=arrival.summary() if arrival is not None else {"enabled": False},
         straight_path_gap_deg=straight_path_gap_deg(
             chaser, problem.start_joints, problem.goal_joints, problem.start_att,
             problem.goal_att),
-        steering=_steering(steering), apf=stages.apf, clearance=verdict.to_json(),
+        steering=_steering(steering), apf=_apf(stages.apf),
+        clearance=ClearanceReport.from_json(verdict.to_json(), "clearance"),
         path_quality=path_quality(traj.theta, verdict), timing=timing,
         goal_branches=_goal_branches(problem, goal_joints),
     )
 
 
-def timing_report(problem: Problem, traj: TimedTrajectory) -> dict[str, Any]:
+def timing_report(problem: Problem, traj: TimedTrajectory) -> TimingReport:
     """summary.json's ``timing``: the timing, the limits, the rows' ratios to them."""
     limits = joint_limits(problem.scenario, problem.chaser)
     out: dict[str, Any] = {"method": traj.timing, **limits.to_json(),
                            **limits.report(traj.dtheta, traj.tau)}
     if traj.report:
         out["toppra"] = traj.report
-    return out
+    return TimingReport.from_json(out, "timing")
 
 
-def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | str | None]:
+def path_quality(theta: Any, verdict: ClearanceVerdict) -> PathQuality:
     """What a plan costs: its joint path against the straight one, and its closest approach.
 
     ``joint_path_length_rad`` is Σ over the rows of ‖Δθ‖ (2-norm), ``straight_path_length_rad``
@@ -124,11 +135,11 @@ def path_quality(theta: Any, verdict: ClearanceVerdict) -> dict[str, float | str
     excursion = float(np.max(np.abs(theta - (theta[0] + s * (theta[-1] - theta[0])))))
     minima = list(verdict.obstacles) + ([verdict.self_pairs] if verdict.self_pairs else [])
     closest = min(minima, key=lambda o: o.min_distance_m - o.clearance_m, default=None)
-    return {"joint_path_length_rad": length, "straight_path_length_rad": straight,
-            "length_ratio": length / straight if straight > 0 else None,
-            "largest_joint_excursion_rad": excursion,
-            "closest_approach_t_s": closest.t_s if closest is not None else None,
-            "closest_approach_pair": closest.pair if closest is not None else None}
+    return PathQuality(joint_path_length_rad=length, straight_path_length_rad=straight,
+                       length_ratio=length / straight if straight > 0 else None,
+                       largest_joint_excursion_rad=excursion,
+                       closest_approach_t_s=closest.t_s if closest is not None else None,
+                       closest_approach_pair=closest.pair if closest is not None else None)
 
 
 def tree_sizes(result: PlannerResult) -> list[int]:
@@ -155,28 +166,42 @@ def _tolerance_reasons(problem: Problem, result: PlannerResult, ee_err: float, a
     return reasons
 
 
-def _timings(result: PlannerResult, stages: Stages) -> dict[str, float | None]:
+def _timings(result: PlannerResult, stages: Stages) -> StageTimings:
     t = result.timings
-    out: dict[str, float | None] = {"dynamics": t.dynamics, "collision": t.collision,
-                                    "nearest_neighbours": t.nearest, "tree_growth": t.total}
-    if stages.arrival is not None:
-        out["exact_arrival"] = stages.arrival.time_s
-    if stages.steering is not None:
-        out["steering"] = stages.steering.report.get("time_s")
-    return out
+    return StageTimings(
+        dynamics=t.dynamics, collision=t.collision, nearest_neighbours=t.nearest,
+        tree_growth=t.total,
+        exact_arrival=None if stages.arrival is None else stages.arrival.time_s,
+        steering=None if stages.steering is None else stages.steering.report["time_s"])
 
 
-def _goal_branches(problem: Problem, goal_joints: Any) -> dict[str, Any] | None:
+def _goal_branches(problem: Problem, goal_joints: Any) -> GoalBranches | None:
     """summary.json's ``goal_branches`` (end-effector goals), with the branch planned to."""
     found = problem.goal_branches
-    return None if found is None else found.to_json(np.asarray(goal_joints, dtype=float))
+    return None if found is None else GoalBranches.from_json(
+        found.to_json(np.asarray(goal_joints, dtype=float)), "goal branches")
 
 
-def _steering(steering: SteerResult | None) -> dict[str, Any]:
+def _arrival(arrival: ArrivalResult | None) -> ArrivalReport | None:
+    """summary.json's ``exact_arrival`` (None: the correction did not run)."""
+    if arrival is None:
+        return None
+    report = {k: v for k, v in arrival.summary().items() if k != "enabled"}
+    return ArrivalReport.from_json(report, "exact arrival")
+
+
+def _apf(report: dict[str, Any] | None) -> ApfReport | None:
+    """summary.json's ``apf`` (None: not an APF run)."""
+    return None if report is None else ApfReport.from_json(report, "apf")
+
+
+def _steering(steering: SteerResult | None) -> SteeringReport | None:
+    """summary.json's ``steering`` (None: the optimiser did not run)."""
     if steering is None:
-        return {"enabled": False}
-    return {"enabled": True, "success": steering.success, "reason": steering.reason,
-            **steering.report}
+        return None
+    return SteeringReport.from_json(
+        {"success": steering.success, "reason": steering.reason, **steering.report},
+        "steering")
 
 
 def _floats(values: Any) -> list[float]:

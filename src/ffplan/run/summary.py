@@ -12,6 +12,23 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ffplan.errors import OutputError
+from ffplan.run.records import (
+    ApfReport,
+    ArrivalReport,
+    ClearanceReport,
+    GoalBranches,
+    JSONObject,
+    JSONValue,
+    ModelSource,
+    PathQuality,
+    Record,
+    StageTimings,
+    SteeringReport,
+    TimingReport,
+    Versions,
+    stage_from_json,
+    stage_to_json,
+)
 
 #: version of the summary.json layout; 1 is every summary written before the field existed
 SUMMARY_VERSION = 2
@@ -19,6 +36,13 @@ SUMMARY_VERSION = 2
 #: optional blocks that are left out of summary.json when a run has none
 _OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality", "timing",
                    "goal_branches")
+#: the blocks and their records (:mod:`ffplan.run.records`)
+_RECORDS: dict[str, type[Record]] = {
+    "timings_s": StageTimings, "versions": Versions, "apf": ApfReport,
+    "model_source": ModelSource, "clearance": ClearanceReport, "path_quality": PathQuality,
+    "timing": TimingReport, "goal_branches": GoalBranches}
+#: the stages' blocks: ``{"enabled": false}`` (None) when the stage did not run
+_STAGES: dict[str, type[Record]] = {"exact_arrival": ArrivalReport, "steering": SteeringReport}
 
 
 @dataclass(frozen=True)
@@ -61,9 +85,9 @@ class RunSummary:
         versions: versions of ffplan and its libraries.
         uncorrected_end_effector_error_m: eq. 26 before the exact-arrival correction.
         uncorrected_base_attitude_error_deg: eq. 27 before the exact-arrival correction.
-        exact_arrival: the correction's report (``enabled``, iterations, errors, ...).
+        exact_arrival: the correction's report (None: it did not run).
         straight_path_gap_deg: goal attitude's distance from what the straight joint path leaves.
-        steering: the optimiser's report (``enabled``, seed, iterations, deviation, clearance).
+        steering: the optimiser's report (None: it did not run).
         apf: the APF baseline's report (escapes, simulated steps, distances), APF runs only.
         model_source: the model and overrides model.urdf was made from (run directories).
         clearance: the continuous verdict's report: proven, the minimum distance per
@@ -108,39 +132,40 @@ class RunSummary:
     system_com: list[float]
     t_connect_s: float | None
     tree_sizes: list[int]
-    timings_s: dict[str, float | None]
-    versions: dict[str, str]
+    timings_s: StageTimings
+    versions: Versions
     uncorrected_end_effector_error_m: float
     uncorrected_base_attitude_error_deg: float
-    exact_arrival: dict[str, Any]
+    exact_arrival: ArrivalReport | None
     straight_path_gap_deg: float
-    steering: dict[str, Any]
-    apf: dict[str, Any] | None = None
-    model_source: dict[str, Any] | None = None
-    clearance: dict[str, Any] | None = None
-    path_quality: dict[str, Any] | None = None
-    timing: dict[str, Any] | None = None
-    goal_branches: dict[str, Any] | None = None
+    steering: SteeringReport | None
+    apf: ApfReport | None = None
+    model_source: ModelSource | None = None
+    clearance: ClearanceReport | None = None
+    path_quality: PathQuality | None = None
+    timing: TimingReport | None = None
+    goal_branches: GoalBranches | None = None
     summary_version: int = SUMMARY_VERSION
-    extra: dict[str, Any] = field(default_factory=dict)
+    extra: JSONObject = field(default_factory=dict)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, JSONValue]:
         """The summary.json object (keys in the order of the fields)."""
-        out: dict[str, Any] = {}
+        out: dict[str, JSONValue] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name == "extra" or (f.name in _OMIT_WHEN_NONE and value is None):
                 continue
-            out[f.name] = value
+            out[f.name] = _block_json(f.name, value)
         out.update(self.extra)
         return out
 
     @classmethod
-    def from_json(cls, data: Any, where: str = "summary.json") -> RunSummary:
+    def from_json(cls, data: object, where: str = "summary.json") -> RunSummary:
         """Read a summary.json object.
 
         Raises:
-            OutputError: not an ffplan summary (not an object, keys missing, a newer layout).
+            OutputError: not an ffplan summary (not an object, keys missing, a newer layout,
+                a block that does not hold its keys).
         """
         if not isinstance(data, dict):
             raise OutputError(f"{where}: not an ffplan run summary (a JSON object)")
@@ -156,14 +181,35 @@ class RunSummary:
         if missing:
             raise OutputError(f"{where}: not an ffplan run summary (missing "
                               f"{', '.join(missing[:5])}{', ...' if len(missing) > 5 else ''})")
-        known = {k: data[k] for k in names if k in data}
+        known = {k: _block(k, data[k], f"{where}: {k}") for k in names if k in data}
         known["summary_version"] = version
         extra = {k: v for k, v in data.items() if k not in names}
         return cls(**known, extra=extra)
 
-    def get(self, key: str, default: Any = None) -> Any:
-        """A field by its summary.json key (for generic tables and flat CSV columns)."""
+    def get(self, key: str, default: JSONValue = None) -> JSONValue:
+        """A value by its summary.json key, as summary.json holds it (tables, CSV columns).
+
+        ``default`` for a key the summary does not hold, or holds as null.
+        """
         if key in self.extra:
             return self.extra[key]
-        value = getattr(self, key, default) if key != "extra" else default
+        names = {f.name for f in dataclasses.fields(self)} - {"extra"}
+        value = _block_json(key, getattr(self, key)) if key in names else None
         return default if value is None else value
+
+
+def _block(key: str, value: Any, where: str) -> Any:
+    """A top-level value of summary.json as its field holds it (a record for a block)."""
+    if key in _STAGES:
+        return stage_from_json(_STAGES[key], value, where)
+    if key in _RECORDS:
+        return None if value is None and key in _OMIT_WHEN_NONE else \
+            _RECORDS[key].from_json(value, where)
+    return value
+
+
+def _block_json(key: str, value: Any) -> JSONValue:
+    """A field's value as summary.json holds it."""
+    if key in _STAGES:
+        return stage_to_json(value)
+    return value.to_json() if isinstance(value, Record) else value

@@ -84,7 +84,7 @@ def _nominal_chaser(run: RunData) -> ChaserModel | None:
     directory, which figures never read from.
     """
     source = run.summary.model_source
-    name = source.get("model") if isinstance(source, dict) else None
+    name = source.model if source is not None else None
     if name is not None and name not in BUNDLED_MODELS:
         return None
     try:
