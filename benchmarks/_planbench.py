@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ffplan.planning import BiRRTPlanner, PlanningProblem
+from ffplan.planning import BiRRTPlanner, TreeRecord
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
 
@@ -31,19 +31,20 @@ def grow(scenario: Path, n_vertices: int, seed: int = 1, n_threads: int | None =
     problem = load_problem(sc, n_threads)
     p = sc.planner
     t0, c0 = time.perf_counter(), time.process_time()
-    r = BiRRTPlanner(p.tree).solve(PlanningProblem(problem.x_start, problem.system,
-                                                   goal=problem.x_goal))
+    r = BiRRTPlanner(p.tree).solve(problem)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     t = r.timings
-    n_total = sum(tree.size for tree in r.trees)
+    trees = r.record(TreeRecord)
+    assert trees is not None
+    n_total = sum(trees.sizes)
     return {
         "scenario": sc.name, "n_vertices": n_vertices, "seed": seed, "wall_s": wall,
         "cpu_s": cpu,  # process time: less sensitive than the wall time to other jobs
         "vertices_per_s_per_tree": n_total / 2 / wall, "dynamics_s": t.dynamics,
         "nearest_s": t.nearest, "collision_s": t.collision,
         "other_s": wall - t.dynamics - t.nearest - t.collision,
-        "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": r.d_ab,
-        "n_ab": r.n_ab, "trees_sha256": trees_sha256(r.trees),
+        "us_per_vertex": wall / n_total * 1e6, "iterations": r.iterations, "d_ab": trees.d_ab,
+        "n_ab": trees.n_ab, "trees_sha256": trees_sha256(trees.trees),
         "n_controls": problem.system.n_controls, "batch_size": p.tree.batch_size,
         "aba_evaluations": problem.system.propagator.evaluations,
         "threads": problem.system.propagator.n_threads,

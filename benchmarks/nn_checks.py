@@ -17,7 +17,7 @@ import numpy as np
 from _planbench import ROOT
 from scipy.spatial import cKDTree
 
-from ffplan.planning import BiRRTPlanner, PlanningProblem
+from ffplan.planning import BiRRTPlanner, TreeRecord
 from ffplan.planning.nearest import NearestNeighbors
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
@@ -34,9 +34,9 @@ def main() -> None:
         n_vertices=args.n_vertices, seed=args.seed)
     problem = load_problem(sc)
     system = problem.system
-    result = BiRRTPlanner(sc.planner.tree).solve(
-        PlanningProblem(problem.x_start, system, goal=problem.x_goal))
-    tree_a, tree_b = result.trees
+    trees = BiRRTPlanner(sc.planner.tree).solve(problem).record(TreeRecord)
+    assert trees is not None
+    tree_a, tree_b = trees.trees
     compiled = tree_a.nn
     # the NumPy path (metric callable) over the same points, to count its exact evaluations
     nn = NearestNeighbors(system.dim, system.distance, system.embed, system.embedding.groups)

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from ffplan.optimize.planner import plan_path, seeds
+from ffplan.run.planners import optimize_options
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
 
@@ -45,7 +46,7 @@ def main() -> None:
             print(json.dumps({"scenario": args.scenario.name, "seed": seed, "seeds": built}),
                   flush=True)
             continue
-        res = plan_path(problem)
+        res = plan_path(problem, optimize_options(problem.scenario))
         rep = res.report
         print(json.dumps({
             "scenario": args.scenario.name, "seed": seed, "success": res.success,

@@ -35,14 +35,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def timed_run(problem: Any, result: Any, path: Any, out: Path) -> dict[str, Any]:
+def timed_run(problem: Any, planned: Any, out: Path) -> dict[str, Any]:
     """Finish, write and verify one timing of a planned path; its row of the table."""
     from ffplan.run.plan import finish
     from ffplan.run.rundir import write_run
     from ffplan.run.verify import verify_run
 
     t0 = time.perf_counter()
-    outcome = finish(problem, result, path, t0)
+    outcome = finish(problem, planned, t0)
     timing_s = time.perf_counter() - t0
     s = outcome.summary
     write_run(outcome, out)
@@ -75,11 +75,11 @@ def run_task(scenario: Path, tmp: Path) -> dict[str, Any]:
     sc = load_scenario(scenario).with_overrides(algorithm="optimize")
     problem = load_problem(sc, n_threads=1)
     t0 = time.perf_counter()
-    result, path = run_planner(problem, None)
+    planned = run_planner(problem, None)
     plan_s = time.perf_counter() - t0
-    uniform = timed_run(problem, result, path, tmp / f"{scenario.stem}_uniform")
+    uniform = timed_run(problem, planned, tmp / f"{scenario.stem}_uniform")
     optimal_sc = dataclasses.replace(sc, timing="time-optimal", duration_s=None)
-    optimal = timed_run(dataclasses.replace(problem, scenario=optimal_sc), result, path,
+    optimal = timed_run(dataclasses.replace(problem, scenario=optimal_sc), planned,
                         tmp / f"{scenario.stem}_optimal")
     ratio = optimal["duration_s"] / uniform["duration_s"]
     same_arrival = max(abs(a - b) for a, b in zip(uniform["final_base_attitude"],

@@ -100,7 +100,7 @@ def ompl_run(problem: Problem, planner_name: str, budget_s: float, seed: int,
     def errors(x: np.ndarray) -> tuple[float, float]:
         ee = ws.end_effector(x)
         ee_err = float(np.linalg.norm(ee - problem.goal_ee[:2]))
-        att_err = float(np.rad2deg(system.attitude_distance(x, problem.x_goal)))
+        att_err = float(np.rad2deg(system.attitude_distance(x, problem.goal_state)))
         return ee_err, att_err
 
     class Goal(ob.GoalRegion):
@@ -119,7 +119,7 @@ def ompl_run(problem: Problem, planner_name: str, budget_s: float, seed: int,
     si.setMinMaxControlDuration(1, max_steps)
     start = space.allocState()
     for i in range(dim):
-        start[i] = float(problem.x_start[i])
+        start[i] = float(problem.start_state[i])
     ss.setStartState(start)
     ss.setGoal(Goal(si))
     planner = {"RRT": oc.RRT, "KPIECE1": oc.KPIECE1}[planner_name](si)

@@ -24,19 +24,21 @@ with exit_on_signal():  # Ctrl-C or SIGTERM while numpy loads: one line, 130 / 1
     from ffplan import _blas  # noqa: F401 - one BLAS thread: results independent of the cores
 
 if TYPE_CHECKING:
-    from ffplan.planning import BiRRTOptions, PlannerResult
+    from ffplan.planning import BiRRTOptions, Solution
     from ffplan.run.plan import PlanOutcome, plan
     from ffplan.run.summary import RunSummary
     from ffplan.run.verify import Verification, verify_run
     from ffplan.scenario import Scenario, load_scenario
+    from ffplan.task import Task
 
 #: the module of each name loaded on first use
 _WHERE = names_of({
-    "ffplan.planning": ("BiRRTOptions", "PlannerResult"),
+    "ffplan.planning": ("BiRRTOptions", "Solution"),
     "ffplan.run.plan": ("PlanOutcome", "plan"),
     "ffplan.run.summary": ("RunSummary",),
     "ffplan.run.verify": ("Verification", "verify_run"),
     "ffplan.scenario": ("Scenario", "load_scenario"),
+    "ffplan.task": ("Task",),
 })
 
 if not TYPE_CHECKING:  # the libraries load under the same signal handling
@@ -49,10 +51,11 @@ __all__ = [
     "ModelError",
     "OutputError",
     "PlanOutcome",
-    "PlannerResult",
     "RunSummary",
     "Scenario",
     "ScenarioError",
+    "Solution",
+    "Task",
     "UnreachableGoalError",
     "Verification",
     "load_scenario",

@@ -6,7 +6,6 @@ import numpy as np
 from tests.optimize.conftest import with_gap
 
 from ffplan.optimize.path import SplinePath
-from ffplan.optimize.planner import steer_target
 from ffplan.optimize.problem import SteerProblem
 
 
@@ -16,8 +15,8 @@ def test_bounded_proximity_equals_every_pair():
     _, p = with_gap("ur5_capture", 3.0, (1.0, 0.0, 1.0))
     path = SplinePath(p.start_joints, p.goal_joints, 10)
     u = np.linspace(0.0, 1.0, 161)
-    bounded = SteerProblem(p.chaser, p.scene, steer_target(p), path, u, active_m=0.08)
-    full = SteerProblem(p.chaser, p.scene, steer_target(p), path, u, active_m=0.08)
+    bounded = SteerProblem(p, path, u, active_m=0.08)
+    full = SteerProblem(p, path, u, active_m=0.08)
     rng = np.random.default_rng(1)
     X = path.straight() + rng.normal(0.0, 0.05, (path.K, p.chaser.n_joints))
     bounded.clearance.reset()

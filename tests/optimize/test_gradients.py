@@ -7,7 +7,6 @@ import pytest
 from tests.optimize.conftest import with_gap
 
 from ffplan.optimize.path import SplinePath
-from ffplan.optimize.planner import steer_target
 from ffplan.optimize.problem import SteerProblem
 
 
@@ -16,7 +15,7 @@ def ur5_problem():
     _, p = with_gap("ur5_capture", 3.0, (1.0, 0.0, 1.0))
     path = SplinePath(p.start_joints, p.goal_joints, 10)
     # a fine sample grid: the variation is integrated with Simpson's rule, the replay by RK4
-    sp = SteerProblem(p.chaser, p.scene, steer_target(p), path, np.linspace(0, 1, 401),
+    sp = SteerProblem(p, path, np.linspace(0, 1, 401),
                       active_m=0.3)
     X = path.straight() + np.random.default_rng(1).normal(0.0, 0.05, (path.K, p.chaser.n_joints))
     return sp, X

@@ -10,7 +10,8 @@ from scipy.spatial.transform import Rotation
 from tests.optimize.conftest import SCENARIOS
 
 from ffplan.optimize import loop_shapes, loops
-from ffplan.optimize.seeds import EdgeChecker, densify
+from ffplan.optimize.edges import EdgeChecker
+from ffplan.planning.rrt_connect import densify
 from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem

@@ -10,6 +10,7 @@ import pytest
 from ffplan.optimize.aims import aims, end_capped
 from ffplan.optimize.planner import plan_path
 from ffplan.optimize.steer import SteerOptions
+from ffplan.run.planners import optimize_options
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
 
@@ -49,7 +50,7 @@ def test_a_goal_closer_than_the_self_aim_is_still_reached():
     q_goal = problem.chaser.neutral_q(problem.goal_joints)
     closest = min(d for _, _, d, _, _ in scene.pair_distances(q_goal))
     assert closest < SteerOptions().self_aim_m  # the goal is closer than the aim
-    res = plan_path(problem)
+    res = plan_path(problem, optimize_options(problem.scenario))
     assert res.success, res.reason
     assert res.report["iterations"] < 400
     assert res.report["min_clearance_m"] > 0.0

@@ -60,7 +60,7 @@ class PointRobot:
 def test_free_descent_reaches_the_target_at_rest():
     robot = PointRobot(center=(5.0, 5.0))
     res = plan_apf(robot, np.zeros(4), np.array([0.6, -0.3]), APFOptions(damping_nms=9.0))
-    assert res.success and res.reason == ""
+    assert res.success and res.failure is None
     assert res.escapes == 0
     assert np.linalg.norm(res.states[-1, :2] - [0.6, -0.3]) < 1e-3
     assert np.linalg.norm(res.states[-1, 2:]) < 1e-3
@@ -140,7 +140,7 @@ def test_generalized_jacobian_matches_the_zero_momentum_replay(name, request):
 
     pr = request.getfixturevalue(name)
     ws = ChaserWorkspace(pr.system)
-    q0 = ws.evaluate(pr.x_start)
+    q0 = ws.evaluate(pr.start_state)
     rng = np.random.default_rng(0)
     d = 1e-6 * rng.standard_normal(pr.chaser.n_joints)
     att0 = pr.start_att[0] if pr.chaser.base == "planar" else pr.start_att
@@ -184,7 +184,7 @@ def test_dynamics_step_keeps_zero_momentum(paper_problem):
 
     pr = paper_problem
     ws = ChaserWorkspace(pr.system)
-    x = pr.x_start
+    x = pr.start_state
     for _ in range(50):
         x = ws.step(x, np.array([1.5, -0.8]), 2.0, 0.01)
     assert np.linalg.norm(ws.joint_rates(x)) > 0.05

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.planning.toy import trees
 
-from ffplan.planning import BiRRTPlanner, PlanningProblem
+from ffplan.planning import BiRRTPlanner
 from ffplan.planning import tree as tree_module
 from ffplan.planning.expansions import EXPANDED, UNKNOWN, Expansions
 from ffplan.scenario import load_scenario
@@ -62,7 +63,7 @@ def _trees(name: str, n_vertices: int):  # type: ignore[no-untyped-def]
     sc = load_scenario(SCENARIOS / name).with_overrides(n_vertices=n_vertices)
     problem = load_problem(sc, n_threads=1)
     result = BiRRTPlanner(sc.planner.tree).solve(
-        PlanningProblem(problem.x_start, problem.system, goal=problem.x_goal))
+        problem)
     return result, problem.system.propagator.evaluations
 
 
@@ -79,9 +80,10 @@ def test_stored_candidates_and_verdicts_give_the_trees_of_propagating_again(
     monkeypatch.setattr(tree_module, "Expansions", other)
     again, evaluations_again = _trees(name, n_vertices)
     assert evaluations < evaluations_again  # vertices were extended again
-    for a, b in zip(stored.trees, again.trees, strict=True):
+    for a, b in zip(trees(stored).trees, trees(again).trees, strict=True):
         assert a.size == b.size == n_vertices
         assert np.array_equal(a.states, b.states)
         assert np.array_equal(a.parents[: a.size], b.parents[: b.size])
         assert np.array_equal(a.controls[: a.size], b.controls[: b.size])
-    assert (stored.d_ab, stored.n_ab, stored.pair) == (again.d_ab, again.n_ab, again.pair)
+    a, b = trees(stored), trees(again)
+    assert (a.d_ab, a.n_ab, a.pair) == (b.d_ab, b.n_ab, b.pair)

@@ -9,7 +9,8 @@ from ffplan.errors import ScenarioError
 from ffplan.planning import registry
 from ffplan.planning.apf import APFOptions, APFPlanner
 from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
-from ffplan.planning.planner import PlannerResult, PlanningProblem, Timings
+from ffplan.planning.failures import Failure
+from ffplan.planning.planner import PlannedPath, Solution, StateProblem, Timings, TreeRecord
 from ffplan.planning.rrt import RRTPlanner
 
 
@@ -48,21 +49,28 @@ def test_unknown_name_lists_the_valid_ones() -> None:
         assert name in message
 
 
+class _Refused(Failure):
+    def __str__(self) -> str:
+        return "constant"
+
+
 class _Constant:
     """A planner that always fails the same way (a stand-in for an upper layer's planner)."""
 
     def __init__(self, options: object = None) -> None:
         self.options = options
 
-    def solve(self, problem: PlanningProblem, progress=None) -> PlannerResult:
-        return PlannerResult(False, "constant", [], (-1, -1), None, 0, 0, Timings())
+    def solve(self, problem: StateProblem, progress=None) -> Solution:
+        path = PlannedPath(np.zeros(1), problem.start_state[None, :])
+        return Solution(path, (_Refused(),), 0, Timings())
 
 
 def test_an_upper_layer_registers_a_factory_or_a_lazy_reference(clean_registry) -> None:
     clean_registry.register("constant", _Constant)
     assert "constant" in clean_registry.names()
-    result = clean_registry.make("constant").solve(PlanningProblem(np.zeros(2)))
-    assert result.reason == "constant" and result.d_ab is None
+    result = clean_registry.make("constant").solve(StateProblem(np.zeros(2)))
+    assert not result.success and result.reason == "constant"
+    assert result.record(TreeRecord) is None
     # a lazy reference is imported on the first get, and registering it again is harmless
     ref = f"{__name__}:_Constant"
     clean_registry.register("lazy", ref)

@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import numpy as np
-from tests.planning.toy import GOAL, START, DoubleIntegrator
+from tests.planning.toy import GOAL, START, DoubleIntegrator, trees
 
 from ffplan.planning import (
     BiRRTOptions,
     BiRRTPlanner,
-    PlanningProblem,
     branch_path,
     connect_trees,
     connected_path,
     dense_edges,
 )
+from ffplan.planning.planner import StateProblem
 
 
 def _positions(states: np.ndarray) -> np.ndarray:
@@ -23,13 +23,13 @@ def _positions(states: np.ndarray) -> np.ndarray:
 def _grown():
     system = DoubleIntegrator()
     res = BiRRTPlanner(BiRRTOptions(n_vertices=300, batch_size=8, seed=3)).solve(
-        PlanningProblem(START, system, goal=GOAL))
+        StateProblem(START, system, goal_state=GOAL))
     return system, res
 
 
 def test_recorded_edges_pass_through_the_vertices_in_each_time_direction() -> None:
     system, res = _grown()
-    for tree in res.trees:
+    for tree in trees(res).trees:
         end = int(np.argmax([len(tree.path_to_root(i)) for i in range(tree.size)]))
         path = tree.path_to_root(end)[::-1]
         assert len(path) > 5
@@ -45,11 +45,11 @@ def test_recorded_edges_pass_through_the_vertices_in_each_time_direction() -> No
 
 def test_connected_path_runs_from_start_to_the_shifted_goal() -> None:
     system, res = _grown()
-    ia, ib = res.pair
-    t_a, t_b, i_c = connect_trees(system, *res.trees, ia, ib)
+    ia, ib = trees(res).pair
+    t_a, t_b, i_c = connect_trees(system, *trees(res).trees, ia, ib)
     np.testing.assert_array_equal(t_a[0], START)
     np.testing.assert_array_equal(t_b[-1], GOAL)
-    jp = connected_path(system, *res.trees, ia, ib, _positions)
+    jp = connected_path(system, *trees(res).trees, ia, ib, _positions)
     shift = t_a[-1, :2] - t_b[0, :2]
     np.testing.assert_array_equal(jp.shift, shift)
     np.testing.assert_allclose(jp.theta[-1], GOAL[:2] + shift, rtol=0, atol=1e-15)
@@ -59,7 +59,7 @@ def test_connected_path_runs_from_start_to_the_shifted_goal() -> None:
 
 def test_branch_path_ends_at_the_vertex() -> None:
     system, res = _grown()
-    tree = res.trees[0]
+    tree = trees(res).trees[0]
     jp = branch_path(system, tree, tree.size - 1, _positions)
     np.testing.assert_array_equal(jp.theta[0], START[:2])
     np.testing.assert_array_equal(jp.theta[-1], tree.states[tree.size - 1, :2])

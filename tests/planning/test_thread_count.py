@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.planning.toy import trees
 
-from ffplan.planning import BiRRTPlanner, PlanningProblem
+from ffplan.planning import BiRRTPlanner
 from ffplan.run.plan import plan
 from ffplan.scenario import load_scenario
 from ffplan.scenario.problem import load_problem
@@ -33,8 +34,8 @@ def _trees(name: str, n_threads: int, **overrides):
     assert problem.system.propagator.n_threads == n_threads
     assert problem.scene.n_threads == n_threads
     result = BiRRTPlanner(sc.planner.tree).solve(
-        PlanningProblem(problem.x_start, problem.system, goal=problem.x_goal))
-    assert all(t.nn.n_threads == n_threads for t in result.trees)
+        problem)
+    assert all(t.nn.n_threads == n_threads for t in trees(result).trees)
     return result
 
 
@@ -44,14 +45,14 @@ def _trees(name: str, n_threads: int, **overrides):
 def test_trees_are_bit_identical_on_one_thread_and_two(name, n_vertices, batch_size):
     one, two = (_trees(name, k, n_vertices=n_vertices, batch_size=batch_size) for k in (1, 2))
     assert one.success and two.success
-    for a, b in zip(one.trees, two.trees, strict=True):
+    for a, b in zip(trees(one).trees, trees(two).trees, strict=True):
         assert a.size == b.size == n_vertices
         assert np.array_equal(a.nn.states[: a.size], b.nn.states[: b.size])
         assert np.array_equal(a.parents[: a.size], b.parents[: b.size])
         assert np.array_equal(a.controls[: a.size], b.controls[: b.size])
-    assert (one.d_ab, one.n_ab, one.pair, one.iterations) == \
-        (two.d_ab, two.n_ab, two.pair, two.iterations)
-    assert one.d_ab_history == two.d_ab_history
+    assert (trees(one).d_ab, trees(one).n_ab, trees(one).pair, one.iterations) == \
+        (trees(two).d_ab, trees(two).n_ab, trees(two).pair, two.iterations)
+    assert trees(one).d_ab_history == trees(two).d_ab_history
 
 
 def test_a_plan_is_bit_identical_on_one_thread_and_two():

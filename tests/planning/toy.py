@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffplan.planning.planner import Solution, TreeRecord
 from ffplan.planning.roles import EmbeddingSpec
 
 #: start and goal states of the toy planning tests: positions (x, y), at rest
@@ -73,3 +74,10 @@ class DoubleIntegrator:
         (x0, x1), (y0, y1) = self.obstacle
         hit = (s[:, 0] > x0) & (s[:, 0] < x1) & (s[:, 1] > y0) & (s[:, 1] < y1)
         return inside & ~hit
+
+
+def trees(solution: Solution) -> TreeRecord:
+    """The tree record of a tree planner's solution (it must have one)."""
+    record = solution.record(TreeRecord)
+    assert record is not None, "the solution holds no trees"
+    return record

@@ -35,10 +35,10 @@ def both_timings(path: Path, **planner: object) -> tuple[PlanOutcome, PlanOutcom
     """(uniform, time-optimal) outcomes of one planned path."""
     sc = load_scenario(path).with_overrides(**planner)
     problem = load_problem(sc, n_threads=1)
-    result, planned = run_planner(problem, None)
-    uniform = finish(problem, result, planned, time.perf_counter())
+    planned = run_planner(problem, None)
+    uniform = finish(problem, planned, time.perf_counter())
     optimal_sc = dataclasses.replace(sc, timing="time-optimal", duration_s=None)
-    optimal = finish(dataclasses.replace(problem, scenario=optimal_sc), result, planned,
+    optimal = finish(dataclasses.replace(problem, scenario=optimal_sc), planned,
                      time.perf_counter())
     return uniform, optimal
 

@@ -21,7 +21,6 @@ from ffplan.errors import ScenarioError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose
 from ffplan.run.plan import finish, plan
-from ffplan.run.planners import planned_path
 from ffplan.run.rundir import write_run
 from ffplan.run.verify import verify_run
 from ffplan.scenario import load_scenario, parse_scenario
@@ -256,7 +255,7 @@ def test_paper_plan_at_5000_vertices_arrives_exactly(tmp_path: Path) -> None:
     # switched off, the same trees give the paper's uncorrected plan
     off_problem = dataclasses.replace(
         out.problem, scenario=scenario.with_overrides(exact_arrival=False))
-    off = finish(off_problem, out.result, planned_path(off_problem, out.result), 0.0).summary
+    off = finish(off_problem, out.planned, 0.0).summary
     assert off.exact_arrival is None and off.to_json()["exact_arrival"] == {"enabled": False}
     assert off.final_base_attitude_error_deg == pytest.approx(
         s.uncorrected_base_attitude_error_deg, rel=1e-9)

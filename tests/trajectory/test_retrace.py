@@ -12,8 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.planning.toy import trees
 
-from ffplan.planning import BiRRTOptions, BiRRTPlanner, PlannerResult, PlanningProblem
+from ffplan.planning import BiRRTOptions, BiRRTPlanner, Solution
 from ffplan.planning.retrace import connect_trees, connected_path, dense_edges
 from ffplan.planning.tree import Tree
 from ffplan.scenario import load_scenario
@@ -24,10 +25,10 @@ TOL = 1e-12
 
 
 @pytest.fixture(scope="module")
-def grown() -> tuple[Problem, PlannerResult]:
+def grown() -> tuple[Problem, Solution]:
     problem = load_problem(load_scenario(PAPER), n_threads=1)
     res = BiRRTPlanner(BiRRTOptions(n_vertices=300, batch_size=16, seed=2)).solve(
-        PlanningProblem(problem.x_start, problem.system, goal=problem.x_goal))
+        problem)
     assert res.success
     return problem, res
 
@@ -43,7 +44,7 @@ def _ends(tree: Tree, count: int = 25) -> list[int]:
 @pytest.mark.parametrize("which", [0, 1], ids=["tree A", "tree B"])
 def test_dense_edges_pass_through_the_stored_vertices(grown, which: int) -> None:
     problem, res = grown
-    system, tree = problem.system, res.trees[which]
+    system, tree = problem.system, trees(res).trees[which]
     k = system.options.k_rk
     assert tree.direction == (1 if which == 0 else -1)
     assert max(len(tree.path_to_root(i)) for i in range(tree.size)) >= 10  # real depth
@@ -64,12 +65,12 @@ def test_controls_chained_from_the_root_reproduce_the_vertices(grown, which: int
     """Edge by edge from the root alone (no stored intermediate state), the stored controls
     rebuild the path; the opposite time direction does not."""
     problem, res = grown
-    system, tree = problem.system, res.trees[which]
+    system, tree = problem.system, trees(res).trees[which]
     direction = np.array([float(tree.direction)])
     end = int(np.argmax([len(tree.path_to_root(i)) for i in range(tree.size)]))  # deepest
     path = tree.path_to_root(end)[::-1]
     x = tree.states[0]
-    np.testing.assert_array_equal(x, problem.x_start if which == 0 else problem.x_goal)
+    np.testing.assert_array_equal(x, problem.start_state if which == 0 else problem.goal_state)
     for child in path[1:]:
         control = tree.controls[child][None, None, :]
         assert set(np.abs(control).ravel().tolist()) == {1.0}  # bang-bang signs
@@ -100,14 +101,14 @@ def _assert_forward_in_time(system, states: np.ndarray) -> None:
 def test_connected_paths_run_forward_in_time_from_start_to_goal(grown) -> None:
     problem, res = grown
     system = problem.system
-    tree_a, tree_b = res.trees
-    ia, ib = res.pair
+    tree_a, tree_b = trees(res).trees
+    ia, ib = trees(res).pair
     t_a, t_b, i_connect = connect_trees(system, tree_a, tree_b, ia, ib)
     assert i_connect == len(t_a) - 1
-    np.testing.assert_allclose(t_a[0], problem.x_start, rtol=0, atol=TOL)
+    np.testing.assert_allclose(t_a[0], problem.start_state, rtol=0, atol=TOL)
     np.testing.assert_allclose(t_a[-1], tree_a.states[ia], rtol=0, atol=TOL)
     np.testing.assert_allclose(t_b[0], tree_b.states[ib], rtol=0, atol=TOL)
-    np.testing.assert_allclose(t_b[-1], problem.x_goal, rtol=0, atol=TOL)
+    np.testing.assert_allclose(t_b[-1], problem.goal_state, rtol=0, atol=TOL)
     k = system.options.k_rk
     assert len(t_a) == (len(tree_a.path_to_root(ia)) - 1) * k + 1
     assert len(t_b) == (len(tree_b.path_to_root(ib)) - 1) * k + 1
@@ -121,9 +122,9 @@ def test_connected_paths_run_forward_in_time_from_start_to_goal(grown) -> None:
 def test_joint_path_shifts_tree_b_onto_the_connection_point(grown) -> None:
     problem, res = grown
     system = problem.system
-    ia, ib = res.pair
-    jp = connected_path(system, *res.trees, ia, ib, system.theta)
-    t_a, t_b, i_c = connect_trees(system, *res.trees, ia, ib)
+    ia, ib = trees(res).pair
+    jp = connected_path(system, *trees(res).trees, ia, ib, system.theta)
+    t_a, t_b, i_c = connect_trees(system, *trees(res).trees, ia, ib)
     th_a, th_b = system.theta(t_a), system.theta(t_b)
     shift = th_a[-1] - th_b[0]
     np.testing.assert_allclose(jp.shift, shift, rtol=0, atol=TOL)

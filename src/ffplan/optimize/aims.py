@@ -18,8 +18,8 @@ from ffplan.simulation.certify import MotionCertifier
 from ffplan.simulation.replay import place_along
 
 if TYPE_CHECKING:
-    from ffplan.optimize.problem import SteerTarget
     from ffplan.optimize.steer import SteerOptions
+    from ffplan.task import Task
 
 Aims = tuple[FloatArray, FloatArray, FloatArray]  # (aim, accepted, fit floor) per pair, m
 
@@ -82,8 +82,8 @@ class SeedAims:
         self.chaser, self.certifier, self.base = chaser, certifier, base
         self._ends: dict[bytes, FloatArray] = {}  # goal joints → the ends' distances
 
-    def __call__(self, target: SteerTarget) -> Aims:
-        """The aims of a path from the target's start to its goal (:func:`end_capped`)."""
+    def __call__(self, target: Task) -> Aims:
+        """The aims of a path from the task's start to its goal joints (:func:`end_capped`)."""
         if self.certifier is None:
             return self.base
         key = np.asarray(target.goal_joints, dtype=float).tobytes()

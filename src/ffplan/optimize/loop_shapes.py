@@ -15,7 +15,7 @@ import numpy as np
 from scipy.optimize import linprog, nnls
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.optimize.seeds import EdgeChecker
+from ffplan.optimize.edges import EdgeChecker
 from ffplan.simulation.replay import final_attitude
 
 

@@ -37,15 +37,10 @@ from itertools import combinations
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.edges import EdgeChecker, JointTree
 from ffplan.optimize.gap import straight_path_attitude
 from ffplan.optimize.loop_shapes import LoopOptions, LoopShape, _shapes, _solve_shapes
-from ffplan.optimize.seeds import (
-    EdgeChecker,
-    JointTree,
-    RRTConnectOptions,
-    densify,
-    extend,
-)
+from ffplan.planning.rrt_connect import RRTConnectOptions, densify, extend
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.replay import place_along
 

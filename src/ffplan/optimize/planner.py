@@ -27,16 +27,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.edges import EdgeChecker
 from ffplan.optimize.loop_shapes import LoopOptions
 from ffplan.optimize.loops import loop_seed, straight_path_need
-from ffplan.optimize.problem import SteerTarget
-from ffplan.optimize.seeds import EdgeChecker, RRTConnectOptions, rrt_connect
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
-from ffplan.planning import PlannerResult, PlanningProblem, ProgressFn, Timings
+from ffplan.planning import BiRRTOptions, PlannedPath, ProgressFn, Solution, Timings
+from ffplan.planning.rrt_connect import RRTConnectOptions, rrt_connect
 from ffplan.scenario.settings import OPTIMIZE_SEED_VERTICES
 
 if TYPE_CHECKING:
-    from ffplan.scenario.problem import Problem
+    from ffplan.task import Task
 
 #: RRT-Connect seeds per goal branch
 RRT_SEEDS = 3
@@ -48,25 +48,29 @@ MAX_BRANCHES = 3
 LOOPS_FIRST_RAD = float(np.deg2rad(30.0))
 
 
-def steer_target(problem: Problem) -> SteerTarget:
-    """Start and goal of a loaded problem for the optimiser."""
-    from ffplan.scenario.problem import goal_end_effector_target
-
-    sc = problem.scenario
-    goal_ee, rot = None, None
-    if sc.goal_joints is None:
-        goal_ee = problem.goal_ee
-        rot = goal_end_effector_target(sc, problem.chaser)[1]
-    return SteerTarget(problem.start_joints, problem.goal_joints, problem.start_att,
-                       problem.goal_att, problem.r_cm, goal_ee, rot)
+#: joint rate (rad/s) of an optimised path when the task sets no duration or torque limits
+DEFAULT_PEAK_JOINT_RATE = 0.1
 
 
-def steer_options(problem: Problem) -> SteerOptions:
-    """Optimiser settings from the scenario."""
-    return SteerOptions(desired_m=problem.scenario.planner.desired_clearance_m)
+@dataclass(frozen=True)
+class OptimizeOptions:
+    """Settings of the ``optimize`` planner (a scenario's ``[planner]`` and ``[trajectory]``).
+
+    Attributes:
+        seed: the seed of every random draw (RRT-Connect, the cyclic seeds' stations).
+        tree: the bi-RRT of the last seed (its ``n_vertices`` capped at
+            ``OPTIMIZE_SEED_VERTICES`` per tree).
+        smoothing_window: samples of the moving average of the bi-RRT seed's path.
+        steer: the optimiser's settings (the output sample spacing among them).
+    """
+
+    seed: int = 1
+    tree: BiRRTOptions = dataclasses.field(default_factory=BiRRTOptions)
+    smoothing_window: int = 25
+    steer: SteerOptions = dataclasses.field(default_factory=SteerOptions)
 
 
-def _branches(problem: Problem) -> list[FloatArray]:
+def _branches(problem: Task) -> list[FloatArray]:
     """Goal joints: the IK choice of the problem, then its other branches by joint travel.
 
     The branches are those the goal's IK search found (``Problem.goal_branches``) that keep
@@ -80,21 +84,21 @@ def _branches(problem: Problem) -> list[FloatArray]:
     return out[:MAX_BRANCHES]
 
 
-def seeds(problem: Problem) -> Iterator[Seed]:
+def seeds(problem: Task, options: OptimizeOptions) -> Iterator[Seed]:
     """The seed paths of :mod:`ffplan.optimize.planner`, lazily."""
     branches: list[FloatArray] = [problem.goal_joints]
     k = 0
     while k < len(branches):
-        yield from _branch_seeds(problem, branches[k], k)
+        yield from _branch_seeds(problem, branches[k], k, options.seed)
         if k == 0:
             branches = _branches(problem)
         k += 1
-    birrt = _birrt_seed(problem)
+    birrt = _birrt_seed(problem, options)
     if birrt is not None:
         yield birrt
 
 
-def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
+def _branch_seeds(problem: Task, goal: FloatArray, k: int, seed: int) -> Iterator[Seed]:
     """Straight, RRT-Connect and cyclic seeds to one goal branch (k: its index).
 
     In the plane each RRT-Connect seed is followed by a cyclic one (preceded, when the
@@ -106,7 +110,6 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     steers 15° from the straight seed), so there the cyclic seeds come after the RRT-Connect
     ones (the kind's ``policy.cyclic_after_each_rrt``).
     """
-    p = problem.scenario.planner
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
     rrt_opts = RRTConnectOptions()
     check = EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
@@ -116,7 +119,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
 
     def cyclic(i: int) -> Iterator[Seed]:
         found = loop_seed(check, start, problem.start_att, goal, problem.goal_att, need,
-                          np.random.default_rng([p.seed, k, i, 1]), avoid=stations)
+                          np.random.default_rng([seed, k, i, 1]), avoid=stations)
         if found is not None:
             stations.append(found.station)
             yield Seed(f"loops {i + 1} ({found.loops} circles){tag}", found.waypoints, goal,
@@ -132,7 +135,7 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
     for i in range(RRT_SEEDS):
         if loops_first and i > 0:
             yield from cyclic(i)
-        rng = np.random.default_rng([p.seed, k, i])
+        rng = np.random.default_rng([seed, k, i])
         path = rrt_connect(check, start, problem.start_att, goal, problem.goal_att, rng,
                            rrt_opts)
         if path is not None and path.shape[0] > 2:
@@ -144,62 +147,56 @@ def _branch_seeds(problem: Problem, goal: FloatArray, k: int) -> Iterator[Seed]:
             yield from cyclic(i)
 
 
-def _birrt_seed(problem: Problem) -> Seed | None:
+def _birrt_seed(problem: Task, options: OptimizeOptions) -> Seed | None:
     """The paper planner's connected and smoothed path, as a seed."""
-    from ffplan.planning import BiRRTPlanner, PlanningProblem, connected_path
+    from ffplan.planning import BiRRTPlanner
     from ffplan.trajectory import moving_average
 
-    p = problem.scenario.planner
-    opts = dataclasses.replace(p.tree, n_vertices=min(p.n_vertices, OPTIMIZE_SEED_VERTICES))
-    system = problem.system
+    opts = dataclasses.replace(options.tree, n_vertices=min(options.tree.n_vertices,
+                                                            OPTIMIZE_SEED_VERTICES))
     try:
-        result = BiRRTPlanner(opts).solve(PlanningProblem(problem.x_start, system,
-                                                          goal=problem.x_goal))
-        path = connected_path(system, result.trees[0], result.trees[1], *result.pair,
-                              system.theta)
+        path = BiRRTPlanner(opts).solve(problem).path
     except (ValueError, IndexError):
         return None
-    theta = moving_average(path.theta, p.smoothing_window)
+    theta = moving_average(path.theta, options.smoothing_window)
     if theta.shape[0] < 3:
         return None
     return Seed("bi-rrt path", theta, problem.goal_joints)
 
 
-def plan_path(problem: Problem) -> SteerResult:
+def plan_path(problem: Task, options: OptimizeOptions | None = None) -> SteerResult:
     """Steer from the seeds of :func:`seeds` (the ``optimize`` planner's path)."""
-    return steer(problem.chaser, problem.scene, steer_target(problem), seeds(problem),
-                 sample_dt=problem.scenario.sample_dt_s, options=steer_options(problem))
+    o = options or OptimizeOptions()
+    return steer(problem, seeds(problem, o), o.steer)
 
 
-@dataclass
-class OptimizeResult(PlannerResult):
-    """The optimiser's outcome as a planner result, with the steered path itself."""
-
-    steering: SteerResult | None = None
+def steered_path(steered: SteerResult, sample_dt: float) -> PlannedPath:
+    """A steered path for the trajectory stage: the output samples at ``sample_dt``."""
+    t = steered.u * (sample_dt * (steered.u.size - 1))
+    return PlannedPath(t, steered.theta, smooth=False, default_peak_rate=DEFAULT_PEAK_JOINT_RATE)
 
 
 class OptimizePlanner:
     """The ``optimize`` planner: seeds (straight, RRT-Connect, cyclic, bi-RRT), then the SQP.
 
-    It plans in the domain problem (``PlanningProblem.context``, a
-    :class:`~ffplan.scenario.problem.Problem`); its settings are the scenario's.
+    It plans a :class:`~ffplan.task.Task` (its typed goals, scene and margins); the solution
+    carries the optimiser's :class:`~ffplan.optimize.steer.SteerResult` as its record.
     """
 
-    def __init__(self, options: object | None = None) -> None:
-        self.options = options
+    def __init__(self, options: OptimizeOptions | None = None) -> None:
+        self.options = options or OptimizeOptions()
 
-    def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
-              ) -> OptimizeResult:
-        """Steer the domain problem; the result carries the steered path."""
+    def solve(self, problem: Task, progress: ProgressFn | None = None) -> Solution:
+        """Steer the task; the solution's path is the steered one."""
         t0 = time.perf_counter()
-        steered = plan_path(problem.need("context", "optimize"))
-        return OptimizeResult(steered.success, steered.reason, [], (-1, -1), None, 0,
-                              int(steered.report.get("iterations", 0)),
-                              Timings(total=time.perf_counter() - t0), steering=steered)
+        steered = plan_path(problem, self.options)
+        failures = () if steered.failure is None else (steered.failure,)
+        return Solution(steered_path(steered, self.options.steer.sample_dt_s), failures,
+                        int(steered.report.get("iterations", 0)),
+                        Timings(total=time.perf_counter() - t0), (steered,))
 
 
-def steer_arrival(problem: Problem, theta_path: FloatArray) -> SteerResult:
+def steer_arrival(problem: Task, theta_path: FloatArray, options: SteerOptions) -> SteerResult:
     """The arrival stage of the tree planners: steer their smoothed path to the goal."""
     seed = Seed("bi-rrt path", np.asarray(theta_path, dtype=float), problem.goal_joints)
-    return steer(problem.chaser, problem.scene, steer_target(problem), [seed],
-                 sample_dt=problem.scenario.sample_dt_s, options=steer_options(problem))
+    return steer(problem, [seed], options)

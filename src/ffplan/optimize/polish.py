@@ -86,7 +86,7 @@ def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,
     if certifier is None:
         return np.zeros(0)
     att = attitude_along(prob.kin, theta, prob.att0)
-    verdict = certifier.certify(theta, att, prob.target.r_cm)
+    verdict = certifier.certify(theta, att, prob.task.r_cm)
     if verdict.collision_free:
         return np.zeros(0)
     seg = verdict.failed_segments

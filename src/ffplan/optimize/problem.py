@@ -27,29 +27,7 @@ from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import place_along
-
-
-@dataclass(frozen=True)
-class SteerTarget:
-    """Start and goal of the steering problem.
-
-    Attributes:
-        start_joints, goal_joints: (n,) rad (goal: the inverse-kinematics solution used).
-        start_att, goal_att: attitude state coordinates: yaw (1,) or quaternion (4,)
-            (x, y, z, w).
-        r_cm: fixed system CoM in CS_ine (3,), m.
-        goal_ee: goal end-effector position in CS_ine (3,), m, or None when the goal is
-            given as joints (then the goal joints are fixed).
-        goal_ee_rotation: goal end-effector rotation (3, 3) in CS_ine, or None.
-    """
-
-    start_joints: FloatArray
-    goal_joints: FloatArray
-    start_att: FloatArray
-    goal_att: FloatArray
-    r_cm: FloatArray
-    goal_ee: FloatArray | None = None
-    goal_ee_rotation: FloatArray | None = None
+from ffplan.task import Task
 
 
 @dataclass
@@ -81,8 +59,8 @@ class SteerProblem:
     It is the :class:`~.sqp_problem.SQPProblem` that :func:`~.sqp.solve_sqp` solves.
 
     Args:
-        chaser, scene: the system and its collision scene.
-        target: start and goal.
+        task: the chaser, its scene, the start and the goal (the goal joints are the end of
+            the path; an end-effector goal lets them move by the goal shift Δg).
         path: the spline basis.
         u: path parameters of the constraint samples, increasing from 0 to 1.
         active_m: pairs closer than this at a sample become constraint rows (m).
@@ -90,20 +68,20 @@ class SteerProblem:
             and prisms are built once); made here when not given.
     """
 
-    def __init__(self, chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-                 path: SplinePath, u: FloatArray, active_m: float = 0.05,
+    def __init__(self, task: Task, path: SplinePath, u: FloatArray, active_m: float = 0.05,
                  clearance: ClearanceModel | None = None) -> None:
-        self.chaser, self.scene, self.target, self.path = chaser, scene, target, path
+        self.task, self.path = task, path
+        self.chaser, self.scene = chaser, scene = task.chaser, task.scene
         self.clearance = clearance or clearance_model(chaser, scene)
         self.kin = self.clearance.kin if self.clearance is not None else \
             BatchKinematics(chaser.model, chaser.kind)
         self.kind = kind = chaser.kind
-        self.att0 = kind.element(target.start_att)  # the start attitude element
+        self.att0 = kind.element(task.start_att)  # the start attitude element
         self.active_m = active_m
         self.set_samples(u)
-        self.R_goal = kind.matrix(kind.element(target.goal_att))
-        self.free_goal = target.goal_ee is not None
-        self.att_target = np.asarray(target.goal_att, dtype=float)
+        self.R_goal = kind.matrix(kind.element(task.goal_att))
+        self.free_goal = task.end_effector_goal is not None
+        self.att_target = np.asarray(task.goal_att, dtype=float)
 
     def set_attitude_target(self, att: FloatArray) -> None:
         """Aim the attitude constraint at coordinates ``att`` (continuation; the EE goal stays)."""
@@ -128,7 +106,7 @@ class SteerProblem:
     @property
     def goal_joints(self) -> FloatArray:
         """(n,) the goal joints that the goal shift (the last row of X) moves."""
-        return self.target.goal_joints
+        return self.task.goal_joints
 
     @property
     def d_att(self) -> int:
@@ -139,7 +117,7 @@ class SteerProblem:
         """The path, its attitudes and placements, the residuals and the close pairs at X."""
         theta = self.smp.theta(X)
         pa = path_attitude(self.kind, self.kin, theta, self.att0)
-        placed = place_along(self.chaser, self.kin, theta, pa.att, self.target.r_cm)
+        placed = place_along(self.chaser, self.kin, theta, pa.att, self.task.r_cm)
         r_att = self.attitude_residual(pa.att[-1])
         r_ee = self.ee_residual(X)
         if proximity and self.clearance is not None:
@@ -165,18 +143,18 @@ class SteerProblem:
         """End-effector residual at the goal joints + Δg with the base at the goal attitude."""
         if not self.free_goal:
             return np.zeros(0)
-        return self._ee(self.target.goal_joints + X[-1])[0]
+        return self._ee(self.task.goal_joints + X[-1])[0]
 
     def _ee(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        t = self.target
-        assert t.goal_ee is not None
-        pos, rot, J = end_effector_pose(self.chaser, theta, self.R_goal, t.r_cm)
-        rows = [pos - t.goal_ee]
+        task, goal = self.task, self.task.end_effector_goal
+        assert goal is not None
+        pos, rot, J = end_effector_pose(self.chaser, theta, self.R_goal, task.r_cm)
+        rows = [pos - task.goal_ee]  # the goal joints' end effector (the IK solution's)
         jac = [J[:3]]
-        if t.goal_ee_rotation is not None:
-            e = pin.log3(t.goal_ee_rotation.T @ rot)
+        if goal.rotation is not None:
+            e = pin.log3(goal.rotation.T @ rot)
             rows.append(np.asarray(e))
-            jac.append(np.asarray(pin.Jlog3(t.goal_ee_rotation.T @ rot)) @ rot.T @ J[3:])
+            jac.append(np.asarray(pin.Jlog3(goal.rotation.T @ rot)) @ rot.T @ J[3:])
         r, Jm = np.concatenate(rows), np.vstack(jac)
         # of [position xyz, rotation xyz]: the workspace axes and the axes the base turns about
         axes = range(3)
@@ -200,7 +178,7 @@ class SteerProblem:
         J_att = self.kind.residual_variation(ev.r_att, ev.attitude.R[-1], xi[-1])
         J_att = J_att.reshape(self.d_att, K * n)
         if self.free_goal:
-            Jg = self._ee(self.target.goal_joints + ev.X[-1])[1]
+            Jg = self._ee(self.task.goal_joints + ev.X[-1])[1]
             J_ee3 = np.zeros((Jg.shape[0], K, n))
             J_ee3[:, -1, :] = Jg
             J_ee = J_ee3.reshape(-1, K * n)
@@ -209,7 +187,7 @@ class SteerProblem:
         prox = ev.prox if rows is None else ev.prox.subset(rows)
         if self.clearance is not None and prox.distance.size:
             G = self.clearance.gradients(prox, ev.theta, ev.attitude.R, ev.base,
-                                         self.target.r_cm, smp.phi, xi)
+                                         self.task.r_cm, smp.phi, xi)
             J_d = G.reshape(-1, K * n)
         else:
             J_d = np.zeros((0, K * n))

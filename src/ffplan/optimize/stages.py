@@ -28,7 +28,7 @@ def continuation(prob: SteerProblem, X0: FloatArray, sqp_opts: SQPOptions,
                  fractions: tuple[float, ...]) -> tuple[SQPResult, int]:
     """Aim at fractions of the gap between the seed's final attitude and the goal."""
     kind = prob.kind
-    goal = np.asarray(prob.target.goal_att, dtype=float)
+    goal = np.asarray(prob.task.goal_att, dtype=float)
     ev0 = prob.evaluate(X0, proximity=False)
     start = ev0.attitude.att[-1]  # the element the seed reaches
     X = X0

@@ -29,17 +29,19 @@ from typing import Any
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.aims import SeedAims, aims
 from ffplan.optimize.clearance import ClearanceModel
+from ffplan.optimize.failures import BudgetSpent, GoalNotReached, NoSeedPath
 from ffplan.optimize.path import SplinePath
 from ffplan.optimize.polish import filled, output_parameters, polish, unproven_samples
-from ffplan.optimize.problem import SteerProblem, SteerTarget, clearance_model
+from ffplan.optimize.problem import SteerProblem, clearance_model
 from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, solve_sqp
 from ffplan.optimize.stages import continuation, limiter, push_clear
+from ffplan.planning.failures import Failure
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.certify import MotionCertifier
+from ffplan.task import Task
 
 
 @dataclass(frozen=True)
@@ -65,9 +67,10 @@ class SteerOptions:
         max_refinements: rounds of adding output samples where the continuous proof fails.
         tol_rad: final attitude residual of the polish (rad).
         max_iterations: QP iterations of one call, over all seeds (a counted budget).
-        desired_m: the soft clearance from obstacles (m; ``[planner] desired_clearance``),
-            or None.
-        soft_weight: weight of the soft clearance's shortfall (energy units per mm).
+        soft_weight: weight of the soft clearance's shortfall (energy units per mm; the
+            soft clearance is the task's ``margins.desired_m``).
+        sample_dt_s: output sample spacing in the nominal timing (s).
+        max_joint_step_rad: largest joint change between output samples (rad).
     """
 
     n_free: tuple[int, ...] = (12, 20)
@@ -81,8 +84,9 @@ class SteerOptions:
     max_refinements: int = 5
     tol_rad: float = 1e-12
     max_iterations: int = 6000
-    desired_m: float | None = None
     soft_weight: float = 0.5
+    sample_dt_s: float = 0.01
+    max_joint_step_rad: float = 4e-3
 
 
 @dataclass(frozen=True)
@@ -104,20 +108,28 @@ class SteerResult:
     """Outcome of :func:`steer`.
 
     Attributes:
-        success: a path met every constraint on every output sample.
-        reason: why not.
+        failure: why no path met every constraint on every output sample (None: one did).
         u: (N,) output path parameters; theta: (N, n) the path there.
         goal_joints: the goal joints the path ends at (may differ from the IK solution for
             redundant arms: the goal slides along the IK manifold).
         report: the summary's ``steering`` block.
     """
 
-    success: bool
-    reason: str
+    failure: Failure | None
     u: FloatArray
     theta: FloatArray
     goal_joints: FloatArray
     report: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        """Whether a path met every constraint on every output sample."""
+        return self.failure is None
+
+    @property
+    def reason(self) -> str:
+        """Why not ("" on success)."""
+        return "" if self.failure is None else str(self.failure)
 
 
 @dataclass
@@ -133,12 +145,11 @@ class _Best:
 class _Context:
     """What every attempt of one call shares."""
 
-    scene: CollisionScene | None
+    task: Task
+    o: SteerOptions
     clearance: ClearanceModel | None
     certifier: MotionCertifier | None
     aims: SeedAims
-    sample_dt: float
-    max_joint_step_rad: float
     iterations: int = 0
     # the aims of the seed being steered (:class:`~.aims.SeedAims`)
     aim: FloatArray = field(default_factory=lambda: np.zeros(0))
@@ -146,38 +157,32 @@ class _Context:
     floor: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
-def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget,
-          seeds: Iterable[Seed], *, sample_dt: float, options: SteerOptions | None = None,
-          max_joint_step_rad: float = 4e-3) -> SteerResult:
+def steer(task: Task, seeds: Iterable[Seed], options: SteerOptions | None = None
+          ) -> SteerResult:
     """Find a joint path that reaches the goal attitude and end effector, collision-free.
 
     Args:
-        chaser: the system.
-        scene: its collision scene.
-        target: start and goal (the goal joints of the target are the first IK solution;
-            each seed names its own).
+        task: the chaser, its scene, start, goals and margins (the task's goal joints are
+            the first IK solution; each seed names its own).
         seeds: seed paths in the order to try (a generator: later seeds are only built when
             the earlier ones fail).
-        sample_dt: output sample spacing in the nominal timing (s).
         options: settings.
-        max_joint_step_rad: largest joint change between output samples (rad).
     """
     o = options or SteerOptions()
     t0 = time.perf_counter()
     best = _Best()
+    chaser, scene = task.chaser, task.scene
     shared = clearance_model(chaser, scene)  # one geometry copy for every attempt
     margins = shared.margins if shared is not None else np.zeros(0)
     own = ~shared.obstacle_pair if shared is not None else np.zeros(0, dtype=bool)
-    certifier = MotionCertifier(scene) if scene is not None and scene.n_pairs else None
-    ctx = _Context(scene, shared, certifier,
-                   SeedAims(chaser, certifier, aims(margins, own, o)), sample_dt,
-                   max_joint_step_rad)
+    certifier = MotionCertifier(scene) if scene.n_pairs else None
+    ctx = _Context(task, o, shared, certifier, SeedAims(chaser, certifier, aims(margins, own, o)))
     tried: list[str] = []
     seed_times: list[float] = []  # per seed: building it and steering it (s)
     t_seed = t0
     for seed in seeds:
         tried.append(seed.name)
-        res, best = _steer_seed(chaser, target, seed, o, ctx, best)
+        res, best = _steer_seed(ctx, seed, best)
         seed_times.append(time.perf_counter() - t_seed)
         if res is not None:
             res.report.update({"seed": seed.name, "seeds_tried": tried,
@@ -187,24 +192,23 @@ def steer(chaser: ChaserModel, scene: CollisionScene | None, target: SteerTarget
         t_seed = time.perf_counter()
         if ctx.iterations >= o.max_iterations:
             break
-    out = _failure(target, best, tried, seed_times, ctx.iterations, t0, max_joint_step_rad)
-    if ctx.iterations >= o.max_iterations:  # say so: the search stopped, nothing was proven
-        out.reason = (f"the search ran out of its budget of {o.max_iterations} QP iterations "
-                      f"before every seed was tried: {out.reason}")
+    out = _failure(task, best, tried, seed_times, ctx.iterations, t0, o.max_joint_step_rad)
+    if ctx.iterations >= o.max_iterations and out.failure is not None:
+        # say so: the search stopped, nothing was proven
+        out.failure = BudgetSpent(o.max_iterations, out.failure)
     return out
 
 
-def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOptions,
-                ctx: _Context, best: _Best) -> tuple[SteerResult | None, _Best]:
+def _steer_seed(ctx: _Context, seed: Seed, best: _Best) -> tuple[SteerResult | None, _Best]:
     """One seed at each resolution in turn: (result or None, best attempt so far)."""
-    tgt = SteerTarget(target.start_joints, seed.goal_joints, target.start_att,
-                      target.goal_att, target.r_cm, target.goal_ee, target.goal_ee_rotation)
-    ctx.aim, ctx.accept, ctx.floor = ctx.aims(tgt)
+    o = ctx.o
+    task = ctx.task.toward(seed.goal_joints)
+    ctx.aim, ctx.accept, ctx.floor = ctx.aims(task)
     used: set[int] = set()  # control-point counts tried (fits may add some)
     for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):
         if ctx.iterations >= o.max_iterations:
             break
-        res, why = _attempt(chaser, tgt, seed, n_free, o, ctx, used)
+        res, why = _attempt(ctx, task, seed, n_free, used)
         if why[1] == _SKIPPED:
             continue
         if res is not None:
@@ -213,36 +217,28 @@ def _steer_seed(chaser: ChaserModel, target: SteerTarget, seed: Seed, o: SteerOp
             best = _Best(why[0], why[1], seed.name, why[2], why[3])
     return None, best
 
-def _failure(target: SteerTarget, best: _Best, tried: list[str], seed_times: list[float],
+def _failure(task: Task, best: _Best, tried: list[str], seed_times: list[float],
              iterations: int, t0: float, max_joint_step_rad: float) -> SteerResult:
     """The closest attempt, filled to the output joint step (no jumps in trajectory.csv)."""
     u = np.linspace(0.0, 1.0, 2) if best.u is None else best.u
-    theta = np.vstack([target.start_joints, target.goal_joints]) if best.theta is None \
+    theta = np.vstack([task.start_joints, task.goal_joints]) if best.theta is None \
         else best.theta  # the closest attempt, so that the run shows what was reached
     u, theta = filled(u, theta, max_joint_step_rad)
-    if not tried:
-        reason = "no seed path: every seed collides or leaves the joint limits"
-    else:
-        left = (f"left {best.residual_deg:.3g}° of the attitude goal"
-                if np.isfinite(best.residual_deg) else "did not converge")
-        what = best.limiter or "it did not reach the goal"
-        n = len(tried)
-        reason = (f"no seed reached the goal; the closest attempt ({best.seed or tried[-1]}) "
-                  f"{left}, {what} ({n} seed{'s' if n > 1 else ''} tried: "
-                  f"{', '.join(tried)}; another search may still find a way)")
-    return SteerResult(False, reason, u, theta, target.goal_joints,
+    failure: Failure = NoSeedPath() if not tried else GoalNotReached(
+        best.seed or tried[-1], best.residual_deg, best.limiter, tuple(tried))
+    return SteerResult(failure, u, theta, task.goal_joints,
                        {"seed": None, "seeds_tried": tried, "seed_times_s": seed_times,
                         "iterations": iterations,
                         "time_s": time.perf_counter() - t0,
                         "best_attitude_residual_deg": best.residual_deg})
 
 
-def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
-             o: SteerOptions, ctx: _Context, used: set[int]
+def _attempt(ctx: _Context, task: Task, seed: Seed, n_free: int, used: set[int]
              ) -> tuple[SteerResult | None, tuple[Any, ...]]:
     """One seed at one resolution: (result or None, (residual °, limiter, u, θ))."""
+    o = ctx.o
     u = np.linspace(0.0, 1.0, o.n_samples)
-    prob, X0 = _fitted_seed(chaser, ctx, target, seed, n_free, u, o)
+    prob, X0 = _fitted_seed(ctx, task, seed, n_free, u)
     if prob.path.n_free in used:
         return None, (np.inf, _SKIPPED, None, None)
     used.add(prob.path.n_free)
@@ -258,14 +254,15 @@ def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
         res, more = continuation(prob, X0, sqp_opts, o.continuation)
         ctx.iterations += more
     for _ in range(o.max_refinements + 1):
-        res, more = push_clear(prob, res, sqp_opts, o.desired_m, ctx.aim, o.soft_weight)
+        res, more = push_clear(prob, res, sqp_opts, task.margins.desired_m, ctx.aim,
+                               o.soft_weight)
         ctx.iterations += more
         if not res.feasible:
             ev = prob.evaluate(res.X, proximity=False)  # against the goal, not an aim
             return None, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
                           limiter(prob, res, ctx.aim), prob.u, ev.theta)
-        u_out, T0 = output_parameters(prob.smp.theta(res.X), ctx.sample_dt,
-                                      ctx.max_joint_step_rad)
+        u_out, T0 = output_parameters(prob.smp.theta(res.X), o.sample_dt_s,
+                                      o.max_joint_step_rad)
         X, ok_polish = polish(prob, res.X, u_out, o.tol_rad)
         if not ok_polish:
             return None, (np.rad2deg(res.attitude_residual_rad),
@@ -275,14 +272,14 @@ def _attempt(chaser: ChaserModel, target: SteerTarget, seed: Seed, n_free: int,
         extra = unproven_samples(ctx.certifier, prob, theta_f, u_out)
         if not extra.size:
             dev = float(np.max(np.abs(theta_f - fine.theta(X0))))  # from the seed's fit
-            goal = target.goal_joints + X[-1]
+            goal = task.goal_joints + X[-1]
             report = {"largest_joint_deviation_rad": dev, "n_free": prob.path.n_free,
                       "min_clearance_m": float(res.min_clearance_m),
                       "sqp_penalty": res.penalty,
                       "constraint_samples": int(prob.u.size),
                       "output_samples": int(u_out.size),
                       "goal_joints": [float(x) for x in goal]}
-            return SteerResult(True, "", u_out, theta_f, goal, report), (0.0, "", None, None)
+            return SteerResult(None, u_out, theta_f, goal, report), (0.0, "", None, None)
         # where the proof fails between the optimiser's samples, the segments' samples join
         # the constraints, and the uniform grid is made finer where the path has grown
         grid = np.linspace(0.0, 1.0, _sample_count(prob.smp.theta(X), o))
@@ -308,25 +305,26 @@ def _sample_count(theta: FloatArray, o: SteerOptions) -> int:
     return int(np.clip(np.ceil(rate / SAMPLE_STEP_RAD) + 1, o.n_samples, MAX_SAMPLES))
 
 
-def _fitted_seed(chaser: ChaserModel, ctx: _Context, target: SteerTarget, seed: Seed,
-                 n_free: int, u: FloatArray, o: SteerOptions) -> tuple[SteerProblem, FloatArray]:
+def _fitted_seed(ctx: _Context, task: Task, seed: Seed, n_free: int, u: FloatArray
+                 ) -> tuple[SteerProblem, FloatArray]:
     """The problem and the seed's spline fit, with control points added until the fit is clear.
 
     A collision-free waypoint path can lose its clearance where a few control points cut its
     corners; more control points follow it closer (the optimiser does not need to push out of
     penetrations it cannot measure well).
     """
+    o = ctx.o
     active = max(o.active_m, float(np.max(ctx.aim, initial=0.0)) + 0.03,
-                 (o.desired_m or 0.0) + 0.03)
+                 (task.margins.desired_m or 0.0) + 0.03)
     while True:
-        path = SplinePath(target.start_joints, target.goal_joints, n_free)
+        path = SplinePath(task.start_joints, task.goal_joints, n_free)
         if seed.waypoints.shape[0] == 2:
             X0 = path.straight()
         else:
             u_s, th_s = resample(seed.waypoints, max(400, 8 * n_free))
             X0 = path.fit(u_s, th_s)
-        X0 = _clip_to_limits(chaser, X0, target)
-        prob = SteerProblem(chaser, ctx.scene, target, path, u, active, ctx.clearance)
+        X0 = _clip_to_limits(task.chaser, X0)
+        prob = SteerProblem(task, path, u, active, ctx.clearance)
         cap = max(MAX_FREE, 2 * seed.min_free)
         if seed.waypoints.shape[0] == 2 or prob.clearance is None or n_free >= cap:
             return prob, X0
@@ -336,7 +334,7 @@ def _fitted_seed(chaser: ChaserModel, ctx: _Context, target: SteerTarget, seed: 
         n_free = min(cap, int(np.ceil(1.5 * n_free)))
 
 
-def _clip_to_limits(chaser: ChaserModel, X: FloatArray, target: SteerTarget) -> FloatArray:
+def _clip_to_limits(chaser: ChaserModel, X: FloatArray) -> FloatArray:
     lo = chaser.lower_limits + 2e-3
     hi = chaser.upper_limits - 2e-3
     X = X.copy()

@@ -5,7 +5,7 @@ Extension points:
 * a new system implements the roles of :mod:`ffplan.planning.roles` (:class:`StateSpace`,
   :class:`ControlSet`, :class:`Propagator` / :class:`RecordingPropagator`,
   :class:`ValidityChecker`; :class:`WorkspaceSystem` for the potential field);
-* a new planner implements :class:`Planner` (``solve(problem, progress) -> PlannerResult``)
+* a new planner implements :class:`Planner` (``solve(problem, progress) -> Solution``)
   and is registered by name (:func:`register`; :func:`get`, :func:`make`, :func:`names`).
 
 Built-in planners: ``birrt`` (:class:`BiRRTPlanner`, the paper's), ``rrt``
@@ -22,14 +22,26 @@ from ffplan._lazy import lazy_names, names_of
 if TYPE_CHECKING:
     from ffplan.planning.apf import APFOptions, APFPlanner
     from ffplan.planning.birrt import BiRRTOptions, BiRRTPlanner
+    from ffplan.planning.failures import (
+        DescentBlocked,
+        Failure,
+        FieldStopped,
+        TreesDidNotGrow,
+        TreesStopped,
+        reason_text,
+    )
     from ffplan.planning.planner import (
+        FieldRecord,
+        PlannedPath,
         Planner,
-        PlannerResult,
         PlanningProblem,
         ProgressFn,
         ScoreFn,
-        StatePath,
+        Solution,
+        StateProblem,
         Timings,
+        TreeRecord,
+        need,
     )
     from ffplan.planning.registry import PlannerFactory, get, make, names, register
     from ffplan.planning.retrace import (
@@ -57,9 +69,12 @@ if TYPE_CHECKING:
 _WHERE = names_of({
     "ffplan.planning.apf": ("APFOptions", "APFPlanner"),
     "ffplan.planning.birrt": ("BiRRTOptions", "BiRRTPlanner"),
+    "ffplan.planning.failures": (
+        "DescentBlocked", "Failure", "FieldStopped", "TreesDidNotGrow", "TreesStopped",
+        "reason_text"),
     "ffplan.planning.planner": (
-        "Planner", "PlannerResult", "PlanningProblem", "ProgressFn", "ScoreFn", "StatePath",
-        "Timings"),
+        "FieldRecord", "PlannedPath", "Planner", "PlanningProblem", "ProgressFn", "ScoreFn",
+        "Solution", "StateProblem", "Timings", "TreeRecord", "need"),
     "ffplan.planning.registry": ("PlannerFactory", "get", "make", "names", "register"),
     "ffplan.planning.retrace": (
         "JointPath", "branch_path", "connect_trees", "connected_path", "dense_edges"),
@@ -79,11 +94,15 @@ __all__ = [
     "BiRRTOptions",
     "BiRRTPlanner",
     "ControlSet",
+    "DescentBlocked",
     "EmbeddingSpec",
+    "Failure",
+    "FieldRecord",
+    "FieldStopped",
     "JointPath",
+    "PlannedPath",
     "Planner",
     "PlannerFactory",
-    "PlannerResult",
     "PlanningProblem",
     "PlanningSystem",
     "ProgressFn",
@@ -92,10 +111,14 @@ __all__ = [
     "RRTPlanner",
     "RecordingPropagator",
     "ScoreFn",
-    "StatePath",
+    "Solution",
+    "StateProblem",
     "StateSpace",
     "Timings",
     "Tree",
+    "TreeRecord",
+    "TreesDidNotGrow",
+    "TreesStopped",
     "ValidityChecker",
     "WorkspaceQuantities",
     "WorkspaceSystem",
@@ -106,5 +129,7 @@ __all__ = [
     "get",
     "make",
     "names",
+    "need",
+    "reason_text",
     "register",
 ]

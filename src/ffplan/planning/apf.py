@@ -39,12 +39,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.planning.failures import DescentBlocked, Failure, FieldStopped
 from ffplan.planning.planner import (
-    PlannerResult,
+    FieldRecord,
+    PlannedPath,
     PlanningProblem,
     ProgressFn,
-    StatePath,
+    Solution,
     Timings,
+    need,
 )
 from ffplan.planning.roles import WorkspaceSystem
 
@@ -91,7 +94,7 @@ class APFResult:
 
     Attributes:
         success: the end effector came to rest within ``tolerance_m`` of the target.
-        reason: why not.
+        failure: why not (None on success).
         t: sample times (s), uniform.
         states: states along the motion (N, dim), starting at the start state.
         torques: joint torques applied over each step (N−1, n), N·m.
@@ -103,7 +106,7 @@ class APFResult:
     """
 
     success: bool
-    reason: str
+    failure: Failure | None
     t: FloatArray
     states: FloatArray
     torques: FloatArray
@@ -214,21 +217,20 @@ class _Descent:
 
 
 def _descend(run: _Descent, rng: np.random.Generator, progress: ProgressFn | None
-             ) -> tuple[bool, str]:
-    """Descents and random walks until success or a limit: (success, reason of a failure)."""
+             ) -> tuple[bool, Failure | None]:
+    """Descents and random walks until success or a limit: (success, why it failed)."""
     o = run.o
     while True:
         tau_att, tau_rep, err, theta, blocked = run.look()
         rate = float(np.linalg.norm(run.system.joint_rates(run.states[-1])))
         if not blocked and run.walk_left == 0 and err < o.tolerance_m and rate < o.rest_rate:
-            return True, ""
+            return True, None
         k = len(run.states) - 1
         if run.walk_left == 0 and err < run.phase_best - o.tolerance_m:
             run.phase_best, run.phase_best_step = err, k
         stalled = run.walk_left == 0 and k - run.phase_best_step >= run.n_stall
         if blocked and run.best[0] == np.inf:
-            return False, (f"the descent from the start hit an obstacle or a joint limit after"
-                           f" {k * o.dt_s:.2f} s (raise the repulsion or the damping)")
+            return False, DescentBlocked(k * o.dt_s)
         if blocked or stalled:
             if not blocked and err < run.best[0]:
                 run.best = (err, k)
@@ -236,14 +238,14 @@ def _descend(run: _Descent, rng: np.random.Generator, progress: ProgressFn | Non
                 run.cut_back()
             if run.best[0] < o.accept_m or run.escapes >= o.max_escapes or \
                     run.simulated >= run.budget:
-                return False, ""
+                return False, None
             run.start_walk(rng)  # from the best local minimum, then a new descent
             continue
         if run.simulated >= run.budget:
             if err < run.best[0]:
                 run.best = (err, k)
             run.cut_back()
-            return False, ""
+            return False, None
         run.advance(tau_att, tau_rep, theta)
         if progress is not None and run.simulated % 50 == 0:
             progress(run.simulated, run.budget, float(min(run.best[0], err)))
@@ -273,17 +275,14 @@ def plan_apf(system: WorkspaceSystem, x_start: FloatArray, target: FloatArray,
     rng = np.random.default_rng(o.seed)
     t0 = time.perf_counter()
     run = _Descent(system, x_start, target, o)
-    success, reason = _descend(run, rng, progress)
+    success, failure = _descend(run, rng, progress)
     final_err = run.errors[len(run.states) - 1]
-    if not success and not reason:
-        reason = (f"the potential field left the end effector {final_err:.4g} m from the target"
-                  f" (a local minimum; {run.escapes} random escapes)")
-        if final_err < o.accept_m:
-            reason = ""
+    if not success and failure is None and not final_err < o.accept_m:
+        failure = FieldStopped(float(final_err), run.escapes)
     arr = np.asarray(run.states)
     return APFResult(
         success=success or final_err < o.accept_m,
-        reason=reason,
+        failure=None if success or final_err < o.accept_m else failure,
         t=np.arange(arr.shape[0], dtype=np.float64) * o.dt_s,
         states=arr,
         torques=np.asarray(run.torques).reshape(-1, system.n_joints),
@@ -308,21 +307,21 @@ class APFPlanner:
         self.options = options or APFOptions()
 
     def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
-              ) -> PlannerResult:
-        """Descend from ``problem.start`` (needs ``workspace`` and ``target_position``).
+              ) -> Solution:
+        """Descend from the start state (needs ``workspace`` and ``target_position``).
 
         Returns:
-            No trees (``pair`` (−1, −1), ``d_ab`` None); ``path`` the simulated motion
-            (controls: joint torques, N·m); ``report`` escapes, simulated steps, the smallest
-            clearance (m) and the planner's own end-effector error (m).
+            The simulated motion's joints as the path (not to be smoothed), and its
+            :class:`FieldRecord` (states, torques, escapes, simulated steps, the smallest
+            clearance and the planner's own end-effector error).
         """
-        apf = plan_apf(problem.need("workspace", "apf"), problem.start,
-                       problem.need("target_position", "apf"), self.options, progress)
+        workspace: WorkspaceSystem = need(problem, "workspace", "apf")
+        apf = plan_apf(workspace, problem.start_state, need(problem, "target_position", "apf"),
+                       self.options, progress)
         timings = Timings(dynamics=apf.time_dynamics_s, collision=apf.time_distances_s,
                           total=apf.time_s)
-        report = {"escapes": apf.escapes, "simulated_steps": apf.simulated_steps,
-                  "min_distance_m": apf.min_distance_m,
-                  "planner_end_effector_error_m": apf.final_error_m}
-        return PlannerResult(apf.success, apf.reason, [], (-1, -1), None, 0,
-                             apf.simulated_steps, timings,
-                             path=StatePath(apf.t, apf.states, apf.torques), report=report)
+        record = FieldRecord(apf.states, apf.torques, apf.escapes, apf.simulated_steps,
+                             apf.min_distance_m, apf.final_error_m)
+        failures = () if apf.failure is None else (apf.failure,)
+        path = PlannedPath(apf.t, workspace.theta(apf.states), smooth=False)
+        return Solution(path, failures, apf.simulated_steps, timings, (record,))

@@ -40,17 +40,23 @@ import numpy as np
 from ffplan._types import FloatArray, IntArray
 from ffplan.bounds import ONE_VERTEX, Bound, bounded, check_fields
 from ffplan.planning.extend import choose_candidates, extend, propagate_unexpanded
+from ffplan.planning.failures import TreesStopped
 from ffplan.planning.planner import (
-    PlannerResult,
+    PlannedPath,
     PlanningProblem,
     ProgressFn,
+    Solution,
     Timings,
+    TreeRecord,
+    need,
+    path_coordinates,
 )
+from ffplan.planning.retrace import connected_path
 from ffplan.planning.roles import PlanningSystem
 from ffplan.planning.tree import Tree
 
 # the old home of the shared types and of Alg. 2's candidate choice (kept importable)
-__all__ = ["BiRRTOptions", "BiRRTPlanner", "PlannerResult", "ProgressFn", "Timings",
+__all__ = ["BiRRTOptions", "BiRRTPlanner", "Solution", "ProgressFn", "Timings",
            "choose_candidates"]
 
 
@@ -176,22 +182,23 @@ class BiRRTPlanner:
         self.options = options or BiRRTOptions()
 
     def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
-              ) -> PlannerResult:
-        """Grow both trees to ``n_vertices`` (needs ``problem.system`` and ``problem.goal``).
+              ) -> Solution:
+        """Grow both trees to ``n_vertices`` (needs ``problem.system`` and ``goal_state``).
 
         Args:
             problem: the system, x(0) and x(t_f).
             progress: called after each round with (vertices in both trees, target, d_AB).
 
         Returns:
-            Trees, closest pair and timings.
+            The connected path T_AB (the shift of Alg. 1 l. 23) and the :class:`TreeRecord`
+            (trees, closest pair, d_AB and its history).
         """
-        system: PlanningSystem = problem.need("system", "birrt")
+        system: PlanningSystem = need(problem, "system", "birrt")
         o = self.options
         rng = np.random.default_rng(o.seed)
         t_start = time.perf_counter()
         timings = Timings()
-        run = _BiTrees(system, problem.start, problem.need("goal", "birrt"), timings)
+        run = _BiTrees(system, problem.start_state, need(problem, "goal_state", "birrt"), timings)
         n_ver, i_ver = o.n_vertices, 0
         while (run.a.size < n_ver or run.b.size < n_ver) and \
                 i_ver < o.max_iterations_factor * n_ver:
@@ -209,9 +216,9 @@ class BiRRTPlanner:
         timings.total = time.perf_counter() - t_start
         d_ab, pair_a, pair_b = run.pairs.best
         success = run.a.size >= n_ver and run.b.size >= n_ver
-        reason = "" if success else (
-            f"trees stopped growing at {run.a.size} / {run.b.size} vertices after {i_ver}"
-            " iterations: most extensions violate the limits or collide"
-        )
-        return PlannerResult(success, reason, [run.a, run.b], (pair_a, pair_b), d_ab,
-                             run.history[-1][0], i_ver, timings, run.history)
+        failures = () if success else (TreesStopped((run.a.size, run.b.size), i_ver),)
+        path = connected_path(system, run.a, run.b, pair_a, pair_b, path_coordinates(problem))
+        record = TreeRecord([run.a, run.b], (pair_a, pair_b), d_ab, run.history[-1][0],
+                            run.history)
+        return Solution(PlannedPath(path.t, path.theta, path.t_connect), failures, i_ver,
+                        timings, (record,))

@@ -135,7 +135,7 @@ class ValidityChecker(Protocol):
         ...
 
 
-class PlanningSystem(StateSpace, ControlSet, Propagator, ValidityChecker, Protocol):
+class PlanningSystem(StateSpace, ControlSet, RecordingPropagator, ValidityChecker, Protocol):
     """A kinodynamic system the tree planners grow trees in: all four roles in one object."""
 
 

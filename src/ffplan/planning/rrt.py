@@ -13,7 +13,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffplan.planning.extend import extend, propagate_unexpanded
-from ffplan.planning.planner import PlannerResult, PlanningProblem, ProgressFn, ScoreFn, Timings
+from ffplan.planning.failures import TreesStopped
+from ffplan.planning.planner import (
+    PlannedPath,
+    PlanningProblem,
+    ProgressFn,
+    ScoreFn,
+    Solution,
+    Timings,
+    TreeRecord,
+    need,
+    path_coordinates,
+)
+from ffplan.planning.retrace import branch_path
 from ffplan.planning.roles import PlanningSystem
 from ffplan.planning.tree import Tree
 
@@ -46,7 +58,7 @@ class RRTPlanner:
         self.options = options or RRTOptions()
 
     def solve(self, problem: PlanningProblem, progress: ProgressFn | None = None
-              ) -> PlannerResult:
+              ) -> Solution:
         """Grow the tree (needs ``problem.system`` and ``problem.goal_score``).
 
         Args:
@@ -55,15 +67,16 @@ class RRTPlanner:
             progress: called after each round with (vertices, target, nan).
 
         Returns:
-            The tree, ``pair`` = (best vertex, −1) and ``d_ab`` = its score.
+            The path to the best vertex and the :class:`TreeRecord` (``pair`` = (best
+            vertex, −1), ``d_ab`` = its score).
         """
-        system: PlanningSystem = problem.need("system", "rrt")
-        score: ScoreFn = problem.need("goal_score", "rrt")
+        system: PlanningSystem = need(problem, "system", "rrt")
+        score: ScoreFn = need(problem, "goal_score", "rrt")
         o = self.options
         rng = np.random.default_rng(o.seed)
         t0 = time.perf_counter()
         timings = Timings()
-        tree = Tree(system, problem.start, +1, system.control_dim)
+        tree = Tree(system, problem.start_state, +1, system.control_dim)
         n_vertices, it = o.n_vertices, 0
         while tree.size < n_vertices and it < o.max_iterations_factor * n_vertices:
             k = min(o.batch_size, n_vertices - tree.size)
@@ -81,7 +94,7 @@ class RRTPlanner:
         scores = score(tree.states)
         best = int(np.argmin(scores))
         timings.total = time.perf_counter() - t0
-        ok = tree.size >= n_vertices
-        reason = "" if ok else f"the tree stopped growing at {tree.size} vertices"
-        return PlannerResult(ok, reason, [tree], (best, -1), float(scores[best]), tree.size, it,
-                             timings)
+        failures = () if tree.size >= n_vertices else (TreesStopped((tree.size,)),)
+        path = branch_path(system, tree, best, path_coordinates(problem))
+        record = TreeRecord([tree], (best, -1), float(scores[best]), tree.size)
+        return Solution(PlannedPath(path.t, path.theta), failures, it, timings, (record,))

@@ -13,9 +13,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.planning import PlannerResult, ProgressFn
-from ffplan.run.planners import PlannedPath, run_planner, steered_timing
-from ffplan.run.summarize import Stages, summarize
+from ffplan.optimize.steer import SteerResult
+from ffplan.planning import PlannedPath, ProgressFn, Solution, TreesDidNotGrow
+from ffplan.run.failures import TimeOptimalFailed, TorqueDurationTooLong
+from ffplan.run.planners import run_planner, steer_options
+from ffplan.run.summarize import summarize
 from ffplan.run.summary import RunSummary
 from ffplan.scenario.fields import MAX_DURATION_S
 from ffplan.scenario.limits import joint_limits
@@ -24,6 +26,7 @@ from ffplan.scenario.preflight import preflight
 from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
+    ArrivalNotConverged,
     ArrivalResult,
     ArrivalTarget,
     TimedTrajectory,
@@ -36,10 +39,16 @@ from ffplan.trajectory import (
 
 @dataclass
 class PlanOutcome:
-    """A finished plan: the planner's result, the trajectory, its replay and the summary."""
+    """A finished plan: the planner's solution, the trajectory, its replay and the summary.
+
+    ``planned`` is the planner's own solution (:func:`finish` takes it); ``solution`` adds
+    the records of the stages after it (the exact arrival's, the arrival stage's steering)
+    and every failure of the plan.
+    """
 
     problem: Problem
-    result: PlannerResult
+    planned: Solution
+    solution: Solution
     trajectory: TimedTrajectory
     replay: ReplayResult
     summary: RunSummary
@@ -61,8 +70,7 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
     t_total = time.perf_counter()
     preflight(scenario)
     problem = load_problem(scenario, n_threads)
-    result, path = run_planner(problem, progress)
-    return finish(problem, result, path, t_total)
+    return finish(problem, run_planner(problem, progress), t_total)
 
 
 def _duration(problem: Problem, t_path: FloatArray, theta: FloatArray,
@@ -81,8 +89,7 @@ def _duration(problem: Problem, t_path: FloatArray, theta: FloatArray,
     return max(need) if need else None
 
 
-def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
-           t_total: float) -> PlanOutcome:
+def finish(problem: Problem, solution: Solution, t_total: float) -> PlanOutcome:
     """Smooth, correct the arrival, time-scale, compute torques, replay and summarise a path.
 
     ``path.smooth = False`` skips the moving average, for paths that are already integrated
@@ -91,42 +98,44 @@ def finish(problem: Problem, result: PlannerResult, path: PlannedPath,
     spike at t = 0.
     """
     scenario, chaser = problem.scenario, problem.chaser
-    if np.asarray(path.t).size < 2 or float(np.ptp(path.t)) <= 0.0:
-        result, path = _did_not_grow(problem, result, path)
+    planned, path = solution, solution.path
+    if not path.grew:
+        solution, path = _did_not_grow(problem, solution)
     theta_s = moving_average(path.theta, scenario.planner.smoothing_window) if path.smooth \
         else path.theta
-    t_path, t_connect, steering = path.t, path.t_connect, path.steering
-    arrival = None
+    t_path, t_connect = path.t, path.t_connect
+    steered = solution.record(SteerResult)
     duration = scenario.duration_s
     if scenario.planner.exact_arrival and t_connect is not None:  # the gap of T_AB
         arrival = correct_arrival(problem, t_path, theta_s, t_connect)
+        solution = solution.with_records(arrival)
         theta_s = arrival.theta_path
         if not arrival.converged:  # the optimiser steers what the trees leave
-            from ffplan.optimize.planner import steer_arrival
+            from ffplan.optimize.planner import steer_arrival, steered_path
 
-            steering = steer_arrival(problem, theta_s)
-            if steering.success:
-                t_new, theta_s = steered_timing(problem, steering)
+            steered = steer_arrival(problem, theta_s, steer_options(scenario))
+            solution = solution.with_records(steered)
+            if steered.success:
+                t_path, theta_s = steered_path(steered, scenario.sample_dt_s).t, steered.theta
                 t_connect = None
-                duration = duration if duration is not None else float(t_path[-1])
-                t_path = t_new
-    if steering is not None and steering.success and duration is None:
+                duration = duration if duration is not None else float(path.t[-1])
+            else:
+                stage = () if steered.failure is None else (steered.failure,)
+                solution = solution.failed(ArrivalNotConverged(arrival.reason), *stage)
+    if steered is not None and steered.success and duration is None:
         duration = _duration(problem, t_path, theta_s, path.default_peak_rate)
-    result, traj = _timed(problem, result, t_path, theta_s, duration, t_connect)
-    if not traj.duration <= MAX_DURATION_S and result.success:  # [limits] torque stretched it
-        result = replace(result, success=False, reason=(
-            f"the torque limits need a duration of {traj.duration:.3g} s, beyond the "
-            f"{MAX_DURATION_S:g} s that verify simulates ([trajectory] duration's bound)"))
+    solution, traj = _timed(problem, solution, t_path, theta_s, duration, t_connect)
+    if not traj.duration <= MAX_DURATION_S:  # [limits] torque stretched it
+        solution = solution.failed(TorqueDurationTooLong(traj.duration, MAX_DURATION_S))
     kind = chaser.kind
     replay = replay_joint_path(chaser, traj.theta, kind.element(problem.start_att), problem.r_cm)
-    summary = summarize(problem, result, traj, replay, time.perf_counter() - t_total,
-                        Stages(arrival, steering, path.apf))
-    return PlanOutcome(problem, result, traj, replay, summary)
+    summary = summarize(problem, solution, traj, replay, time.perf_counter() - t_total)
+    return PlanOutcome(problem, planned, solution, traj, replay, summary)
 
 
-def _timed(problem: Problem, result: PlannerResult, t_path: FloatArray, theta: FloatArray,
+def _timed(problem: Problem, solution: Solution, t_path: FloatArray, theta: FloatArray,
            duration: float | None, t_connect: float | None
-           ) -> tuple[PlannerResult, TimedTrajectory]:
+           ) -> tuple[Solution, TimedTrajectory]:
     """The path at the scenario's timing, within its limits (:mod:`ffplan.scenario.limits`).
 
     A path that TOPP-RA cannot time is written at the uniform timing within the same limits,
@@ -139,29 +148,27 @@ def _timed(problem: Problem, result: PlannerResult, t_path: FloatArray, theta: F
         try:
             optimal = TimingOptions(timing="time-optimal", torque_limits=limits.torque_nm,
                                     velocity_limits=limits.velocity, sample_dt=dt)
-            return result, time_parametrize(chaser, t_path, theta, optimal,
-                                            t_connect=t_connect)
+            return solution, time_parametrize(chaser, t_path, theta, optimal,
+                                              t_connect=t_connect)
         except ValueError as err:
             duration = None
-            result = replace(result, success=False, reason=f"the time-optimal timing failed: "
-                             f"{err}") if result.success else result
+            solution = solution.failed(TimeOptimalFailed(str(err)))
     uniform = TimingOptions(duration=duration, torque_limits=limits.timing_torque,
                             velocity_limits=limits.velocity, sample_dt=dt)
-    return result, time_parametrize(chaser, t_path, theta, uniform, t_connect=t_connect)
+    return solution, time_parametrize(chaser, t_path, theta, uniform, t_connect=t_connect)
 
 
-def _did_not_grow(problem: Problem, result: PlannerResult, path: PlannedPath
-                  ) -> tuple[PlannerResult, PlannedPath]:
+def _did_not_grow(problem: Problem, solution: Solution) -> tuple[Solution, PlannedPath]:
     """A failed plan of one state, written as a trajectory that stays at the start.
 
     The trees never grew: every candidate collided or left the joint limits.
     """
     n = problem.chaser.n_joints
+    path = solution.path
     theta = np.vstack([np.asarray(path.theta, dtype=float).reshape(-1, n)[:1]] * 2)
-    failed = replace(result, success=False, reason="the trees did not grow: every candidate "
-                     "left the joint limits or collided")
-    return failed, replace(path, t=np.array([0.0, problem.scenario.sample_dt_s]), theta=theta,
-                           t_connect=None, smooth=False)
+    path = replace(path, t=np.array([0.0, problem.scenario.sample_dt_s]), theta=theta,
+                   t_connect=None, smooth=False)
+    return replace(solution, failures=(TreesDidNotGrow(),), path=path), path
 
 
 def correct_arrival(problem: Problem, t_path: FloatArray, theta_path: FloatArray,

@@ -22,7 +22,7 @@ import numpy as np
 import tomli_w
 
 from ffplan.errors import OutputError
-from ffplan.planning import PlannerResult
+from ffplan.planning import FieldRecord, Solution, TreeRecord
 from ffplan.robot.model_copy import MESH_DIR, MODEL_FILE, ModelCopy, model_copy
 from ffplan.run.outdir import OutputLocation, reserve_outdir
 from ffplan.run.plan import PlanOutcome
@@ -130,34 +130,35 @@ def _write_files(outcome: PlanOutcome, tmp: Path) -> None:
     np.savetxt(tmp / "trajectory.csv", rows, delimiter=",", header=",".join(header),
                comments="", fmt="%.17g")
     (tmp / "scenario.toml").write_bytes(tomli_w.dumps(resolved_scenario(outcome)).encode())
-    trees = tree_arrays(outcome.result)
+    trees = tree_arrays(outcome.solution)
     # allow_pickle spelled out at numpy's default only so that mypy does not check the
     # **trees values against that bool parameter (no array here is an object array)
     np.savez_compressed(tmp / "trees.npz", allow_pickle=True, **trees)
 
 
-def tree_arrays(result: PlannerResult) -> dict[str, np.ndarray]:
+def tree_arrays(solution: Solution) -> dict[str, np.ndarray]:
     """The arrays of trees.npz.
 
     Each tree's states, parents and controls (``a_*``, ``b_*``), a planner's motion (APF) as
     one branch, the closest pair and the history of d_AB.
     """
-    trees: dict[str, np.ndarray] = {}
-    for name, tree in zip("ab", result.trees, strict=False):
+    arrays: dict[str, np.ndarray] = {}
+    trees, field = solution.record(TreeRecord), solution.record(FieldRecord)
+    for name, tree in zip("ab", trees.trees if trees is not None else [], strict=False):
         for key, arr in tree.arrays().items():
-            trees[f"{name}_{key}"] = arr
-    if not result.trees and result.path is not None:
-        path = result.path
-        m = path.states.shape[0]
-        trees["a_states"] = path.states
-        trees["a_parents"] = np.arange(-1, m - 1, dtype=np.int64)
-        trees["a_controls"] = np.vstack([np.zeros((1, path.controls.shape[1])),
-                                         path.controls])
-        trees["pair"] = np.array([m - 1, -1])  # the motion's end, as a one-tree planner's
+            arrays[f"{name}_{key}"] = arr
+    if trees is None and field is not None:
+        m = field.states.shape[0]
+        arrays["a_states"] = field.states
+        arrays["a_parents"] = np.arange(-1, m - 1, dtype=np.int64)
+        arrays["a_controls"] = np.vstack([np.zeros((1, field.controls.shape[1])),
+                                          field.controls])
+        arrays["pair"] = np.array([m - 1, -1])  # the motion's end, as a one-tree planner's
     else:
-        trees["pair"] = np.asarray(result.pair)
-    trees["d_ab_history"] = np.asarray(result.d_ab_history, dtype=float)
-    return trees
+        arrays["pair"] = np.asarray(trees.pair if trees is not None else (-1, -1))
+    history = trees.d_ab_history if trees is not None else []
+    arrays["d_ab_history"] = np.asarray(history, dtype=float)
+    return arrays
 
 
 def read_run(outdir: Path) -> tuple[RunSummary, list[str], np.ndarray]:

@@ -3,14 +3,21 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ffplan.optimize.gap import straight_path_gap_deg
 from ffplan.optimize.steer import SteerResult
-from ffplan.planning import PlannerResult
+from ffplan.planning import FieldRecord, Solution, TreeRecord
+from ffplan.planning.failures import Failure, reason_text
+from ffplan.run.failures import (
+    AttitudeOff,
+    ClearancesNotKept,
+    EndEffectorOff,
+    JointLimitsLeft,
+    TimingLimitsExceeded,
+)
 from ffplan.run.metrics import (
     attitude_error_deg,
     clearance_verdict,
@@ -36,21 +43,9 @@ from ffplan.simulation.replay import ReplayResult
 from ffplan.trajectory import ArrivalResult, TimedTrajectory
 from ffplan.versions import versions
 
-#: the reason exact arrival gives when it does not converge (an arrival stage may take over)
-_ARRIVAL_FAILED = "exact arrival did not converge"
 
-
-@dataclass(frozen=True)
-class Stages:
-    """What ran after the planner: the exact-arrival correction and the steering optimiser."""
-
-    arrival: ArrivalResult | None = None
-    steering: SteerResult | None = None
-    apf: dict[str, Any] | None = None
-
-
-def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
-              replay: ReplayResult, total_s: float, stages: Stages) -> RunSummary:
+def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
+              replay: ReplayResult, total_s: float) -> RunSummary:
     """The summary.json record of a finished plan (docs/run-directory.md)."""
     chaser, kind = problem.chaser, problem.chaser.kind
     dim = kind.workspace_dim
@@ -60,33 +55,25 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
     verdict = clearance_verdict(problem, traj.theta, replay.q, traj.t)
     within = within_limits(problem, traj.theta)
     free = verdict.collision_free
-    reasons = _tolerance_reasons(problem, result, ee_err, att_err, verdict, within)
+    failures = list(solution.failures) + _tolerance_failures(problem, ee_err, att_err,
+                                                             verdict, within)
     timing = timing_report(problem, traj)
     if not timing.within_timing_limits:
-        reasons.append("the trajectory exceeds the joint limits its timing keeps "
-                       f"(max_torque_ratio {timing.max_torque_ratio}, "
-                       f"max_joint_velocity_ratio {timing.max_joint_velocity_ratio})")
-    success = not reasons
-    arrival, steering = stages.arrival, stages.steering
-    if arrival is not None and not arrival.converged and arrival.reason:
-        reasons.append(arrival.reason)
-    goal_joints = problem.goal_joints
-    if steering is not None and steering.success:
-        goal_joints = steering.goal_joints
-        # the arrival stage took over: a failed exact arrival no longer applies
-        reasons = [r for r in "; ".join(reasons).split("; ")
-                   if r and not r.startswith(_ARRIVAL_FAILED)]
-        success = not reasons
-    elif steering is not None and steering.reason and steering.reason not in "; ".join(reasons):
-        reasons.append(steering.reason)
-    d_ab = None if result.d_ab is None or math.isnan(result.d_ab) else float(result.d_ab)
+        failures.append(TimingLimitsExceeded(timing.max_torque_ratio,
+                                              timing.max_joint_velocity_ratio))
+    arrival, steering = solution.record(ArrivalResult), solution.record(SteerResult)
+    trees, field = solution.record(TreeRecord), solution.record(FieldRecord)
+    goal_joints = steering.goal_joints if steering is not None and steering.success \
+        else problem.goal_joints
+    d_ab = None if trees is None or math.isnan(trees.d_ab) else float(trees.d_ab)
     uncorrected = (ee_err, att_err) if arrival is None else (
         arrival.uncorrected_end_effector_error_m, arrival.uncorrected_base_attitude_error_deg)
     return RunSummary(
-        success=success, reason="; ".join(reasons), planner=problem.scenario.planner.algorithm,
+        success=not failures, reason=reason_text(failures),
+        planner=problem.scenario.planner.algorithm,
         seed=problem.scenario.planner.seed, n_vertices=problem.scenario.planner.n_vertices,
-        d_ab=d_ab, n_ab=int(result.n_ab),
-        planning_time_s=float(result.timings.total), total_time_s=float(total_s),
+        d_ab=d_ab, n_ab=int(trees.n_ab) if trees is not None else 0,
+        planning_time_s=float(solution.timings.total), total_time_s=float(total_s),
         final_end_effector=_floats(ee[:dim]),
         final_base_attitude=kind.io.to_interface(replay.att[-1]),
         final_end_effector_error_m=ee_err, final_base_attitude_error_deg=att_err,
@@ -97,14 +84,18 @@ def summarize(problem: Problem, result: PlannerResult, traj: TimedTrajectory,
         goal_base_attitude=kind.io.to_interface(kind.element(problem.goal_att)),
         goal_joints=_floats(goal_joints), start_joints=_floats(problem.start_joints),
         base=kind.name, system_com=_floats(problem.r_cm), t_connect_s=traj.t_connect,
-        tree_sizes=tree_sizes(result), timings_s=_timings(result, stages),
-        versions=Versions.from_json(versions(), "versions"), exact_arrival=_arrival(arrival),
+        tree_sizes=trees.sizes if trees is not None else field.sizes if field is not None
+        else [], timings_s=_timings(solution, arrival, steering),
+        versions=Versions.from_json(versions(), "versions"),
         uncorrected_end_effector_error_m=uncorrected[0],
         uncorrected_base_attitude_error_deg=uncorrected[1],
+        exact_arrival=None if arrival is None else ArrivalReport.from_json(
+            {k: v for k, v in arrival.summary().items() if k != "enabled"}, "exact arrival"),
         straight_path_gap_deg=straight_path_gap_deg(
             chaser, problem.start_joints, problem.goal_joints, problem.start_att,
             problem.goal_att),
-        steering=_steering(steering), apf=_apf(stages.apf),
+        steering=_steering(steering),
+        apf=None if field is None else ApfReport.from_json(field.to_json(), "apf"),
         clearance=ClearanceReport.from_json(verdict.to_json(), "clearance"),
         path_quality=path_quality(traj.theta, verdict), timing=timing,
         goal_branches=_goal_branches(problem, goal_joints),
@@ -142,37 +133,28 @@ def path_quality(theta: Any, verdict: ClearanceVerdict) -> PathQuality:
                        closest_approach_pair=closest.pair if closest is not None else None)
 
 
-def tree_sizes(result: PlannerResult) -> list[int]:
-    """Vertices of each tree; a planner's motion counts as a one-branch tree of its states."""
-    if result.trees:
-        return [t.size for t in result.trees]
-    return [int(result.path.states.shape[0])] if result.path is not None else []
-
-
-def _tolerance_reasons(problem: Problem, result: PlannerResult, ee_err: float, att_err: float,
-                       verdict: ClearanceVerdict, within: bool) -> list[str]:
-    sc = problem.scenario
-    reasons = [] if result.success else [result.reason]
-    if ee_err > sc.tol_end_effector_m:
-        reasons.append(f"end-effector error {ee_err:.4g} m exceeds the tolerance "
-                       f"{sc.tol_end_effector_m} m")
-    if att_err > sc.tol_attitude_deg:
-        reasons.append(f"base attitude error {att_err:.4g}° exceeds the tolerance "
-                       f"{sc.tol_attitude_deg}°")
+def _tolerance_failures(problem: Problem, ee_err: float, att_err: float,
+                        verdict: ClearanceVerdict, within: bool) -> list[Failure]:
+    tol = problem.tolerances
+    failures: list[Failure] = []
+    if ee_err > tol.end_effector_m:
+        failures.append(EndEffectorOff(ee_err, tol.end_effector_m))
+    if att_err > tol.attitude_deg:
+        failures.append(AttitudeOff(att_err, tol.attitude_deg))
     if not verdict.collision_free:
-        reasons.append(f"the trajectory does not keep its clearances: {verdict.reason}")
+        failures.append(ClearancesNotKept(verdict.reason))
     if not within:
-        reasons.append("the smoothed trajectory leaves the joint limits")
-    return reasons
+        failures.append(JointLimitsLeft())
+    return failures
 
 
-def _timings(result: PlannerResult, stages: Stages) -> StageTimings:
-    t = result.timings
-    return StageTimings(
-        dynamics=t.dynamics, collision=t.collision, nearest_neighbours=t.nearest,
-        tree_growth=t.total,
-        exact_arrival=None if stages.arrival is None else stages.arrival.time_s,
-        steering=None if stages.steering is None else stages.steering.report["time_s"])
+def _timings(solution: Solution, arrival: ArrivalResult | None, steering: SteerResult | None
+             ) -> StageTimings:
+    t = solution.timings
+    return StageTimings(dynamics=t.dynamics, collision=t.collision, nearest_neighbours=t.nearest,
+                        tree_growth=t.total,
+                        exact_arrival=arrival.time_s if arrival is not None else None,
+                        steering=steering.report.get("time_s") if steering is not None else None)
 
 
 def _goal_branches(problem: Problem, goal_joints: Any) -> GoalBranches | None:
@@ -180,19 +162,6 @@ def _goal_branches(problem: Problem, goal_joints: Any) -> GoalBranches | None:
     found = problem.goal_branches
     return None if found is None else GoalBranches.from_json(
         found.to_json(np.asarray(goal_joints, dtype=float)), "goal branches")
-
-
-def _arrival(arrival: ArrivalResult | None) -> ArrivalReport | None:
-    """summary.json's ``exact_arrival`` (None: the correction did not run)."""
-    if arrival is None:
-        return None
-    report = {k: v for k, v in arrival.summary().items() if k != "enabled"}
-    return ArrivalReport.from_json(report, "exact arrival")
-
-
-def _apf(report: dict[str, Any] | None) -> ApfReport | None:
-    """summary.json's ``apf`` (None: not an APF run)."""
-    return None if report is None else ApfReport.from_json(report, "apf")
 
 
 def _steering(steering: SteerResult | None) -> SteeringReport | None:

@@ -23,29 +23,25 @@ from ffplan.robot.ik_branches import BranchSearch
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import scenario_chaser
+from ffplan.task import (
+    BaseAttitudeGoal,
+    EndEffectorGoal,
+    JointGoal,
+    Margins,
+    Task,
+    Tolerances,
+)
 
 
-@dataclass
-class Problem:
-    """A scenario turned into a model, a collision scene, start and goal states.
+@dataclass(frozen=True, kw_only=True)
+class Problem(Task):
+    """A scenario turned into a task: the model, the collision scene, start and typed goals.
 
-    Attitudes are state coordinates of the chaser's base kind: a yaw (1,) or a quaternion (4,).
+    The planners and the optimiser read the :class:`~ffplan.task.Task`; the orchestrator also
+    reads the scenario (timing, limits, the planner's settings, where it came from).
     """
 
     scenario: Scenario
-    chaser: ChaserModel
-    scene: CollisionScene
-    system: FreeFloatingSystem
-    r_cm: FloatArray
-    start_att: FloatArray
-    goal_att: FloatArray
-    start_joints: FloatArray
-    goal_joints: FloatArray
-    goal_ee: FloatArray  # (3,), m, CS_ine
-    x_start: FloatArray
-    x_goal: FloatArray
-    #: the goal's IK branches, the chosen one first (end-effector goals; None for joint goals)
-    goal_branches: BranchSearch | None = None
 
     @property
     def where(self) -> str:
@@ -95,10 +91,15 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     center = kind.coords(kind.midpoint(kind.element(start_att), kind.element(goal_att)))
     system = FreeFloatingSystem(chaser, scene, r_cm, scenario.planner.system, center,
                                 n_threads=nt)
-    zeros = np.zeros(chaser.model.nv)
-    x_start = system.pack(scenario.start_joints, zeros, start_att)
-    x_goal = system.pack(goal_joints, zeros, goal_att)
-    for key, x in (("[start]", x_start), ("[goal]", x_goal)):
+    problem = Problem(
+        chaser=chaser, scene=scene, system=system,
+        start_joints=scenario.start_joints.astype(float), start_att=start_att, r_cm=r_cm,
+        arm_goal=_arm_goal(scenario, chaser), base_goal=BaseAttitudeGoal(goal_att),
+        goal_joints=np.asarray(goal_joints, dtype=float), goal_ee=goal_ee,
+        tolerances=Tolerances(scenario.tol_end_effector_m, scenario.tol_attitude_deg),
+        margins=Margins(scenario.planner.desired_clearance_m), goal_branches=branches,
+        scenario=scenario)
+    for key, x in (("[start]", problem.start_state), ("[goal]", problem.goal_state)):
         if not bool(system.is_valid(x[None, :])[0]):
             close = scene.closer_than_margins(system.configurations(x[None, :])[0])
             pairs = f": {', '.join(close[:3])}" if close else ""
@@ -106,9 +107,14 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
                 f"{where}: {key}: the configuration is closer than its clearance{pairs}, so "
                 "its tree cannot grow; move it or lower [planner] clearance, "
                 "self_clearance or the obstacle's clearance")
-    return Problem(scenario, chaser, scene, system, r_cm, start_att, goal_att,
-                   scenario.start_joints.astype(float), np.asarray(goal_joints, dtype=float),
-                   goal_ee, x_start, x_goal, branches)
+    return problem
+
+
+def _arm_goal(scenario: Scenario, chaser: ChaserModel) -> JointGoal | EndEffectorGoal:
+    """The arm's typed goal: ``[goal] joints`` or ``[goal] end_effector`` (and its attitude)."""
+    if scenario.goal_joints is not None:
+        return JointGoal(scenario.goal_joints.astype(float))
+    return EndEffectorGoal(*goal_end_effector_target(scenario, chaser))
 
 
 def _check_motion(scenario: Scenario, chaser: ChaserModel, goal_ee: FloatArray,

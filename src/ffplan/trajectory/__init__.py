@@ -9,10 +9,12 @@ from ffplan.trajectory.exact_arrival import (
     ArrivalTarget,
     exact_arrival,
 )
+from ffplan.trajectory.failures import ArrivalNotConverged
 from ffplan.trajectory.smoothing import moving_average
 from ffplan.trajectory.timing import TimedTrajectory, TimingOptions, time_parametrize
 
 __all__ = [
+    "ArrivalNotConverged",
     "ArrivalOptions",
     "ArrivalResult",
     "ArrivalTarget",

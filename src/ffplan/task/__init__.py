@@ -1,0 +1,14 @@
+"""The task every planner and the optimiser take: start, typed goals, tolerances, margins."""
+
+from ffplan.task.goals import (
+    BaseAttitudeGoal,
+    EndEffectorGoal,
+    FrameMotion,
+    JointGoal,
+    Margins,
+    Tolerances,
+)
+from ffplan.task.task import Task
+
+__all__ = ["BaseAttitudeGoal", "EndEffectorGoal", "FrameMotion", "JointGoal", "Margins", "Task",
+           "Tolerances"]

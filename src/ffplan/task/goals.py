@@ -1,0 +1,114 @@
+"""The typed goals of a task, its tolerances and its margins.
+
+A goal says where the chaser must be at the end of its motion. The arm's goal is either a
+:class:`JointGoal` (the joints themselves) or an :class:`EndEffectorGoal` (a position in CS_ine
+and optionally a rotation of the end-effector frame, reached through inverse kinematics); the
+satellite's goal is a :class:`BaseAttitudeGoal`. An end-effector goal may depend on time: given
+a :class:`FrameMotion` (a grasp frame on a moving target) its pose at time t is the motion's;
+without one it is the fixed pose it holds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from ffplan._types import FloatArray
+
+
+class FrameMotion(Protocol):
+    """A frame that moves in CS_ine: its pose and its twist at times t (s), batched.
+
+    ``pose(t)`` gives the origins (T, 3) in m and the rotations (T, 3, 3); ``twist(t)`` the
+    origin's linear velocity (T, 3) in m/s and the angular velocity (T, 3) in rad/s, both in
+    CS_ine.
+    """
+
+    def pose(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Origins (T, 3) and rotations (T, 3, 3) at the times t (T,)."""
+        ...
+
+    def twist(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Linear (T, 3) and angular (T, 3) velocities at the times t (T,)."""
+        ...
+
+
+@dataclass(frozen=True)
+class JointGoal:
+    """The arm's goal as joint positions.
+
+    Attributes:
+        joints: (n,) rad, in the chaser's joint order.
+    """
+
+    joints: FloatArray
+
+
+@dataclass(frozen=True)
+class EndEffectorGoal:
+    """The arm's goal as an end-effector pose in CS_ine.
+
+    Attributes:
+        position: the end-effector frame's origin (3,), m (planar: z = 0).
+        rotation: its rotation (3, 3), or None for a position goal.
+        motion: the frame's motion when the goal moves (None: fixed at ``position`` and
+            ``rotation``).
+    """
+
+    position: FloatArray
+    rotation: FloatArray | None = None
+    motion: FrameMotion | None = None
+
+    @property
+    def moving(self) -> bool:
+        """Whether the goal depends on time."""
+        return self.motion is not None
+
+    def pose_at(self, t: float) -> tuple[FloatArray, FloatArray | None]:
+        """(position (3,), rotation (3, 3) or None) of the goal at time t (s)."""
+        if self.motion is None:
+            return self.position, self.rotation
+        p, R = self.motion.pose(np.array([float(t)]))
+        return p[0], R[0]
+
+
+@dataclass(frozen=True)
+class BaseAttitudeGoal:
+    """The satellite's attitude at the end, in the state coordinates of its base kind.
+
+    Attributes:
+        attitude: a yaw (1,) or a quaternion (4,) (x, y, z, w).
+    """
+
+    attitude: FloatArray
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """How close a plan must end to its goals.
+
+    Attributes:
+        end_effector_m: the end-effector position error allowed (eq. 26), m.
+        attitude_deg: the satellite attitude error allowed (eq. 27), degrees.
+    """
+
+    end_effector_m: float
+    attitude_deg: float
+
+
+@dataclass(frozen=True)
+class Margins:
+    """The distances a plan keeps from the obstacles, beyond contact.
+
+    The hard clearances (every pair's, the obstacles' own) are the scene's
+    (:class:`~ffplan.collision.scene.CollisionScene`): the trees, the optimiser and the final
+    continuous verdict keep them.
+
+    Attributes:
+        desired_m: a distance the steering optimiser pushes the path out to where it can
+            (None: no push beyond the hard clearances).
+    """
+
+    desired_m: float | None = None
