@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from ffplan.errors import OptionError
 from ffplan.target import TargetMotion
+from ffplan.task import EndEffectorGoal
 
 DEG = np.pi / 180.0
 R0 = Rotation.from_euler("ZYX", [0.3, -0.4, 0.7]).as_matrix()
@@ -136,9 +137,21 @@ def test_a_frame_twist_is_the_derivative_of_its_pose(inertia):
     skew = np.einsum("nij,nkj->nik", (R_plus - R_minus) / (2 * dt), frame.pose(t)[1])
     np.testing.assert_allclose(np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], axis=1),
                                omega, rtol=0, atol=1e-7)
-    assert np.max(np.abs(v - motion.velocity)) > 1e-3  # the rotation adds ω × r to the drift
+    assert np.max(np.abs(v - motion.v)) > 1e-3  # the rotation adds ω × r to the drift
     assert np.array_equal(motion.frame_pose(t, T_frame)[0], frame.pose(t)[0])
     assert np.array_equal(motion.frame_twist(t, T_frame)[0], v)
+
+
+def test_a_grasp_frame_is_a_moving_end_effector_goal():
+    T_grasp = np.eye(4)
+    T_grasp[:3, 3] = [0.0, 0.0, 0.9]
+    motion = TargetMotion(np.array([3.0, 0.0, 0.0]), R0, SPIN, inertia=TRIAXIAL)
+    goal = EndEffectorGoal(np.zeros(3), motion=motion.frame(T_grasp))
+    p, R = goal.pose_at(20.0)
+    p_com, R_com = motion.pose(20.0)
+    np.testing.assert_allclose(p, p_com[0] + R_com[0] @ T_grasp[:3, 3], rtol=0, atol=1e-15)
+    assert np.linalg.norm(p - goal.pose_at(0.0)[0]) > 0.1  # it moved with the target
+    assert R is not None and np.array_equal(R, R_com[0])
 
 
 def test_the_centre_of_mass_drifts_at_its_constant_velocity():

@@ -114,7 +114,7 @@ class TargetMotion:
         omega0: (3,) angular velocity at t = 0 in CS_ine (rad/s).
         inertia: (3, 3) inertia tensor about the CoM in the body frame (kg·m²), symmetric
             positive definite; None: a constant spin about the fixed axis ω0.
-        v: (3,) constant CoM velocity in CS_ine (m/s); None: at rest.
+        v: (3,) constant CoM velocity in CS_ine (m/s); default at rest.
         step_rad: with an inertia, the largest turn (rad) of one integration step
             (:mod:`ffplan.target.tumble`).
 
@@ -126,7 +126,7 @@ class TargetMotion:
     R0: FloatArray
     omega0: FloatArray
     inertia: FloatArray | None = None
-    v: FloatArray | None = None
+    v: FloatArray = field(default_factory=lambda: np.zeros(3))
     step_rad: float = STEP_RAD
     _tumble: Tumble | None = field(init=False, repr=False, default=None)
 
@@ -134,19 +134,13 @@ class TargetMotion:
         object.__setattr__(self, "p0", _vector("p0", self.p0))
         object.__setattr__(self, "R0", _rotation("R0", self.R0))
         object.__setattr__(self, "omega0", _vector("omega0", self.omega0))
-        object.__setattr__(self, "v", np.zeros(3) if self.v is None else _vector("v", self.v))
+        object.__setattr__(self, "v", _vector("v", self.v))
         if self.inertia is not None:
             object.__setattr__(self, "inertia", _inertia(self.inertia))
             omega_b0 = self.R0.T @ self.omega0
             if not 0.0 < self.step_rad <= 0.1:
                 raise OptionError("step_rad", f"expected in (0, 0.1] rad, got {self.step_rad}")
             object.__setattr__(self, "_tumble", Tumble(self.inertia, omega_b0, self.step_rad))
-
-    @property
-    def velocity(self) -> FloatArray:
-        """(3,) CoM velocity in CS_ine (m/s)."""
-        assert self.v is not None  # set by __post_init__
-        return self.v
 
     def _attitude(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Rotations (T, 3, 3) and body rates (T, 3, rad/s) at checked times t (T,)."""
@@ -159,7 +153,7 @@ class TargetMotion:
     def pose(self, t: FloatArray | float) -> tuple[FloatArray, FloatArray]:
         """CoM positions (T, 3) in m and attitudes (T, 3, 3) in CS_ine at the times t (s)."""
         t = _times(t)
-        return self.p0 + t[:, None] * self.velocity, self._attitude(t)[0]
+        return self.p0 + t[:, None] * self.v, self._attitude(t)[0]
 
     def body_rate(self, t: FloatArray | float) -> FloatArray:
         """Body rates ω_b = Rᵀω (T, 3) in rad/s, in the body frame, at the times t (s)."""
@@ -174,8 +168,8 @@ class TargetMotion:
         """:meth:`pose` and :meth:`twist` at once: p (T, 3), R (T, 3, 3), v (T, 3), ω (T, 3)."""
         t = _times(t)
         R, omega_b = self._attitude(t)
-        return (self.p0 + t[:, None] * self.velocity, R,
-                np.broadcast_to(self.velocity, (t.size, 3)).copy(), _rotate(R, omega_b))
+        return (self.p0 + t[:, None] * self.v, R,
+                np.broadcast_to(self.v, (t.size, 3)).copy(), _rotate(R, omega_b))
 
     def frame(self, T_body_frame: FloatArray) -> BodyFrame:
         """The frame fixed in the target at ``T_body_frame`` (a grasp frame), as a motion."""
