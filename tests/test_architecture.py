@@ -290,3 +290,35 @@ def test_every_field_of_the_run_summary_and_its_records_is_typed():
              if _untyped(typing.get_type_hints(cls)[f.name])]
     assert not loose, f"untyped summary fields: {loose}"
     assert _untyped(dict[str, typing.Any])  # what the test rejects
+
+
+def test_no_problem_or_task_carries_an_opaque_context():
+    """Planners read typed fields of the task; no class has a ``context`` field to pass more."""
+    found = []
+    for name, path in modules():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef):
+                found += [f"{path.relative_to(ROOT)}:{item.lineno}: {node.name}.context"
+                          for item in node.body if isinstance(item, ast.AnnAssign)
+                          and isinstance(item.target, ast.Name) and item.target.id == "context"]
+    assert not found, "context fields:\n" + "\n".join(found)
+
+
+def test_no_planner_name_is_compared_outside_the_registry():
+    """What differs between planners is their traits or their solution's records, not a name."""
+    from ffplan.planning import registry
+
+    planners = set(registry.names())
+    found = []
+    for name, path in modules():
+        if name == "ffplan.planning.registry":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.Compare):
+                continue
+            sides = [node.left, *node.comparators]
+            literals = {c.value for side in sides for c in ast.walk(side)
+                        if isinstance(c, ast.Constant) and isinstance(c.value, str)}
+            if literals & planners:
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {ast.unparse(node)}")
+    assert not found, "planner names compared (use registry.traits):\n" + "\n".join(found)

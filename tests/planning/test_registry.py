@@ -17,12 +17,12 @@ from ffplan.planning.rrt import RRTPlanner
 @pytest.fixture
 def clean_registry():
     """The registry as it was before the test (tests register throw-away planners)."""
-    saved = dict(registry._ENTRIES), dict(registry._RESOLVED)
+    saved = dict(registry._ENTRIES), dict(registry._RESOLVED), dict(registry._TRAITS)
     yield registry
-    registry._ENTRIES.clear()
-    registry._ENTRIES.update(saved[0])
-    registry._RESOLVED.clear()
-    registry._RESOLVED.update(saved[1])
+    for table, old in zip((registry._ENTRIES, registry._RESOLVED, registry._TRAITS), saved,
+                          strict=True):
+        table.clear()
+        table.update(old)
 
 
 def test_builtin_planners_are_registered_by_name() -> None:
@@ -87,3 +87,15 @@ def test_a_taken_name_or_a_malformed_reference_is_refused(clean_registry) -> Non
         clean_registry.register("bad", "no_colon_here")
     clean_registry.register("birrt", _Constant, replace=True)
     assert clean_registry.get("birrt") is _Constant
+
+
+def test_the_traits_say_what_each_planner_grows(clean_registry) -> None:
+    t = clean_registry.traits
+    assert t("birrt").vertices(5000) == 10000 and t("birrt").connects
+    assert t("rrt").vertices(5000) == 5000 and t("rrt").vertices(5000, 700) == 700
+    assert t("apf").vertices(5000) == 0
+    capped = clean_registry.OPTIMIZE_SEED_VERTICES
+    assert t("optimize").vertices(10 * capped) == 2 * capped and not t("optimize").progress
+    clean_registry.register("constant", _Constant, traits=clean_registry.PlannerTraits(trees=1))
+    assert t("constant").vertices(40) == 40
+    assert t("unregistered") == clean_registry.PlannerTraits()  # the defaults: no trees

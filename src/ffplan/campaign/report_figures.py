@@ -19,6 +19,7 @@ from ffplan.campaign.spec import CampaignSpec
 from ffplan.campaign.store import CampaignStore
 from ffplan.campaign.tables import Table, figure_points
 from ffplan.errors import FfplanError
+from ffplan.planning.registry import traits
 
 #: grid keys that change the satellite (Table V, Figs. 16–18); ``robot.<key>`` counts too
 MASS_KEYS = ("base_mass_scale", "base_mass", "base_inertia")
@@ -55,7 +56,7 @@ def mass_case_records(spec: CampaignSpec, records: Sequence[RunRecord]) -> list[
     else the case's first finished run. Empty when the grid does not vary the satellite.
     """
     keys = mass_keys(spec)
-    runs = [r for r in records if r.spec.planner == "birrt"]
+    runs = [r for r in records if traits(r.spec.planner).connects]
     if not keys or not runs:
         return []
 

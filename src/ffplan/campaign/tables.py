@@ -21,6 +21,7 @@ from typing import Any
 from ffplan.bases import PLANAR, base_kind
 from ffplan.campaign.results import RunRecord
 from ffplan.campaign.spec import CampaignSpec
+from ffplan.planning.registry import traits
 from ffplan.run.summary import RunSummary
 
 PLANNER_TITLES = {
@@ -174,7 +175,7 @@ def table_iii(records: Sequence[RunRecord], planners: Sequence[str]) -> Table | 
 
 def table_iv(records: Sequence[RunRecord]) -> Table | None:
     """Table IV: bi-RRT runs per n_vertices, min / max / average."""
-    runs = [r for r in records if r.spec.planner == "birrt"]
+    runs = [r for r in records if traits(r.spec.planner).connects]
     sizes = sorted({int(v) for v in _values(runs, _key("n_vertices"))})
     if not runs or not sizes:
         return None
@@ -207,7 +208,7 @@ def table_v(records: Sequence[RunRecord], spec: CampaignSpec) -> Table | None:
     """Table V: bi-RRT runs per base mass/inertia scale (needs base_mass_scale in the grid)."""
     if "base_mass_scale" not in spec.grid:
         return None
-    runs = [r for r in records if r.spec.planner == "birrt"]
+    runs = [r for r in records if traits(r.spec.planner).connects]
     scales = [float(s) for s in spec.grid["base_mass_scale"]]
     groups = [[r for r in runs if float(r.grid_value("base_mass_scale")) == s] for s in scales]
     if not any(groups):
@@ -252,7 +253,7 @@ def figure_points(records: Sequence[RunRecord]) -> list[dict[str, float]]:
     """The bi-RRT runs as plain points for Figs 14–15."""
     out = []
     for r in records:
-        if r.spec.planner != "birrt":
+        if not traits(r.spec.planner).connects:
             continue
         s = r.summary
         point = {k: as_float(s.get(k)) for k in ("n_vertices", "d_ab", "n_ab",

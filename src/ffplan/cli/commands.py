@@ -26,6 +26,7 @@ from ffplan.cli.support import (
     loading,
 )
 from ffplan.errors import OptionError
+from ffplan.planning.registry import traits
 
 if TYPE_CHECKING:
     from ffplan.run.plan import PlanOutcome
@@ -65,8 +66,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise
     s = outcome.summary
     if not args.quiet:
-        if scenario.planner.algorithm == "optimize":
-            seed = s.steering.seed if s.steering is not None else None
+        if s.d_ab is None and s.steering is not None:  # a steered path, no trees
+            seed = s.steering.seed
             how = (f"seed={seed or 'none'} "
                    f"gap={s.straight_path_gap_deg:.3g} deg")
         else:
@@ -87,7 +88,7 @@ def _plan_with_progress(scenario: Scenario, estimate: str, quiet: bool,
 
     bar = None
     progress = None
-    if not quiet and sys.stderr.isatty() and scenario.planner.algorithm != "optimize":
+    if not quiet and sys.stderr.isatty() and traits(scenario.planner.algorithm).progress:
         from tqdm import tqdm
 
         bar = tqdm(total=2 * scenario.planner.n_vertices, unit="vtx",

@@ -32,8 +32,8 @@ from ffplan.optimize.loop_shapes import LoopOptions
 from ffplan.optimize.loops import loop_seed, straight_path_need
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
 from ffplan.planning import BiRRTOptions, PlannedPath, ProgressFn, Solution, Timings
+from ffplan.planning.registry import OPTIMIZE_SEED_VERTICES
 from ffplan.planning.rrt_connect import RRTConnectOptions, rrt_connect
-from ffplan.scenario.settings import OPTIMIZE_SEED_VERTICES
 
 if TYPE_CHECKING:
     from ffplan.task import Task

@@ -11,12 +11,17 @@ the three of this package (birrt, rrt, apf) and the ``optimize`` planner of
 (``ffplan --help``, a scenario's ``[planner] algorithm`` checked) imports none of them, and
 no layer registers a planner as a side effect of being imported. Another program's planner is
 one :func:`register` call.
+
+What the layers above need to know of a planner without importing it (the trees it grows,
+for the memory estimate and the paper's tables; whether it reports tree growth as progress)
+is its :class:`PlannerTraits` (:func:`traits`); no other module compares planner names.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ffplan.errors import ScenarioError
@@ -35,8 +40,46 @@ _ENTRIES: dict[str, PlannerFactory | str] = {
 }
 _RESOLVED: dict[str, PlannerFactory] = {}  # lazy entries once imported
 
+#: vertices per tree of the ``optimize`` planner's bi-RRT seed, at most
+OPTIMIZE_SEED_VERTICES = 3000
 
-def register(name: str, factory: PlannerFactory | str, *, replace: bool = False) -> None:
+
+@dataclass(frozen=True)
+class PlannerTraits:
+    """What is known of a planner without importing it.
+
+    Attributes:
+        trees: trees it grows (2: bi-directional, 1: one tree, 0: none).
+        size_key: the ``[planner]`` key of its tree size (``n_vertices``; RRT:
+            ``rrt_n_vertices``, which defaults to ``n_vertices``).
+        vertex_cap: most vertices per tree whatever the size (None: no cap).
+        connects: it connects two trees and reports d_AB and n_AB (the paper's Tables IV-V).
+        progress: its growth is reported as progress (a progress bar of vertices).
+    """
+
+    trees: int = 0
+    size_key: str = "n_vertices"
+    vertex_cap: int | None = None
+    connects: bool = False
+    progress: bool = False
+
+    def vertices(self, n_vertices: int, rrt_n_vertices: int | None = None) -> int:
+        """Vertices grown at most, over all its trees (memory, time)."""
+        size = rrt_n_vertices or n_vertices if self.size_key == "rrt_n_vertices" \
+            else n_vertices
+        return self.trees * (size if self.vertex_cap is None else min(size, self.vertex_cap))
+
+
+_TRAITS: dict[str, PlannerTraits] = {
+    "birrt": PlannerTraits(trees=2, connects=True, progress=True),
+    "rrt": PlannerTraits(trees=1, size_key="rrt_n_vertices", progress=True),
+    "apf": PlannerTraits(progress=True),
+    "optimize": PlannerTraits(trees=2, vertex_cap=OPTIMIZE_SEED_VERTICES),
+}
+
+
+def register(name: str, factory: PlannerFactory | str, *, replace: bool = False,
+             traits: PlannerTraits | None = None) -> None:
     """Register a planner factory (or a lazy ``"module:attribute"`` reference to one).
 
     Args:
@@ -44,6 +87,7 @@ def register(name: str, factory: PlannerFactory | str, *, replace: bool = False)
         factory: ``factory(options) -> Planner``, or where to import it from.
         replace: allow replacing an existing entry (registering the same entry again is
             always allowed, so a module may register at every import).
+        traits: what is known of it without importing it (None: no trees, no progress).
 
     Raises:
         ValueError: ``name`` is taken by another factory, or a reference is malformed.
@@ -55,6 +99,8 @@ def register(name: str, factory: PlannerFactory | str, *, replace: bool = False)
         raise ValueError(f"planner {name!r} is already registered ({_describe(old)})")
     _ENTRIES[name] = factory
     _RESOLVED.pop(name, None)
+    if traits is not None:
+        _TRAITS[name] = traits
 
 
 def get(name: str) -> PlannerFactory:
@@ -79,6 +125,11 @@ def make(name: str, options: Any = None) -> Planner:
     """Planner ``name`` made with ``options`` (None: its defaults)."""
     factory = get(name)
     return factory() if options is None else factory(options)
+
+
+def traits(name: str) -> PlannerTraits:
+    """The traits of planner ``name`` (the defaults for one registered without them)."""
+    return _TRAITS.get(name, PlannerTraits())
 
 
 def names() -> list[str]:

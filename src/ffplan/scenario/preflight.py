@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ffplan.errors import ScenarioError
+from ffplan.planning.registry import traits
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
 from ffplan.scenario import Scenario
 
@@ -166,7 +167,7 @@ def estimate(scenario: Scenario, chaser: ChaserModel) -> Estimate:
     dim = n + nv + kind.n_coords  # state [θ, v, attitude]
     n_emb = n + nv + kind.embed_size + 3
     controls = p.system.control_subset if 0 < p.system.control_subset < 2**n else 2**n
-    one_tree = p.algorithm in ("rrt", "apf")
+    one_tree = traits(p.algorithm).trees < 2
     vertices = p.tree_vertices  # what the chosen planner grows (optimize: at most 2 × 3000)
     trees = vertices * (8 * (3 * dim + 3 * n_emb + 3 * n) + _VERTEX_OVERHEAD_B)
     candidates = p.tree.batch_size * controls * (1 if one_tree else 2)

@@ -21,9 +21,7 @@ from ffplan.collision import CollisionOptions
 from ffplan.dynamics.system import SystemOptions
 from ffplan.errors import OptionError
 from ffplan.planning.birrt import BiRRTOptions
-
-#: the largest tree of the ``optimize`` planner's bi-RRT seed (vertices per tree)
-OPTIMIZE_SEED_VERTICES = 3000
+from ffplan.planning.registry import traits
 
 
 def planner_names() -> tuple[str, ...]:
@@ -79,17 +77,12 @@ class PlannerSettings:
     def tree_vertices(self) -> int:
         """Vertices the chosen planner grows at most, over all its trees (memory, time).
 
-        ``birrt``: two trees of ``n_vertices``; ``rrt``: one of ``rrt_n_vertices`` (or
-        ``n_vertices``); ``apf``: none; ``optimize``: its bi-RRT seed, two trees of at most
-        :data:`OPTIMIZE_SEED_VERTICES`.
+        As its traits say (:func:`ffplan.planning.registry.traits`): ``birrt``: two trees of
+        ``n_vertices``; ``rrt``: one of ``rrt_n_vertices`` (or ``n_vertices``); ``apf``:
+        none; ``optimize``: its bi-RRT seed, two trees of at most
+        :data:`~ffplan.planning.registry.OPTIMIZE_SEED_VERTICES`.
         """
-        if self.algorithm == "rrt":
-            return self.rrt_n_vertices or self.n_vertices
-        if self.algorithm == "apf":
-            return 0
-        if self.algorithm == "optimize":
-            return 2 * min(self.n_vertices, OPTIMIZE_SEED_VERTICES)
-        return 2 * self.n_vertices
+        return traits(self.algorithm).vertices(self.n_vertices, self.rrt_n_vertices)
 
     def value(self, key: str) -> Any:
         """The value of scenario key ``key`` (in the scenario's unit)."""

@@ -77,7 +77,7 @@ def paper_figures(run: RunData, compare: Sequence[RunData] = (),
     """
     runs = [run, *compare]
     builders: dict[str, tuple[int, Callable[[], Figure]]] = {}
-    trees = () if run.summary.planner == "apf" else run.trees  # APF stores a path
+    trees = () if run.summary.d_ab is None else run.trees  # no trees (APF stores a path)
     for which, name in enumerate("ab"[: len(trees)]):
         if which >= len(run.pair) or run.pair[which] < 0:
             continue
