@@ -295,7 +295,7 @@ def test_every_field_of_the_run_summary_and_its_records_is_typed():
 def test_no_problem_or_task_carries_an_opaque_context():
     """Planners read typed fields of the task; no class has a ``context`` field to pass more."""
     found = []
-    for name, path in modules():
+    for _name, path in modules():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ClassDef):
                 found += [f"{path.relative_to(ROOT)}:{item.lineno}: {node.name}.context"
