@@ -17,6 +17,7 @@ from ffplan._types import BoolArray, FloatArray
 from ffplan.bases.rotations import zyx_to_quat
 from ffplan.collision import CollisionOptions, CollisionScene
 from ffplan.collision.obstacles import Obstacle
+from ffplan.dynamics.system import FreeFloatingSystem, SystemOptions
 from ffplan.errors import ScenarioError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import end_effector_pose
@@ -26,10 +27,10 @@ from ffplan.run.verify import verify_run
 from ffplan.scenario import load_scenario, parse_scenario
 from ffplan.scenario.problem import Problem, load_problem
 from ffplan.simulation.replay import ReplayResult, replay_joint_path
+from ffplan.task import BaseAttitudeGoal, JointGoal, Margins, Task, Tolerances
 from ffplan.trajectory import moving_average
 from ffplan.trajectory.exact_arrival import (
     ArrivalOptions,
-    ArrivalTarget,
     bumps,
     exact_arrival,
     smoothstep5,
@@ -72,21 +73,24 @@ def _replay(chaser: ChaserModel, t: FloatArray, theta: FloatArray, att0: FloatAr
     return spline(s), spline(s, 1), replay_joint_path(chaser, spline(s), g0, r_cm)
 
 
-def _target(chaser: ChaserModel, t: FloatArray, theta: FloatArray, start_att: FloatArray,
-            r_cm: FloatArray) -> ArrivalTarget:
-    """The target the gap-free path reaches (a goal a planner could connect to)."""
+def _target(chaser: ChaserModel, scene: CollisionScene, t: FloatArray, theta: FloatArray,
+            start_att: FloatArray, r_cm: FloatArray) -> Task:
+    """The task whose goal the gap-free path reaches (a goal a planner could connect to)."""
     rep = _replay(chaser, t, theta, start_att, r_cm)[2]
     att = rep.att[-1]
     goal_att = chaser.kind.coords(att)
     R = chaser.kind.matrix(att)
     ee = end_effector_pose(chaser, theta[-1], R, r_cm)[0]
-    return ArrivalTarget(start_att, goal_att, theta[-1].copy(), ee, r_cm)
+    system = FreeFloatingSystem(chaser, scene, r_cm, SystemOptions(), start_att)
+    return Task(chaser, scene, system, theta[0].copy(), start_att, r_cm,
+                JointGoal(theta[-1].copy()), BaseAttitudeGoal(goal_att), theta[-1].copy(), ee,
+                Tolerances(1e-3, 1e-3), Margins())
 
 
 def _check(chaser: ChaserModel, scene: CollisionScene, t: FloatArray, gapped: FloatArray,
-           target: ArrivalTarget, t_connect: float, att_tol_deg: float, ee_tol_m: float) -> None:
-    result = exact_arrival(chaser, scene, t, gapped, target, sample_dt=SAMPLE_DT,
-                           t_connect=t_connect)
+           target: Task, t_connect: float, att_tol_deg: float, ee_tol_m: float) -> None:
+    result = exact_arrival(dataclasses.replace(target, chaser=chaser, scene=scene), t, gapped,
+                           sample_dt=SAMPLE_DT, t_connect=t_connect)
     assert result.converged, result.reason
     theta, dtheta, rep = _replay(chaser, t, result.theta_path, target.start_att, target.r_cm)
     dim = chaser.kind.workspace_dim
@@ -114,17 +118,17 @@ def test_bumps_vanish_with_their_slopes_at_the_ends() -> None:
 
 
 @pytest.fixture(scope="module")
-def planar_case(paper: Problem) -> tuple[FloatArray, FloatArray, ArrivalTarget]:
+def planar_case(paper: Problem) -> tuple[FloatArray, FloatArray, Task]:
     """A collision-free detour around the paper's obstacle and the target it reaches."""
     t, theta = _detour(paper.start_joints, paper.goal_joints, np.array([1.5, -0.25]), 10.0)
-    return t, theta, _target(paper.chaser, t, theta, paper.start_att, paper.r_cm)
+    return t, theta, _target(paper.chaser, paper.scene, t, theta, paper.start_att, paper.r_cm)
 
 
 @settings(max_examples=6, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.tuples(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05)), st.floats(0.3, 0.7))
 def test_planar_gap_is_closed_without_collisions(
-    paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget],
+    paper: Problem, planar_case: tuple[FloatArray, FloatArray, Task],
     shift: tuple[float, float], u_connect: float,
 ) -> None:
     t, theta, target = planar_case
@@ -133,7 +137,7 @@ def test_planar_gap_is_closed_without_collisions(
 
 
 @pytest.fixture(scope="module")
-def ur5_case(ur5: ChaserModel) -> tuple[CollisionScene, FloatArray, FloatArray, ArrivalTarget]:
+def ur5_case(ur5: ChaserModel) -> tuple[CollisionScene, FloatArray, FloatArray, Task]:
     """UR5 chaser, a detour, the target it reaches and a block 19 mm from the detour."""
     block = Obstacle(shape="box", center=np.array([0.67, 0.376, -0.141]),
                      rotation_zyx=np.zeros(3), size=np.array([0.1, 0.1, 0.1]),
@@ -143,7 +147,7 @@ def ur5_case(ur5: ChaserModel) -> tuple[CollisionScene, FloatArray, FloatArray, 
     b = np.array([0.8, -1.1, 1.2, -1.0, -1.2, 0.6])
     t, theta = _detour(a, b, np.array([0.3, -0.4, 0.5, 0.6, 0.4, -0.5]), 6.0)
     start = zyx_to_quat(np.array([0.1, -0.05, 0.02]))
-    target = _target(ur5, t, theta, start, np.array([0.05, 0.0, -0.02]))
+    target = _target(ur5, scene, t, theta, start, np.array([0.05, 0.0, -0.02]))
     return scene, t, theta, target
 
 
@@ -151,7 +155,7 @@ def ur5_case(ur5: ChaserModel) -> tuple[CollisionScene, FloatArray, FloatArray, 
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.floats(-0.05, 0.05), min_size=6, max_size=6), st.floats(0.3, 0.7))
 def test_3d_gap_is_closed_on_so3(
-    ur5: ChaserModel, ur5_case: tuple[CollisionScene, FloatArray, FloatArray, ArrivalTarget],
+    ur5: ChaserModel, ur5_case: tuple[CollisionScene, FloatArray, FloatArray, Task],
     shift: list[float], u_connect: float,
 ) -> None:
     scene, t, theta, target = ur5_case
@@ -175,12 +179,12 @@ class _JointWall:
 
 
 def test_bumps_that_would_collide_or_pass_a_limit_are_dropped(
-    paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget]
+    paper: Problem, planar_case: tuple[FloatArray, FloatArray, Task]
 ) -> None:
     t, theta, target = planar_case
     gapped = _with_gap(t, theta, np.array([0.05, -0.05]), 0.5)
-    free = exact_arrival(paper.chaser, None, t, gapped, target, sample_dt=SAMPLE_DT,
-                         t_connect=5.0)
+    free = exact_arrival(dataclasses.replace(target, scene=None), t, gapped,  # type: ignore[arg-type]
+                         sample_dt=SAMPLE_DT, t_connect=5.0)
     assert free.converged and free.rounds == 1
     # a wall and a joint limit between the uncorrected path and the unconstrained correction
     floor = 0.5 * (gapped[:, 1].min() + free.theta_path[:, 1].min())
@@ -190,8 +194,8 @@ def test_bumps_that_would_collide_or_pass_a_limit_are_dropped(
     model.upperPositionLimit[paper.chaser.nq_base] = top
     narrow = dataclasses.replace(paper.chaser, model=model)
     wall = _JointWall(paper.chaser.nq_base, floor)
-    result = exact_arrival(narrow, wall, t, gapped, target,  # type: ignore[arg-type]
-                           sample_dt=SAMPLE_DT, t_connect=5.0)
+    walled = dataclasses.replace(target, chaser=narrow, scene=wall)  # type: ignore[arg-type]
+    result = exact_arrival(walled, t, gapped, sample_dt=SAMPLE_DT, t_connect=5.0)
     assert result.converged, result.reason
     assert result.rounds > 1 and result.base_attitude_error_deg < 1e-6
     theta_s, _, rep = _replay(narrow, t, result.theta_path, target.start_att, target.r_cm)
@@ -200,7 +204,7 @@ def test_bumps_that_would_collide_or_pass_a_limit_are_dropped(
 
 
 def test_the_step_is_weighted_away_from_a_close_obstacle(
-    paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget]
+    paper: Problem, planar_case: tuple[FloatArray, FloatArray, Task]
 ) -> None:
     t, theta, target = planar_case
     gapped = _with_gap(t, theta, np.array([0.05, -0.05]), 0.5)
@@ -209,8 +213,8 @@ def test_the_step_is_weighted_away_from_a_close_obstacle(
     where = np.argmin(gapped[:, 1])
     moved = {}
     for d0 in (0.0, 0.05):
-        r = exact_arrival(paper.chaser, wall, t, gapped, target,  # type: ignore[arg-type]
-                          sample_dt=SAMPLE_DT, t_connect=5.0,
+        walled = dataclasses.replace(target, scene=wall)  # type: ignore[arg-type]
+        r = exact_arrival(walled, t, gapped, sample_dt=SAMPLE_DT, t_connect=5.0,
                           options=ArrivalOptions(clearance_weight_m=d0, weighted_first=True))
         assert r.converged and r.base_attitude_error_deg < 1e-6
         moved[d0] = abs(r.theta_path[where, 1] - gapped[where, 1])
@@ -218,12 +222,12 @@ def test_the_step_is_weighted_away_from_a_close_obstacle(
 
 
 def test_an_unreachable_attitude_keeps_the_uncorrected_path(
-    paper: Problem, planar_case: tuple[FloatArray, FloatArray, ArrivalTarget]
+    paper: Problem, planar_case: tuple[FloatArray, FloatArray, Task]
 ) -> None:
     t, theta, target = planar_case
-    far = dataclasses.replace(target, goal_att=target.goal_att + np.deg2rad(60.0))
-    result = exact_arrival(paper.chaser, paper.scene, t, theta, far, sample_dt=SAMPLE_DT,
-                           t_connect=5.0)
+    far = dataclasses.replace(target, base_goal=BaseAttitudeGoal(target.goal_att
+                                                                 + np.deg2rad(60.0)))
+    result = exact_arrival(far, t, theta, sample_dt=SAMPLE_DT, t_connect=5.0)
     assert not result.converged and "did not converge" in result.reason
     assert result.theta_path is theta or np.array_equal(result.theta_path, theta)
     assert result.uncorrected_base_attitude_error_deg == pytest.approx(60.0, abs=1e-6)

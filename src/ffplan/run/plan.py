@@ -28,7 +28,6 @@ from ffplan.simulation.replay import ReplayResult, replay_joint_path
 from ffplan.trajectory import (
     ArrivalNotConverged,
     ArrivalResult,
-    ArrivalTarget,
     TimedTrajectory,
     TimingOptions,
     exact_arrival,
@@ -174,9 +173,5 @@ def _did_not_grow(problem: Problem, solution: Solution) -> tuple[Solution, Plann
 def correct_arrival(problem: Problem, t_path: FloatArray, theta_path: FloatArray,
                     t_connect: float | None) -> ArrivalResult:
     """The exact-arrival correction of a smoothed joint path (see trajectory.exact_arrival)."""
-    target = ArrivalTarget(problem.start_att, problem.goal_att, problem.goal_joints,
-                           problem.goal_ee, problem.r_cm)
-    return exact_arrival(problem.chaser, problem.scene, t_path, theta_path, target,
-                         sample_dt=problem.scenario.sample_dt_s, t_connect=t_connect)
-
-
+    return exact_arrival(problem, t_path, theta_path, sample_dt=problem.scenario.sample_dt_s,
+                         t_connect=t_connect)

@@ -6,7 +6,6 @@ Algorithm 1 l. 24–26; the path itself comes from the trees (:mod:`ffplan.plann
 from ffplan.trajectory.exact_arrival import (
     ArrivalOptions,
     ArrivalResult,
-    ArrivalTarget,
     exact_arrival,
 )
 from ffplan.trajectory.failures import ArrivalNotConverged
@@ -17,7 +16,6 @@ __all__ = [
     "ArrivalNotConverged",
     "ArrivalOptions",
     "ArrivalResult",
-    "ArrivalTarget",
     "TimedTrajectory",
     "TimingOptions",
     "exact_arrival",

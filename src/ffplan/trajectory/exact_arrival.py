@@ -35,6 +35,7 @@ from ffplan.collision.scene import CollisionScene
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.replay import attitude_along, final_attitude, place_along
+from ffplan.task import Task
 from ffplan.trajectory.attitude_residual import AttitudeResidual
 from ffplan.trajectory.bump_correction import (
     ArrivalOptions,
@@ -46,27 +47,8 @@ from ffplan.trajectory.bump_correction import (
 )
 from ffplan.trajectory.timing import sample_times
 
-__all__ = ["ArrivalOptions", "ArrivalResult", "ArrivalTarget", "bumps", "exact_arrival",
+__all__ = ["ArrivalOptions", "ArrivalResult", "bumps", "exact_arrival",
            "smoothstep5"]
-
-
-@dataclass(frozen=True)
-class ArrivalTarget:
-    """Where the path starts and must arrive.
-
-    Attributes:
-        start_att: initial base attitude: yaw (1,) or quaternion (x, y, z, w).
-        goal_att: goal base attitude, same coordinates.
-        goal_joints: goal joint positions (n,), rad.
-        goal_ee: goal end-effector position in CS_ine (3,), m.
-        r_cm: fixed system CoM in CS_ine (3,), m.
-    """
-
-    start_att: FloatArray
-    goal_att: FloatArray
-    goal_joints: FloatArray
-    goal_ee: FloatArray
-    r_cm: FloatArray
 
 
 @dataclass(frozen=True)
@@ -117,11 +99,9 @@ class ArrivalResult:
 
 
 def exact_arrival(
-    chaser: ChaserModel,
-    scene: CollisionScene | None,
+    task: Task,
     t_path: FloatArray,
     theta_path: FloatArray,
-    target: ArrivalTarget,
     *,
     sample_dt: float,
     t_connect: float | None = None,
@@ -130,17 +110,18 @@ def exact_arrival(
     """Correct a joint path so that its replay ends exactly at the goal joints and attitude.
 
     Args:
-        chaser: the system.
-        scene: collision scene for the clearance check (None: no check).
+        task: the chaser, its scene (the clearance check; None: no check), the start, the
+            goal joints and attitude, the end-effector position they give.
         t_path: path sample times (s, tree timing), increasing.
         theta_path: (N, n) path at rest at both ends, ending near the goal joints.
-        target: start and goal.
         sample_dt: output sample spacing of :func:`time_parametrize` (s).
         t_connect: connection time t_AB (s): the shift is blended out after it.
         options: solver settings.
     """
     t0 = time.perf_counter()
     opts = options or ArrivalOptions()
+    chaser, target = task.chaser, task
+    scene: CollisionScene | None = task.scene
     t_path = np.asarray(t_path, dtype=float)
     theta_path = np.asarray(theta_path, dtype=float)
     kin = BatchKinematics(chaser.model, chaser.kind)
@@ -287,7 +268,7 @@ class _Rounds:
 
 
 def _final_errors(chaser: ChaserModel, kin: BatchKinematics, res: AttitudeResidual,
-                  fine: FloatArray, target: ArrivalTarget, att: FloatArray | None = None
+                  fine: FloatArray, target: Task, att: FloatArray | None = None
                   ) -> tuple[float, float]:
     """(end-effector error m, attitude error deg) at the end of a sampled path."""
     if att is None:
@@ -303,7 +284,7 @@ class _Checker:
     """Joint limits and clearance of a corrected path, relative to the uncorrected one."""
 
     def __init__(self, chaser: ChaserModel, kin: BatchKinematics, scene: CollisionScene | None,
-                 target: ArrivalTarget, res: AttitudeResidual, fine_unc: FloatArray, lo: FloatArray,
+                 target: Task, res: AttitudeResidual, fine_unc: FloatArray, lo: FloatArray,
                  hi: FloatArray) -> None:
         self.chaser, self.kin, self.scene, self.target, self.res = chaser, kin, scene, target, res
         self.fine_unc, self.lo, self.hi = fine_unc, lo, hi
