@@ -25,8 +25,8 @@ from typing import Any, Self, TypeAlias, TypeVar, Union
 from ffplan.errors import OutputError
 
 #: a JSON value as :mod:`json` reads it (objects and arrays of JSON values)
-JSONValue: TypeAlias = Union[  # noqa: UP007 (a recursive alias needs the string form)
-    None, bool, int, float, str, Sequence["JSONValue"], Mapping[str, "JSONValue"]]
+JSONValue: TypeAlias = (None | bool | int | float | str | Sequence["JSONValue"]
+                        | Mapping[str, "JSONValue"])
 #: a JSON object
 JSONObject: TypeAlias = Mapping[str, JSONValue]
 
