@@ -129,8 +129,6 @@ MAX_PARAMETERS = 8
 #: functions allowed more, "module.function" → why
 LONG_PARAMETER_LISTS_ALLOWED: dict[str, str] = {
     "ffplan.optimize.loops.loop_seed": "being reworked (issue 24)",
-    "ffplan.optimize.subproblem.qp_step": "being reworked (issue 24)",
-    "ffplan.trajectory.bump_correction.solve_coefficients": "being reworked (issue 24)",
 }
 
 

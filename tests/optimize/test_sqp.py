@@ -22,6 +22,7 @@ from ffplan.optimize.sqp import SQPOptions, _second_order_correction, solve_sqp
 from ffplan.optimize.subproblem import (
     Merit,
     QPReuse,
+    QPWeights,
     linearise,
     qp_metric,
     qp_step,
@@ -553,16 +554,16 @@ def test_a_smaller_trust_region_at_the_same_point_reuses_the_qp_and_gives_a_fres
     ev = prob.evaluate(prob.path.straight())
     lin = linearise(prob, ev, 12)
     reuse = QPReuse()
-    first, _ = qp_step(merit, ev, lin, metric, prob, 100.0, 1.0, 1.0, reuse)
+    first, _ = qp_step(merit, ev, lin, metric, prob, QPWeights(100.0, 1.0), reuse)
     assert first is not None and reuse.holds(ev, lin, metric, 100.0, 1.0)
     kept = reuse.model
-    step, drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0, reuse)
-    fresh, fresh_drop = qp_step(merit, ev, lin, metric, prob, 100.0, radius, 1.0)
+    step, drop = qp_step(merit, ev, lin, metric, prob, QPWeights(100.0, radius), reuse)
+    fresh, fresh_drop = qp_step(merit, ev, lin, metric, prob, QPWeights(100.0, radius))
     assert reuse.model is kept  # updated, not set up again
     assert step is not None and fresh is not None
     assert np.max(np.abs(step)) <= radius + 1e-9  # the smaller box holds
     np.testing.assert_allclose(step, fresh, atol=1e-7)
     assert drop == pytest.approx(fresh_drop, rel=1e-6, abs=1e-9)
     # another μ is another QP: set up anew
-    qp_step(merit, ev, lin, metric, prob, 1000.0, radius, 1.0, reuse)
+    qp_step(merit, ev, lin, metric, prob, QPWeights(1000.0, radius), reuse)
     assert reuse.model is not kept

@@ -26,6 +26,7 @@ from ffplan.optimize.subproblem import (
     Merit,
     QPMetric,
     QPReuse,
+    QPWeights,
     linearise,
     per_pair,
     qp_metric,
@@ -224,7 +225,8 @@ def _trust_region_step(p: SQPProblem[EvaluationT], merit: Merit, metric: QPMetri
     K, n = p.path.K, p.path.n_joints
     while st.it < o.max_iterations and st.rho >= o.min_trust_radius_rad:
         st.it += 1
-        step, model_drop = qp_step(merit, st.ev, lin, metric, p, st.mu, st.rho, w, st.qp)
+        step, model_drop = qp_step(merit, st.ev, lin, metric, p, QPWeights(st.mu, st.rho, w),
+                                   st.qp)
         if step is None:
             st.rho *= 0.5
             continue

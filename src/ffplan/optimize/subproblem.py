@@ -204,15 +204,28 @@ class QPReuse:
         return e is ev and li is lin and me is metric and m == mu and ww == w
 
 
+@dataclass(frozen=True)
+class QPWeights:
+    """One trust-region QP's slack penalty μ, trust radius ρ (rad) and energy weight w.
+
+    ``w`` weighs the energy and the soft clearance in the merit (0: restoration, the energy
+    is only the metric).
+    """
+
+    mu: float
+    rho: float
+    w: float = 1.0
+
+
 def qp_step(merit: Merit, ev: SQPEvaluation, lin: Linearised, metric: QPMetric, p: SQPModel,
-            mu: float, rho: float, w: float = 1.0, reuse: QPReuse | None = None
+            weights: QPWeights, reuse: QPReuse | None = None
             ) -> tuple[FloatArray | None, float]:
     """One trust-region QP: the step (flattened K·n) and the drop of the model merit.
 
-    ``w`` weighs the energy and the soft clearance in the merit (0: restoration, the energy is
-    only the metric). ``reuse``: the solve's last QP; when it was set up at the same point,
-    linearisation, μ and w, only its trust-region bounds are updated.
+    ``reuse``: the solve's last QP; when it was set up at the same point, linearisation, μ
+    and w, only its trust-region bounds are updated.
     """
+    mu, rho, w = weights.mu, weights.rho, weights.w
     nf = metric.free_idx.size
     ns = lin.J_att.shape[0] + lin.J_ee.shape[0] + lin.n_pairs  # slacks
     soft_rows, soft_index, n_soft = _soft_rows(merit, lin, w)

@@ -94,10 +94,46 @@ def active_bumps(phi_fine: FloatArray, bad: BoolArray) -> BoolArray:
     return np.asarray(np.einsum("nk,nj->kj", support, bad.astype(float)) == 0.0)
 
 
-def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, phi_fine: FloatArray,
-                       u_coarse: FloatArray, dphi_coarse: FloatArray, active: BoolArray,
-                       coarse: IntArray, opts: ArrivalOptions, weight: FloatArray
-                       ) -> tuple[FloatArray, int, bool, str]:
+@dataclass(frozen=True)
+class BumpBasis:
+    """The bumps of one round: on the output samples and at the coarse samples.
+
+    Attributes:
+        phi_fine: (N, K) bumps on the output samples (through the spline).
+        u_coarse: path parameter of the coarse samples.
+        dphi_coarse: (M, K) bump slopes d/du at the coarse samples.
+        coarse: indices of the coarse samples among the output samples.
+    """
+
+    phi_fine: FloatArray
+    u_coarse: FloatArray
+    dphi_coarse: FloatArray
+    coarse: IntArray
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Outcome of :func:`solve_coefficients`.
+
+    Attributes:
+        C: (K, n) the coefficients.
+        iterations: Gauss–Newton iterations and polish steps.
+        converged: the residual of every output sample is within the tolerance.
+        reason: why not ("" when it is).
+        too_far: the correction would move a joint by more than ``max_correction_rad``
+            (finer bumps need about as much motion).
+    """
+
+    C: FloatArray
+    iterations: int
+    converged: bool
+    reason: str = ""
+    too_far: bool = False
+
+
+def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, basis: BumpBasis,
+                       active: BoolArray, opts: ArrivalOptions, weight: FloatArray
+                       ) -> Coefficients:
     """Bump coefficients that cancel the attitude residual of base + Φ·C.
 
     Gauss–Newton on the coarse path, then polishing with the residual of every sample (the
@@ -108,17 +144,13 @@ def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, phi_fine: F
     Args:
         res: the attitude residual of a path.
         base_fine: (N, n) path to correct, on the output samples, rad.
-        phi_fine: (N, K) bumps on the output samples (through the spline).
-        u_coarse: path parameter of the coarse samples.
-        dphi_coarse: (M, K) bump slopes d/du at the coarse samples.
+        basis: the bumps.
         active: (K, n) bumps that may move.
-        coarse: indices of the coarse samples among the output samples.
         opts: solver settings.
         weight: (K,) step weight of each bump.
-
-    Returns:
-        coefficients (K, n), iterations, success, reason.
     """
+    phi_fine, u_coarse, dphi_coarse, coarse = (basis.phi_fine, basis.u_coarse,
+                                               basis.dphi_coarse, basis.coarse)
     coarse_path = _Corrected(res, base_fine[coarse], phi_fine[coarse], active)
     fine_path = _Corrected(res, base_fine, phi_fine, active)
     idx = coarse_path.idx
@@ -137,17 +169,19 @@ def solve_coefficients(res: AttitudeResidual, base_fine: FloatArray, phi_fine: F
                               max_step=opts.max_step_rad, backtracks=12), reject=too_far)
     C, size = coarse_path.coefficients(gn.x), np.linalg.norm(gn.r)
     if gn.stop is Stop.NO_DESCENT:
-        return C, gn.iterations, False, f"no descent (attitude residual {size:.3g} rad)"
+        return Coefficients(C, gn.iterations, False,
+                            f"no descent (attitude residual {size:.3g} rad)")
     if gn.stop is Stop.REJECTED:
-        return C, gn.iterations, False, (
+        return Coefficients(C, gn.iterations, False, (
             f"the correction would move a joint by more than {opts.max_correction_rad:g} rad "
-            f"(attitude residual {np.rad2deg(size):.3g}° left)")
+            f"(attitude residual {np.rad2deg(size):.3g}° left)"), too_far=True)
     fine = newton(gn.x, fine_path.residual, gn.J, metric,
                   NewtonOptions(opts.tol_rad, 8, accept_tol=10 * opts.tol_rad))
     C, it = fine_path.coefficients(fine.x), gn.iterations + fine.steps
     if not fine.converged:
-        return C, it, False, f"attitude residual {np.linalg.norm(fine.r):.3g} rad remains"
-    return C, it, True, ""
+        return Coefficients(C, it, False,
+                            f"attitude residual {np.linalg.norm(fine.r):.3g} rad remains")
+    return Coefficients(C, it, True)
 
 
 class _Corrected:

@@ -39,6 +39,7 @@ from ffplan.task import Task
 from ffplan.trajectory.attitude_residual import AttitudeResidual
 from ffplan.trajectory.bump_correction import (
     ArrivalOptions,
+    BumpBasis,
     active_bumps,
     bumps,
     smoothstep5,
@@ -246,12 +247,14 @@ class _Rounds:
                 self.reason = "too few bumps clear of collisions and joint limits"
                 continue
             weight = 1.0 + np.max(phi_c[0] * near[:, None], axis=0)  # (K,)
-            C, it, ok, why = solve_coefficients(res, base_fine, phi_fine, self.u_fine[coarse],
-                                                phi_c[1], active, coarse, opts, weight)
-            self.iterations += it
-            if not ok:
-                self.reason = why
-                if "would move" in why:
+            solved = solve_coefficients(res, base_fine,
+                                        BumpBasis(phi_fine, self.u_fine[coarse], phi_c[1], coarse),
+                                        active, opts, weight)
+            C = solved.C
+            self.iterations += solved.iterations
+            if not solved.converged:
+                self.reason = solved.reason
+                if solved.too_far:
                     break  # finer bumps need about as much motion
                 continue
             fine = base_fine + phi_fine @ C
