@@ -4,7 +4,9 @@ Extension points:
 
 * a new system implements the roles of :mod:`ffplan.planning.roles` (:class:`StateSpace`,
   :class:`ControlSet`, :class:`Propagator` / :class:`RecordingPropagator`,
-  :class:`ValidityChecker`; :class:`WorkspaceSystem` for the potential field);
+  :class:`ValidityChecker`; :class:`WorkspaceSystem` for the potential field;
+  :class:`~ffplan.planning.rrt_connect.MotionValidator` for the kinematic RRT-Connect of
+  :mod:`ffplan.planning.rrt_connect`);
 * a new planner implements :class:`Planner` (``solve(problem, progress) -> Solution``)
   and is registered by name (:func:`register`; :func:`get`, :func:`make`, :func:`names`).
 
