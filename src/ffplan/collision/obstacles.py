@@ -22,7 +22,7 @@ PLANAR_PRISM_HEIGHT = 1.0
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A fixed obstacle in CS_ine.
+    """An obstacle: fixed in CS_ine, or fixed in the moving target (``on_target``).
 
     Attributes:
         shape: box | sphere | cylinder | capsule | mesh.
@@ -40,6 +40,8 @@ class Obstacle:
             obstacle.
         clearance_m: this obstacle's own hard clearance (m; ``[[obstacles]] clearance``), or
             None for the planner's ``clearance``.
+        on_target: center and rotation are in the target's body frame (at its CoM); the
+            obstacle moves with the target.
     """
 
     shape: str
@@ -53,6 +55,7 @@ class Obstacle:
     name: str = "obstacle"
     prism_height_m: float | None = None
     clearance_m: float | None = None
+    on_target: bool = False
 
     @property
     def rotation(self) -> FloatArray:
@@ -60,7 +63,7 @@ class Obstacle:
         return np.asarray(Rotation.from_euler("ZYX", self.rotation_zyx).as_matrix())
 
     def placement(self) -> pin.SE3:
-        """Pose of the obstacle frame in CS_ine."""
+        """Pose of the obstacle frame in CS_ine (in the target's body frame if ``on_target``)."""
         return pin.SE3(self.rotation, np.asarray(self.center, dtype=float))
 
     def geometry(self) -> coal.CollisionGeometry:
