@@ -2,6 +2,8 @@
 
 from ffplan.task.goals import (
     BaseAttitudeGoal,
+    CaptureGoal,
+    CaptureTolerances,
     EndEffectorGoal,
     FrameMotion,
     JointGoal,
@@ -10,5 +12,5 @@ from ffplan.task.goals import (
 )
 from ffplan.task.task import Task
 
-__all__ = ["BaseAttitudeGoal", "EndEffectorGoal", "FrameMotion", "JointGoal", "Margins", "Task",
-           "Tolerances"]
+__all__ = ["BaseAttitudeGoal", "CaptureGoal", "CaptureTolerances", "EndEffectorGoal",
+           "FrameMotion", "JointGoal", "Margins", "Task", "Tolerances"]

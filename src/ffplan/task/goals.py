@@ -5,7 +5,8 @@ A goal says where the chaser must be at the end of its motion. The arm's goal is
 and optionally a rotation of the end-effector frame, reached through inverse kinematics); the
 satellite's goal is a :class:`BaseAttitudeGoal`. An end-effector goal may depend on time: given
 a :class:`FrameMotion` (a grasp frame on a moving target) its pose at time t is the motion's;
-without one it is the fixed pose it holds.
+without one it is the fixed pose it holds. A capture (:class:`CaptureGoal`) is such a goal
+reached at a given time, with the grasp frame's velocity matched.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Protocol
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.target import BodyFrame, TargetMotion
 
 
 class FrameMotion(Protocol):
@@ -112,3 +114,44 @@ class Margins:
     """
 
     desired_m: float | None = None
+
+
+@dataclass(frozen=True)
+class CaptureTolerances:
+    """How closely the end effector must match the grasp frame at the capture time.
+
+    Attributes:
+        position_m: the distance allowed between the end-effector and grasp origins, m.
+        velocity_m_s: the relative linear velocity allowed, m/s.
+        angular_velocity_deg_s: the relative angular velocity allowed, deg/s (checked when
+            the capture matches the attitude).
+    """
+
+    position_m: float = 0.001
+    velocity_m_s: float = 0.001
+    angular_velocity_deg_s: float = 0.05
+
+
+@dataclass(frozen=True)
+class CaptureGoal:
+    """Meet a grasp frame fixed in a moving target at time t_c, with matched velocity.
+
+    The arm's goal of the task is then the :class:`EndEffectorGoal` of the grasp frame's pose
+    at t_c (its ``motion`` the grasp frame); this adds what a capture asks beyond the pose.
+
+    Attributes:
+        motion: the target's motion (CS_ine).
+        grasp: the grasp frame, fixed in the target.
+        t_c: the capture time, s from the start of the motion.
+        match_attitude: the end-effector frame must coincide with the grasp frame's attitude
+            and match its angular velocity (else its position and linear velocity only).
+        tolerances: what counts as matched.
+        mass_kg: the target's mass (the momentum it transfers at capture), or None.
+    """
+
+    motion: TargetMotion
+    grasp: BodyFrame
+    t_c: float
+    match_attitude: bool
+    tolerances: CaptureTolerances
+    mass_kg: float | None = None

@@ -21,7 +21,14 @@ from ffplan.dynamics.system import FreeFloatingSystem
 from ffplan.dynamics.workspace import ChaserWorkspace
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik_branches import BranchSearch
-from ffplan.task.goals import BaseAttitudeGoal, EndEffectorGoal, JointGoal, Margins, Tolerances
+from ffplan.task.goals import (
+    BaseAttitudeGoal,
+    CaptureGoal,
+    EndEffectorGoal,
+    JointGoal,
+    Margins,
+    Tolerances,
+)
 
 
 @dataclass(frozen=True)
@@ -46,6 +53,9 @@ class Task:
         margins: what the optimiser keeps beyond the hard clearances.
         goal_branches: the end-effector goal's inverse-kinematics branches, the chosen one
             first (None for a joint goal).
+        capture: the capture of a moving target's grasp frame at a given time (None: a
+            point-to-point task to a still goal); ``arm_goal`` is then the grasp frame's pose
+            at that time.
     """
 
     chaser: ChaserModel
@@ -61,6 +71,7 @@ class Task:
     tolerances: Tolerances
     margins: Margins
     goal_branches: BranchSearch | None = None
+    capture: CaptureGoal | None = None
 
     @property
     def goal_att(self) -> FloatArray:
