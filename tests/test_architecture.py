@@ -126,10 +126,8 @@ def test_modules_and_functions_stay_small(name: str, path: Path):
 #: STYLE.md's options objects: a function takes at most this many parameters (self and cls
 #: not counted; numba kernels are exempt, as they cannot take objects)
 MAX_PARAMETERS = 8
-#: functions allowed more, "module.function" → why
-LONG_PARAMETER_LISTS_ALLOWED: dict[str, str] = {
-    "ffplan.optimize.loops.loop_seed": "being reworked (issue 24)",
-}
+#: functions allowed more, "module.function" → why (none: every long list is an options object)
+LONG_PARAMETER_LISTS_ALLOWED: dict[str, str] = {}
 
 
 def _parameters(node: ast.FunctionDef | ast.AsyncFunctionDef) -> list[str]:

@@ -18,6 +18,10 @@ from ffplan.scenario.problem import load_problem
 from ffplan.simulation.replay import attitude_along
 
 
+def _ends(p, need):
+    return loops.LoopEnds(p.start_joints, p.start_att, p.goal_joints, p.goal_att, need)
+
+
 def _checker(name: str) -> tuple[EdgeChecker, object]:
     p = load_problem(load_scenario(SCENARIOS / f"{name}.toml"))
     return EdgeChecker(p.chaser, p.scene, p.r_cm, 0.02), p
@@ -60,7 +64,7 @@ def test_a_planar_loop_seed_is_collision_free_and_nearly_reaches_a_90_degree_tur
     check, p = _checker("suite/planar_turn_90")
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
-    seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+    seed = loops.loop_seed(check, _ends(p, need),
                            np.random.default_rng(0))
     assert seed is not None and seed.loops >= 2
     free, end = check.path(densify(seed.waypoints, 0.02), p.start_att)
@@ -131,7 +135,7 @@ def test_a_large_turn_gets_as_many_loops_as_it_needs_each_station_free_on_its_sw
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
     assert np.rad2deg(float(need[0])) > 180.0
-    seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+    seed = loops.loop_seed(check, _ends(p, need),
                            np.random.default_rng([1, 0, 0, 1]))
     assert seed is not None
     assert seed.loops > 8
@@ -156,8 +160,8 @@ def test_stations_are_ranked_by_legs_and_loops_so_a_90_degree_turn_takes_few_lar
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
     for seed_number in (1, 2):
-        seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att,
-                               need, np.random.default_rng([seed_number, 0, 0, 1]))
+        seed = loops.loop_seed(check, _ends(p, need),
+                                np.random.default_rng([seed_number, 0, 0, 1]))
         assert seed is not None
         assert 1 <= seed.loops <= 12
         assert loops._length(seed.waypoints) < 60.0
@@ -173,7 +177,7 @@ def test_the_estimates_draw_until_they_have_stations_with_loops():
     check, p = _checker("suite/ur10_handle_sweep")
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
-    seed = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+    seed = loops.loop_seed(check, _ends(p, need),
                            np.random.default_rng([2, 0, 0, 1]))
     assert seed is not None
     assert seed.loops <= 20
@@ -192,11 +196,11 @@ def test_a_later_cyclic_seed_avoids_the_stations_of_the_earlier_ones():
     check, p = _checker("suite/planar_turn_90")
     need = loops.straight_path_need(p.chaser, p.start_joints, p.start_att, p.goal_joints,
                                     p.goal_att)
-    first = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att, need,
+    first = loops.loop_seed(check, _ends(p, need),
                             np.random.default_rng(0))
     assert first is not None
-    second = loops.loop_seed(check, p.start_joints, p.start_att, p.goal_joints, p.goal_att,
-                             need, np.random.default_rng(0), avoid=[first.station])
+    second = loops.loop_seed(check, _ends(p, need),
+                              np.random.default_rng(0), avoid=[first.station])
     assert second is not None
     assert np.linalg.norm(second.station - first.station) >= 0.3
 

@@ -8,7 +8,7 @@ paths, where the swept arm clears the obstacles at every attitude the loops pass
 
 :func:`loop_seed` builds the path start → station → loops → (edge) → goal:
 
-1. two exploration trees in joint space (attitude-consistent, as in :mod:`.seeds`): tree A
+1. two exploration trees in joint space (attitude-consistent, as in RRT-Connect's): tree A
    from the start attitude, tree B from the goal attitude (a path of B followed backwards
    arrives exactly at the goal attitude from the attitude its vertex carries);
 2. stations are vertices of either tree, each joined to one of the nearest vertices of the
@@ -64,21 +64,35 @@ class _Candidate:
     iw: int
 
 
-def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
-              goal: FloatArray, att_goal: FloatArray, need: FloatArray,
-              rng: np.random.Generator, options: LoopOptions | None = None,
+@dataclass(frozen=True)
+class LoopEnds:
+    """The ends of a cyclic seed and the turn it must add.
+
+    Attributes:
+        start: start joints (rad).
+        att_start: start attitude, yaw (1,) or quaternion (4,).
+        goal: goal joints (rad).
+        att_goal: goal attitude.
+        need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or
+            yaw (1,)); the loops are solved for what the legs leave at their station.
+    """
+
+    start: FloatArray
+    att_start: FloatArray
+    goal: FloatArray
+    att_goal: FloatArray
+    need: FloatArray
+
+
+def loop_seed(check: EdgeChecker, ends: LoopEnds, rng: np.random.Generator,
+              options: LoopOptions | None = None,
               rrt_options: RRTConnectOptions | None = None,
               avoid: list[FloatArray] | None = None) -> LoopSeed | None:
     """A collision-free path start → goal with loops that turn the base, or None.
 
     Args:
         check: edge checker of the scene (with the planning margin).
-        start: start joints (rad).
-        att_start: start attitude, yaw (1,) or quaternion (4,).
-        goal: goal joints (rad).
-        att_goal: goal attitude.
-        need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or yaw
-            (1,)); the loops are solved for what the legs leave at their station.
+        ends: start, goal and the turn to add.
         rng: draws the stations and grows the trees.
         options: settings.
         rrt_options: settings of the legs.
@@ -86,6 +100,8 @@ def loop_seed(check: EdgeChecker, start: FloatArray, att_start: FloatArray,
             so that the next seed is a different way.
     """
     o = options or LoopOptions()
+    start, att_start, goal, att_goal, need = (ends.start, ends.att_start, ends.goal,
+                                              ends.att_goal, ends.need)
     n = start.size
     if n < 2 or float(np.linalg.norm(need)) < o.min_rotation_rad:
         return None

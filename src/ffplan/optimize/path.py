@@ -2,7 +2,10 @@
 
 θ(u) = Σ_m N_m(u)·P_m on u ∈ [0, 1]. The first three control points are the start joints and
 the last three the goal joints plus a shift Δg, so the path is at rest with zero acceleration at
-both ends whatever the variables are. The variables are X (K, n): the K − 1 free control points
+both ends whatever the variables are. A path with a free end (``free_end``: a capture, which
+arrives moving) has only its last control point at the goal: its end tangent θ'(1) is then
+3·(n_ctrl − 3)·(P_last − P_last−1), set by the free control point before it. The variables are
+X (K, n): the K − 1 free control points
 and, as the last row, Δg (which lets a redundant arm slide along its inverse-kinematics
 manifold; it is held at zero when the goal joints are fixed). The path is linear in X:
 θ(u) = θ₀(u) + Φ(u)·X with one scalar basis Φ (N, K) shared by every joint.
@@ -76,24 +79,29 @@ class SplinePath:
     Args:
         theta_start, theta_goal: (n,) end joints, rad.
         n_free: free interior control points (K − 1).
+        free_end: the path may arrive moving (only the last control point is the goal).
     """
 
-    def __init__(self, theta_start: FloatArray, theta_goal: FloatArray, n_free: int) -> None:
+    def __init__(self, theta_start: FloatArray, theta_goal: FloatArray, n_free: int,
+                 free_end: bool = False) -> None:
         if n_free < 1:
             raise ValueError(f"n_free must be ≥ 1, got {n_free}")
         self.theta_start = np.asarray(theta_start, dtype=float)
         self.theta_goal = np.asarray(theta_goal, dtype=float)
         self.n_joints = self.theta_start.size
         self.n_free = n_free
-        self.n_ctrl = n_free + 6
+        self.free_end = free_end
+        self.n_goal = 1 if free_end else 3  # control points at the goal
+        self.n_ctrl = n_free + 3 + self.n_goal
         self.knots = _knots(self.n_ctrl)
         self.K = n_free + 1
 
     def _split(self, B: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(start part, free columns + goal-shift column, goal part) of a design matrix."""
+        g = self.n_goal
         start = B[:, :3].sum(axis=1)
-        goal = B[:, -3:].sum(axis=1)
-        phi = np.concatenate([B[:, 3:-3], goal[:, None]], axis=1)
+        goal = B[:, -g:].sum(axis=1)
+        phi = np.concatenate([B[:, 3:-g], goal[:, None]], axis=1)
         return start, phi, goal
 
     def sample(self, u: FloatArray) -> Sampled:
@@ -108,7 +116,8 @@ class SplinePath:
     def control_points(self, X: FloatArray) -> FloatArray:
         """(n_ctrl, n) all control points of the path with variables X."""
         g = self.theta_goal + X[-1]
-        return np.vstack([np.tile(self.theta_start, (3, 1)), X[:-1], np.tile(g, (3, 1))])
+        return np.vstack([np.tile(self.theta_start, (3, 1)), X[:-1],
+                          np.tile(g, (self.n_goal, 1))])
 
     def energy_matrices(self, smoothing: float = 1e-3, n_quad: int = 400
                         ) -> tuple[FloatArray, FloatArray]:
@@ -149,8 +158,25 @@ class SplinePath:
         # Greville abscissae: control points there reproduce a linear function exactly
         gre = np.array([self.knots[m + 1 : m + 1 + DEGREE].mean() for m in range(self.n_ctrl)])
         X = np.zeros((self.K, self.n_joints))
-        X[:-1] = self.theta_start + gre[3:-3, None] * (self.theta_goal - self.theta_start)
+        X[:-1] = self.theta_start + gre[3 : self.n_ctrl - self.n_goal, None] * (
+            self.theta_goal - self.theta_start)
         return X
+
+    def second_derivative(self, u: FloatArray, X: FloatArray) -> FloatArray:
+        """(N, n) θ''(u): the path's second derivative d²/du² at path parameters u."""
+        s2, phi2, g2 = self._split(_design(self.knots, self.n_ctrl, np.asarray(u, float), 2))
+        return np.asarray(s2[:, None] * self.theta_start + g2[:, None] * self.theta_goal
+                          + phi2 @ X)
+
+
+def resample(path: FloatArray, count: int) -> tuple[FloatArray, FloatArray]:
+    """(u, samples) of a waypoint path at ``count`` points uniform in arc length."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    u = s / s[-1] if s[-1] > 0 else np.linspace(0.0, 1.0, path.shape[0])
+    uu = np.linspace(0.0, 1.0, count)
+    out = np.column_stack([np.interp(uu, u, path[:, j]) for j in range(path.shape[1])])
+    return uu, out
 
 
 #: fewest Gauss–Legendre nodes of the energy quadrature in one knot span (3 integrate the

@@ -29,7 +29,7 @@ import numpy as np
 from ffplan._types import FloatArray
 from ffplan.optimize.edges import EdgeChecker
 from ffplan.optimize.loop_shapes import LoopOptions
-from ffplan.optimize.loops import loop_seed, straight_path_need
+from ffplan.optimize.loops import LoopEnds, loop_seed, straight_path_need
 from ffplan.optimize.steer import Seed, SteerOptions, SteerResult, steer
 from ffplan.planning import BiRRTOptions, PlannedPath, ProgressFn, Solution, Timings
 from ffplan.planning.registry import OPTIMIZE_SEED_VERTICES
@@ -118,7 +118,7 @@ def _branch_seeds(problem: Task, goal: FloatArray, k: int, seed: int) -> Iterato
     stations: list[FloatArray] = []  # of the cyclic seeds so far: each next one goes elsewhere
 
     def cyclic(i: int) -> Iterator[Seed]:
-        found = loop_seed(check, start, problem.start_att, goal, problem.goal_att, need,
+        found = loop_seed(check, LoopEnds(start, problem.start_att, goal, problem.goal_att, need),
                           np.random.default_rng([seed, k, i, 1]), avoid=stations)
         if found is not None:
             stations.append(found.station)

@@ -32,10 +32,9 @@ from ffplan._types import FloatArray
 from ffplan.optimize.aims import SeedAims, aims
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.failures import BudgetSpent, GoalNotReached, NoSeedPath
-from ffplan.optimize.path import SplinePath
+from ffplan.optimize.path import SplinePath, resample
 from ffplan.optimize.polish import filled, output_parameters, polish, unproven_samples
 from ffplan.optimize.problem import SteerProblem, clearance_model
-from ffplan.optimize.seeds import resample
 from ffplan.optimize.sqp import SQPOptions, solve_sqp
 from ffplan.optimize.stages import continuation, limiter, push_clear
 from ffplan.planning.failures import Failure
