@@ -20,6 +20,26 @@ from ffplan.simulation.replay import final_attitude
 
 
 @dataclass(frozen=True)
+class LoopEnds:
+    """The ends of a cyclic seed and the turn it must add.
+
+    Attributes:
+        start: start joints (rad).
+        att_start: start attitude, yaw (1,) or quaternion (4,).
+        goal: goal joints (rad).
+        att_goal: goal attitude.
+        need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or
+            yaw (1,)); the loops are solved for what the legs leave at their station.
+    """
+
+    start: FloatArray
+    att_start: FloatArray
+    goal: FloatArray
+    att_goal: FloatArray
+    need: FloatArray
+
+
+@dataclass(frozen=True)
 class LoopOptions:
     """Settings of :func:`loop_seed`.
 

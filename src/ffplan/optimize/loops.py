@@ -39,7 +39,7 @@ import numpy as np
 from ffplan._types import FloatArray
 from ffplan.optimize.edges import EdgeChecker, JointTree
 from ffplan.optimize.gap import straight_path_attitude
-from ffplan.optimize.loop_shapes import LoopOptions, LoopShape, _shapes, _solve_shapes
+from ffplan.optimize.loop_shapes import LoopEnds, LoopOptions, LoopShape, _shapes, _solve_shapes
 from ffplan.planning.rrt_connect import RRTConnectOptions, densify, extend
 from ffplan.robot.chaser import ChaserModel
 from ffplan.simulation.replay import place_along
@@ -62,26 +62,6 @@ class _Candidate:
     side: int
     iv: int
     iw: int
-
-
-@dataclass(frozen=True)
-class LoopEnds:
-    """The ends of a cyclic seed and the turn it must add.
-
-    Attributes:
-        start: start joints (rad).
-        att_start: start attitude, yaw (1,) or quaternion (4,).
-        goal: goal joints (rad).
-        att_goal: goal attitude.
-        need: the rotation a plain path leaves undone (body-frame rotation vector (3,) or
-            yaw (1,)); the loops are solved for what the legs leave at their station.
-    """
-
-    start: FloatArray
-    att_start: FloatArray
-    goal: FloatArray
-    att_goal: FloatArray
-    need: FloatArray
 
 
 def loop_seed(check: EdgeChecker, ends: LoopEnds, rng: np.random.Generator,
