@@ -55,6 +55,8 @@ class PlannerTraits:
         vertex_cap: most vertices per tree whatever the size (None: no cap).
         connects: it connects two trees and reports d_AB and n_AB (the paper's Tables IV-V).
         progress: its growth is reported as progress (a progress bar of vertices).
+        moving_goals: it plans to a goal that moves (a capture of a moving target: path and
+            timing together); the others plan to a still goal.
     """
 
     trees: int = 0
@@ -62,6 +64,7 @@ class PlannerTraits:
     vertex_cap: int | None = None
     connects: bool = False
     progress: bool = False
+    moving_goals: bool = False
 
     def vertices(self, n_vertices: int, rrt_n_vertices: int | None = None) -> int:
         """Vertices grown at most, over all its trees (memory, time)."""
@@ -74,7 +77,7 @@ _TRAITS: dict[str, PlannerTraits] = {
     "birrt": PlannerTraits(trees=2, connects=True, progress=True),
     "rrt": PlannerTraits(trees=1, size_key="rrt_n_vertices", progress=True),
     "apf": PlannerTraits(progress=True),
-    "optimize": PlannerTraits(trees=2, vertex_cap=OPTIMIZE_SEED_VERTICES),
+    "optimize": PlannerTraits(trees=2, vertex_cap=OPTIMIZE_SEED_VERTICES, moving_goals=True),
 }
 
 

@@ -42,10 +42,18 @@ BOUNDS: dict[str, Bound] = {
     "[trajectory] duration": Bound(above=0.0, maximum=MAX_DURATION_S, optional=True, unit="s"),
     "[trajectory] sample_dt": Bound(above=0.0, maximum=MAX_SAMPLE_DT_S, unit="s"),
     "[trajectory] timing": Bound(str, choices=lambda: TIMINGS, noun="timing"),
+    # a capture (ffplan.scenario.target): the time within what verify simulates
+    "[goal] capture_time": Bound(above=0.0, maximum=MAX_DURATION_S, optional=True, unit="s"),
+    "[target] mass": Bound(above=0.0, maximum=MAX_MASS_KG, optional=True, unit="kg"),
+    "[tolerance] capture_position": Bound(above=0.0, unit="m"),
+    "[tolerance] capture_velocity": Bound(above=0.0, unit="m/s"),
+    "[tolerance] capture_angular_velocity": Bound(above=0.0, unit="deg/s"),
 }
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",
-                 "name", "clearance"}
+                 "name", "clearance", "on"}
+#: ``[[obstacles]] on``: the frame an obstacle is fixed in (CS_ine, or the moving target's)
+OBSTACLE_FRAMES = ("inertial", "target")
 
 
 class FieldReader:
@@ -187,7 +195,8 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     for key in ("size", "radius", "length", "file", "scale"):
         if key in item and key not in _SHAPE_KEYS[shape]:
             raise r.fail(f"[{sect}] {key}", f"not a key of a {shape} (its keys: "
-                         f"{', '.join(_SHAPE_KEYS[shape])}, center, rotation, name, clearance)")
+                         f"{', '.join(_SHAPE_KEYS[shape])}, center, rotation, name, "
+                         "clearance, on)")
     dim = 2 if planar else 3
     center = r.vector(item, sect, "center", dim, required=True)
     assert center is not None
@@ -203,8 +212,13 @@ def _obstacle(r: FieldReader, k: int, item: Any, planar: bool, base_dir: Path) -
     clearance = r.number(item, sect, "clearance")
     if clearance is not None and clearance < 0:
         raise r.fail(f"[{sect}] clearance", f"must be ≥ 0 (m), got {clearance}")
+    on = item.get("on", "inertial")
+    if on not in OBSTACLE_FRAMES:
+        raise r.fail(f"[{sect}] on", f"expected one of {', '.join(map(repr, OBSTACLE_FRAMES))}"
+                     f", got {on!r}")
     return Obstacle(shape=shape, center=np.append(center, 0.0) if planar else center,
                     rotation_zyx=rot_zyx, name=str(name), clearance_m=clearance,
+                    on_target=on == "target",
                     prism_height_m=PLANAR_PRISM_HEIGHT if planar else None,
                     **_dimensions(r, sect, item, shape, planar, base_dir))
 
@@ -273,23 +287,33 @@ def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
     if value is None:
         return None
     planar = kind.turn_axis is not None  # a scalar: the moment about the one axis it turns about
-    key = "[robot] base_inertia"
     shapes = "a number (planar, about z), 3 numbers or a 3×3 list" if planar else \
         "3 numbers [Ixx, Iyy, Izz] or a 3×3 list (a 3D base)"
+    read_moments(r, "[robot] base_inertia", value, shapes, scalar_about_z=planar)
+    return float(value) if _is_number(value) else value
 
-    def number(x: Any) -> bool:
-        return isinstance(x, int | float) and not isinstance(x, bool)
 
+def _is_number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def read_moments(r: FieldReader, key: str, value: Any,
+                 shapes: str = "3 numbers [Ixx, Iyy, Izz] or a 3×3 list", *,
+                 scalar_about_z: bool = False) -> FloatArray:
+    """An inertia (kg·m²): 3 principal moments or a symmetric, positive definite 3×3 list.
+
+    ``scalar_about_z``: a number is the moment about z (the other axes' are then 1).
+    """
     rows = value if isinstance(value, list) else [value]
     flat = [x for row in rows for x in (row if isinstance(row, list) else [row])]
-    if not flat or not all(number(x) for x in flat):
+    if not flat or not all(_is_number(x) for x in flat):
         raise r.fail(key, f"expected {shapes} (kg·m²), got {value!r}")
     arr = finite_array(flat)
     if arr is None:
         raise r.fail(key, "values must be finite")
-    if number(value) and planar:
+    if _is_number(value) and scalar_about_z:
         matrix = np.diag([1.0, 1.0, float(value)])
-    elif isinstance(value, list) and len(value) == 3 and all(number(x) for x in value):
+    elif isinstance(value, list) and len(value) == 3 and all(_is_number(x) for x in value):
         matrix = np.diag(arr)
     elif isinstance(value, list) and len(value) == 3 and all(
             isinstance(row, list) and len(row) == 3 for row in value):
@@ -303,4 +327,4 @@ def read_base_inertia(r: FieldReader, value: Any, kind: BaseKind
         raise r.fail(key, f"must be positive definite (moments > 0), got {value!r}")
     if np.any(moments > MAX_MOMENT_KGM2):
         raise r.fail(key, f"principal moments must be ≤ {MAX_MOMENT_KGM2:g} kg·m²")
-    return float(value) if number(value) else value
+    return np.asarray(matrix, dtype=float)

@@ -16,9 +16,12 @@ from ffplan._types import FloatArray
 from ffplan.bases import BaseKind
 from ffplan.collision.obstacles import PLANAR_PRISM_HEIGHT, Obstacle
 from ffplan.errors import ScenarioError
+from ffplan.planning.registry import names, traits
 from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.scenario.fields import BOUNDS
 from ffplan.scenario.settings import PlannerSettings
+from ffplan.scenario.target import TargetSettings
+from ffplan.task import CaptureTolerances
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,11 @@ class Scenario:
     timing: str = "uniform"
     joint_velocity_limits: FloatArray | None = None
     goal_attitude_unwrapped: bool = False  # planar: the goal yaw as written, not wrapped
+    # a capture ([target]): the target, t_c and the tolerances at t_c (tol_end_effector_m is
+    # then their position's)
+    target: TargetSettings | None = None
+    capture_time_s: float | None = None
+    capture_tolerances: CaptureTolerances | None = None
 
     def __post_init__(self) -> None:
         """A scenario built or copied through the API meets the file's bounds too."""
@@ -65,6 +73,17 @@ class Scenario:
             raise ScenarioError(f"{where}: [trajectory] duration: the time-optimal timing is "
                                 "the shortest within [limits]; leave duration out, or use "
                                 "timing = \"uniform\"")
+        self._check_capture_planner()
+
+    def _check_capture_planner(self) -> None:
+        """A moving target is planned by the planners whose traits say they plan in time."""
+        if self.target is None or traits(self.planner.algorithm).moving_goals:
+            return
+        movers = [name for name in names() if traits(name).moving_goals]
+        still = [name for name in names() if not traits(name).moving_goals]
+        where = str(self.path) if self.path else "<scenario>"
+        raise ScenarioError(f"{where}: [planner] algorithm: moving targets are planned by "
+                            f"{_joined(movers)} ({_joined(still)} plan to a still goal)")
 
     def with_overrides(self, **planner: Any) -> Scenario:
         """A copy with ``[planner]`` keys replaced (scenario names and units; None ignored).
@@ -86,7 +105,7 @@ _BOUNDED = {"base_mass": "[robot] base_mass", "base_mass_scale": "[robot] base_m
             "tol_end_effector_m": "[tolerance] end_effector",
             "tol_attitude_deg": "[tolerance] base_attitude",
             "duration_s": "[trajectory] duration", "sample_dt_s": "[trajectory] sample_dt",
-            "timing": "[trajectory] timing"}
+            "timing": "[trajectory] timing", "capture_time_s": "[goal] capture_time"}
 
 
 def scenario_toml(sc: Scenario) -> dict[str, Any]:
@@ -121,6 +140,8 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
         "trajectory": {"sample_dt": sc.sample_dt_s, "timing": sc.timing},
         "obstacles": [obstacle_table(ob, sc.kind) for ob in sc.obstacles],
     }
+    if sc.target is not None:
+        _capture_tables(sc, out)
     if sc.description:
         out["description"] = sc.description
     if sc.duration_s is not None:
@@ -131,6 +152,18 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
     if limits:
         out["limits"] = limits
     return out
+
+
+def _capture_tables(sc: Scenario, out: dict[str, Any]) -> None:
+    """``[target]``, ``[goal] capture_time`` and the ``[tolerance] capture_*`` keys."""
+    from ffplan.scenario.target import CAPTURE_TOLERANCE_KEYS
+
+    assert sc.target is not None and sc.capture_tolerances is not None
+    out["target"] = sc.target.table()
+    out["goal"]["capture_time"] = sc.capture_time_s
+    del out["tolerance"]["end_effector"]  # the capture's position tolerance
+    for key, name in CAPTURE_TOLERANCE_KEYS.items():
+        out["tolerance"][key] = getattr(sc.capture_tolerances, name)
 
 
 def obstacle_table(ob: Obstacle, kind: BaseKind) -> dict[str, Any]:
@@ -152,7 +185,14 @@ def obstacle_table(ob: Obstacle, kind: BaseKind) -> dict[str, Any]:
         item["scale"] = _floats(ob.scale)
     if ob.clearance_m is not None:
         item["clearance"] = float(ob.clearance_m)
+    if ob.on_target:
+        item["on"] = "target"
     return item
+
+
+def _joined(words: list[str]) -> str:
+    """``a, b and c``."""
+    return " and ".join(filter(None, [", ".join(words[:-1]), words[-1]])) if words else "none"
 
 
 def _floats(values: Any) -> list[float]:

@@ -26,6 +26,7 @@ from ffplan.scenario.fields import (
 )
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.settings import PLANNER_KEYS, PlannerSettings
+from ffplan.scenario.target import CAPTURE_TOLERANCE_KEYS, TARGET_KEYS, read_capture
 
 #: the keys of every section (``[planner]``'s from :data:`PLANNER_KEYS`)
 SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
@@ -33,8 +34,9 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
               "base_mass_scale"),
     "start": ("joints", "base_attitude"),
     "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude",
-             "base_attitude_unwrapped"),
-    "tolerance": ("end_effector", "base_attitude"),
+             "base_attitude_unwrapped", "capture_time"),
+    "tolerance": ("end_effector", "base_attitude", *CAPTURE_TOLERANCE_KEYS),
+    "target": TARGET_KEYS,
     "planner": tuple(PLANNER_KEYS),
     "limits": ("torque", "joint_velocity"),
     "trajectory": ("duration", "sample_dt", "timing"),
@@ -65,7 +67,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     base_dir = path.parent if path else Path.cwd()
     robot = _robot(r, base_dir)
     kind: BaseKind = robot["kind"]
-    start_joints, start_att, goal = _start_and_goal(r, kind)
+    start_joints, start_att, goal = _start_and_goal(r, kind, captures="target" in data)
     limits = r.table("limits")
     torque = r.vector(limits, "limits", "torque", start_joints.size)
     if torque is not None and np.any(torque <= 0):
@@ -74,6 +76,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     if velocity is not None and np.any(velocity <= 0):
         raise r.fail("[limits] joint_velocity", "limits must be > 0 (rad/s)")
     obstacles = read_obstacles(r, data.get("obstacles", []), kind, base_dir)
+    capture = read_capture(r, kind, obstacles)
     planner = read_planner(r, r.table("planner"))
     _check_point_method(r, planner, obstacles)
     name = data.get("name", path.stem if path else "scenario")
@@ -89,13 +92,15 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         start_joints=start_joints, start_attitude=start_att, goal_end_effector=goal["ee"],
         goal_end_effector_attitude=goal["ee_att"], goal_joints=goal["joints"],
         goal_attitude=goal["att"], goal_attitude_unwrapped=goal["unwrapped"],
-        tol_end_effector_m=_number(r, "tolerance", "end_effector", 0.01),
+        tol_end_effector_m=capture.tolerances.position_m if capture.tolerances else
+        _number(r, "tolerance", "end_effector", 0.01),
         tol_attitude_deg=_number(r, "tolerance", "base_attitude", 0.5),
         obstacles=obstacles, planner=planner, torque_limits=torque,
         duration_s=_number(r, "trajectory", "duration", None),
         sample_dt_s=_number(r, "trajectory", "sample_dt", 0.0025),
         timing=_number(r, "trajectory", "timing", "uniform"), joint_velocity_limits=velocity,
-        description=description, kind=kind,
+        description=description, kind=kind, target=capture.target,
+        capture_time_s=capture.capture_time_s, capture_tolerances=capture.tolerances,
     )
 
 
@@ -155,8 +160,11 @@ def _robot(r: FieldReader, base_dir: Path) -> dict[str, Any]:
     }
 
 
-def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str, Any]]:
+def _start_and_goal(r: FieldReader, kind: BaseKind, captures: bool
+                    ) -> tuple[Any, Any, dict[str, Any]]:
     """``[start]`` and ``[goal]``; a planar goal attitude is the turn nearest the start's.
+
+    ``captures``: a ``[target]`` is given, whose grasp frame is the end effector's goal.
 
     With ``[goal] base_attitude_unwrapped = true`` a planar goal yaw is the turn as written
     (2π: one full turn anticlockwise).
@@ -170,7 +178,7 @@ def _start_and_goal(r: FieldReader, kind: BaseKind) -> tuple[Any, Any, dict[str,
     ee = r.vector(goal, "goal", "end_effector", dim)
     ee_att = r.vector(goal, "goal", "end_effector_attitude", n_att, angles=True)
     joints = r.vector(goal, "goal", "joints")
-    if ee is None and joints is None:
+    if ee is None and joints is None and not captures:
         raise r.fail("[goal]", "give end_effector (a position) or joints")
     if ee is not None and joints is not None:
         raise r.fail("[goal] joints", "give end_effector (solved by inverse kinematics) or "
