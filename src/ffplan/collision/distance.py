@@ -7,17 +7,24 @@ axis reported free). Distances here are therefore taken with coal's distance que
 EPA when the shapes overlap) on a copy of the scene's geometry in which every cylinder is
 replaced by its circumscribed ``PRISM_SIDES``-gon prism: a convex polytope that contains the
 cylinder, so a distance to it is never larger than the distance to the cylinder.
+
+Obstacles on a moving target (:class:`~ffplan.collision.moving.MovingObstacles`) are placed at
+each configuration's time before its distances are taken; a scene without them takes no times.
 """
 
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import coal
 import numpy as np
 import pinocchio as pin
 
 from ffplan._types import BoolArray, FloatArray, IntArray
+
+if TYPE_CHECKING:  # moving.py imports this module's prism
+    from ffplan.collision.moving import MovingObstacles
 
 #: sides of the prism that stands for a cylinder
 PRISM_SIDES = 24
@@ -47,6 +54,21 @@ def distance_geometry(geometry_model: pin.GeometryModel) -> pin.GeometryModel:
     return gm
 
 
+def configuration_times(t: FloatArray | float | None, n: int) -> FloatArray:
+    """The times (n,) of n configurations (s), where obstacles move.
+
+    Raises:
+        ValueError: no time, or not one per configuration.
+    """
+    if t is None:
+        raise ValueError("obstacles move with the target: their distances need the times of "
+                         "the configurations")
+    times = np.atleast_1d(np.asarray(t, dtype=float)).reshape(-1)
+    if times.size != n:
+        raise ValueError(f"expected one time per configuration ({n}), got {times.size}")
+    return times
+
+
 class PairDistances:
     """Signed distances (m) of every collision pair of a geometry model, per configuration.
 
@@ -54,10 +76,15 @@ class PairDistances:
         model: the Pinocchio model the geometry hangs on.
         geometry_model: the scene's geometry with its collision pairs (copied, cylinders
             replaced by prisms).
+        moving: the scene's obstacles on the target (``CollisionScene.moving``): the
+            distances then need the times of the configurations; None: every obstacle is
+            still and times are not needed (given, they are ignored).
     """
 
-    def __init__(self, model: pin.Model, geometry_model: pin.GeometryModel) -> None:
+    def __init__(self, model: pin.Model, geometry_model: pin.GeometryModel,
+                 moving: MovingObstacles | None = None) -> None:
         self.model = model
+        self.moving = moving
         self.geometry_model = distance_geometry(geometry_model)
         self.data = model.createData()
         self.gdata = self.geometry_model.createData()
@@ -77,12 +104,32 @@ class PairDistances:
         """Number of pairs."""
         return len(self.geometry_model.collisionPairs)
 
-    def __call__(self, q: FloatArray) -> FloatArray:
-        """(B, P) signed distances at configurations q (B, nq); NaN is reported as −∞."""
+    def _poses(self, t: FloatArray | float | None, n: int
+               ) -> tuple[FloatArray, FloatArray] | None:
+        """The target's poses (p (n, 3), R (n, 3, 3)) at the times t (n,); None: nothing moves."""
+        if self.moving is None:
+            return None
+        return self.moving.motion.pose(configuration_times(t, n))
+
+    def _place(self, poses: tuple[FloatArray, FloatArray] | None, i: int) -> None:
+        """Move the target's obstacles to the pose of configuration i (nothing if still)."""
+        if poses is not None and self.moving is not None:
+            self.moving.place_at(self.geometry_model, poses[0][i], poses[1][i])
+
+    def __call__(self, q: FloatArray, t: FloatArray | None = None) -> FloatArray:
+        """(B, P) signed distances at configurations q (B, nq); NaN is reported as −∞.
+
+        Args:
+            q: (B, nq) configurations.
+            t: (B,) their times (s): required when obstacles move, ignored otherwise.
+        """
         q = np.atleast_2d(np.asarray(q, dtype=float))
         out = np.empty((q.shape[0], self.n_pairs))
         results = self.gdata.distanceResults
+        poses = self._poses(t, q.shape[0])
         for i, qi in enumerate(q):
+            if poses is not None:
+                self._place(poses, i)
             pin.updateGeometryPlacements(self.model, self.data, self.geometry_model,
                                          self.gdata, qi)
             pin.computeDistances(self.geometry_model, self.gdata)
@@ -90,26 +137,32 @@ class PairDistances:
         self.evaluations += q.shape[0]
         return np.where(np.isnan(out), -np.inf, out)
 
-    def at(self, q: FloatArray, pairs: IntArray) -> FloatArray:
-        """The signed distances of the pairs ``pairs`` at one configuration q (nq,).
+    def at(self, q: FloatArray, pairs: IntArray, t: float | None = None) -> FloatArray:
+        """The signed distances of the pairs ``pairs`` at one configuration q (nq) at time t (s).
 
-        NaN is reported as −∞. Counts as one evaluation.
+        NaN is reported as −∞. Counts as one evaluation. ``t``: required when obstacles move,
+        ignored otherwise.
         """
         gm, gd = self.geometry_model, self.gdata
+        if self.moving is not None:
+            self._place(self._poses(t, 1), 0)
         pin.updateGeometryPlacements(self.model, self.data, gm, gd, q)
         out = np.array([pin.computeDistance(gm, gd, k).min_distance for k in pairs.tolist()])
         self.evaluations += 1
         return np.where(np.isnan(out), -np.inf, out)
 
-    def some(self, q: FloatArray, mask: BoolArray, fill: FloatArray) -> FloatArray:
+    def some(self, q: FloatArray, mask: BoolArray, fill: FloatArray,
+             t: FloatArray | None = None) -> FloatArray:
         """(B, P): the distances of the pairs ``mask`` (B, P) selects at q (B, nq).
 
         ``fill`` (B, P) elsewhere; NaN is reported as −∞. Configurations with a pair selected
-        count as evaluations.
+        count as evaluations. ``t`` (B,): their times (s), required when obstacles move,
+        ignored otherwise.
         """
         q = np.atleast_2d(np.asarray(q, dtype=float))
         out = np.array(fill, dtype=float, copy=True)
+        times = None if self.moving is None else configuration_times(t, q.shape[0])
         for i in np.flatnonzero(mask.any(axis=1)).tolist():
             ks = np.flatnonzero(mask[i])
-            out[i, ks] = self.at(q[i], ks)
+            out[i, ks] = self.at(q[i], ks, None if times is None else float(times[i]))
         return out

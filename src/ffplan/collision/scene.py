@@ -3,19 +3,22 @@
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import coal
 import numpy as np
 import pinocchio as pin
+from scipy.spatial.transform import Rotation
 
 from ffplan._types import BoolArray, FloatArray, IntArray
 from ffplan.bounds import Bound, bounded, check_fields
+from ffplan.collision.moving import MovingObstacles
 from ffplan.collision.obstacles import Obstacle
 from ffplan.collision.point_method import box_frames, link_points, points_in_boxes
 from ffplan.errors import OptionError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.kinematics import BatchKinematics
+from ffplan.target import TargetMotion
 
 #: the collision checkers: coal's exact geometry, or the paper's point method (Algorithm 3)
 COLLISION_METHODS = ("coal", "points")
@@ -89,12 +92,25 @@ def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
 class CollisionScene:
     """The chaser's collision geometry plus the obstacles, checked for many configurations.
 
+    Obstacles on the target (``Obstacle.on_target``) move with it. The scene's own geometry
+    and pools (``collides``, ``pair_distances``, ...) hold them at their pose at t = 0;
+    :attr:`moving` places them at any time (the distances of
+    :class:`~ffplan.collision.distance.PairDistances`, the optimiser's clearance rows and the
+    continuous verdict take the times), and :meth:`at` is a still scene at one time.
+
     Args:
         chaser: the system (its collision geometry comes from the URDF).
-        obstacles: fixed obstacles in CS_ine.
+        obstacles: obstacles fixed in CS_ine, or in the target's body frame (``on_target``).
         options: method and which pairs to check.
         n_threads: threads for ``pin.computeCollisionsInParallel`` (each configuration is
             checked whole by one thread: the answers do not depend on the count).
+        target: the target's motion (None: no target; then no obstacle may be on it).
+
+    Attributes:
+        moving: the obstacles on the target (None: none, every obstacle is still).
+
+    Raises:
+        ValueError: an obstacle is on the target but there is no target.
     """
 
     def __init__(
@@ -103,11 +119,17 @@ class CollisionScene:
         obstacles: list[Obstacle],
         options: CollisionOptions | None = None,
         n_threads: int = 1,
+        target: TargetMotion | None = None,
     ) -> None:
         self.chaser = chaser
         self.obstacles = list(obstacles)
         self.options = options or CollisionOptions()
         self.n_threads = n_threads
+        self.target = target
+        riding = [ob.name for ob in self.obstacles if ob.on_target]
+        if riding and target is None:
+            raise ValueError(f"obstacle {riding[0]!r} is on the target, but the scene has no "
+                             "target motion")
         chosen = self.options.self_collision
         default = chaser.kind.policy.self_collision_default
         self.self_collision = default if chosen is None else chosen
@@ -119,13 +141,14 @@ class CollisionScene:
         #: (P,) index into ``obstacles`` of each pair's obstacle, −1 for self pairs
         self.pair_obstacle = self._pair_obstacle()
         self.pair_margins = self._pair_margins()
+        self.moving = self._moving(gm) if riding else None
         self.margin_pool = self._margin_pool() if np.any(self.pair_margins > 0.0) else None
         self.data = model.createData()
         self.geometry_data = gm.createData()
         self.kinematics = BatchKinematics(model, chaser.kind)
         self._point_setup = None
         if self.options.method == "points" and self.obstacles:
-            self._point_setup = box_frames(self.obstacles)
+            self._point_setup = box_frames(self.fixed_obstacles(0.0))
         # chain of the point test: joint origins of the arm, then the end effector
         frame = model.frames[chaser.ee_frame_id]
         self._chain_joints = [*range(2, model.njoints), int(frame.parentJoint)]
@@ -141,8 +164,11 @@ class CollisionScene:
             for go in gm.geometryObjects:
                 _use_convex_hull(go)
         obstacle_ids = []
+        pose0 = self._target_pose(0.0) if self.target is not None else None
         for k, ob in enumerate(self.obstacles):
-            go = pin.GeometryObject(f"{ob.name}_{k}", 0, 0, ob.placement(), ob.geometry())
+            placement = pose0 * ob.placement() if ob.on_target and pose0 is not None \
+                else ob.placement()
+            go = pin.GeometryObject(f"{ob.name}_{k}", 0, 0, placement, ob.geometry())
             obstacle_ids.append(gm.addGeometryObject(go))
         for i in robot_ids:
             joint = gm.geometryObjects[i].parentJoint
@@ -158,6 +184,47 @@ class CollisionScene:
                     if a < b and not _adjacent(model, ja, jb):
                         gm.addCollisionPair(pin.CollisionPair(a, b))
         return gm, obstacle_ids
+
+    def _target_pose(self, t: float) -> pin.SE3:
+        """The target's pose (body frame → CS_ine) at time t (s)."""
+        assert self.target is not None
+        p, R = self.target.pose(t)
+        return pin.SE3(R[0], p[0])
+
+    def _moving(self, gm: pin.GeometryModel) -> MovingObstacles:
+        """The obstacles on the target, as they sit in the geometry model ``gm``."""
+        assert self.target is not None
+        riding = [k for k, ob in enumerate(self.obstacles) if ob.on_target]
+        on_target = np.array([ob.on_target for ob in self.obstacles] + [False], dtype=bool)
+        return MovingObstacles.in_geometry(
+            self.target, gm, [self.obstacle_ids[k] for k in riding],
+            [self.obstacles[k].placement() for k in riding], on_target[self.pair_obstacle])
+
+    def fixed_obstacles(self, t: float) -> list[Obstacle]:
+        """The obstacles with those on the target fixed in CS_ine where they are at time t (s)."""
+        if self.target is None:
+            return list(self.obstacles)
+        pose = self._target_pose(t)
+        out = []
+        for ob in self.obstacles:
+            if not ob.on_target:
+                out.append(ob)
+                continue
+            M = pose * ob.placement()
+            with warnings.catch_warnings():  # gimbal lock: any of the equivalent angles do
+                warnings.simplefilter("ignore", UserWarning)
+                zyx = Rotation.from_matrix(np.array(M.rotation)).as_euler("ZYX")
+            out.append(replace(ob, center=np.array(M.translation), rotation_zyx=zyx,
+                               on_target=False))
+        return out
+
+    def at(self, t: float) -> CollisionScene:
+        """A still scene: the obstacles on the target fixed where they are at time t (s).
+
+        No target: its pools answer for that instant (the trees' and the end states' checks).
+        """
+        return CollisionScene(self.chaser, self.fixed_obstacles(t), self.options,
+                              self.n_threads)
 
     def _pair_margins(self) -> FloatArray:
         """The hard clearance (m) of every collision pair.

@@ -8,9 +8,14 @@ moves by δθ and the base turns by the world-frame rotation ξ (see :mod:`.atti
     dp = ξ × (p − r_CM) + R·(J_p(θ) − J_c(θ))·δθ
 
 (base frame point and CoM Jacobians J_p, J_c: the base shifts so that the system CoM r_CM stays
-put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move. The Jacobians come from the
-joint frames of :class:`BatchKinematics` (revolute: a_k × (p − o_k); prismatic: a_k), for every
-constraint row at once.
+put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move with the joints. The
+Jacobians come from the joint frames of :class:`BatchKinematics` (revolute: a_k × (p − o_k);
+prismatic: a_k), for every constraint row at once.
+
+Obstacles on a moving target (``CollisionScene.moving``) are placed where they are at each
+sample's time (``proximity(..., times=)``); the path gradient stays the chaser's (their motion
+does not depend on the joints), and each row carries its time and the velocity of the
+obstacle's witness point (∂d/∂t = nᵀ·v_b with the joints held).
 
 coal 3.0.3's penetration depth is unreliable for cylinders (measured against MuJoCo: off by
 up to 0.31 m, sometimes −1.8e308, while its separation distances agree to 2e-8 m): the optimiser
@@ -22,14 +27,14 @@ distances below ``-PENETRATION_CAP`` are capped there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ffplan._types import FloatArray, IntArray
-from ffplan.collision.distance import distance_geometry
+from ffplan.collision.distance import configuration_times, distance_geometry
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
 from ffplan.simulation.motion_bound import geometry_radii
@@ -55,6 +60,9 @@ class Proximity:
         point_a, point_b: (m, 3) witness points in CS_ine.
         normal: (m, 3) unit normal from a to b.
         min_per_sample: (N,) smallest distance over all pairs at each sample.
+        time: (m,) the time of each row (s), or None (no obstacle moves).
+        velocity_b: (m, 3) velocity of the witness point b in CS_ine (m/s) where b is on a
+            moving obstacle, zero elsewhere; None (no obstacle moves).
     """
 
     sample: IntArray
@@ -64,12 +72,16 @@ class Proximity:
     point_b: FloatArray
     normal: FloatArray
     min_per_sample: FloatArray
+    time: FloatArray | None = None
+    velocity_b: FloatArray | None = None
 
     def subset(self, rows: IntArray) -> Proximity:
         """The rows ``rows`` (indices into these rows; the per-sample minima stay)."""
         return Proximity(self.sample[rows], self.pair[rows], self.distance[rows],
                          self.point_a[rows], self.point_b[rows], self.normal[rows],
-                         self.min_per_sample)
+                         self.min_per_sample,
+                         None if self.time is None else self.time[rows],
+                         None if self.velocity_b is None else self.velocity_b[rows])
 
 
 class ClearanceModel:
@@ -93,6 +105,8 @@ class ClearanceModel:
         self.joint_b = np.array([objs[p.second].parentJoint for p in gm.collisionPairs],
                                 dtype=int)
         self.obstacle_pair = self.joint_b == 0
+        #: the obstacles on the target (None: every obstacle is still)
+        self.moving = scene.moving
         self.model = scene.chaser.model
         self.data = self.model.createData()
         self.gdata = gm.createData()
@@ -104,6 +118,7 @@ class ClearanceModel:
         self.radii = geometry_radii(gm, kin.n_joints + 1)
         #: the reference of the bounds: body placements and every pair's distance there
         self._ref: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        self._ref_times: FloatArray | None = None  # and the times there (moving obstacles)
         #: pair distances computed so far (a count, for tests and benchmarks)
         self.queries = 0
 
@@ -117,7 +132,8 @@ class ClearanceModel:
         return self.scene.pair_label(pair)
 
     def proximity(self, q: FloatArray, active_m: float,
-                  frames: tuple[FloatArray, FloatArray] | None = None) -> Proximity:
+                  frames: tuple[FloatArray, FloatArray] | None = None,
+                  times: FloatArray | None = None) -> Proximity:
         """Every pair closer than ``active_m`` at each configuration q (N, nq).
 
         With ``frames``, the world placements of the bodies at q, a pair is computed only at
@@ -131,36 +147,38 @@ class ClearanceModel:
         changes, and where more than ``REFRESH_FRACTION`` of its pairs would have to be
         computed.
 
+        Obstacles on the moving target are placed where they are at each sample's time; the
+        bound of a pair with one also subtracts how far its points can have moved since the
+        reference's time, ``speed_bound_m_s``·|t − t_ref| (new times keep the references).
+
         Args:
             q: (N, nq) configurations.
             active_m: pairs closer than this become rows (m).
             frames: (R (N, nb, 3, 3), p (N, nb, 3)) the world placements of the bodies
                 (:class:`BatchKinematics` order, 0 = base) at q, or None (every pair computed).
+            times: (N,) the samples' times (s); required when obstacles move.
+
+        Raises:
+            ValueError: obstacles move and ``times`` is None, or not one per sample.
         """
         N, P = q.shape[0], self.n_pairs
-        ref = self._ref
-        if frames is None or ref is None or ref[0].shape[0] != N:
-            low = np.full((N, P), -np.inf)
-            ref = (np.array(frames[0]), np.array(frames[1]), np.empty((N, P))) \
-                if frames is not None else None
-        else:
-            low = ref[2] - self._moved(ref[0], ref[1], *frames)
-        self._ref = ref
+        t = None if self.moving is None else configuration_times(times, N)
+        low = self._lower_bounds(N, frames, t)
         need = low < active_m + LIPSCHITZ_TOL_M
         renew = need.sum(axis=1) > REFRESH_FRACTION * P
         mins = np.min(np.where(need, np.inf, low), axis=1, initial=np.inf)
         rows = _Rows()
         gm, gd = self.geometry_model, self.gdata
-        results = gd.distanceResults
-        every = np.arange(P)
+        poses = None if self.moving is None or t is None else self.moving.motion.pose(t)
         for i in np.flatnonzero(need.any(axis=1)).tolist():
+            if poses is not None and self.moving is not None:
+                self.moving.place_at(gm, poses[0][i], poses[1][i])
             pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
             if renew[i]:
                 pin.computeDistances(gm, gd)
-                d = _capped(np.array([r.min_distance for r in results]))
-                ks, res = every, results
-                if ref is not None and frames is not None:  # the sample's new reference
-                    ref[0][i], ref[1][i], ref[2][i] = frames[0][i], frames[1][i], d
+                ks, res = np.arange(P), gd.distanceResults
+                d = _capped(np.array([r.min_distance for r in res]))
+                self._renew(i, frames, t, d)
             else:
                 ks = np.flatnonzero(need[i])
                 res = [pin.computeDistance(gm, gd, k) for k in ks.tolist()]
@@ -169,11 +187,52 @@ class ClearanceModel:
             mins[i] = min(mins[i], float(d.min()))
             for j in np.flatnonzero(d < active_m).tolist():
                 rows.add(i, int(ks[j]), float(d[j]), res[int(ks[j]) if renew[i] else j])
-        return rows.proximity(mins)
+        prox = rows.proximity(mins)
+        return prox if t is None else self._timed(prox, t)
+
+    def _lower_bounds(self, N: int, frames: tuple[FloatArray, FloatArray] | None,
+                      t: FloatArray | None) -> FloatArray:
+        """(N, P) lower bounds of the distances from the references (−∞: a new reference)."""
+        P = self.n_pairs
+        ref = self._ref
+        if frames is None or ref is None or ref[0].shape[0] != N:
+            self._ref = (np.array(frames[0]), np.array(frames[1]), np.empty((N, P))) \
+                if frames is not None else None
+            self._ref_times = None if t is None else np.array(t)
+            return np.full((N, P), -np.inf)
+        low = ref[2] - self._moved(ref[0], ref[1], *frames)
+        return low if t is None else low - self._drift(t)
+
+    def _renew(self, i: int, frames: tuple[FloatArray, FloatArray] | None,
+               t: FloatArray | None, d: FloatArray) -> None:
+        """Sample i's new reference: its body placements, every pair's distance d (its time)."""
+        ref = self._ref
+        if ref is None or frames is None:
+            return
+        ref[0][i], ref[1][i], ref[2][i] = frames[0][i], frames[1][i], d
+        if self._ref_times is not None and t is not None:
+            self._ref_times[i] = t[i]
+
+    def _drift(self, t: FloatArray) -> FloatArray:
+        """(N, P) how far the moving obstacles' points can have moved since the references."""
+        assert self.moving is not None and self._ref_times is not None
+        return self.moving.speed_bound_m_s * np.abs(t - self._ref_times)[:, None] \
+            * self.moving.pair_moving[None, :]
+
+    def _timed(self, prox: Proximity, t: FloatArray) -> Proximity:
+        """The rows with their times and the velocities of their moving witness points b."""
+        assert self.moving is not None
+        time = t[prox.sample]
+        on = self.moving.pair_moving[prox.pair]
+        vb = np.zeros_like(prox.point_b)
+        if on.any():
+            vb[on] = self.moving.point_velocity(prox.point_b[on], time[on])
+        return replace(prox, time=time, velocity_b=vb)
 
     def reset(self) -> None:
         """Compute every pair at every sample at the next call."""
         self._ref = None
+        self._ref_times = None
 
     def _moved(self, R0: FloatArray, p0: FloatArray, R1: FloatArray, p1: FloatArray
                ) -> FloatArray:

@@ -7,6 +7,10 @@ distance of a pair moves by at most the motion of its points (1-Lipschitz), so a
 
     d(s) ≥ (d(s0) + d(s1) − λ·(s1 − s0)) / 2,   λ = δ_a (+ δ_b for a pair of chaser bodies).
 
+Obstacles on the moving target (``CollisionScene.moving``) are placed at each row's time, a
+piece's middle at the time interpolated between its rows; no point of them moves faster than
+``speed_bound_m_s`` (v), so a pair with one adds v·(t_(k+1) − t_k) to λ over row step k.
+
 A piece whose bound reaches the pair's clearance is proven; otherwise it is halved and the
 configuration at its middle evaluated (joints interpolated, the attitude by one step of the
 replay's scheme from the segment's first row), down to ``max_depth`` halvings. A distance below
@@ -114,7 +118,8 @@ class MotionCertifier:
         self.scene = scene
         self.chaser = scene.chaser
         self.kin = BatchKinematics(scene.chaser.model, scene.chaser.kind)
-        self.distances = PairDistances(scene.chaser.model, scene.geometry_model)
+        self.moving = scene.moving
+        self.distances = PairDistances(scene.chaser.model, scene.geometry_model, scene.moving)
         self.bound = MotionBound(scene.chaser, scene.geometry_model)
         self.max_depth = max_depth
         objs = scene.geometry_model.geometryObjects
@@ -138,17 +143,21 @@ class MotionCertifier:
             theta: joint rows (rad).
             att: the replay's base attitude at each row (yaw (N,) or quaternions (N, 4)).
             r_cm: the fixed system CoM in CS_ine (m).
-            t: times of the rows (s; default: the row index).
+            t: times of the rows (s; default: the row index). Required (else ValueError) when
+                obstacles move with the target: each row's distances are taken at its time.
         """
         theta = np.atleast_2d(np.asarray(theta, dtype=float))
         N = theta.shape[0]
+        if self.moving is not None and (t is None or np.size(t) != N):
+            raise ValueError(f"obstacles move with the target: the verdict needs the times of "
+                             f"the {N} rows (t), got {'none' if t is None else np.size(t)}")
         t = np.arange(N, dtype=float) if t is None else np.asarray(t, dtype=float)
         if self.distances.n_pairs == 0:
             return ClearanceVerdict(True, "", [], None)
         start = self.distances.evaluations
         q = place_along(self.chaser, self.kin, theta, att, r_cm).q
-        lam = self._pair_motion(np.diff(theta, axis=0))
-        D, E = self._rows(q, lam)
+        lam = self._pair_motion(np.diff(theta, axis=0), np.diff(t))
+        D, E = self._rows(q, lam, t)
         track = _Minima(E, t, self.margins.size)
         fail = _Failures()
         for row in np.flatnonzero(np.any(D < self.margins + TOLERANCE_M, axis=1)).tolist():
@@ -162,14 +171,18 @@ class MotionCertifier:
                                 np.array(sorted(fail.segments), dtype=int),
                                 self.distances.evaluations - start)
 
-    def _pair_motion(self, dtheta: FloatArray) -> FloatArray:
-        """(S, P) λ: how far each pair's distance can move over each joint step (m)."""
+    def _pair_motion(self, dtheta: FloatArray, dt: FloatArray) -> FloatArray:
+        """(S, P) λ: how far each pair's distance can move over each row step (m)."""
         delta = self.bound.body_motion(dtheta)  # (S, nb)
         own = self.obstacle < 0
-        return delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
-                                                                                None)], 0.0)
+        lam = delta[:, self.body_a] + np.where(own[None, :], delta[:, np.clip(self.body_b, 0,
+                                                                               None)], 0.0)
+        if self.moving is not None:  # a moving obstacle's points: at most v·Δt
+            lam = lam + self.moving.speed_bound_m_s * np.abs(dt)[:, None] * self.moving.pair_moving
+        return lam
 
-    def _rows(self, q: FloatArray, lam: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _rows(self, q: FloatArray, lam: FloatArray, t: FloatArray
+              ) -> tuple[FloatArray, FloatArray]:
         """(D, E) at the rows: D lower bounds of every pair's distance, E the distances computed.
 
         Without pruning every pair is computed at every row (D = E). With it, a pair is computed
@@ -182,13 +195,13 @@ class MotionCertifier:
         """
         N, P = q.shape[0], self.margins.size
         if not self.prune:
-            D = self.distances(q)
+            D = self.distances(q, t)
             return D, D
         m = self.margins + TOLERANCE_M
         group, members = self.group, self.members
         D = np.empty((N, P))
         E = np.full((N, P), np.inf)
-        D[0] = E[0] = self.distances(q[:1])[0]
+        D[0] = E[0] = self.distances(q[:1], t[:1])[0]
         best = np.array([D[0, ks].min() if ks.size else np.inf for ks in members])
         floor = best[group]  # per pair: its group's smallest distance so far
         slack = m + np.vstack([lam, np.zeros((1, P))])  # no segment after the last row
@@ -198,7 +211,7 @@ class MotionCertifier:
             ks = np.flatnonzero((low < slack[i]) | (low <= floor))
             if not ks.size:
                 continue
-            vals = self.distances.at(q[i], ks)
+            vals = self.distances.at(q[i], ks, float(t[i]))
             D[i, ks] = E[i, ks] = vals
             for g in set(group[ks].tolist()):  # the groups whose minimum may have moved
                 new = float(np.min(E[i, members[g]]))
@@ -252,15 +265,16 @@ class MotionCertifier:
                 need[keep]
             mid = 0.5 * (s0 + s1)
             qm = self._configurations(theta, att, r_cm, seg, mid)
+            tm = t[seg] + mid * (t[seg + 1] - t[seg])
             if self.prune:
                 half = lam[seg] * (0.5 * (s1 - s0))[:, None]
                 low = np.maximum(d0, d1) - half  # what the piece bounds at its middle
                 ask = need | (low <= track.group_minima(group)[group][None, :])
-                Dm = self.distances.some(qm, ask, low)
-                track.add(np.where(ask, Dm, np.inf), t[seg] + mid * (t[seg + 1] - t[seg]))
+                Dm = self.distances.some(qm, ask, low, tm)
+                track.add(np.where(ask, Dm, np.inf), tm)
             else:
-                Dm = self.distances(qm)
-                track.add(Dm, t[seg] + mid * (t[seg + 1] - t[seg]))
+                Dm = self.distances(qm, tm)
+                track.add(Dm, tm)
             seg = np.r_[seg, seg]
             s0, s1 = np.r_[s0, mid], np.r_[mid, s1]
             d0, d1 = np.vstack([d0, Dm]), np.vstack([Dm, d1])
