@@ -40,7 +40,7 @@ from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.problem import Problem
 from ffplan.simulation.certify import ClearanceVerdict
 from ffplan.simulation.replay import ReplayResult
-from ffplan.trajectory import ArrivalResult, TimedTrajectory
+from ffplan.trajectory import ArrivalNotConverged, ArrivalResult, TimedTrajectory
 from ffplan.versions import versions
 
 
@@ -55,8 +55,8 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
     verdict = clearance_verdict(problem, traj.theta, replay.q, traj.t)
     within = within_limits(problem, traj.theta)
     free = verdict.collision_free
-    failures = list(solution.failures) + _tolerance_failures(problem, ee_err, att_err,
-                                                             verdict, within)
+    failures, stage = _plan_and_stage_failures(solution)
+    failures += _tolerance_failures(problem, ee_err, att_err, verdict, within)
     timing = timing_report(problem, traj)
     if not timing.within_timing_limits:
         failures.append(TimingLimitsExceeded(timing.max_torque_ratio,
@@ -69,7 +69,7 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
     uncorrected = (ee_err, att_err) if arrival is None else (
         arrival.uncorrected_end_effector_error_m, arrival.uncorrected_base_attitude_error_deg)
     return RunSummary(
-        success=not failures, reason=reason_text(failures),
+        success=not failures, reason=reason_text(failures + stage),
         planner=problem.scenario.planner.algorithm,
         seed=problem.scenario.planner.seed, n_vertices=problem.scenario.planner.n_vertices,
         d_ab=d_ab, n_ab=int(trees.n_ab) if trees is not None else 0,
@@ -131,6 +131,19 @@ def path_quality(theta: Any, verdict: ClearanceVerdict) -> PathQuality:
                        largest_joint_excursion_rad=excursion,
                        closest_approach_t_s=closest.t_s if closest is not None else None,
                        closest_approach_pair=closest.pair if closest is not None else None)
+
+
+def _plan_and_stage_failures(solution: Solution) -> tuple[list[Failure], list[Failure]]:
+    """The plan's failures, and a failed arrival stage's (exact arrival's, then its steering's).
+
+    The stage's are listed after the tolerances' and do not fail a plan by themselves
+    (docs/run-directory.md, ``reason``).
+    """
+    stage: list[Failure] = [f for f in solution.failures if isinstance(f, ArrivalNotConverged)]
+    steering = solution.record(SteerResult)
+    if stage and steering is not None and steering.failure is not None:
+        stage.append(steering.failure)
+    return [f for f in solution.failures if all(f is not g for g in stage)], stage
 
 
 def _tolerance_failures(problem: Problem, ee_err: float, att_err: float,
