@@ -16,7 +16,7 @@ from ffplan._types import FloatArray
 from ffplan.collision import CollisionScene
 from ffplan.dynamics.state import com_in_base, configuration
 from ffplan.dynamics.system import FreeFloatingSystem
-from ffplan.errors import InfeasibleStartError, ScenarioError
+from ffplan.errors import InfeasibleStartError, ScenarioError, UnreachableGoalError
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import IKGoal, end_effector_pose, goal_branches
 from ffplan.robot.ik_branches import BranchSearch
@@ -25,6 +25,7 @@ from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import scenario_chaser
 from ffplan.task import (
     BaseAttitudeGoal,
+    CaptureGoal,
     EndEffectorGoal,
     JointGoal,
     Margins,
@@ -73,17 +74,22 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
                             f"{', '.join(chaser.joint_names)}), got {scenario.start_joints.size}")
     joint_limits(scenario, chaser)  # a time-optimal timing needs every joint's torque limit
     nt = plan_threads(n_threads)
+    capture = _capture(scenario)
     scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
-                           n_threads=nt)
+                           n_threads=nt, target=capture.motion if capture else None)
+    # the target's obstacles where they are at the end: at t = 0 for the start, t_c for the goal
+    goal_scene = scene.at(capture.t_c) if capture else scene
     start_att = kind.coords(kind.io.from_interface(scenario.start_attitude))
     goal_att = kind.coords(kind.io.from_interface(scenario.goal_attitude))
     # CS_ine is at the start position of the satellite frame (section 5)
     r_cm = _com_at_start(chaser, scenario.start_joints, start_att)
     _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
-    branches = _goal_branches(scenario, chaser, scene, goal_att, r_cm, where)
-    goal_joints = scenario.goal_joints if branches is None else branches.branches[0].joints
-    assert goal_joints is not None  # _goal_branches checked [goal]
-    _check_state(scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
+    arm_goal = _arm_goal(scenario, chaser, capture)
+    branches = _goal_branches(arm_goal, scenario.start_joints, chaser, goal_scene, goal_att,
+                              r_cm, where)
+    goal_joints = arm_goal.joints if isinstance(arm_goal, JointGoal) else \
+        _chosen(branches)
+    _check_state(goal_scene, chaser, goal_joints, goal_att, r_cm, "[goal]", where)
     _check_damping(chaser, scenario, goal_joints, where)
     goal_ee = end_effector_pose(chaser, goal_joints, kind.matrix(kind.element(goal_att)),
                                 r_cm)[0]
@@ -94,24 +100,49 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     problem = Problem(
         chaser=chaser, scene=scene, system=system,
         start_joints=scenario.start_joints.astype(float), start_att=start_att, r_cm=r_cm,
-        arm_goal=_arm_goal(scenario, chaser), base_goal=BaseAttitudeGoal(goal_att),
+        arm_goal=arm_goal, base_goal=BaseAttitudeGoal(goal_att),
         goal_joints=np.asarray(goal_joints, dtype=float), goal_ee=goal_ee,
         tolerances=Tolerances(scenario.tol_end_effector_m, scenario.tol_attitude_deg),
         margins=Margins(scenario.planner.desired_clearance_m), goal_branches=branches,
-        scenario=scenario)
-    for key, x in (("[start]", problem.start_state), ("[goal]", problem.goal_state)):
-        if not bool(system.is_valid(x[None, :])[0]):
-            close = scene.closer_than_margins(system.configurations(x[None, :])[0])
+        capture=capture, scenario=scenario)
+    _check_clearance(problem, goal_scene, where)
+    return problem
+
+
+def _check_clearance(problem: Problem, goal_scene: CollisionScene, where: str) -> None:
+    """Start and goal keep their hard clearances (the goal's in the scene at its time)."""
+    for key, scene, x in (("[start]", problem.scene, problem.start_state),
+                          ("[goal]", goal_scene, problem.goal_state)):
+        q = problem.system.configurations(x[None, :])
+        if bool(scene.collides(q, with_margin=True)[0]):
+            close = scene.closer_than_margins(q[0])
             pairs = f": {', '.join(close[:3])}" if close else ""
             raise InfeasibleStartError(
                 f"{where}: {key}: the configuration is closer than its clearance{pairs}, so "
                 "its tree cannot grow; move it or lower [planner] clearance, "
                 "self_clearance or the obstacle's clearance")
-    return problem
 
 
-def _arm_goal(scenario: Scenario, chaser: ChaserModel) -> JointGoal | EndEffectorGoal:
-    """The arm's typed goal: ``[goal] joints`` or ``[goal] end_effector`` (and its attitude)."""
+def _capture(scenario: Scenario) -> CaptureGoal | None:
+    """The capture of ``[target]``'s grasp frame at ``[goal] capture_time`` (None: none)."""
+    target, t_c = scenario.target, scenario.capture_time_s
+    if target is None:
+        return None
+    assert t_c is not None and scenario.capture_tolerances is not None  # the reader's checks
+    return target.capture(target.motion(), t_c, scenario.capture_tolerances)
+
+
+def _arm_goal(scenario: Scenario, chaser: ChaserModel, capture: CaptureGoal | None
+              ) -> JointGoal | EndEffectorGoal:
+    """The arm's typed goal: ``[goal] joints``, ``[goal] end_effector``, or the capture's.
+
+    A capture's is the grasp frame's pose at t_c (its rotation if the attitude is matched),
+    moving with the grasp frame.
+    """
+    if capture is not None:
+        p, R = capture.grasp.pose(capture.t_c)
+        return EndEffectorGoal(p[0], R[0] if capture.match_attitude else None,
+                               motion=capture.grasp)
     if scenario.goal_joints is not None:
         return JointGoal(scenario.goal_joints.astype(float))
     return EndEffectorGoal(*goal_end_effector_target(scenario, chaser))
@@ -145,21 +176,37 @@ def _com_at_start(chaser: ChaserModel, theta: FloatArray, start_att: FloatArray)
     return np.asarray(kind.matrix(kind.element(start_att)) @ com_in_base(chaser, theta))
 
 
-def _goal_branches(scenario: Scenario, chaser: ChaserModel, scene: CollisionScene,
-                   goal_att: FloatArray, r_cm: FloatArray, where: str) -> BranchSearch | None:
-    """The free-floating IK branches of ``[goal] end_effector`` (None for ``[goal] joints``)."""
-    if scenario.goal_joints is not None:
-        if scenario.goal_joints.size != chaser.n_joints:
+def _goal_branches(arm_goal: JointGoal | EndEffectorGoal, start_joints: FloatArray,
+                   chaser: ChaserModel, scene: CollisionScene, goal_att: FloatArray,
+                   r_cm: FloatArray, where: str) -> BranchSearch | None:
+    """The free-floating IK branches of an end-effector goal (None for a joint goal).
+
+    ``scene`` is the scene at the goal's time (a capture's: its target's obstacles at t_c).
+    """
+    if isinstance(arm_goal, JointGoal):
+        if arm_goal.joints.size != chaser.n_joints:
             raise ScenarioError(f"{where}: [goal] joints: expected {chaser.n_joints} values")
         return None
     kind = chaser.kind
-    target, target_rot = goal_end_effector_target(scenario, chaser)
-    goal = IKGoal(target, kind.matrix(kind.element(goal_att)), r_cm, target_rot)
-    return goal_branches(chaser, goal, scenario.start_joints,
-                         is_free=goal_checker(scene, chaser, goal_att, r_cm),
-                         keeps_clearance=goal_checker(scene, chaser, goal_att, r_cm,
-                                                      with_margin=True),
-                         clearance=goal_clearance(scene, chaser, goal_att, r_cm))
+    goal = IKGoal(arm_goal.position, kind.matrix(kind.element(goal_att)), r_cm,
+                  arm_goal.rotation)
+    try:
+        return goal_branches(chaser, goal, start_joints,
+                             is_free=goal_checker(scene, chaser, goal_att, r_cm),
+                             keeps_clearance=goal_checker(scene, chaser, goal_att, r_cm,
+                                                          with_margin=True),
+                             clearance=goal_clearance(scene, chaser, goal_att, r_cm))
+    except UnreachableGoalError as err:
+        if not arm_goal.moving:
+            raise
+        raise UnreachableGoalError(f"{where}: [target] grasp_position: the grasp frame at "
+                                   f"[goal] capture_time: {err}") from err
+
+
+def _chosen(branches: BranchSearch | None) -> FloatArray:
+    """The joints of the branch the search chose (an end-effector goal has branches)."""
+    assert branches is not None
+    return branches.branches[0].joints
 
 
 def goal_end_effector_target(scenario: Scenario, chaser: ChaserModel
