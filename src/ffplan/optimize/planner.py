@@ -171,7 +171,14 @@ def plan_path(problem: Task, options: OptimizeOptions | None = None) -> SteerRes
 
 
 def steered_path(steered: SteerResult, sample_dt: float) -> PlannedPath:
-    """A steered path for the trajectory stage: the output samples at ``sample_dt``."""
+    """A steered path for the trajectory stage: the output samples at ``sample_dt``.
+
+    A capture's path is timed already (its rows' times, rates and accelerations).
+    """
+    if steered.timed is not None:
+        timed = steered.timed
+        return PlannedPath(timed.t, steered.theta, smooth=False, dtheta=timed.dtheta,
+                           ddtheta=timed.ddtheta)
     t = steered.u * (sample_dt * (steered.u.size - 1))
     return PlannedPath(t, steered.theta, smooth=False, default_peak_rate=DEFAULT_PEAK_JOINT_RATE)
 

@@ -21,6 +21,7 @@ import pinocchio as pin
 from ffplan._types import FloatArray, IntArray
 from ffplan.collision.scene import CollisionScene
 from ffplan.optimize.attitude import PathAttitude, attitude_variation, path_attitude
+from ffplan.optimize.capture import CaptureRows
 from ffplan.optimize.clearance import ClearanceModel, Proximity
 from ffplan.optimize.path import Sampled, SplinePath
 from ffplan.robot.chaser import ChaserModel
@@ -78,8 +79,11 @@ class SteerProblem:
         self.kind = kind = chaser.kind
         self.att0 = kind.element(task.start_att)  # the start attitude element
         self.active_m = active_m
-        self.set_samples(u)
         self.R_goal = kind.matrix(kind.element(task.goal_att))
+        # a capture: matched velocity at t_c (the end tangent's rows), samples at their times
+        self.capture = None if task.capture is None else CaptureRows(task, self.kin, path,
+                                                                     self.R_goal)
+        self.set_samples(u)
         self.free_goal = task.end_effector_goal is not None
         self.att_target = np.asarray(task.goal_att, dtype=float)
 
@@ -90,6 +94,8 @@ class SteerProblem:
     def set_samples(self, u: FloatArray) -> None:
         """Use the constraint samples u (the basis is re-evaluated there)."""
         self.u = np.asarray(u, dtype=float)
+        #: the samples' times (s) when the timing is fixed (a capture), else None
+        self.times = None if self.capture is None else self.capture.timing.time(self.u)
         self.smp = self.path.sample(self.u)
         self.smp_mid = self.path.sample(0.5 * (self.u[1:] + self.u[:-1]))
 
@@ -121,8 +127,10 @@ class SteerProblem:
         r_att = self.attitude_residual(pa.att[-1])
         r_ee = self.ee_residual(X)
         if proximity and self.clearance is not None:
-            prox = self.clearance.proximity(placed.q, self.active_m,
-                                            self._body_frames(theta, pa.R, placed.base_position))
+            frames = self._body_frames(theta, pa.R, placed.base_position)
+            prox = self.clearance.proximity(placed.q, self.active_m, frames) \
+                if self.times is None else \
+                self.clearance.proximity(placed.q, self.active_m, frames, self.times)
         else:
             prox = _no_proximity(theta.shape[0])
         return Evaluation(X, self.smp, theta, pa, placed.base_position, placed.q, r_att, r_ee,
@@ -143,7 +151,9 @@ class SteerProblem:
         """End-effector residual at the goal joints + Δg with the base at the goal attitude."""
         if not self.free_goal:
             return np.zeros(0)
-        return self._ee(self.task.goal_joints + X[-1])[0]
+        pose = self._ee(self.task.goal_joints + X[-1])[0]
+        return pose if self.capture is None else np.concatenate([pose,
+                                                                 self.capture.residual(X)])
 
     def _ee(self, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         task, goal = self.task, self.task.end_effector_goal
@@ -182,6 +192,8 @@ class SteerProblem:
             J_ee3 = np.zeros((Jg.shape[0], K, n))
             J_ee3[:, -1, :] = Jg
             J_ee = J_ee3.reshape(-1, K * n)
+            if self.capture is not None:
+                J_ee = np.vstack([J_ee, self.capture.jacobian(ev.X)])
         else:
             J_ee = np.zeros((0, K * n))
         prox = ev.prox if rows is None else ev.prox.subset(rows)

@@ -30,6 +30,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.optimize.aims import SeedAims, aims
+from ffplan.optimize.capture import TimedRows, capture_output, timed_rows
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.failures import BudgetSpent, GoalNotReached, NoSeedPath
 from ffplan.optimize.path import SplinePath, resample
@@ -112,6 +113,8 @@ class SteerResult:
         goal_joints: the goal joints the path ends at (may differ from the IK solution for
             redundant arms: the goal slides along the IK manifold).
         report: the summary's ``steering`` block.
+        timed: a capture's rows with their timing (times, rates, accelerations); None: the
+            path is timed later (it ends at rest).
     """
 
     failure: Failure | None
@@ -119,6 +122,7 @@ class SteerResult:
     theta: FloatArray
     goal_joints: FloatArray
     report: dict[str, Any] = field(default_factory=dict)
+    timed: TimedRows | None = None
 
     @property
     def success(self) -> bool:
@@ -260,8 +264,9 @@ def _attempt(ctx: _Context, task: Task, seed: Seed, n_free: int, used: set[int]
             ev = prob.evaluate(res.X, proximity=False)  # against the goal, not an aim
             return None, (float(np.rad2deg(np.linalg.norm(ev.r_att))),
                           limiter(prob, res, ctx.aim), prob.u, ev.theta)
-        u_out, T0 = output_parameters(prob.smp.theta(res.X), o.sample_dt_s,
-                                      o.max_joint_step_rad)
+        u_out = output_parameters(prob.smp.theta(res.X), o.sample_dt_s,
+                                  o.max_joint_step_rad)[0] if prob.capture is None else \
+            capture_output(prob.path, prob.capture, res.X, o.sample_dt_s, o.max_joint_step_rad)
         X, ok_polish = polish(prob, res.X, u_out, o.tol_rad)
         if not ok_polish:
             return None, (np.rad2deg(res.attitude_residual_rad),
@@ -278,7 +283,8 @@ def _attempt(ctx: _Context, task: Task, seed: Seed, n_free: int, used: set[int]
                       "constraint_samples": int(prob.u.size),
                       "output_samples": int(u_out.size),
                       "goal_joints": [float(x) for x in goal]}
-            return SteerResult(None, u_out, theta_f, goal, report), (0.0, "", None, None)
+            timed = None if prob.capture is None else timed_rows(prob.path, prob.capture, X, u_out)
+            return SteerResult(None, u_out, theta_f, goal, report, timed), (0.0, "", None, None)
         # where the proof fails between the optimiser's samples, the segments' samples join
         # the constraints, and the uniform grid is made finer where the path has grown
         grid = np.linspace(0.0, 1.0, _sample_count(prob.smp.theta(X), o))
@@ -316,7 +322,8 @@ def _fitted_seed(ctx: _Context, task: Task, seed: Seed, n_free: int, u: FloatArr
     active = max(o.active_m, float(np.max(ctx.aim, initial=0.0)) + 0.03,
                  (task.margins.desired_m or 0.0) + 0.03)
     while True:
-        path = SplinePath(task.start_joints, task.goal_joints, n_free)
+        path = SplinePath(task.start_joints, task.goal_joints, n_free,
+                          free_end=task.capture is not None)
         if seed.waypoints.shape[0] == 2:
             X0 = path.straight()
         else:

@@ -125,6 +125,9 @@ class PlannedPath:
         smooth: average the path (tree paths) or keep it (integrated or optimised paths).
         default_peak_rate: the peak joint rate (rad/s) to time the path at when the task
             gives no duration or torque limits (None: the path's own timing).
+        dtheta, ddtheta: the rates (N, n) and accelerations of a path that is timed already
+            (a capture arrives moving at t_c): the trajectory stage keeps its timing (None:
+            it is timed there, at rest at both ends).
     """
 
     t: FloatArray
@@ -132,6 +135,8 @@ class PlannedPath:
     t_connect: float | None = None
     smooth: bool = True
     default_peak_rate: float | None = None
+    dtheta: FloatArray | None = None
+    ddtheta: FloatArray | None = None
 
     @property
     def grew(self) -> bool:

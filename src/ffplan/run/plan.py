@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.dynamics.inverse import joint_torques
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import PlannedPath, ProgressFn, Solution, TreesDidNotGrow
 from ffplan.run.failures import TimeOptimalFailed, TorqueDurationTooLong
@@ -123,7 +124,12 @@ def finish(problem: Problem, solution: Solution, t_total: float) -> PlanOutcome:
                 solution = solution.failed(ArrivalNotConverged(arrival.reason), *stage)
     if steered is not None and steered.success and duration is None:
         duration = _duration(problem, t_path, theta_s, path.default_peak_rate)
-    solution, traj = _timed(problem, solution, t_path, theta_s, duration, t_connect)
+    if path.dtheta is not None and path.ddtheta is not None:  # timed already: a capture
+        traj = TimedTrajectory(path.t, path.theta, path.dtheta, path.ddtheta,
+                               joint_torques(chaser, path.theta, path.dtheta, path.ddtheta),
+                               timing="capture")
+    else:
+        solution, traj = _timed(problem, solution, t_path, theta_s, duration, t_connect)
     if not traj.duration <= MAX_DURATION_S:  # [limits] torque stretched it
         solution = solution.failed(TorqueDurationTooLong(traj.duration, MAX_DURATION_S))
     kind = chaser.kind

@@ -11,6 +11,7 @@ from ffplan.optimize.gap import straight_path_gap_deg
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import FieldRecord, Solution, TreeRecord
 from ffplan.planning.failures import Failure, reason_text
+from ffplan.run.capture import capture_failures, capture_report
 from ffplan.run.failures import (
     AttitudeOff,
     ClearancesNotKept,
@@ -61,6 +62,9 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
     if not timing.within_timing_limits:
         failures.append(TimingLimitsExceeded(timing.max_torque_ratio,
                                               timing.max_joint_velocity_ratio))
+    capture = None if problem.capture is None else capture_report(problem, traj, replay)
+    if capture is not None:
+        failures += capture_failures(problem, capture)
     arrival, steering = solution.record(ArrivalResult), solution.record(SteerResult)
     trees, field = solution.record(TreeRecord), solution.record(FieldRecord)
     goal_joints = steering.goal_joints if steering is not None and steering.success \
@@ -98,7 +102,7 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
         apf=None if field is None else ApfReport.from_json(field.to_json(), "apf"),
         clearance=ClearanceReport.from_json(verdict.to_json(), "clearance"),
         path_quality=path_quality(traj.theta, verdict), timing=timing,
-        goal_branches=_goal_branches(problem, goal_joints),
+        goal_branches=_goal_branches(problem, goal_joints), capture=capture,
     )
 
 

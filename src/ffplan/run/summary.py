@@ -15,6 +15,7 @@ from ffplan.errors import OutputError
 from ffplan.run.records import (
     ApfReport,
     ArrivalReport,
+    CaptureReport,
     ClearanceReport,
     GoalBranches,
     JSONObject,
@@ -35,12 +36,12 @@ SUMMARY_VERSION = 2
 
 #: optional blocks that are left out of summary.json when a run has none
 _OMIT_WHEN_NONE = ("apf", "model_source", "clearance", "path_quality", "timing",
-                   "goal_branches")
+                   "goal_branches", "capture")
 #: the blocks and their records (:mod:`ffplan.run.records`)
 _RECORDS: dict[str, type[Record]] = {
     "timings_s": StageTimings, "versions": Versions, "apf": ApfReport,
     "model_source": ModelSource, "clearance": ClearanceReport, "path_quality": PathQuality,
-    "timing": TimingReport, "goal_branches": GoalBranches}
+    "timing": TimingReport, "goal_branches": GoalBranches, "capture": CaptureReport}
 #: the stages' blocks: ``{"enabled": false}`` (None) when the stage did not run
 _STAGES: dict[str, type[Record]] = {"exact_arrival": ArrivalReport, "steering": SteeringReport}
 
@@ -98,6 +99,8 @@ class RunSummary:
         timing: the timing (``uniform`` or ``time-optimal``), the joint torque and rate limits
             and where they come from, the largest ratios of the rows to them, whether the
             limits the timing keeps hold (None in summaries written before it existed).
+        capture: a capture task's end effector against the grasp frame at t_c (relative
+            position, velocity, angular velocity; the momentum the target brings), else None.
         goal_branches: the end-effector goal's inverse-kinematics branches (joints, travel,
             clearance), the one chosen and the one planned to (None for a joint goal).
         summary_version: :data:`SUMMARY_VERSION` of the layout.
@@ -145,6 +148,7 @@ class RunSummary:
     path_quality: PathQuality | None = None
     timing: TimingReport | None = None
     goal_branches: GoalBranches | None = None
+    capture: CaptureReport | None = None
     summary_version: int = SUMMARY_VERSION
     extra: JSONObject = field(default_factory=dict)
 
