@@ -302,3 +302,14 @@ def test_a_ur5_capture_task_meets_the_grasp_pose_at_t_c():
                                     kind.matrix(kind.element(problem.goal_att)), problem.r_cm)
     assert np.linalg.norm(ee - p[0]) < 1e-6
     assert np.allclose(ee_R, R[0], atol=1e-6)
+
+
+def test_a_grasp_point_the_start_already_meets_is_refused():
+    """The grasp point at t_c on the start's end effector (0.7, −0.1) m: no motion to plan."""
+    data = planar()
+    data["goal"]["base_attitude"] = [0.0]
+    data["target"]["position"] = [1.0, -0.1]
+    data["obstacles"] = data["obstacles"][:1]
+    with pytest.raises(ScenarioError, match=r"\[target\] grasp_position: the start already "
+                                            r"meets the goal"):
+        load_problem(_parse(data))

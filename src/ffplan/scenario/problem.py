@@ -163,7 +163,8 @@ def _check_motion(scenario: Scenario, chaser: ChaserModel, goal_ee: FloatArray,
     ee_error = float(np.linalg.norm(start_ee[:dim] - goal_ee[:dim]))
     att_error = kind.error_deg(kind.element(start_att), kind.element(goal_att))
     if ee_error <= scenario.tol_end_effector_m and att_error <= scenario.tol_attitude_deg:
-        key = "[goal] joints" if scenario.goal_joints is not None else "[goal] end_effector"
+        key = "[target] grasp_position" if scenario.target is not None else \
+            "[goal] joints" if scenario.goal_joints is not None else "[goal] end_effector"
         raise ScenarioError(
             f"{where}: {key}: the start already meets the goal (end effector {ee_error:.3g} m "
             f"and satellite attitude {att_error:.3g} deg from it, within [tolerance]): there "
