@@ -6,9 +6,10 @@ through the zero-momentum map; the grasp frame's pose and twist from the target'
 
 The momentum the target brings (with ``[target] mass``): the chaser has none (it starts at
 rest with zero momentum and keeps it), so the combined system's linear momentum is
-P = m_t·v_t and its angular momentum about the combined centre of mass c is
-L = R·I_t·Rᵀ·ω_t + m_t·(p_t − c) × v_t (I_t: ``[target] inertia``, zero without one: a point
-mass). After a rigid grasp the two are one rigid body (the arm's joints locked): its CoM moves
+P = m_t·v_t and, with ``[target] inertia`` I_t too, its angular momentum about the combined
+centre of mass c is L = R·I_t·Rᵀ·ω_t + m_t·(p_t − c) × v_t (without an inertia the spin's
+share is unknown: L and the rate after the grasp are not reported). After a rigid grasp the
+two are one rigid body (the arm's joints locked): its CoM moves
 at P / (M + m_t) and it turns at ω = I_c⁻¹·L, I_c the combined inertia about c (the chaser's
 composite inertia at its capture configuration, by Pinocchio's CCRBA, and the target's, both
 moved to c): the satellite's angular rate right after the grasp.
@@ -93,8 +94,10 @@ def _momentum(task: Task, capture: CaptureGoal, theta: FloatArray, att: FloatArr
     motion = capture.motion
     (p_t,), (R_t,) = motion.pose(np.array([t_c]))
     (v_t,), (w_t,) = motion.twist(np.array([t_c]))
-    I_body = np.zeros((3, 3)) if motion.inertia is None else np.asarray(motion.inertia)
-    I_t = R_t @ I_body @ R_t.T
+    P = m_t * v_t
+    if motion.inertia is None:
+        return _floats(P), None, None
+    I_t = R_t @ np.asarray(motion.inertia) @ R_t.T
     chaser = task.chaser
     model = chaser.model
     data = model.createData()
@@ -103,7 +106,6 @@ def _momentum(task: Task, capture: CaptureGoal, theta: FloatArray, att: FloatArr
     M = float(data.Ig.mass)
     I_chaser = np.asarray(data.Ig.inertia)  # about the chaser's CoM, world-aligned axes
     c = (M * task.r_cm + m_t * p_t) / (M + m_t)
-    P = m_t * v_t
     L = I_t @ w_t + m_t * np.cross(p_t - c, v_t)
     I_c = (I_chaser + _shifted(M, task.r_cm - c) + I_t + _shifted(m_t, p_t - c))
     w_after = np.linalg.solve(I_c, L)
