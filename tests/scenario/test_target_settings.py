@@ -9,6 +9,7 @@ the capture time.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import re
 import subprocess
@@ -313,3 +314,12 @@ def test_a_grasp_point_the_start_already_meets_is_refused():
     with pytest.raises(ScenarioError, match=r"\[target\] grasp_position: the start already "
                                             r"meets the goal"):
         load_problem(_parse(data))
+
+
+def test_a_scenario_built_through_the_api_keeps_target_and_capture_time_together():
+    sc = _parse(planar())
+    with pytest.raises(ScenarioError, match=r"\[goal\] capture_time: a \[target\] needs its "
+                                            r"capture time"):
+        dataclasses.replace(sc, capture_time_s=None)
+    with pytest.raises(ScenarioError, match=r"\[goal\] capture_time: must be ≤ 600"):
+        dataclasses.replace(sc, capture_time_s=1e9)

@@ -73,15 +73,22 @@ class Scenario:
             raise ScenarioError(f"{where}: [trajectory] duration: the time-optimal timing is "
                                 "the shortest within [limits]; leave duration out, or use "
                                 "timing = \"uniform\"")
-        self._check_capture_planner()
+        self._check_capture()
 
-    def _check_capture_planner(self) -> None:
-        """A moving target is planned by the planners whose traits say they plan in time."""
+    def _check_capture(self) -> None:
+        """A target, its capture time and tolerances come together, with a planner in time.
+
+        The planner's traits say whether it plans to a moving goal.
+        """
+        where = str(self.path) if self.path else "<scenario>"
+        if (self.target is None) != (self.capture_time_s is None) or \
+                (self.target is None) != (self.capture_tolerances is None):
+            raise ScenarioError(f"{where}: [goal] capture_time: a [target] needs its capture "
+                                "time and tolerances, and they need a [target]")
         if self.target is None or traits(self.planner.algorithm).moving_goals:
             return
         movers = [name for name in names() if traits(name).moving_goals]
         still = [name for name in names() if not traits(name).moving_goals]
-        where = str(self.path) if self.path else "<scenario>"
         raise ScenarioError(f"{where}: [planner] algorithm: moving targets are planned by "
                             f"{_joined(movers)} ({_joined(still)} plan to a still goal)")
 
