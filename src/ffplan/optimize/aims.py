@@ -92,5 +92,7 @@ class SeedAims:
             theta = np.vstack([target.start_joints, target.goal_joints])
             att = np.array([kind.element(target.start_att), kind.element(target.goal_att)])
             q = place_along(self.chaser, self.certifier.kin, theta, att, target.r_cm).q
-            self._ends[key] = np.min(self.certifier.distances(q), axis=0)
+            # a capture's ends are at t = 0 and t_c (obstacles on the target move)
+            t = None if target.capture is None else np.array([0.0, target.capture.t_c])
+            self._ends[key] = np.min(self.certifier.distances(q, t), axis=0)
         return end_capped(self.base, self.certifier.margins, self._ends[key])

@@ -86,7 +86,10 @@ def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,
     if certifier is None:
         return np.zeros(0)
     att = attitude_along(prob.kin, theta, prob.att0)
-    verdict = certifier.certify(theta, att, prob.task.r_cm)
+    # a capture's rows are at their times (obstacles on the target move)
+    t = None if prob.capture is None else prob.capture.timing.time(u)
+    verdict = certifier.certify(theta, att, prob.task.r_cm) if t is None else \
+        certifier.certify(theta, att, prob.task.r_cm, t)
     if verdict.collision_free:
         return np.zeros(0)
     seg = verdict.failed_segments

@@ -28,7 +28,7 @@ from ffplan.optimize.capture import end_effector_twist_map
 from ffplan.planning.failures import Failure
 from ffplan.robot.ik import end_effector_pose
 from ffplan.robot.kinematics import BatchKinematics
-from ffplan.run.records import CaptureReport
+from ffplan.run.capture_record import CaptureReport
 from ffplan.simulation.replay import ReplayResult
 from ffplan.task import CaptureGoal, Task
 from ffplan.trajectory import TimedTrajectory
@@ -129,3 +129,50 @@ def capture_failures(task: Task, report: CaptureReport) -> list[Failure]:
                        tol.angular_velocity_deg_s, "deg/s"))
     return [CaptureMissed(what, value, limit, unit) for what, value, limit, unit in checks
             if not value <= limit]
+
+
+def simulated_capture(task: Task, q_end: FloatArray, v_end: FloatArray, t_end: float
+                      ) -> dict[str, float]:
+    """The capture check of ``verify`` on a simulated end state: end effector against grasp.
+
+    The end effector's pose and twist come from Pinocchio's frame kinematics of the simulated
+    configuration and velocity (base twist included: no zero-momentum map is assumed), the
+    grasp frame's from the target's motion at ``t_end``.
+    """
+    capture = task.capture
+    assert capture is not None
+    chaser = task.chaser
+    model, data = chaser.model, chaser.model.createData()
+    pin.forwardKinematics(model, data, q_end, v_end)
+    pin.updateFramePlacements(model, data)
+    frame = data.oMf[chaser.ee_frame_id]
+    twist = pin.getFrameVelocity(model, data, chaser.ee_frame_id, pin.LOCAL_WORLD_ALIGNED)
+    t = np.array([t_end])
+    (p_g,), (R_g,) = capture.grasp.pose(t)
+    (v_g,), (w_g,) = capture.grasp.twist(t)
+    kind = chaser.kind
+    dim = kind.workspace_dim
+    rel_w = (np.asarray(twist.angular) - w_g)[kind.rotation_axes]
+    out = {"capture_relative_position_m": float(np.linalg.norm(
+               (np.asarray(frame.translation) - p_g)[:dim])),
+           "capture_relative_velocity_m_s": float(np.linalg.norm(
+               (np.asarray(twist.linear) - v_g)[:dim])),
+           "capture_relative_angular_velocity_deg_s": float(np.rad2deg(np.linalg.norm(rel_w)))}
+    if capture.match_attitude:
+        out["capture_relative_attitude_deg"] = float(np.rad2deg(np.linalg.norm(
+            pin.log3(R_g.T @ np.asarray(frame.rotation)))))
+    return out
+
+
+def capture_met(task: Task, report: dict[str, float]) -> bool:
+    """Whether the simulated capture of ``verify`` is within the capture tolerances."""
+    capture = task.capture
+    assert capture is not None
+    tol = capture.tolerances
+    ok = (report["capture_relative_position_m"] <= tol.position_m
+          and report["capture_relative_velocity_m_s"] <= tol.velocity_m_s)
+    if capture.match_attitude:
+        ok = ok and report["capture_relative_angular_velocity_deg_s"] <= \
+            tol.angular_velocity_deg_s
+    return bool(ok)
+

@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ffplan.errors import OutputError
+from ffplan.run.capture_record import CaptureReport
 from ffplan.run.records import (
     ApfReport,
     ArrivalReport,
-    CaptureReport,
     ClearanceReport,
     GoalBranches,
     JSONObject,

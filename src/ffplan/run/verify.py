@@ -20,7 +20,13 @@ import pinocchio as pin
 
 from ffplan.dynamics.state import momentum_world
 from ffplan.errors import ScenarioError
-from ffplan.run.metrics import attitude_error_deg, check_trajectory, end_effector_error_m
+from ffplan.run.capture import capture_met, simulated_capture
+from ffplan.run.metrics import (
+    attitude_error_deg,
+    clearance_verdict,
+    end_effector_error_m,
+    within_limits,
+)
 from ffplan.run.reader import load_run_scenario
 from ffplan.run.rundir import read_run, trajectory_columns
 from ffplan.scenario.fields import MAX_DURATION_S
@@ -55,7 +61,8 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     theta = cols("theta")
     kind = problem.chaser.kind
     rep = replay_joint_path(problem.chaser, theta, kind.element(problem.start_att), problem.r_cm)
-    free, within = check_trajectory(problem, theta, rep.q)
+    verdict = clearance_verdict(problem, theta, rep.q, rows[:, 0])
+    free, within = verdict.collision_free, within_limits(problem, theta)
     report: dict[str, Any] = {
         "replay_end_effector_error_m": end_effector_error_m(problem, rep.ee_position[-1]),
         "replay_base_attitude_error_deg": attitude_error_deg(problem, kind.coords(rep.att[-1])),
@@ -63,6 +70,10 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
         "within_joint_limits": within,
         "start_matches": bool(np.allclose(theta[0], problem.start_joints, atol=1e-9)),
     }
+    moving = {ob.name for ob in problem.scene.obstacles if ob.on_target}
+    if moving:  # the obstacles on the target, at the rows' times (the continuous verdict)
+        report["min_distance_moving_obstacles_m"] = min(
+            o.min_distance_m for o in verdict.obstacles if o.name in moving)
     dtheta, tau = cols("dtheta"), cols("tau")
     report.update(joint_limits(scenario, problem.chaser).report(dtheta, tau))
     if forward:
@@ -70,6 +81,8 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     ok = (report["replay_end_effector_error_m"] <= scenario.tol_end_effector_m
           and report["replay_base_attitude_error_deg"] <= scenario.tol_attitude_deg
           and free and within and report["start_matches"] and report["within_timing_limits"])
+    if problem.capture is not None and forward:  # the simulated capture against the grasp
+        ok = ok and capture_met(problem, report)
     report["within_tolerance"] = ok
     report["summary_end_effector_error_m"] = summary.final_end_effector_error_m
     report["summary_base_attitude_error_deg"] = summary.final_base_attitude_error_deg
@@ -87,7 +100,11 @@ def _check_forward_length(outdir: Path, duration_s: float) -> None:
 
 def _forward(problem: Problem, rep: ReplayResult, t: np.ndarray, theta: np.ndarray,
              dtheta: np.ndarray, tau: np.ndarray) -> dict[str, float]:
-    """Simulate the torques (PD-tracked) from the start: final errors, momentum, CoM drift."""
+    """Simulate the torques (PD-tracked) from the start: final errors, momentum, CoM drift.
+
+    A capture: the simulated end effector against the grasp frame at t_c, the target's
+    motion taken from the scenario (:func:`~ffplan.run.capture.simulated_capture`).
+    """
     chaser = problem.chaser
     kind, n = chaser.kind, chaser.n_joints
     sim = simulate_torques(chaser, rep.q[0], np.zeros(chaser.model.nv),
@@ -101,7 +118,10 @@ def _forward(problem: Problem, rep: ReplayResult, t: np.ndarray, theta: np.ndarr
     momenta = np.array([momentum_world(chaser, sim.q[k], sim.v[k]) for k in every])
     coms = np.array([np.array(pin.centerOfMass(chaser.model, data, sim.q[k])) for k in every])
     tracked = np.array([np.interp(sim.t, t, theta[:, j]) for j in range(n)]).T
+    capture = {} if problem.capture is None else simulated_capture(
+        problem, sim.q[-1], sim.v[-1], float(sim.t[-1]))
     return {
+        **capture,
         "forward_end_effector_error_m": end_effector_error_m(problem, ee_fwd),
         "forward_base_attitude_error_deg": attitude_error_deg(problem, kind.coords(att_fwd)),
         "forward_max_joint_tracking_error_rad": float(np.max(np.abs(

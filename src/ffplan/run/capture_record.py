@@ -1,0 +1,31 @@
+"""summary.json's ``capture`` block as a record (:mod:`ffplan.run.records`), for capture tasks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ffplan.run.records import Record
+
+
+@dataclass(frozen=True, kw_only=True)
+class CaptureReport(Record):
+    """``capture``: the end effector against the grasp frame at t_c (CS_ine, SI units).
+
+    Written for a capture task only (:mod:`ffplan.run.capture`).
+    """
+
+    t_c_s: float
+    match_attitude: bool
+    relative_position_m: float
+    relative_velocity_m_s: float
+    relative_angular_velocity_deg_s: float
+    relative_attitude_deg: float | None
+    end_effector_position: tuple[float, ...]
+    end_effector_velocity: tuple[float, ...]
+    end_effector_angular_velocity: tuple[float, ...]
+    grasp_position: tuple[float, ...]
+    grasp_velocity: tuple[float, ...]
+    grasp_angular_velocity: tuple[float, ...]
+    linear_momentum_kg_m_s: tuple[float, ...] | None = None
+    angular_momentum_kg_m2_s: tuple[float, ...] | None = None
+    rate_after_grasp_deg_s: tuple[float, ...] | None = None
