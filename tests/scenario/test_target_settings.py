@@ -177,6 +177,11 @@ REFUSED = [
     (lambda: _with(planar(), "target", angular_velocity=[60.0]),
      "[target] angular_velocity: the target turns 1200 rad by [goal] capture_time; at most "
      "1000 rad (larger angles lose the precision of sin and cos)"),
+    (lambda: _with(_with(ur5(), "target", inertia=[1e-4, 1.0, 1.0],
+                         angular_velocity=[0.0, 1.0, 0.0]), "goal", capture_time=600.0),
+     "[target] inertia: the tumble to [goal] capture_time takes 6e+06 integration steps of "
+     "0.0001 s (its smallest principal moment lets the body rate reach 100 rad/s); at most "
+     "2000000"),
     (lambda: _with(planar(), "tolerance", capture_position=0.0),
      "[tolerance] capture_position: must be > 0, got 0.0"),
     (lambda: _with(planar(), "tolerance", end_effector=0.01),

@@ -21,6 +21,7 @@ from ffplan.collision.obstacles import Obstacle
 from ffplan.errors import OptionError
 from ffplan.scenario.fields import BOUNDS, MAX_ANGLE_RAD, FieldReader, read_moments
 from ffplan.target import TargetMotion
+from ffplan.target.tumble import MAX_STEPS, STEP_RAD, Tumble
 from ffplan.task import CaptureGoal, CaptureTolerances
 
 TARGET_KEYS = ("position", "attitude", "angular_velocity", "velocity", "mass", "inertia",
@@ -146,10 +147,23 @@ def read_capture(r: FieldReader, kind: BaseKind, obstacles: list[Obstacle]) -> C
         raise r.fail("[target] angular_velocity", f"the target turns {turn:.4g} rad by "
                      f"[goal] capture_time; at most {MAX_ANGLE_RAD:g} rad (larger angles "
                      "lose the precision of sin and cos)")
+    _check_tumble(r, target.motion(), t_c)
     values = {name: r.number(tolerance, "tolerance", key, getattr(CaptureTolerances, name),
                              bound=BOUNDS[f"[tolerance] {key}"])
               for key, name in CAPTURE_TOLERANCE_KEYS.items()}
     return CaptureSettings(target, t_c, CaptureTolerances(**values))
+
+
+def _check_tumble(r: FieldReader, motion: TargetMotion, t_c: float) -> None:
+    """A tumble is integrated in steps that turn the body rate by at most 0.01 rad."""
+    if motion.inertia is None:
+        return
+    h = Tumble(motion.inertia, motion.R0.T @ motion.omega0).h
+    if t_c / h > MAX_STEPS:
+        raise r.fail("[target] inertia", f"the tumble to [goal] capture_time takes "
+                     f"{t_c / h:.3g} integration steps of {h:.3g} s (its smallest principal "
+                     f"moment lets the body rate reach {STEP_RAD / h:.3g} rad/s); at most "
+                     f"{MAX_STEPS}")
 
 
 def _refuse_without_target(r: FieldReader, t_c: float | None, tolerance: dict[str, Any],
