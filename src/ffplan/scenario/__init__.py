@@ -10,6 +10,7 @@ from ffplan.scenario.fields import read_toml
 from ffplan.scenario.model import Scenario, scenario_toml
 from ffplan.scenario.reader import SCENARIO_KEYS, load_scenario, parse_scenario
 from ffplan.scenario.settings import PLANNER_KEYS, PlannerSettings, planner_names
+from ffplan.scenario.target import TargetSettings
 
-__all__ = ["PLANNER_KEYS", "SCENARIO_KEYS", "PlannerSettings", "Scenario", "load_scenario",
-           "parse_scenario", "planner_names", "read_toml", "scenario_toml"]
+__all__ = ["PLANNER_KEYS", "SCENARIO_KEYS", "PlannerSettings", "Scenario", "TargetSettings",
+           "load_scenario", "parse_scenario", "planner_names", "read_toml", "scenario_toml"]
