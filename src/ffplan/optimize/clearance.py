@@ -12,10 +12,9 @@ put, eq. 18, so the turn ξ acts about r_CM). Obstacles do not move with the joi
 Jacobians come from the joint frames of :class:`BatchKinematics` (revolute: a_k × (p − o_k);
 prismatic: a_k), for every constraint row at once.
 
-Obstacles on a moving target (``CollisionScene.moving``) are placed where they are at each
-sample's time (``proximity(..., times=)``); the path gradient stays the chaser's (their motion
-does not depend on the joints), and each row carries its time and the velocity of the
-obstacle's witness point (∂d/∂t = nᵀ·v_b with the joints held).
+Obstacles on a moving target (``CollisionScene.moving``) are placed at each sample's time; the
+path gradient stays the chaser's (their motion does not depend on the joints); a row carries its
+time and the velocity v_b of the obstacle's witness point (∂d/∂t = nᵀ·v_b, joints held).
 
 coal 3.0.3's penetration depth is unreliable for cylinders (measured against MuJoCo: off by
 up to 0.31 m, sometimes −1.8e308, while its separation distances agree to 2e-8 m): the optimiser
@@ -33,7 +32,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ffplan._types import FloatArray, IntArray
+from ffplan._types import BoolArray, FloatArray, IntArray
 from ffplan.collision.distance import configuration_times, distance_geometry
 from ffplan.collision.scene import CollisionScene
 from ffplan.robot.kinematics import BatchKinematics
@@ -61,8 +60,7 @@ class Proximity:
         normal: (m, 3) unit normal from a to b.
         min_per_sample: (N,) smallest distance over all pairs at each sample.
         time: (m,) the time of each row (s), or None (no obstacle moves).
-        velocity_b: (m, 3) velocity of the witness point b in CS_ine (m/s) where b is on a
-            moving obstacle, zero elsewhere; None (no obstacle moves).
+        velocity_b: (m, 3) CS_ine velocity (m/s) of b where on a moving obstacle (else 0), or None.
     """
 
     sample: IntArray
@@ -167,8 +165,18 @@ class ClearanceModel:
         need = low < active_m + LIPSCHITZ_TOL_M
         renew = need.sum(axis=1) > REFRESH_FRACTION * P
         mins = np.min(np.where(need, np.inf, low), axis=1, initial=np.inf)
+        prox = self._close_pairs(q, active_m, need, renew, mins, frames, t).proximity(mins)
+        return prox if t is None else self._timed(prox, t)
+
+    def _close_pairs(self, q: FloatArray, active_m: float, need: BoolArray, renew: BoolArray,
+                     mins: FloatArray, frames: tuple[FloatArray, FloatArray] | None,
+                     t: FloatArray | None) -> _Rows:
+        """Rows of the pairs ``need`` selects (all where ``renew``: new references); lowers mins."""
         rows = _Rows()
         gm, gd = self.geometry_model, self.gdata
+        results = gd.distanceResults
+        every = np.arange(self.n_pairs)
+        ref = self._ref
         poses = None if self.moving is None or t is None else self.moving.motion.pose(t)
         for i in np.flatnonzero(need.any(axis=1)).tolist():
             if poses is not None and self.moving is not None:
@@ -176,9 +184,12 @@ class ClearanceModel:
             pin.updateGeometryPlacements(self.model, self.data, gm, gd, q[i])
             if renew[i]:
                 pin.computeDistances(gm, gd)
-                ks, res = np.arange(P), gd.distanceResults
-                d = _capped(np.array([r.min_distance for r in res]))
-                self._renew(i, frames, t, d)
+                d = _capped(np.array([r.min_distance for r in results]))
+                ks, res = every, results
+                if ref is not None and frames is not None:  # the sample's new reference
+                    ref[0][i], ref[1][i], ref[2][i] = frames[0][i], frames[1][i], d
+                    if self._ref_times is not None and t is not None:
+                        self._ref_times[i] = t[i]
             else:
                 ks = np.flatnonzero(need[i])
                 res = [pin.computeDistance(gm, gd, k) for k in ks.tolist()]
@@ -187,8 +198,7 @@ class ClearanceModel:
             mins[i] = min(mins[i], float(d.min()))
             for j in np.flatnonzero(d < active_m).tolist():
                 rows.add(i, int(ks[j]), float(d[j]), res[int(ks[j]) if renew[i] else j])
-        prox = rows.proximity(mins)
-        return prox if t is None else self._timed(prox, t)
+        return rows
 
     def _lower_bounds(self, N: int, frames: tuple[FloatArray, FloatArray] | None,
                       t: FloatArray | None) -> FloatArray:
@@ -202,16 +212,6 @@ class ClearanceModel:
             return np.full((N, P), -np.inf)
         low = ref[2] - self._moved(ref[0], ref[1], *frames)
         return low if t is None else low - self._drift(t)
-
-    def _renew(self, i: int, frames: tuple[FloatArray, FloatArray] | None,
-               t: FloatArray | None, d: FloatArray) -> None:
-        """Sample i's new reference: its body placements, every pair's distance d (its time)."""
-        ref = self._ref
-        if ref is None or frames is None:
-            return
-        ref[0][i], ref[1][i], ref[2][i] = frames[0][i], frames[1][i], d
-        if self._ref_times is not None and t is not None:
-            self._ref_times[i] = t[i]
 
     def _drift(self, t: FloatArray) -> FloatArray:
         """(N, P) how far the moving obstacles' points can have moved since the references."""
