@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.spatial.transform import Rotation
 from tests.collision.moving_scenes import PLANAR_BENT, T_END, T_PASS, UR5_REACH, sweep
 
 from ffplan.collision import CollisionScene, Obstacle
 from ffplan.collision.distance import PairDistances
-from ffplan.collision.moving import MovingObstacles
+from ffplan.collision.moving import SPEED_SLACK, MovingObstacles
 from ffplan.target import TargetMotion
 
 
@@ -142,6 +143,21 @@ def test_no_point_moves_faster_than_the_speed_bound(ur5, motion):
         w = np.linalg.norm(motion.twist(np.linspace(0.0, 120.0, 2001))[1], axis=1)
         assert np.ptp(w) > 0.01 * w.max()
         assert w.max() <= moving.omega_max_rad_s
+
+
+def test_the_integrated_tumble_keeps_what_the_bound_assumes():
+    """The bound takes |ω| ≤ √(2E/I_min) of the exact motion; the integrated attitude keeps E
+    (2.9e-13 relative over 120 s, measured) and turns at |ω_b| (7.4e-11 relative, finite
+    differences over 0.1 ms): far inside SPEED_SLACK (1e-6)."""
+    t = np.arange(0.0, 120.0, 0.37)
+    h = 1e-4
+    R0, R1 = TUMBLE.pose(t)[1], TUMBLE.pose(t + h)[1]
+    turn = Rotation.from_matrix(np.einsum("tji,tjk->tik", R0, R1)).as_rotvec()
+    w = np.linalg.norm(TUMBLE.body_rate(t + 0.5 * h), axis=1)
+    assert np.max(np.abs(np.linalg.norm(turn, axis=1) / h - w) / w) < 1e-3 * SPEED_SLACK
+    wb = TUMBLE.body_rate(t)
+    energy = np.einsum("ti,ij,tj->t", wb, TUMBLE.inertia, wb)
+    assert np.max(np.abs(energy - energy[0])) < 1e-3 * SPEED_SLACK * energy[0]
 
 
 def test_the_speed_bound_counts_the_prism_of_a_cylinder(ur5):

@@ -17,14 +17,14 @@ circumscribed prism too, the shape the distance queries see). ω_max bounds |ω(
 * with one, the motion is torque free, so its kinetic energy 2E = ω_bᵀ·I·ω_b is constant, and
   2E ≥ I_min·|ω_b|² (I_min the smallest principal moment): ω_max = √(2E / I_min), taken at
   t = 0. (The other invariant, |I·ω_b| ≥ I_min·|ω_b|, gives |L|/I_min, never smaller:
-  2E·I_min = Σ I_min·I_i·ω_i² ≤ Σ I_i²·ω_i² = |L|².)
+  2E·I_min = Σ I_min·I_i·ω_i² ≤ Σ I_i²·ω_i² = |L|² in principal axes.)
 
-The tumble is integrated (:mod:`ffplan.target.tumble`: RK4 steps turning the body rate by at
-most 0.01 rad), so the attitude the obstacles are placed by keeps the energy to ~1e-12
-relative and follows the rate of the exact motion to within (0.01)⁴ = 1e-8 relative inside a
-step; the bound is widened by ``SPEED_SLACK`` (relative) to cover both. Between two times t0
-and t1 no point of the obstacles moves farther than ``speed_bound_m_s``·|t1 − t0| (the length
-of its path).
+The tumble is integrated (:mod:`ffplan.target.tumble`, RK4), so the attitude the obstacles
+are placed by is not the exact motion: on the triaxial tumble of tests/collision/test_moving.py
+(120 s) its kinetic energy drifts by 2.9e-13 relative and the rate of its attitude (finite
+differences over 0.1 ms) follows |ω_b| to 7.4e-11 relative. The bound is widened by
+``SPEED_SLACK`` (relative) to cover such errors. Between two times t0 and t1 no point of the
+obstacles moves farther than ``speed_bound_m_s``·|t1 − t0| (the length of its path).
 """
 
 from __future__ import annotations
