@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffplan._types import FloatArray
+from ffplan._types import FloatArray, IntArray
+from ffplan.optimize.edges import SeedClock
 from ffplan.optimize.path import SplinePath
 from ffplan.robot.ik import end_effector_pose
 from ffplan.robot.kinematics import BatchKinematics
@@ -39,18 +40,21 @@ FD_STEP_RAD = 1e-6
 
 @dataclass(frozen=True)
 class CaptureTiming:
-    """u = s(t) on [0, T]: s(τ) = a₃τ³ + a₄τ⁴ + a₅τ⁵ with τ = t/T.
+    """The timing u = s(t) of a capture on [0, T]: at rest until ``start``, then a quintic.
 
+    s(τ) = a₃τ³ + a₄τ⁴ + a₅τ⁵ with τ = (t − start) / (T − start);
     s(0) = s'(0) = s''(0) = 0 (from rest, zero acceleration), s(1) = 1, s'(1) = σ, s''(1) = 0
     (derivatives in τ): a₃ = 10 − 4σ, a₄ = 7σ − 15, a₅ = 6 − 3σ. For 0 ≤ σ ≤ 2.5, s' ≥ 0
     on [0, 1] (s'(τ) = τ²·(3a₃ + 4a₄τ + 5a₅τ²), a quadratic positive on [0, 1]).
 
     Attributes:
         T: the capture time t_c (s).
+        start: when the motion starts (s; the chaser waits at rest before it).
         sigma: the end rate s'(1).
     """
 
     T: float
+    start: float = 0.0
     sigma: float = SIGMA
 
     @property
@@ -58,28 +62,39 @@ class CaptureTiming:
         s = self.sigma
         return 10.0 - 4.0 * s, 7.0 * s - 15.0, 6.0 - 3.0 * s
 
+    @property
+    def span(self) -> float:
+        """The motion's duration T − start (s)."""
+        return self.T - self.start
+
+    def _tau(self, t: FloatArray) -> FloatArray:
+        return np.clip((np.asarray(t, dtype=float) - self.start) / self.span, 0.0, 1.0)
+
     def u(self, t: FloatArray) -> FloatArray:
-        """Path parameters u = s(t/T) at times t (s)."""
+        """Path parameters u = s(τ) at times t (s)."""
         a3, a4, a5 = self._a
-        tau = np.clip(np.asarray(t, dtype=float) / self.T, 0.0, 1.0)
+        tau = self._tau(t)
         return np.asarray(tau**3 * (a3 + tau * (a4 + tau * a5)))
 
     def rate(self, t: FloatArray) -> FloatArray:
         """du/dt (1/s) at times t."""
         a3, a4, a5 = self._a
-        tau = np.clip(np.asarray(t, dtype=float) / self.T, 0.0, 1.0)
-        return np.asarray(tau**2 * (3 * a3 + tau * (4 * a4 + tau * 5 * a5)) / self.T)
+        tau = self._tau(t)
+        return np.asarray(tau**2 * (3 * a3 + tau * (4 * a4 + tau * 5 * a5)) / self.span)
 
     def acceleration(self, t: FloatArray) -> FloatArray:
         """d²u/dt² (1/s²) at times t."""
         a3, a4, a5 = self._a
-        tau = np.clip(np.asarray(t, dtype=float) / self.T, 0.0, 1.0)
-        return np.asarray(tau * (6 * a3 + tau * (12 * a4 + tau * 20 * a5)) / self.T**2)
+        tau = self._tau(t)
+        return np.asarray(tau * (6 * a3 + tau * (12 * a4 + tau * 20 * a5)) / self.span**2)
 
     def time(self, u: FloatArray) -> FloatArray:
-        """Times t (s) of path parameters u (the inverse of :meth:`u`, by bisection)."""
+        """Times t (s) of path parameters u (the inverse of :meth:`u`, by bisection).
+
+        u = 0 gives the start of the motion (the chaser rests at u = 0 before it).
+        """
         u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-        lo, hi = np.zeros_like(u), np.full_like(u, self.T)
+        lo, hi = np.full_like(u, self.start), np.full_like(u, self.T)
         for _ in range(60):  # 2⁻⁶⁰·T: exact to the last bits of any t_c a scenario allows
             mid = 0.5 * (lo + hi)
             below = self.u(mid) < u
@@ -111,6 +126,52 @@ def grasp_twist(capture: CaptureGoal) -> tuple[FloatArray, FloatArray]:
     return np.asarray(v[0]), np.asarray(w[0])
 
 
+def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray, twist: FloatArray
+                   ) -> CaptureTiming:
+    """The timing of a capture: its motion lasts σ·L / |θ̇_c|, within [t_c / 4, t_c].
+
+    L is the straight joint distance start → goal and θ̇_c the least joint rate that gives the
+    grasp frame's twist at the goal joints (J*'s pseudo-inverse): the path then arrives at
+    about its mean speed (its end tangent about as long as the path), which a path without
+    detours can do. A target whose grasp frame moves slowly takes the whole of [0, t_c]; a
+    fast one has the chaser wait at rest first (the motion is no shorter than t_c / 4).
+    """
+    capture = task.capture
+    assert capture is not None
+    T = capture.t_c
+    rows = CaptureRows.rows_of(task)
+    Jstar = end_effector_twist_map(task, kin, task.goal_joints, R_goal)[rows]
+    rate = float(np.linalg.norm(np.linalg.pinv(Jstar) @ twist))
+    length = float(np.linalg.norm(task.goal_joints - task.start_joints))
+    span = T if rate <= 0.0 else float(np.clip(SIGMA * length / rate, 0.25 * T, T))
+    return CaptureTiming(T, T - span)
+
+
+#: a capture's seeds are checked in snapshots of the scene this far apart in obstacle motion (m)
+SEED_SNAPSHOT_M = 0.05
+
+
+def seed_clock(task: Task, goal: FloatArray) -> SeedClock | None:
+    """The times a capture's seeds to ``goal`` are checked at (None: no obstacle moves).
+
+    A configuration is timed by its progress from the start to ``goal`` under the capture's
+    timing (:func:`capture_timing`); the snapshots are ``SEED_SNAPSHOT_M`` of obstacle motion
+    apart (at its speed bound).
+    """
+    capture, moving = task.capture, task.scene.moving
+    if capture is None or moving is None:
+        return None
+    kind = task.chaser.kind
+    kin = BatchKinematics(task.chaser.model, kind)
+    v, w = grasp_twist(capture)
+    twist = np.concatenate([v, w])[CaptureRows.rows_of(task)]
+    timing = capture_timing(task.toward(goal), kin, kind.matrix(kind.element(task.goal_att)),
+                            twist)
+    speed = moving.speed_bound_m_s
+    spacing = capture.t_c if speed <= 0.0 else min(capture.t_c, SEED_SNAPSHOT_M / speed)
+    return SeedClock(task.scene, task.start_joints, goal, timing.time, capture.t_c, spacing)
+
+
 class CaptureRows:
     """The matched-velocity rows of a capture on a free-end spline path.
 
@@ -126,16 +187,23 @@ class CaptureRows:
         capture = task.capture
         assert capture is not None and path.free_end
         self.task, self.kin, self.path, self.R_goal = task, kin, path, R_goal
-        self.timing = CaptureTiming(capture.t_c)
+        self.rows = self.rows_of(task)
+        v, w = grasp_twist(capture)
+        twist = np.concatenate([v, w])[self.rows]
+        self.timing = capture_timing(task, kin, R_goal, twist)
+        # the twist the end tangent must give: (span / σ)·twist, m and rad per unit of u
+        self.target = (self.timing.span / self.timing.sigma) * twist
+        self.end = path.sample(np.array([1.0]))
+
+    @staticmethod
+    def rows_of(task: Task) -> IntArray:
+        """The twist rows matched: linear ones; angular ones when the attitude is matched."""
+        assert task.capture is not None
         kind = task.chaser.kind
         rows = list(range(kind.workspace_dim))
-        if capture.match_attitude:
+        if task.capture.match_attitude:
             rows += [3 + a for a in range(3)[kind.rotation_axes]]
-        self.rows = np.array(rows)
-        v, w = grasp_twist(capture)
-        # the twist the end tangent must give: (t_c / σ)·twist, m and rad per unit of u
-        self.target = (capture.t_c / self.timing.sigma) * np.concatenate([v, w])[self.rows]
-        self.end = path.sample(np.array([1.0]))
+        return np.array(rows)
 
     def _map(self, theta_end: FloatArray) -> FloatArray:
         return end_effector_twist_map(self.task, self.kin, theta_end, self.R_goal)[self.rows]
@@ -169,7 +237,7 @@ def output_times(timing: CaptureTiming, sample_dt: float, theta_rate: float,
     ``max_joint_step_rad`` between rows (``theta_rate``: the largest |dθ/du| along the path).
     """
     T = timing.T
-    peak_rate = float(np.max(timing.rate(np.linspace(0.0, T, 201))))
+    peak_rate = float(np.max(timing.rate(np.linspace(timing.start, T, 201))))
     n = max(int(np.ceil(T / sample_dt)), int(np.ceil(theta_rate * peak_rate * T
                                                        / max_joint_step_rad)), 2)
     return np.linspace(0.0, T, n + 1)
@@ -205,7 +273,6 @@ def timed_rows(path: SplinePath, rows: CaptureRows, X: FloatArray, u: FloatArray
     """Rates and accelerations of the path at the output samples u under the capture timing."""
     timing = rows.timing
     t = np.linspace(0.0, timing.T, u.size)  # u came from these times (capture_output)
-    assert np.allclose(timing.time(u), t, rtol=0.0, atol=1e-9 * timing.T), "not uniform"
     smp = path.sample(u)
     d1 = smp.dtheta(X)  # dθ/du
     d2 = path.second_derivative(u, X)

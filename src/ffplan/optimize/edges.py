@@ -10,6 +10,8 @@ RRT-Connect (:func:`ffplan.planning.rrt_connect.rrt_connect`) and the cyclic see
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pinocchio as pin
 
@@ -35,29 +37,83 @@ class JointTree(CarryTree):
         return self.carried
 
 
+def _collides(scene: CollisionScene, q: FloatArray) -> FloatArray:
+    """Collision (with the planning margin) of a few configurations, on one thread.
+
+    Edges are short batches: a thread pool costs more than it saves on them.
+    """
+    if scene.options.method != "coal" or scene.n_pairs == 0:
+        return np.asarray(scene.collides(q, with_margin=True), dtype=bool)
+    pool = scene.margin_pool if scene.margin_pool is not None else scene.pool
+    q = np.ascontiguousarray(q, dtype=float)
+    return np.asarray(pin.computeCollisionsInParallel(1, pool, q.T, True), dtype=bool)
+
+
+class SeedClock:
+    """When a seed's configurations are checked in a scene whose obstacles move (a capture).
+
+    A seed has no timing yet; a configuration θ is placed at the time its progress
+    s = |θ − a| / (|θ − a| + |b − θ|) from the start a to the goal b takes under the capture's
+    timing (``time_of``), and checked in the still scene of the nearest of the snapshot
+    times, which are ``snapshot_s`` apart (built when first asked). This is a seed's
+    estimate: the optimiser and the certificate hold the clearances at the true times.
+
+    Args:
+        scene: the scene with the moving obstacles.
+        start, goal: the ends a and b (n,).
+        time_of: path progress s ∈ [0, 1] → time (s).
+        span_s: the last time (s, t_c).
+        snapshot_s: the spacing of the snapshot times (s).
+    """
+
+    def __init__(self, scene: CollisionScene, start: FloatArray, goal: FloatArray,
+                 time_of: Callable[[FloatArray], FloatArray], span_s: float,
+                 snapshot_s: float) -> None:
+        self.scene, self.a, self.b, self.time_of = scene, start, goal, time_of
+        self.n = max(1, int(np.ceil(span_s / snapshot_s)))
+        self.step = span_s / self.n
+        self._scenes: dict[int, CollisionScene] = {}
+
+    def collides(self, pts: FloatArray, q: FloatArray) -> FloatArray:
+        """Collision of configurations q placed at the joints ``pts`` (m, n)."""
+        da = np.linalg.norm(pts - self.a, axis=1)
+        db = np.linalg.norm(self.b - pts, axis=1)
+        s = np.where(da + db > 0.0, da / np.maximum(da + db, 1e-300), 0.0)
+        k = np.clip(np.rint(self.time_of(s) / self.step), 0, self.n).astype(int)
+        out = np.zeros(q.shape[0], dtype=bool)
+        for i in np.unique(k):
+            if i not in self._scenes:
+                self._scenes[i] = self.scene.at(float(i) * self.step)
+            rows = k == i
+            out[rows] = _collides(self._scenes[i], q[rows])
+        return out
+
+
 class EdgeChecker:
-    """Collision of straight joint edges at the base poses their attitudes imply."""
+    """Collision of straight joint edges at the base poses their attitudes imply.
+
+    ``clock``: a scene whose obstacles move checks each configuration at its estimated time
+    (:class:`SeedClock`); None: the scene is still.
+    """
 
     def __init__(self, chaser: ChaserModel, scene: CollisionScene, r_cm: FloatArray,
-                 edge_step: float) -> None:
+                 edge_step: float, clock: SeedClock | None = None) -> None:
         self.chaser, self.scene, self.r_cm = chaser, scene, r_cm
         self.kind = chaser.kind
         self.kin = BatchKinematics(chaser.model, chaser.kind)
         self.edge_step = edge_step
         self.lo, self.hi = chaser.lower_limits, chaser.upper_limits
         self.checks = 0
+        self.clock = clock
 
-    def collides(self, q: FloatArray) -> FloatArray:
+    def collides(self, q: FloatArray, pts: FloatArray | None = None) -> FloatArray:
         """Collision (with the planning margin) of a few configurations, on one thread.
 
-        Edges are short batches: a thread pool costs more than it saves on them.
+        ``pts``: their joints (m, n), which time them when the obstacles move.
         """
-        scene = self.scene
-        if scene.options.method != "coal" or scene.n_pairs == 0:
-            return np.asarray(scene.collides(q, with_margin=True), dtype=bool)
-        pool = scene.margin_pool if scene.margin_pool is not None else scene.pool
-        q = np.ascontiguousarray(q, dtype=float)
-        return np.asarray(pin.computeCollisionsInParallel(1, pool, q.T, True), dtype=bool)
+        if self.clock is None or pts is None:
+            return _collides(self.scene, q)
+        return self.clock.collides(pts, q)
 
     def edge(self, a: FloatArray, b: FloatArray, att_a: FloatArray
              ) -> tuple[bool, FloatArray]:
@@ -77,5 +133,5 @@ class EdgeChecker:
         att = attitude_along(self.kin, pts, self.kind.element(att0))
         q = place_along(self.chaser, self.kin, pts, att, self.r_cm).q
         self.checks += pts.shape[0]
-        free = not bool(np.any(self.collides(q)))
+        free = not bool(np.any(self.collides(q, pts)))
         return free, self.kind.coords(att[-1])

@@ -265,7 +265,7 @@ def _sweep_free(check: EdgeChecker, z: FloatArray, a1: FloatArray, a2: FloatArra
     att = np.tile(att, (pts.shape[0],) + (1,) * (att.ndim - 1))
     q = place_along(check.chaser, check.kin, th, att, check.r_cm).q
     check.checks += th.shape[0]
-    return not bool(np.any(check.collides(q)))
+    return not bool(np.any(check.collides(q, th)))
 
 
 def _via_station(check: EdgeChecker, trees: tuple[JointTree, JointTree], att_start: FloatArray,

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
+from ffplan.optimize.capture import seed_clock
 from ffplan.optimize.edges import EdgeChecker
 from ffplan.optimize.loop_shapes import LoopOptions
 from ffplan.optimize.loops import LoopEnds, loop_seed, straight_path_need
@@ -112,7 +113,8 @@ def _branch_seeds(problem: Task, goal: FloatArray, k: int, seed: int) -> Iterato
     """
     chaser, scene, start = problem.chaser, problem.scene, problem.start_joints
     rrt_opts = RRTConnectOptions()
-    check = EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad)
+    check = EdgeChecker(chaser, scene, problem.r_cm, rrt_opts.edge_step_rad,
+                        seed_clock(problem, goal))
     tag = "" if k == 0 else f", IK branch {k + 1}"
     need = straight_path_need(chaser, start, problem.start_att, goal, problem.goal_att)
     stations: list[FloatArray] = []  # of the cyclic seeds so far: each next one goes elsewhere
@@ -167,6 +169,8 @@ def _birrt_seed(problem: Task, options: OptimizeOptions) -> Seed | None:
 def plan_path(problem: Task, options: OptimizeOptions | None = None) -> SteerResult:
     """Steer from the seeds of :func:`seeds` (the ``optimize`` planner's path)."""
     o = options or OptimizeOptions()
+    if problem.capture is not None and problem.capture.still:  # a point-to-point task
+        problem = problem.point_to_point()
     return steer(problem, seeds(problem, o), o.steer)
 
 

@@ -86,8 +86,9 @@ def unproven_samples(certifier: MotionCertifier | None, prob: SteerProblem,
     if certifier is None:
         return np.zeros(0)
     att = attitude_along(prob.kin, theta, prob.att0)
-    # a capture's rows are at their times (obstacles on the target move)
-    t = None if prob.capture is None else prob.capture.timing.time(u)
+    # a capture's rows are uniform in time on [0, t_c] (obstacles on the target move, also
+    # while the chaser waits at u = 0)
+    t = None if prob.capture is None else np.linspace(0.0, prob.capture.timing.T, u.size)
     verdict = certifier.certify(theta, att, prob.task.r_cm) if t is None else \
         certifier.certify(theta, att, prob.task.r_cm, t)
     if verdict.collision_free:

@@ -48,6 +48,18 @@ class CaptureMissed(Failure):
                 f"the tolerance {self.tolerance} {self.unit}")
 
 
+@dataclass(frozen=True)
+class CaptureOffTime(Failure):
+    """The trajectory does not end at t_c (a still target's path timed longer by its limits)."""
+
+    t_end_s: float
+    t_c_s: float
+
+    def __str__(self) -> str:
+        return (f"capture: the motion ends at {self.t_end_s:.6g} s, not at [goal] capture_time "
+                f"{self.t_c_s:g} s ([limits] need a longer motion)")
+
+
 def _floats(x: FloatArray) -> tuple[float, ...]:
     return tuple(float(v) for v in np.asarray(x).reshape(-1))
 
@@ -127,8 +139,11 @@ def capture_failures(task: Task, report: CaptureReport) -> list[Failure]:
     if capture.match_attitude:
         checks.append(("angular velocity", report.relative_angular_velocity_deg_s,
                        tol.angular_velocity_deg_s, "deg/s"))
-    return [CaptureMissed(what, value, limit, unit) for what, value, limit, unit in checks
-            if not value <= limit]
+    missed: list[Failure] = [CaptureMissed(what, value, limit, unit)
+                             for what, value, limit, unit in checks if not value <= limit]
+    if not abs(report.t_c_s - capture.t_c) <= 1e-9 * max(1.0, capture.t_c):
+        missed.append(CaptureOffTime(report.t_c_s, capture.t_c))
+    return missed
 
 
 def simulated_capture(task: Task, q_end: FloatArray, v_end: FloatArray, t_end: float

@@ -73,12 +73,18 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
     return finish(problem, run_planner(problem, progress), t_total)
 
 
+def _wanted_duration(problem: Problem) -> float | None:
+    """``[trajectory] duration``, or a capture's t_c (a still target's is timed as a path)."""
+    capture = problem.capture
+    return problem.scenario.duration_s if capture is None else capture.t_c
+
+
 def _duration(problem: Problem, t_path: FloatArray, theta: FloatArray,
               default_rate: float | None) -> float | None:
     """Duration (s) honouring the scenario, the URDF velocity limits and a default peak rate."""
     peak = np.max(np.abs(np.gradient(theta, t_path, axis=0)), axis=0)  # rad/s at nominal
     T0 = float(t_path[-1])
-    wanted = problem.scenario.duration_s
+    wanted = _wanted_duration(problem)
     vel = np.asarray(problem.chaser.model.velocityLimit[problem.chaser.nv_base :], dtype=float)
     need = [T0 * float(np.max(peak / vel))] if np.all(vel > 0) and np.all(np.isfinite(vel)) \
         else []
@@ -105,7 +111,7 @@ def finish(problem: Problem, solution: Solution, t_total: float) -> PlanOutcome:
         else path.theta
     t_path, t_connect = path.t, path.t_connect
     steered = solution.record(SteerResult)
-    duration = scenario.duration_s
+    duration = _wanted_duration(problem)
     if scenario.planner.exact_arrival and t_connect is not None:  # the gap of T_AB
         arrival = correct_arrival(problem, t_path, theta_s, t_connect)
         solution = solution.with_records(arrival)

@@ -77,6 +77,8 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     capture = _capture(scenario)
     scene = CollisionScene(chaser, scenario.obstacles, scenario.planner.collision,
                            n_threads=nt, target=capture.motion if capture else None)
+    if capture is not None and capture.still:  # its obstacles stay where they are at t = 0
+        scene = scene.at(0.0)
     # the target's obstacles where they are at the end: at t = 0 for the start, t_c for the goal
     goal_scene = scene.at(capture.t_c) if capture else scene
     start_att = kind.coords(kind.io.from_interface(scenario.start_attitude))

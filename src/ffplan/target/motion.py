@@ -150,6 +150,11 @@ class TargetMotion:
         q, omega_b = self._tumble.state(t)
         return _compose(self.R0, quat_to_matrix(q)), omega_b
 
+    @property
+    def still(self) -> bool:
+        """The target does not move: no angular velocity and no drift (then for all time)."""
+        return not np.any(self.omega0) and not np.any(self.v)
+
     def pose(self, t: FloatArray | float) -> tuple[FloatArray, FloatArray]:
         """CoM positions (T, 3) in m and attitudes (T, 3, 3) in CS_ine at the times t (s)."""
         t = _times(t)

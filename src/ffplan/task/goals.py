@@ -155,3 +155,8 @@ class CaptureGoal:
     match_attitude: bool
     tolerances: CaptureTolerances
     mass_kg: float | None = None
+
+    @property
+    def still(self) -> bool:
+        """The target does not move: the capture is a point-to-point task ending at rest at t_c."""
+        return self.motion.still

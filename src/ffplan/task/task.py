@@ -120,6 +120,10 @@ class Task:
         """A path's coordinates of states: the joints θ."""
         return self.system.theta
 
+    def point_to_point(self) -> Task:
+        """The same task without its capture: to the grasp frame's pose at t_c, ending at rest."""
+        return dataclasses.replace(self, capture=None)
+
     def toward(self, goal_joints: FloatArray) -> Task:
         """The same task ending at other goal joints (another inverse-kinematics branch)."""
         return dataclasses.replace(self, goal_joints=np.asarray(goal_joints, dtype=float))
