@@ -169,7 +169,8 @@ REFUSED = [
      "[goal] end_effector_attitude: not with [target]: the target's grasp frame is the end "
      "effector's goal"),
     (lambda: _with(planar(), "goal", capture_time=None),
-     "[goal] capture_time: missing (required with [target]: the time of the capture, s)"),
+     "[goal] capture_time: missing (required with [target]: the time of the capture, s, or "
+     "[goal] capture_window)"),
     (lambda: _with(planar(), "goal", capture_time=0.0),
      "[goal] capture_time: must be > 0, got 0.0"),
     (lambda: _with(planar(), "goal", capture_time=601.0),

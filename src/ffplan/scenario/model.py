@@ -59,6 +59,8 @@ class Scenario:
     target: TargetSettings | None = None
     capture_time_s: float | None = None
     capture_tolerances: CaptureTolerances | None = None
+    # [goal] capture_window: t_c is chosen in it (capture_time_s is then a candidate's)
+    capture_window_s: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         """A scenario built or copied through the API meets the file's bounds too."""
@@ -167,7 +169,10 @@ def _capture_tables(sc: Scenario, out: dict[str, Any]) -> None:
 
     assert sc.target is not None and sc.capture_tolerances is not None
     out["target"] = sc.target.table()
-    out["goal"]["capture_time"] = sc.capture_time_s
+    if sc.capture_window_s is None:
+        out["goal"]["capture_time"] = sc.capture_time_s
+    else:
+        out["goal"]["capture_window"] = list(sc.capture_window_s)
     del out["tolerance"]["end_effector"]  # the capture's position tolerance
     for key, name in CAPTURE_TOLERANCE_KEYS.items():
         out["tolerance"][key] = getattr(sc.capture_tolerances, name)

@@ -34,7 +34,7 @@ SCENARIO_KEYS: dict[str, tuple[str, ...]] = {
               "base_mass_scale"),
     "start": ("joints", "base_attitude"),
     "goal": ("end_effector", "end_effector_attitude", "joints", "base_attitude",
-             "base_attitude_unwrapped", "capture_time"),
+             "base_attitude_unwrapped", "capture_time", "capture_window"),
     "tolerance": ("end_effector", "base_attitude", *CAPTURE_TOLERANCE_KEYS),
     "target": TARGET_KEYS,
     "planner": tuple(PLANNER_KEYS),
@@ -101,6 +101,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         timing=_number(r, "trajectory", "timing", "uniform"), joint_velocity_limits=velocity,
         description=description, kind=kind, target=capture.target,
         capture_time_s=capture.capture_time_s, capture_tolerances=capture.tolerances,
+        capture_window_s=capture.window_s,
     )
 
 

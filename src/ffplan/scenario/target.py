@@ -120,6 +120,7 @@ class CaptureSettings:
     target: TargetSettings | None = None
     capture_time_s: float | None = None
     tolerances: CaptureTolerances | None = None
+    window_s: tuple[float, float] | None = None
 
 
 def read_capture(r: FieldReader, kind: BaseKind, obstacles: list[Obstacle]) -> CaptureSettings:
@@ -130,13 +131,22 @@ def read_capture(r: FieldReader, kind: BaseKind, obstacles: list[Obstacle]) -> C
     """
     goal, tolerance = r.table("goal"), r.table("tolerance")
     t_c = r.number(goal, "goal", "capture_time", None, bound=BOUNDS["[goal] capture_time"])
+    window = _window(r, goal)
     if "target" not in r.data:
+        if window is not None:
+            raise r.fail("[goal] capture_window", "needs a [target] (the moving target to "
+                         "capture)")
         _refuse_without_target(r, t_c, tolerance, obstacles)
         return CaptureSettings()
     target = read_target(r, kind)
+    if t_c is not None and window is not None:
+        raise r.fail("[goal] capture_window", "not with [goal] capture_time: give the time, "
+                     "or the window the planner chooses it in")
+    if window is not None:
+        t_c = window[1]  # the latest candidate bounds the checks below; the first is window[0]
     if t_c is None:
         raise r.fail("[goal] capture_time", "missing (required with [target]: the time of "
-                     "the capture, s)")
+                     "the capture, s, or [goal] capture_window)")
     for key in _GOAL_KEYS:
         if key in goal:
             raise r.fail(f"[goal] {key}", "not with [target]: the target's grasp frame is "
@@ -151,7 +161,24 @@ def read_capture(r: FieldReader, kind: BaseKind, obstacles: list[Obstacle]) -> C
     values = {name: r.number(tolerance, "tolerance", key, getattr(CaptureTolerances, name),
                              bound=BOUNDS[f"[tolerance] {key}"])
               for key, name in CAPTURE_TOLERANCE_KEYS.items()}
-    return CaptureSettings(target, t_c, CaptureTolerances(**values))
+    first = t_c if window is None else window[0]
+    return CaptureSettings(target, first, CaptureTolerances(**values), window)
+
+
+def _window(r: FieldReader, goal: dict[str, Any]) -> tuple[float, float] | None:
+    """``[goal] capture_window = [earliest, latest]`` (s), or None."""
+    w = r.vector(goal, "goal", "capture_window", 2)
+    if w is None:
+        return None
+    bound = BOUNDS["[goal] capture_time"]
+    try:
+        lo, hi = (float(bound.accept(float(x))) for x in w)
+    except ValueError as err:
+        raise r.fail("[goal] capture_window", str(err)) from None
+    if not lo < hi:
+        raise r.fail("[goal] capture_window", f"expected [earliest, latest] with earliest < "
+                     f"latest, got {[float(x) for x in w]}")
+    return lo, hi
 
 
 def _check_tumble(r: FieldReader, motion: TargetMotion, t_c: float) -> None:
