@@ -94,7 +94,14 @@ def capture_report(task: Task, traj: TimedTrajectory, replay: ReplayResult) -> C
         end_effector_angular_velocity=_floats(twist[3:]), grasp_position=_floats(p_g[:dim]),
         grasp_velocity=_floats(v_g[:dim]), grasp_angular_velocity=_floats(w_g),
         linear_momentum_kg_m_s=momentum[0], angular_momentum_kg_m2_s=momentum[1],
-        rate_after_grasp_deg_s=momentum[2])
+        rate_after_grasp_deg_s=momentum[2], motion_start_s=_motion_start(traj))
+
+
+def _motion_start(traj: TimedTrajectory) -> float:
+    """The last time (s) the chaser is still at rest at its start (0: it moves at once)."""
+    moving = np.flatnonzero(np.any(traj.dtheta != 0.0, axis=1))
+    first = int(moving[0]) if moving.size else traj.t.size
+    return float(traj.t[first - 1]) if first > 0 else 0.0
 
 
 def _momentum(task: Task, capture: CaptureGoal, theta: FloatArray, att: FloatArray,
@@ -137,8 +144,10 @@ def capture_failures(task: Task, report: CaptureReport) -> list[Failure]:
     checks = [("position", report.relative_position_m, tol.position_m, "m"),
               ("velocity", report.relative_velocity_m_s, tol.velocity_m_s, "m/s")]
     if capture.match_attitude:
-        checks.append(("angular velocity", report.relative_angular_velocity_deg_s,
-                       tol.angular_velocity_deg_s, "deg/s"))
+        assert report.relative_attitude_deg is not None
+        checks += [("angular velocity", report.relative_angular_velocity_deg_s,
+                    tol.angular_velocity_deg_s, "deg/s"),
+                   ("attitude", report.relative_attitude_deg, tol.attitude_deg, "deg")]
     missed: list[Failure] = [CaptureMissed(what, value, limit, unit)
                              for what, value, limit, unit in checks if not value <= limit]
     if not abs(report.t_c_s - capture.t_c) <= 1e-9 * max(1.0, capture.t_c):
@@ -188,6 +197,7 @@ def capture_met(task: Task, report: dict[str, float]) -> bool:
           and report["capture_relative_velocity_m_s"] <= tol.velocity_m_s)
     if capture.match_attitude:
         ok = ok and report["capture_relative_angular_velocity_deg_s"] <= \
-            tol.angular_velocity_deg_s
+            tol.angular_velocity_deg_s and \
+            report["capture_relative_attitude_deg"] <= tol.attitude_deg
     return bool(ok)
 

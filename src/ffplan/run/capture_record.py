@@ -11,7 +11,8 @@ from ffplan.run.records import Record
 class CaptureReport(Record):
     """``capture``: the end effector against the grasp frame at t_c (CS_ine, SI units).
 
-    Written for a capture task only (:mod:`ffplan.run.capture`). ``window_s`` and
+    Written for a capture task only (:mod:`ffplan.run.capture`). ``motion_start_s``: the
+    chaser rests at its start until then (the capture timing's wait). ``window_s`` and
     ``tried_s``: a ``[goal] capture_window`` and the capture times tried in it, earliest
     first (the last tried is ``t_c_s``'s when the plan succeeded).
     """
@@ -31,5 +32,6 @@ class CaptureReport(Record):
     linear_momentum_kg_m_s: tuple[float, ...] | None = None
     angular_momentum_kg_m2_s: tuple[float, ...] | None = None
     rate_after_grasp_deg_s: tuple[float, ...] | None = None
+    motion_start_s: float = 0.0
     window_s: tuple[float, float] | None = None
     tried_s: tuple[float, ...] | None = None

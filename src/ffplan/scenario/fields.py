@@ -48,6 +48,7 @@ BOUNDS: dict[str, Bound] = {
     "[tolerance] capture_position": Bound(above=0.0, unit="m"),
     "[tolerance] capture_velocity": Bound(above=0.0, unit="m/s"),
     "[tolerance] capture_angular_velocity": Bound(above=0.0, unit="deg/s"),
+    "[tolerance] capture_attitude": Bound(above=0.0, unit="deg"),
 }
 
 OBSTACLE_KEYS = {"shape", "center", "size", "radius", "length", "rotation", "file", "scale",

@@ -28,7 +28,8 @@ TARGET_KEYS = ("position", "attitude", "angular_velocity", "velocity", "mass", "
                "grasp_position", "grasp_attitude")
 #: the ``[tolerance]`` keys of a capture and the :class:`CaptureTolerances` field each sets
 CAPTURE_TOLERANCE_KEYS = {"capture_position": "position_m", "capture_velocity": "velocity_m_s",
-                          "capture_angular_velocity": "angular_velocity_deg_s"}
+                          "capture_angular_velocity": "angular_velocity_deg_s",
+                          "capture_attitude": "attitude_deg"}
 #: the ``[goal]`` keys the grasp frame replaces
 _GOAL_KEYS = ("end_effector", "end_effector_attitude", "joints")
 

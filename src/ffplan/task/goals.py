@@ -125,11 +125,14 @@ class CaptureTolerances:
         velocity_m_s: the relative linear velocity allowed, m/s.
         angular_velocity_deg_s: the relative angular velocity allowed, deg/s (checked when
             the capture matches the attitude).
+        attitude_deg: the angle allowed between the end-effector and grasp frames, deg
+            (checked when the capture matches the attitude).
     """
 
     position_m: float = 0.001
     velocity_m_s: float = 0.001
     angular_velocity_deg_s: float = 0.05
+    attitude_deg: float = 0.05
 
 
 @dataclass(frozen=True)
