@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -62,7 +63,9 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
     if not timing.within_timing_limits:
         failures.append(TimingLimitsExceeded(timing.max_torque_ratio,
                                               timing.max_joint_velocity_ratio))
-    capture = None if problem.capture is None else capture_report(problem, traj, replay)
+    capture = None if problem.capture is None else replace(
+        capture_report(problem, traj, replay),
+        base_attitude_free=problem.scenario.goal_attitude_free)
     if capture is not None:
         failures += capture_failures(problem, capture)
     arrival, steering = solution.record(ArrivalResult), solution.record(SteerResult)

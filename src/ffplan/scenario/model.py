@@ -54,6 +54,9 @@ class Scenario:
     timing: str = "uniform"
     joint_velocity_limits: FloatArray | None = None
     goal_attitude_unwrapped: bool = False  # planar: the goal yaw as written, not wrapped
+    # a capture without [goal] base_attitude: the satellite's attitude at t_c is free (the
+    # problem chooses it; goal_attitude is then the start's, unused)
+    goal_attitude_free: bool = False
     # a capture ([target]): the target, t_c and the tolerances at t_c (tol_end_effector_m is
     # then their position's)
     target: TargetSettings | None = None
@@ -129,7 +132,8 @@ def scenario_toml(sc: Scenario) -> dict[str, Any]:
         if value is not None:
             robot[key] = value
     robot["base_mass_scale"] = sc.base_mass_scale
-    goal: dict[str, Any] = {"base_attitude": _floats(sc.goal_attitude)}
+    goal: dict[str, Any] = {} if sc.goal_attitude_free else \
+        {"base_attitude": _floats(sc.goal_attitude)}
     if sc.goal_attitude_unwrapped:
         goal["base_attitude_unwrapped"] = True
     for name, vector in (("end_effector", sc.goal_end_effector),

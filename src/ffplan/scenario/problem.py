@@ -20,9 +20,11 @@ from ffplan.errors import InfeasibleStartError, ScenarioError, UnreachableGoalEr
 from ffplan.robot.chaser import ChaserModel
 from ffplan.robot.ik import IKGoal, end_effector_pose, goal_branches
 from ffplan.robot.ik_branches import BranchSearch
+from ffplan.robot.kinematics import BatchKinematics
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
 from ffplan.scenario.preflight import scenario_chaser
+from ffplan.simulation.replay import final_attitude
 from ffplan.task import (
     BaseAttitudeGoal,
     CaptureGoal,
@@ -87,6 +89,9 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     r_cm = _com_at_start(chaser, scenario.start_joints, start_att)
     _check_state(scene, chaser, scenario.start_joints, start_att, r_cm, "[start] joints", where)
     arm_goal = _arm_goal(scenario, chaser, capture)
+    if scenario.goal_attitude_free:
+        goal_att = _free_attitude(arm_goal, chaser, goal_scene, start_att, r_cm,
+                                  (scenario.start_joints, where))
     branches = _goal_branches(arm_goal, scenario.start_joints, chaser, goal_scene, goal_att,
                               r_cm, where)
     goal_joints = arm_goal.joints if isinstance(arm_goal, JointGoal) else \
@@ -204,6 +209,41 @@ def _goal_branches(arm_goal: JointGoal | EndEffectorGoal, start_joints: FloatArr
             raise
         raise UnreachableGoalError(f"{where}: [target] grasp_position: the grasp frame at "
                                    f"[goal] capture_time: {err}") from err
+
+
+#: the free attitude's fixed point: at most this many IK rounds, done below this turn (rad)
+FREE_ATTITUDE_ROUNDS = 20
+FREE_ATTITUDE_TOL_RAD = 1e-12
+#: samples of the straight joint path whose final attitude the free attitude is
+STRAIGHT_SAMPLES = 2001
+
+
+def _free_attitude(arm_goal: JointGoal | EndEffectorGoal, chaser: ChaserModel,
+                   scene: CollisionScene, start_att: FloatArray, r_cm: FloatArray,
+                   start: tuple[FloatArray, str]) -> FloatArray:
+    """The satellite's attitude at t_c of a capture that leaves it free (state coordinates).
+
+    The attitude the straight joint path to the goal leaves (zero momentum), which depends on
+    the goal joints, which the inverse kinematics solves at that attitude: the fixed point of
+    att → IK(grasp pose, att) → the straight path's final attitude, from the start's attitude.
+    The optimiser then starts with no attitude gap. ``start``: the start joints and the
+    scenario's name for messages.
+    """
+    theta0, where = start
+    kind = chaser.kind
+    kin = BatchKinematics(chaser.model, kind)
+    s = np.linspace(0.0, 1.0, STRAIGHT_SAMPLES)[:, None]
+    att = np.asarray(start_att, dtype=float)
+    for _ in range(FREE_ATTITUDE_ROUNDS):
+        goal = _chosen(_goal_branches(arm_goal, theta0, chaser, scene, att, r_cm, where))
+        path = theta0 + s * (goal - theta0)
+        end = kind.coords(np.asarray(final_attitude(kin, path[None], kind.element(start_att))
+                                     ).reshape(-1))
+        turn = float(np.linalg.norm(kind.between(kind.element(att), kind.element(end))))
+        att = end
+        if turn <= FREE_ATTITUDE_TOL_RAD:
+            break
+    return att
 
 
 def _chosen(branches: BranchSearch | None) -> FloatArray:

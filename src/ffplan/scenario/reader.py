@@ -92,6 +92,7 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
         start_joints=start_joints, start_attitude=start_att, goal_end_effector=goal["ee"],
         goal_end_effector_attitude=goal["ee_att"], goal_joints=goal["joints"],
         goal_attitude=goal["att"], goal_attitude_unwrapped=goal["unwrapped"],
+        goal_attitude_free=goal["free"],
         tol_end_effector_m=capture.tolerances.position_m if capture.tolerances else
         _number(r, "tolerance", "end_effector", 0.01),
         tol_attitude_deg=_number(r, "tolerance", "base_attitude", 0.5),
@@ -187,8 +188,10 @@ def _start_and_goal(r: FieldReader, kind: BaseKind, captures: bool
     if joints is not None and ee_att is not None:
         raise r.fail("[goal] end_effector_attitude", "needs [goal] end_effector, not joints "
                      "(the joints fix the end effector's attitude)")
-    att = r.vector(goal, "goal", "base_attitude", n_att, required=True, angles=True)
-    assert start_joints is not None and att is not None
+    att = r.vector(goal, "goal", "base_attitude", n_att, required=not captures, angles=True)
+    free = att is None  # a capture's satellite attitude at t_c may be left free
+    att = start_att.copy() if att is None else att
+    assert start_joints is not None
     if joints is not None and joints.shape != start_joints.shape:
         raise r.fail("[goal] joints", f"expected {start_joints.size} values like [start] joints")
     unwrapped = goal.get("base_attitude_unwrapped", False)
@@ -200,7 +203,7 @@ def _start_and_goal(r: FieldReader, kind: BaseKind, captures: bool
     if not unwrapped:
         att = kind.io.goal_interface(att, start_att)
     return start_joints, start_att, {"ee": ee, "ee_att": ee_att, "joints": joints, "att": att,
-                                     "unwrapped": unwrapped}
+                                     "unwrapped": unwrapped, "free": free}
 
 
 def read_planner(r: FieldReader, table: dict[str, Any]) -> PlannerSettings:
