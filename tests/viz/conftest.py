@@ -1,4 +1,4 @@
-"""Small run directories (planar paper scenario, UR5 free flyer), planned once per session."""
+"""Small run directories (planar paper scenario, UR5, planar capture), planned once a session."""
 
 from __future__ import annotations
 
@@ -84,3 +84,13 @@ def mass_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[float, Path]:
                        n_threads=1)
         runs[scale] = write_run(outcome, base / f"scale{scale:g}")
     return runs
+
+
+@pytest.fixture(scope="session")
+def capture_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The planar capture planar_spin_2: a target spinning at 2 deg/s, met at t_c = 20 s.
+
+    One obstacle on the target and one still; about 3 s to plan.
+    """
+    scenario = load_scenario(models_dir() / "scenarios" / "capture" / "planar_spin_2.toml")
+    return write_run(plan(scenario, n_threads=1), tmp_path_factory.mktemp("capture") / "run")

@@ -209,7 +209,7 @@ def test_figure_numbers(text, numbers):
 
 
 @pytest.mark.parametrize(("text", "message"), [
-    ("14-15", "ffplan campaign"), ("16-19", "no Fig. 19"), ("18-16", "empty"),
+    ("14-15", "ffplan campaign"), ("16-21", "no Fig. 21"), ("18-16", "empty"),
     ("x", "expected numbers"), ("2", "no Fig. 2"),
 ])
 def test_bad_figure_numbers(text, message, tmp_path, capsys):

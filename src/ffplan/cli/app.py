@@ -97,8 +97,9 @@ def _run_commands(sub: argparse._SubParsersAction[OneLineParser]) -> None:
     f.add_argument("--compare", type=Path, nargs="+", default=[], metavar="RUNDIR",
                    help="other runs of the scenario to overlay on Figs. 7-9 (e.g. rrt, apf) "
                         "or 16-18 (other satellite masses)")
-    f.add_argument("--paper-figs", default="3-13", metavar="NUMBERS",
-                   help="which figures, e.g. 16-18 or 7,9 (default 3-13)")
+    f.add_argument("--paper-figs", default="3-13,19-20", metavar="NUMBERS",
+                   help="which figures, e.g. 16-18 or 7,9 (default 3-13,19-20; 19-20 are a "
+                        "capture run's)")
     k = sub.add_parser("campaign", help="run many plans (planners × seeds × grid) into DIR")
     k.add_argument("campaign", type=Path, help="campaign file (TOML)")
     k.add_argument("-o", "--outdir", type=Path, required=True, metavar="DIR",

@@ -133,11 +133,12 @@ def path_attitude_figure(runs: Sequence[RunData], labels: Sequence[str] | None =
     """Fig. 9 (and Fig. 18): the end-effector path on the XY plane and the satellite attitude.
 
     Arguments as for ``joints_figure``; start, target and goal attitude are marked in either case.
+    Obstacles on a moving target are drawn where they are at the end of the motion (t_c).
     """
     run = runs[0]
     fig = new_figure(11.0, 4.8)
     ax = fig.add_subplot(1, 2, 1)
-    draw_obstacles(ax, run.scenario.obstacles)
+    draw_obstacles(ax, run.obstacles_at(float(run.t[-1])))
     for r, st in _styled(runs, labels):
         ax.plot(r.ee_position[:, 0], r.ee_position[:, 1], color=st.color, linestyle=st.linestyle,
                 label=st.label)
@@ -212,10 +213,11 @@ def zoom_windows(run: RunData, width_s: float = ZOOM_WINDOW_S) -> list[tuple[str
 
     The first window is centred where the end effector is closest to an obstacle (the paper's
     4–5 s), the second on t_AB (10.5–11.5 s in the paper); without obstacles or connection,
-    the window around the largest torque.
+    the window around the largest torque. Obstacles on a moving target count where they are
+    at the end of the motion.
     """
     windows = []
-    obstacles = run.scenario.obstacles
+    obstacles = run.obstacles_at(float(run.t[-1]))
     if obstacles:
         centres = np.array([ob.center for ob in obstacles])
         d = np.linalg.norm(run.ee_position[:, None, :] - centres[None, :, :], axis=2).min(axis=1)

@@ -58,17 +58,21 @@ def snapshot_indices(run: RunData, count: int = N_SNAPSHOTS) -> IntArray:
 
 
 def snapshots_figure(run: RunData, count: int = N_SNAPSHOTS) -> Figure:
-    """Fig. 10: snapshots (darker = later), the end-effector trace and the fixed system CoM."""
+    """Fig. 10: snapshots (darker = later), the end-effector trace and the fixed system CoM.
+
+    Obstacles on a moving target are drawn where they are at the end of the motion (t_c).
+    """
     q_all = run.configurations()
+    obstacles = run.obstacles_at(float(run.t[-1]))
     idx = snapshot_indices(run, count)
     fig = new_figure(7.5, 6.5)
     flat = run.kind.io.in_plane
     ax: Axes = fig.add_subplot(projection=None if flat else "3d")
     axes = tuple(range(run.dim))
     if flat:
-        draw_obstacles(ax, run.scenario.obstacles)
+        draw_obstacles(ax, obstacles)
     else:
-        for ob in run.scenario.obstacles:
+        for ob in obstacles:
             if ob.shape == "box" and ob.size is not None:
                 for e in box_edges(0.5 * np.asarray(ob.size), ob.rotation, ob.center):
                     ax.plot(*e.T, color=OBSTACLE_COLOR, linewidth=1.0)

@@ -2,7 +2,9 @@
 
 Figs. 3–13 (section 5) draw one run (Figs. 7–9 overlay other planners' runs); Figs. 16–18
 (section 7) overlay runs of the same scenario with other satellite masses and inertias. Figs.
-14–15 summarise many runs and come from a campaign (``ffplan.viz.campaign_figures``).
+14–15 summarise many runs and come from a campaign (``ffplan.viz.campaign_figures``). Figs.
+19–20 are not the paper's: a capture run's end effector against the moving grasp frame
+(``ffplan.viz.fig_capture``); other runs have none.
 """
 
 from __future__ import annotations
@@ -12,6 +14,11 @@ from functools import partial
 
 from matplotlib.figure import Figure
 
+from ffplan.viz.fig_capture import (
+    capture_position_figure,
+    capture_relative_figure,
+    relative_motion,
+)
 from ffplan.viz.fig_cases import CASE_FIGURES, mass_case_figures
 from ffplan.viz.fig_motion import (
     end_effector_figure,
@@ -25,15 +32,17 @@ from ffplan.viz.fig_snapshots import snapshots_figure
 from ffplan.viz.fig_trees import end_effector_space_figure, joint_space_figure
 from ffplan.viz.run_data import RunData
 
-#: figures of one run (``ffplan figures`` without ``--paper-figs``)
-RUN_FIGURES = tuple(range(3, 14))
+#: figures of a capture run (``[target]``): the end effector against the grasp frame
+CAPTURE_NUMBERS = (19, 20)
+#: figures of one run (``ffplan figures`` without ``--paper-figs``; 19–20 for a capture run)
+RUN_FIGURES = (*range(3, 14), *CAPTURE_NUMBERS)
 #: figures of runs with other satellite masses and inertias
 CASE_NUMBERS = (16, 17, 18)
 _CAMPAIGN_NUMBERS = (14, 15)
 
 
 def figure_numbers(text: str) -> list[int]:
-    """Figure numbers of a ``--paper-figs`` value: ``16-18``, ``7,9``, ``3-13,16-18``.
+    """Figure numbers of a ``--paper-figs`` value: ``16-18``, ``7,9``, ``3-13,16-18``, ``19-20``.
 
     Raises:
         ValueError: malformed, or a number that ``ffplan figures`` does not draw.
@@ -56,7 +65,8 @@ def figure_numbers(text: str) -> list[int]:
     unknown = [n for n in numbers if n not in RUN_FIGURES + CASE_NUMBERS]
     if unknown:
         raise ValueError(f"--paper-figs: no Fig. {', '.join(map(str, unknown))}; valid: 3-13 "
-                         "(one run), 16-18 (runs with other satellite masses)")
+                         "(one run), 16-18 (runs with other satellite masses), 19-20 (a "
+                         "capture run)")
     return sorted(numbers)
 
 
@@ -67,13 +77,14 @@ def paper_figures(run: RunData, compare: Sequence[RunData] = (),
     Planar runs get all of Figs. 3–13. 3D runs get the end-effector-space trees (XY and XZ),
     joints, end effector, path and attitude (ZYX), snapshots, joint rates and torques; the
     joint-space tree plots (Figs. 3, 5) need a 2-joint arm. Runs without trees (APF, or no
-    trees.npz) skip Figs. 3–6.
+    trees.npz) skip Figs. 3–6. Capture runs (``[target]``) also get Figs. 19–20, the end
+    effector against the grasp frame; other runs skip them.
 
     Args:
         run: the run to draw.
         compare: other runs of the same scenario: overlaid on Figs. 7–9 (e.g. rrt, apf), and
             the other cases of Figs. 16–18 (other satellite masses and inertias).
-        numbers: which figures (see ``figure_numbers``); default Figs. 3–13.
+        numbers: which figures (see ``figure_numbers``); default Figs. 3–13 and 19–20.
     """
     runs = [run, *compare]
     builders: dict[str, tuple[int, Callable[[], Figure]]] = {}
@@ -96,6 +107,13 @@ def paper_figures(run: RunData, compare: Sequence[RunData] = (),
         "fig12_torques": (12, lambda: torques_figure(run)),
         "fig13_torques_zoom": (13, lambda: torque_zoom_figure(run)),
     })
+    capture = run.capture
+    if capture is not None and any(n in numbers for n in CAPTURE_NUMBERS):
+        rel = relative_motion(run, capture)
+        builders.update({
+            "fig19_capture_end_effector": (19, lambda: capture_position_figure(run, rel)),
+            "fig20_capture_relative": (20, lambda: capture_relative_figure(run, rel, capture)),
+        })
     figs = {stem: make() for stem, (n, make) in builders.items() if n in numbers}
     if any(n in numbers for n in CASE_NUMBERS):
         cases = mass_case_figures(runs)

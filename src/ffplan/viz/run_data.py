@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from ffplan._types import FloatArray, IntArray
 from ffplan.bases import BaseKind
+from ffplan.collision import CollisionScene
+from ffplan.collision.obstacles import Obstacle
 from ffplan.errors import FfplanError, OutputError
 from ffplan.robot.chaser import ChaserModel, apply_base_overrides, load_chaser
 from ffplan.run.reader import load_run_scenario, read_trees
 from ffplan.run.rundir import read_run, trajectory_columns
 from ffplan.run.summary import RunSummary
 from ffplan.scenario import Scenario
+from ffplan.task import CaptureGoal
 
 
 @dataclass(frozen=True)
@@ -92,6 +96,34 @@ class RunData:
         """Legend label of the run: its planner's name."""
         return {"birrt": "bi-directional RRT", "rrt": "RRT (one tree)", "apf": "APF"}.get(
             self.summary.planner, self.summary.planner)
+
+    @cached_property
+    def capture(self) -> CaptureGoal | None:
+        """The capture of a run with a ``[target]``: the target's motion and grasp frame.
+
+        Built from the run's scenario.toml as ``ffplan plan`` builds it (None: no target); t_c
+        is summary.json's (the time the plan met the target at) when it reports a capture.
+        """
+        target, t_c = self.scenario.target, self.scenario.capture_time_s
+        if target is None or t_c is None or self.scenario.capture_tolerances is None:
+            return None
+        if self.summary.capture is not None:
+            t_c = self.summary.capture.t_c_s
+        return target.capture(target.motion(), t_c, self.scenario.capture_tolerances)
+
+    def obstacles_at(self, t: float) -> list[Obstacle]:
+        """The scenario's obstacles, those on the target fixed in CS_ine where they are at t (s).
+
+        As the planner's still scene at t (``CollisionScene.fixed_obstacles``); a run without
+        a target gets its obstacles as they are.
+        """
+        obstacles = list(self.scenario.obstacles)
+        capture = self.capture
+        if capture is None or not any(ob.on_target for ob in obstacles):
+            return obstacles
+        scene = CollisionScene(self.chaser, obstacles, self.scenario.planner.collision,
+                               target=capture.motion)
+        return scene.fixed_obstacles(t)
 
     def rotation(self, att: FloatArray) -> FloatArray:
         """Rotation matrices of attitude elements: yaw (…,) or quaternions (…, 4)."""

@@ -9,7 +9,9 @@ multiples. Scene nodes (toggle them in the viewer's "Scene" panel):
 - ``ffplan/goal``: the goal state as a translucent green ghost with its satellite triad, and
   the target end-effector position;
 - ``ffplan/obstacles``, ``ffplan/end_effector_trace``, ``ffplan/system_com``, ``ffplan/cs_ine``;
-- ``ffplan/trees``: the tree edges projected into the workspace (with ``trees=True``).
+- ``ffplan/trees``: the tree edges projected into the workspace (with ``trees=True``);
+- a capture run's moving target (:mod:`ffplan.viz.target_scene`): its obstacles animated
+  with it, ``ffplan/target`` with its body and grasp frames and the grasp frame's path.
 """
 
 from __future__ import annotations
@@ -27,6 +29,13 @@ from ffplan._types import FloatArray, IntArray
 from ffplan.collision.obstacles import Obstacle
 from ffplan.viz.projection import edge_segments, end_effector_positions, split_states
 from ffplan.viz.run_data import RunData
+from ffplan.viz.target_scene import (
+    TargetNodes,
+    draw_target,
+    obstacle_node,
+    target_nodes,
+    target_points,
+)
 
 ROOT = "ffplan"
 GHOST_RGBA = [0.25, 0.85, 0.35, 0.3]
@@ -76,7 +85,8 @@ def build_scene(vis: meshcat.Visualizer, run: RunData, options: ReplayOptions | 
     """
     options = options or ReplayOptions()
     root = vis[ROOT]
-    centre, radius = _framing(run)
+    target = target_nodes(run)
+    centre, radius = _framing(run, target, options)
     root.set_transform(_translation(-centre))
     geometry = run.chaser.collision_model if options.collision_geometry else \
         run.chaser.visual_model
@@ -91,11 +101,17 @@ def build_scene(vis: meshcat.Visualizer, run: RunData, options: ReplayOptions | 
         _goal_ghost(vis, run, 1.4 * scale)
     _markers(root, run, scale)
     for k, ob in enumerate(run.scenario.obstacles):
-        _obstacle(root["obstacles"][f"{k + 1:02d}_{ob.name}"], ob)
+        path = obstacle_node(k, ob)
+        start = None  # a still obstacle; one on the target where it is at the first frame
+        if target is not None and ob.on_target:
+            start = target.pose_of(path, float(run.t[0]))
+        _obstacle(root[path], ob, start)
+    if target is not None:
+        draw_target(root, target, _frame_times(run, options), 0.8 * scale)
     if options.trees:
         _trees(root["trees"], run, options.max_tree_edges)
     _camera(vis, run, radius)
-    anim = _animation(vis, robot, run, q, options)
+    anim = _animation(vis, robot, run, q, options, target)
     vis.set_animation(anim, play=True, repetitions=float("inf"))
     return anim
 
@@ -113,8 +129,13 @@ def frame_rows(t: FloatArray, fps: float, max_frames: int) -> tuple[IntArray, fl
     return rows, fps
 
 
+def _frame_times(run: RunData, options: ReplayOptions) -> FloatArray:
+    """The trajectory times (s) the animation frames show."""
+    return run.t[frame_rows(run.t, options.fps, options.max_frames)[0]]
+
+
 def _animation(vis: meshcat.Visualizer, robot: MeshcatVisualizer, run: RunData, q: FloatArray,
-               options: ReplayOptions) -> Animation:
+               options: ReplayOptions, target: TargetNodes | None) -> Animation:
     rows, fps = frame_rows(run.t, options.fps, options.max_frames)
     anim = Animation(default_framerate=fps)
     model, data = run.chaser.model, run.chaser.model.createData()
@@ -130,6 +151,11 @@ def _animation(vis: meshcat.Visualizer, robot: MeshcatVisualizer, run: RunData, 
             # the animation sets position and orientation; the mesh scale stays from display()
             frame[name].set_transform(geom_data.oMg[g].homogeneous)
         frame[f"{ROOT}/satellite_frame"].set_transform(data.oMi[1].homogeneous)
+    if target is not None:  # the target where it is at each frame's trajectory time
+        for k, poses in enumerate(target.poses(run.t[rows])):
+            frame = anim.at_frame(vis, k)
+            for path, pose in zip(target.paths, poses, strict=True):
+                frame[f"{ROOT}/{path}"].set_transform(pose)
     return anim
 
 
@@ -164,10 +190,14 @@ def _markers(root: meshcat.Visualizer, run: RunData, scale: float) -> None:
         mg.Line(mg.PointsGeometry(trace), mg.LineBasicMaterial(color=TRACE_COLOR)))
 
 
-def _obstacle(node: meshcat.Visualizer, ob: Obstacle) -> None:
+def _obstacle(node: meshcat.Visualizer, ob: Obstacle, pose: FloatArray | None = None) -> None:
+    """An obstacle's shape at its place, or at ``pose`` (4, 4) in CS_ine (one on the target)."""
     material = mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=0.75, transparent=True)
     T = np.eye(4)
-    T[:3, :3], T[:3, 3] = ob.rotation, ob.center
+    if pose is None:
+        T[:3, :3], T[:3, 3] = ob.rotation, ob.center
+    else:
+        T[:] = pose
     thickness = PLANAR_OBSTACLE_THICKNESS
     flat = ob.prism_height_m is not None  # a shape of the plane, a prism across it
     if ob.shape == "box" and ob.size is not None:
@@ -240,10 +270,13 @@ def _satellite_half_size(run: RunData) -> float:
     return 0.25
 
 
-def _framing(run: RunData) -> tuple[FloatArray, float]:
+def _framing(run: RunData, target: TargetNodes | None, options: ReplayOptions
+             ) -> tuple[FloatArray, float]:
     """Centre (rounded to the 0.5 m grid) and radius (m) of what moves and the obstacles."""
     pts = [run.ee_position, run.base_position, run.goal_ee[None, :]]
-    pts += [np.asarray(ob.center)[None, :] for ob in run.scenario.obstacles]
+    pts += [np.asarray(ob.center)[None, :] for ob in run.scenario.obstacles if not ob.on_target]
+    if target is not None:
+        pts.append(target_points(target, _frame_times(run, options)))
     allp = np.concatenate(pts)
     half = _satellite_half_size(run)
     lo, hi = allp.min(axis=0) - half, allp.max(axis=0) + half
