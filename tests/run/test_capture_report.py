@@ -9,6 +9,7 @@ simulation against the scenario's tolerances, and what a re-timed or mis-torqued
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import replace
 from pathlib import Path
 
@@ -239,7 +240,7 @@ def test_the_momentum_a_rigid_grasp_takes_on(spin5: PlanOutcome, tumbling: bool)
         motion = TargetMotion(m0.p0 - drift * t_c, m0.R0, np.array([0.03, -0.02, 0.05]),
                               inertia=np.diag([20.0, 60.0, 75.0]), v=drift)
         capture = replace(capture, motion=motion, grasp=motion.frame(capture.grasp.T_body_frame),
-                          mass_kg=80.0)
+                          mass_kg=80.0, inertia_kgm2=motion.inertia)
     task = replace(p, capture=capture)
     report = capture_report(task, traj, rep)
     m_t = capture.mass_kg
@@ -263,11 +264,53 @@ def test_the_momentum_a_rigid_grasp_takes_on(spin5: PlanOutcome, tumbling: bool)
     I_c = sum(_point_inertia(m, x - c) for m, x in zip(m_i, x_i, strict=True))
     for m, x, I_own in _chaser_links(p, q):
         I_c = I_c + I_own + _point_inertia(m, x - c)
-    w_after = np.rad2deg(np.linalg.solve(I_c, L))
+    # a planar chaser's joined body turns about z only: its rate is L_z / I_zz
+    w_after = np.zeros(3)
+    w_after[2] = np.rad2deg(L[2] / I_c[2, 2])
     assert np.allclose(report.rate_after_grasp_deg_s, w_after, rtol=1e-9, atol=1e-9)
     # the combined body at that rate carries L (and the target's rate is not it)
     (_,), (w_t,) = capture.motion.twist(t_c)
     assert np.linalg.norm(np.deg2rad(w_after) - w_t) > 0.1 * np.linalg.norm(w_t)
+
+
+def test_a_planar_targets_moment_gives_its_angular_momentum(spin5: PlanOutcome) -> None:
+    """A planar target's ``inertia`` (I_zz): L_z about the joint CoM and the rate after a grasp.
+
+    The target as four point masses on a ring in the plane (I_zz = m·d²) plus the chaser's own
+    momentum (zero) and its links' moments about z.
+    """
+    from ffplan.scenario import parse_scenario
+
+    data = tomllib.loads((CAPTURE / "planar_spin_5.toml").read_text())
+    data["target"]["inertia"] = 12.0
+    sc = parse_scenario(data, CAPTURE / "planar_spin_5.toml")
+    assert sc.target is not None and sc.target.table()["inertia"] == 12.0
+    p, traj, rep = spin5.problem, spin5.trajectory, spin5.replay
+    capture = replace(p.capture, inertia_kgm2=sc.target.inertia_kgm2)
+    report = capture_report(replace(p, capture=capture), traj, rep)
+    m_t, t_c = capture.mass_kg, capture.t_c
+    (p_t,), _ = capture.motion.pose(t_c)
+    (v_t,), (w_t,) = capture.motion.twist(t_c)
+    d = np.sqrt(12.0 / m_t)
+    ring = p_t + d * np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], dtype=float)
+    xd = v_t + np.cross(w_t, ring - p_t)
+    q, v = _end_state(p, traj, rep)
+    model, data_ = p.chaser.model, p.chaser.model.createData()
+    h = pin.computeCentroidalMomentum(model, data_, q, v)
+    M = pin.computeTotalMass(model)
+    com = np.asarray(pin.centerOfMass(model, data_, q))
+    c = (M * com + m_t * p_t) / (M + m_t)
+    L = (m_t / 4 * np.cross(ring - c, xd)).sum(axis=0) + np.asarray(h.angular) \
+        + np.cross(com - c, np.asarray(h.linear))
+    assert report.angular_momentum_kg_m2_s is not None
+    assert np.allclose(report.angular_momentum_kg_m2_s, L, rtol=1e-9, atol=1e-9)
+    assert abs(L[2]) > 1.0 and np.allclose(L[:2], 0.0, atol=1e-9)
+    I_zz = sum(m_t / 4 * float(np.sum((x - c)[:2] ** 2)) for x in ring)
+    for m, x, I_own in _chaser_links(p, q):
+        I_zz += I_own[2, 2] + m * float(np.sum((x - c)[:2] ** 2))
+    assert report.rate_after_grasp_deg_s is not None
+    assert np.allclose(report.rate_after_grasp_deg_s, [0.0, 0.0, np.rad2deg(L[2] / I_zz)],
+                       rtol=1e-9, atol=1e-9)
 
 
 @pytest.fixture(scope="module")

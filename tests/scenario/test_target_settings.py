@@ -149,8 +149,10 @@ REFUSED = [
      "[target] spin: unknown key; valid: angular_velocity, attitude, grasp_attitude, "
      "grasp_position, inertia, mass, position, velocity"),
     (lambda: _with(planar(), "target", inertia=[1.0, 1.0, 1.0]),
-     "[target] inertia: a planar target spins about z at its constant rate; inertia "
-     "(tumbling by Euler's equations) is for a 3D target"),
+     "[target] inertia: a planar target's inertia is one number, its moment about z (kg·m²; "
+     "it spins about z at its constant rate), got [1.0, 1.0, 1.0]"),
+    (lambda: _with(planar(), "target", inertia=-2.0),
+     "[target] inertia: must be positive definite (moments > 0), got -2.0"),
     (lambda: _with(ur5(), "target", inertia=[1.0, -1.0, 1.0]),
      "[target] inertia: must be positive definite (moments > 0), got [1.0, -1.0, 1.0]"),
     (lambda: _with(ur5(), "target", inertia=[[1.0, 0.5, 0.0], [0.0, 1.0, 0.0],

@@ -114,9 +114,9 @@ def _momentum(task: Task, capture: CaptureGoal, theta: FloatArray, att: FloatArr
     (p_t,), (R_t,) = motion.pose(np.array([t_c]))
     (v_t,), (w_t,) = motion.twist(np.array([t_c]))
     P = m_t * v_t
-    if motion.inertia is None:
+    if capture.inertia_kgm2 is None:
         return _floats(P), None, None
-    I_t = R_t @ np.asarray(motion.inertia) @ R_t.T
+    I_t = R_t @ np.asarray(capture.inertia_kgm2) @ R_t.T
     chaser = task.chaser
     model = chaser.model
     data = model.createData()
@@ -127,7 +127,10 @@ def _momentum(task: Task, capture: CaptureGoal, theta: FloatArray, att: FloatArr
     c = (M * task.r_cm + m_t * p_t) / (M + m_t)
     L = I_t @ w_t + m_t * np.cross(p_t - c, v_t)
     I_c = (I_chaser + _shifted(M, task.r_cm - c) + I_t + _shifted(m_t, p_t - c))
-    w_after = np.linalg.solve(I_c, L)
+    # the joined body turns about the base kind's axes (planar: z, whose momentum is L_z)
+    axes = np.arange(3)[task.chaser.kind.rotation_axes]
+    w_after = np.zeros(3)
+    w_after[axes] = np.linalg.solve(I_c[np.ix_(axes, axes)], L[axes])
     return _floats(P), _floats(L), _floats(np.rad2deg(w_after))
 
 

@@ -47,7 +47,8 @@ class TargetSettings:
         velocity_m_s: its CoM's constant velocity in CS_ine, m/s.
         mass_kg: its mass (the momentum report at capture), or None.
         inertia_kgm2: its inertia tensor about the CoM in the body frame (3, 3), kg·m², or
-            None (a constant spin); 3D only.
+            None (a constant spin); a planar target's is diag(1, 1, I_zz) (it spins at its
+            constant rate; the moment is for the momentum report).
         grasp_position_m: the grasp frame's origin in the body frame, m.
         grasp_attitude: the grasp frame's attitude in the body frame (rad, as ``attitude``),
             or None: the end effector's attitude is free at the capture.
@@ -71,8 +72,10 @@ class TargetSettings:
         """The target's motion in CS_ine (a new one each call; every call the same motion)."""
         omega = self.angular_velocity_rad_s
         omega0 = np.array([0.0, 0.0, omega[0]]) if omega.size == 1 else omega
+        tumbles = self.inertia_kgm2 is not None and omega.size == 3  # planar: a constant spin
         return TargetMotion(_padded(self.position_m), self._rotation(self.attitude), omega0,
-                            inertia=self.inertia_kgm2, v=_padded(self.velocity_m_s))
+                            inertia=self.inertia_kgm2 if tumbles else None,
+                            v=_padded(self.velocity_m_s))
 
     def grasp_transform(self) -> FloatArray:
         """The grasp frame's pose in the target's body frame (4, 4)."""
@@ -87,7 +90,8 @@ class TargetSettings:
         """The capture of the grasp frame of ``motion`` at t_c (s)."""
         return CaptureGoal(motion=motion, grasp=motion.frame(self.grasp_transform()), t_c=t_c,
                            match_attitude=self.grasp_attitude is not None,
-                           tolerances=tolerances, mass_kg=self.mass_kg)
+                           tolerances=tolerances, mass_kg=self.mass_kg,
+                           inertia_kgm2=self.inertia_kgm2)
 
     def table(self) -> dict[str, Any]:
         """The ``[target]`` table of these settings (the inverse of :func:`read_target`)."""
@@ -100,7 +104,8 @@ class TargetSettings:
         if self.mass_kg is not None:
             out["mass"] = self.mass_kg
         if self.inertia_kgm2 is not None:
-            out["inertia"] = [_floats(row) for row in self.inertia_kgm2]
+            out["inertia"] = float(self.inertia_kgm2[2, 2]) if self.kind.workspace_dim == 2 \
+                else [_floats(row) for row in self.inertia_kgm2]
         return out
 
 
@@ -254,10 +259,19 @@ def read_target(r: FieldReader, kind: BaseKind) -> TargetSettings:
 
 
 def _inertia(r: FieldReader, value: Any, planar: bool) -> FloatArray | None:
-    """``[target] inertia``: 3 principal moments or a 3×3 tensor (kg·m²), 3D targets only."""
+    """``[target] inertia``: 3 principal moments or a 3×3 tensor (kg·m²); planar: I_zz.
+
+    A planar target's is one number, its moment about z (kept as diag(1, 1, I_zz)): it spins
+    about z at its constant rate, and the moment gives the momentum report at capture.
+    """
     if value is None:
         return None
-    if planar:
-        raise r.fail("[target] inertia", "a planar target spins about z at its constant "
-                     "rate; inertia (tumbling by Euler's equations) is for a 3D target")
-    return read_moments(r, "[target] inertia", value)
+    if planar and not _is_number(value):
+        raise r.fail("[target] inertia", "a planar target's inertia is one number, its moment "
+                     f"about z (kg·m²; it spins about z at its constant rate), got {value!r}")
+    return read_moments(r, "[target] inertia", value, "one number (I_zz)" if planar else
+                        "3 numbers [Ixx, Iyy, Izz] or a 3×3 list", scalar_about_z=planar)
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)

@@ -150,6 +150,8 @@ class CaptureGoal:
             and match its angular velocity (else its position and linear velocity only).
         tolerances: what counts as matched.
         mass_kg: the target's mass (the momentum it transfers at capture), or None.
+        inertia_kgm2: the target's inertia about its CoM in its body frame (3, 3), kg·m², or
+            None (no angular momentum is reported); a planar target's moment is about z.
     """
 
     motion: TargetMotion
@@ -158,6 +160,7 @@ class CaptureGoal:
     match_attitude: bool
     tolerances: CaptureTolerances
     mass_kg: float | None = None
+    inertia_kgm2: FloatArray | None = None
 
     @property
     def still(self) -> bool:
