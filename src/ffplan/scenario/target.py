@@ -104,7 +104,8 @@ class TargetSettings:
         if self.mass_kg is not None:
             out["mass"] = self.mass_kg
         if self.inertia_kgm2 is not None:
-            out["inertia"] = float(self.inertia_kgm2[2, 2]) if self.kind.workspace_dim == 2 \
+            planar = self.angular_velocity_rad_s.size == 1  # about z: one moment
+            out["inertia"] = float(self.inertia_kgm2[2, 2]) if planar \
                 else [_floats(row) for row in self.inertia_kgm2]
         return out
 
