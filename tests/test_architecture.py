@@ -318,3 +318,12 @@ def test_no_planner_name_is_compared_outside_the_registry():
             if literals & planners:
                 found.append(f"{path.relative_to(ROOT)}:{node.lineno}: {ast.unparse(node)}")
     assert not found, "planner names compared (use registry.traits):\n" + "\n".join(found)
+
+
+def test_test_modules_have_unique_basenames():
+    """pytest imports test modules by basename (no packages): two of one name stop collection."""
+    names: dict[str, list[str]] = {}
+    for path in (ROOT / "tests").rglob("test_*.py"):
+        names.setdefault(path.name, []).append(str(path.relative_to(ROOT)))
+    twice = {name: paths for name, paths in names.items() if len(paths) > 1}
+    assert not twice, f"test modules sharing a basename: {twice}"
