@@ -6,7 +6,6 @@ every tolerance and limit, and the run's scenario holds its ``capture_time``.
 
 from __future__ import annotations
 
-import copy
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -15,7 +14,8 @@ import numpy as np
 import pytest
 
 from ffplan.errors import ScenarioError
-from ffplan.run.plan import CAPTURE_CANDIDATES, capture_times, plan
+from ffplan.run.plan import plan
+from ffplan.run.window import CAPTURE_CANDIDATES, CAPTURE_REFINEMENTS, capture_times
 from ffplan.scenario import parse_scenario, scenario_toml
 
 UR5 = Path(__file__).resolve().parents[2] / "models" / "scenarios" / "capture" / "ur5_spin_3.toml"
@@ -60,21 +60,33 @@ def test_window_reads_back_and_lists_its_candidates() -> None:
     assert np.all(np.diff(times) > 0)
 
 
+def _plans(t_c: float) -> bool:
+    return plan(parse_scenario(_ur5(capture_time=t_c), UR5), n_threads=1).summary.success
+
+
 def test_the_earliest_time_that_plans_is_chosen() -> None:
-    """At 1 s the UR5's joint rates exceed its limits; the window's next time plans."""
+    """At 1 s the UR5's joint rates exceed its limits; the window's next time plans, and the
+    bisections between them find an earlier one."""
     window = (1.0, 10.0)
-    early = copy.deepcopy(_ur5(capture_time=window[0]))
-    assert not plan(parse_scenario(early, UR5), n_threads=1).summary.success
+    assert not _plans(window[0])
     outcome = plan(parse_scenario(_ur5(capture_window=list(window)), UR5), n_threads=1)
     summary = outcome.summary
     assert summary.success
     report = summary.capture
-    assert report is not None
+    assert report is not None and report.tried_s is not None
     times = capture_times(window)
-    assert report.t_c_s == pytest.approx(times[1], abs=1e-12)
-    assert report.tried_s == (times[0], times[1]) and report.window_s == window
+    tried = report.tried_s
+    assert tried[:2] == (times[0], times[1]) and report.window_s == window
+    assert len(tried) == 2 + CAPTURE_REFINEMENTS  # the bisections between 1 s and 3.25 s
+    assert all(times[0] < t < times[1] for t in tried[2:])
+    chosen = report.t_c_s
+    assert times[0] < chosen <= times[1]
+    # the chosen time is the earliest tried that planned: every earlier one tried failed
+    assert chosen == min(t for t in tried if t >= chosen)
+    failed_before = [t for t in tried if t < chosen]
+    assert failed_before and not _plans(max(failed_before))
     assert report.relative_position_m <= 1e-3 and report.relative_velocity_m_s <= 1e-3
     # the run's scenario is the chosen time's: verify replays that capture
     run = outcome.problem.scenario
-    assert run.capture_window_s is None and run.capture_time_s == pytest.approx(times[1])
-    assert outcome.trajectory.t[-1] == pytest.approx(times[1], abs=1e-9)
+    assert run.capture_window_s is None and run.capture_time_s == pytest.approx(chosen)
+    assert outcome.trajectory.t[-1] == pytest.approx(chosen, abs=1e-9)

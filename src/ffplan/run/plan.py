@@ -14,13 +14,13 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.dynamics.inverse import joint_torques
-from ffplan.errors import FfplanError, InfeasibleStartError, UnreachableGoalError
 from ffplan.optimize.steer import SteerResult
 from ffplan.planning import PlannedPath, ProgressFn, Solution, TreesDidNotGrow
 from ffplan.run.failures import TimeOptimalFailed, TorqueDurationTooLong
 from ffplan.run.planners import run_planner, steer_options
 from ffplan.run.summarize import summarize
 from ffplan.run.summary import RunSummary
+from ffplan.run.window import plan_in_window
 from ffplan.scenario.fields import MAX_DURATION_S
 from ffplan.scenario.limits import joint_limits
 from ffplan.scenario.model import Scenario
@@ -36,9 +36,6 @@ from ffplan.trajectory import (
     moving_average,
     time_parametrize,
 )
-
-#: capture times tried in a ``[goal] capture_window`` (evenly spaced, ends included)
-CAPTURE_CANDIDATES = 5
 
 
 @dataclass
@@ -74,51 +71,13 @@ def plan(scenario: Scenario, progress: ProgressFn | None = None,
     t_total = time.perf_counter()
     preflight(scenario)
     if scenario.capture_window_s is not None:
-        return _plan_in_window(scenario, progress, n_threads, t_total)
+        def plan_at(candidate: Scenario) -> PlanOutcome:
+            problem = load_problem(candidate, n_threads)
+            return finish(problem, run_planner(problem, progress), t_total)
+
+        return plan_in_window(scenario, plan_at)
     problem = load_problem(scenario, n_threads)
     return finish(problem, run_planner(problem, progress), t_total)
-
-
-def capture_times(window: tuple[float, float]) -> FloatArray:
-    """The capture times tried in a ``[goal] capture_window``: evenly spaced, earliest first."""
-    return np.linspace(window[0], window[1], CAPTURE_CANDIDATES)
-
-
-def _plan_in_window(scenario: Scenario, progress: ProgressFn | None, n_threads: int | None,
-                    t_total: float) -> PlanOutcome:
-    """The earliest of :func:`capture_times` at which the capture plans and keeps everything.
-
-    A time whose grasp frame cannot be reached or whose goal collides is skipped; when none
-    plans, the last time's failed plan is the outcome (or, if none could be set up, the
-    first time's error is raised). The run's scenario holds the chosen ``capture_time``.
-    """
-    window = scenario.capture_window_s
-    assert window is not None
-    tried: list[float] = []
-    first_error: FfplanError | None = None
-    outcome: PlanOutcome | None = None
-    planning_s = 0.0
-    for t_c in capture_times(window):
-        tried.append(float(t_c))
-        candidate = replace(scenario, capture_time_s=float(t_c), capture_window_s=None)
-        try:
-            problem = load_problem(candidate, n_threads)
-        except (UnreachableGoalError, InfeasibleStartError) as err:
-            first_error = first_error or err
-            continue
-        outcome = finish(problem, run_planner(problem, progress), t_total)
-        planning_s += outcome.summary.planning_time_s
-        if outcome.summary.success:
-            break
-    if outcome is None:
-        assert first_error is not None
-        raise type(first_error)(f"[goal] capture_window: no capture time in {list(window)} s "
-                                f"can be planned; at {tried[0]:g} s: {first_error}")
-    report = outcome.summary.capture
-    assert report is not None
-    summary = replace(outcome.summary, planning_time_s=planning_s,
-                      capture=replace(report, window_s=window, tried_s=tuple(tried)))
-    return replace(outcome, summary=summary)
 
 
 def _wanted_duration(problem: Problem) -> float | None:
