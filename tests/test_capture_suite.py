@@ -1,0 +1,69 @@
+"""The capture suite (models/scenarios/capture/*.toml, issue 25): every task plans and verifies.
+
+Each task's header states its straight-path gap as ``ffplan info --gap`` computes it; each plans
+with ``optimize``, and ``ffplan verify``'s forward simulation (the plan's torques under PD
+tracking, the target propagated from the run's scenario) meets the capture at t_c within the
+issue's bars: 1 mm, 1 mm/s and, where the attitude is matched, 0.05 °/s; the satellite within
+its tolerance and every clearance proven against the moving obstacles.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from ffplan.optimize.gap import straight_path_report
+from ffplan.run.plan import plan
+from ffplan.run.rundir import write_run
+from ffplan.run.verify import verify_run
+from ffplan.scenario import load_scenario
+from ffplan.scenario.problem import load_problem
+
+CAPTURE = Path(__file__).resolve().parent.parent / "models" / "scenarios" / "capture"
+FILES = sorted(CAPTURE.glob("*.toml"))
+GAP = re.compile(r"the goal attitude is (?P<gap>[0-9]+\.[0-9]+) deg from what the straight"
+                 r"\s*(?:#\s*)?joint path leaves")
+
+
+def test_the_capture_suite_has_what_the_issue_asks() -> None:
+    names = {p.stem for p in FILES}
+    assert {"planar_spin_2", "planar_spin_5", "ur5_spin_3", "panda_spin_3",
+            "ur5_tumble"} <= names
+    tumble = load_scenario(CAPTURE / "ur5_tumble.toml").target
+    assert tumble is not None and tumble.inertia_kgm2 is not None
+    motion = tumble.motion()
+    (_, w0), (_, w1) = motion.twist(0.0), motion.twist(20.0)
+    # a non-principal spin: the angular velocity turns in CS_ine (it precesses)
+    assert float(abs(w0[0] @ w1[0]) / (abs(w0[0] @ w0[0]))) < 0.99
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+def test_the_header_states_the_gap(path: Path) -> None:
+    text = " ".join(line.lstrip("# ") for line in path.read_text().splitlines()
+                    if line.startswith("#"))
+    found = GAP.search(text)
+    assert found, f"{path.name}: no 'How hard' gap in the header"
+    report = straight_path_report(load_problem(load_scenario(path), n_threads=1))
+    assert float(found["gap"]) == pytest.approx(report["straight_path_gap_deg"], abs=0.006)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+def test_every_capture_task_plans_and_verifies(path: Path, tmp_path: Path) -> None:
+    outcome = plan(load_scenario(path), n_threads=1)
+    summary = outcome.summary
+    assert summary.success, summary.reason
+    v = verify_run(write_run(outcome, tmp_path / "run"), forward=True)
+    r = v.report
+    assert v.ok and r["collision_free"]
+    assert r["capture_relative_position_m"] <= 1e-3
+    assert r["capture_relative_velocity_m_s"] <= 1e-3
+    capture = outcome.problem.capture
+    assert capture is not None
+    if capture.match_attitude:
+        assert r["capture_relative_angular_velocity_deg_s"] <= 0.05
+    assert r["forward_base_attitude_error_deg"] <= outcome.problem.scenario.tol_attitude_deg
+    if any(ob.on_target for ob in outcome.problem.scenario.obstacles):
+        assert r["min_distance_moving_obstacles_m"] > 0.0
