@@ -134,17 +134,31 @@ def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray, twist: 
     grasp frame's twist at the goal joints (J*'s pseudo-inverse): the path then arrives at
     about its mean speed (its end tangent about as long as the path), which a path without
     detours can do. A target whose grasp frame moves slowly takes the whole of [0, t_c]; a
-    fast one has the chaser wait at rest first (the motion is no shorter than t_c / 4).
+    fast one has the chaser wait at rest first (the motion is no shorter than t_c / 4). A
+    capture's own ``motion_start_s`` replaces the rule.
     """
     capture = task.capture
     assert capture is not None
     T = capture.t_c
+    if capture.motion_start_s is not None:
+        return CaptureTiming(T, capture.motion_start_s)
     rows = CaptureRows.rows_of(task)
     Jstar = end_effector_twist_map(task, kin, task.goal_joints, R_goal)[rows]
     rate = float(np.linalg.norm(np.linalg.pinv(Jstar) @ twist))
     length = float(np.linalg.norm(task.goal_joints - task.start_joints))
     span = T if rate <= 0.0 else float(np.clip(SIGMA * length / rate, 0.25 * T, T))
     return CaptureTiming(T, T - span)
+
+
+def capture_timing_of(task: Task) -> CaptureTiming:
+    """:func:`capture_timing` of a capture task, to its goal joints."""
+    capture = task.capture
+    assert capture is not None
+    kind = task.chaser.kind
+    kin = BatchKinematics(task.chaser.model, kind)
+    v, w = grasp_twist(capture)
+    twist = np.concatenate([v, w])[CaptureRows.rows_of(task)]
+    return capture_timing(task, kin, kind.matrix(kind.element(task.goal_att)), twist)
 
 
 #: a capture's seeds are checked in snapshots of the scene this far apart in obstacle motion (m)
@@ -161,12 +175,7 @@ def seed_clock(task: Task, goal: FloatArray) -> SeedClock | None:
     capture, moving = task.capture, task.scene.moving
     if capture is None or moving is None:
         return None
-    kind = task.chaser.kind
-    kin = BatchKinematics(task.chaser.model, kind)
-    v, w = grasp_twist(capture)
-    twist = np.concatenate([v, w])[CaptureRows.rows_of(task)]
-    timing = capture_timing(task.toward(goal), kin, kind.matrix(kind.element(task.goal_att)),
-                            twist)
+    timing = capture_timing_of(task.toward(goal))
     speed = moving.speed_bound_m_s
     spacing = capture.t_c if speed <= 0.0 else min(capture.t_c, SEED_SNAPSHOT_M / speed)
     return SeedClock(task.scene, task.start_joints, goal, timing.time, capture.t_c, spacing)

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ffplan._types import FloatArray
-from ffplan.optimize.capture import seed_clock
+from ffplan.optimize.capture import capture_timing_of, seed_clock
 from ffplan.optimize.edges import EdgeChecker
 from ffplan.optimize.loop_shapes import LoopOptions
 from ffplan.optimize.loops import LoopEnds, loop_seed, straight_path_need
@@ -169,9 +169,19 @@ def _birrt_seed(problem: Task, options: OptimizeOptions) -> Seed | None:
 def plan_path(problem: Task, options: OptimizeOptions | None = None) -> SteerResult:
     """Steer from the seeds of :func:`seeds` (the ``optimize`` planner's path)."""
     o = options or OptimizeOptions()
-    if problem.capture is not None and problem.capture.still:  # a point-to-point task
+    capture = problem.capture
+    if capture is not None and capture.still:  # a point-to-point task
         problem = problem.point_to_point()
-    return steer(problem, seeds(problem, o), o.steer)
+    steered = steer(problem, seeds(problem, o), o.steer)
+    if steered.success or capture is None or capture.still or \
+            capture_timing_of(problem).start == 0.0:
+        return steered
+    # the timing had the chaser rest first: while it rests the target's obstacles may sweep
+    # into it, and a motion over the whole of [0, t_c] is another timing (tried once)
+    moving = dataclasses.replace(problem, capture=dataclasses.replace(capture,
+                                                                       motion_start_s=0.0))
+    again = steer(moving, seeds(moving, o), o.steer)
+    return again if again.success else steered
 
 
 def steered_path(steered: SteerResult, sample_dt: float) -> PlannedPath:

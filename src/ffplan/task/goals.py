@@ -152,6 +152,8 @@ class CaptureGoal:
         mass_kg: the target's mass (the momentum it transfers at capture), or None.
         inertia_kgm2: the target's inertia about its CoM in its body frame (3, 3), kg·m², or
             None (no angular momentum is reported); a planar target's moment is about z.
+        motion_start_s: when the chaser leaves its start (s; it rests before), or None: the
+            planner's rule (:func:`ffplan.optimize.capture.capture_timing`).
     """
 
     motion: TargetMotion
@@ -161,6 +163,7 @@ class CaptureGoal:
     tolerances: CaptureTolerances
     mass_kg: float | None = None
     inertia_kgm2: FloatArray | None = None
+    motion_start_s: float | None = None
 
     @property
     def still(self) -> bool:
