@@ -62,3 +62,26 @@ def test_the_free_attitude_is_the_straight_paths_and_the_capture_plans() -> None
     # the scenario as run reads back to the same goal (verify rebuilds it)
     again = load_problem(parse_scenario(scenario_toml(sc), UR5), n_threads=1)
     assert np.array_equal(again.goal_att, problem.goal_att)
+
+
+def test_a_free_attitude_is_the_one_the_plan_reaches(tmp_path: Path) -> None:
+    """The planar capture's straight joint path meets the paper's obstacle: the plan detours,
+    and with the attitude free it ends at its own attitude, not the straight path's."""
+    from ffplan.run.rundir import write_run
+    from ffplan.run.verify import verify_run
+
+    where = UR5.parent / "planar_spin_2.toml"
+    data = tomllib.loads(where.read_text())
+    del data["goal"]["base_attitude"]
+    sc = parse_scenario(data, where)
+    nominal = load_problem(sc, n_threads=1)
+    outcome = plan(sc, n_threads=1)
+    summary = outcome.summary
+    assert summary.success, summary.reason
+    kind = nominal.chaser.kind
+    reached = kind.element(outcome.problem.goal_att)
+    assert kind.error_deg(reached, kind.element(nominal.goal_att)) > 0.1  # not the nominal
+    assert kind.error_deg(reached, outcome.replay.att[-1]) == 0.0
+    assert summary.capture is not None and summary.capture.base_attitude_free
+    v = verify_run(write_run(outcome, tmp_path / "run"), forward=True)
+    assert v.ok and v.report["forward_base_attitude_error_deg"] < 1e-3

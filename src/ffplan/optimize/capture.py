@@ -26,9 +26,10 @@ import numpy as np
 
 from ffplan._types import FloatArray, IntArray
 from ffplan.optimize.edges import SeedClock
-from ffplan.optimize.path import SplinePath
+from ffplan.optimize.path import SplinePath, resample
 from ffplan.robot.ik import end_effector_pose
 from ffplan.robot.kinematics import BatchKinematics
+from ffplan.simulation.replay import final_attitude
 from ffplan.task import CaptureGoal, Task
 
 #: the arrival rate ds/dτ at τ = t/t_c = 1, over the mean rate (1: the path arrives at its
@@ -160,6 +161,21 @@ def capture_timing_of(task: Task) -> CaptureTiming:
     twist = np.concatenate([v, w])[CaptureRows.rows_of(task)]
     return capture_timing(task, kin, kind.matrix(kind.element(task.goal_att)), twist)
 
+
+def seed_attitude(task: Task, waypoints: FloatArray) -> FloatArray:
+    """The satellite attitude (state coordinates) a seed's joint path leaves (zero momentum).
+
+    A free attitude (``task.base_goal.free``) aims each seed at it.
+    """
+    kind = task.chaser.kind
+    _, theta = resample(waypoints, SEED_ATTITUDE_SAMPLES)
+    end = final_attitude(BatchKinematics(task.chaser.model, kind), theta[None],
+                         kind.element(task.start_att))
+    return np.asarray(kind.coords(np.asarray(end)[0]), dtype=float)
+
+
+#: samples of a seed's joint path whose final attitude a free attitude's seed aims at
+SEED_ATTITUDE_SAMPLES = 2001
 
 #: a capture's seeds are checked in snapshots of the scene this far apart in obstacle motion (m)
 SEED_SNAPSHOT_M = 0.05

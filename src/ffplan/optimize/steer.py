@@ -30,7 +30,7 @@ import numpy as np
 
 from ffplan._types import FloatArray
 from ffplan.optimize.aims import SeedAims, aims
-from ffplan.optimize.capture import TimedRows, capture_output, timed_rows
+from ffplan.optimize.capture import TimedRows, capture_output, seed_attitude, timed_rows
 from ffplan.optimize.clearance import ClearanceModel
 from ffplan.optimize.failures import BudgetSpent, GoalNotReached, NoSeedPath
 from ffplan.optimize.path import SplinePath, resample
@@ -206,6 +206,8 @@ def _steer_seed(ctx: _Context, seed: Seed, best: _Best) -> tuple[SteerResult | N
     """One seed at each resolution in turn: (result or None, best attempt so far)."""
     o = ctx.o
     task = ctx.task.toward(seed.goal_joints)
+    if task.base_goal.free:  # any attitude will do: the one this seed's path leaves
+        task = task.aimed_at(seed_attitude(task, seed.waypoints))
     ctx.aim, ctx.accept, ctx.floor = ctx.aims(task)
     used: set[int] = set()  # control-point counts tried (fits may add some)
     for n_free in sorted({max(k, seed.min_free) for k in o.n_free}):

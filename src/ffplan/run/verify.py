@@ -11,7 +11,7 @@ final errors, joint tracking error, and the drift of momentum and system CoM.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,10 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
         _check_forward_length(outdir, float(rows[-1, 0]) if len(rows) else 0.0)
     scenario = load_run_scenario(outdir)
     problem = load_problem(scenario, n_threads=1)
+    if problem.base_goal.free:  # the attitude the plan says it reached is its goal
+        kind = problem.chaser.kind
+        att = kind.coords(kind.io.from_interface(np.asarray(summary.goal_base_attitude)))
+        problem = replace(problem, base_goal=replace(problem.base_goal, attitude=att))
     n = problem.chaser.n_joints
 
     def cols(name: str) -> np.ndarray:

@@ -107,7 +107,7 @@ def load_problem(scenario: Scenario, n_threads: int | None = None) -> Problem:
     problem = Problem(
         chaser=chaser, scene=scene, system=system,
         start_joints=scenario.start_joints.astype(float), start_att=start_att, r_cm=r_cm,
-        arm_goal=arm_goal, base_goal=BaseAttitudeGoal(goal_att),
+        arm_goal=arm_goal, base_goal=BaseAttitudeGoal(goal_att, scenario.goal_attitude_free),
         goal_joints=np.asarray(goal_joints, dtype=float), goal_ee=goal_ee,
         tolerances=Tolerances(scenario.tol_end_effector_m, scenario.tol_attitude_deg),
         margins=Margins(scenario.planner.desired_clearance_m), goal_branches=branches,
@@ -237,8 +237,8 @@ def _free_attitude(arm_goal: JointGoal | EndEffectorGoal, chaser: ChaserModel,
     for _ in range(FREE_ATTITUDE_ROUNDS):
         goal = _chosen(_goal_branches(arm_goal, theta0, chaser, scene, att, r_cm, where))
         path = theta0 + s * (goal - theta0)
-        end = kind.coords(np.asarray(final_attitude(kin, path[None], kind.element(start_att))
-                                     ).reshape(-1))
+        end = kind.coords(np.asarray(final_attitude(kin, path[None],
+                                                    kind.element(start_att)))[0])
         turn = float(np.linalg.norm(kind.between(kind.element(att), kind.element(end))))
         att = end
         if turn <= FREE_ATTITUDE_TOL_RAD:

@@ -82,9 +82,13 @@ class BaseAttitudeGoal:
 
     Attributes:
         attitude: a yaw (1,) or a quaternion (4,) (x, y, z, w).
+        free: any attitude will do (a capture that leaves it free): ``attitude`` is then a
+            nominal one (the inverse kinematics' and the seeds'), and the optimiser aims each
+            seed at the attitude its own path leaves.
     """
 
     attitude: FloatArray
+    free: bool = False
 
 
 @dataclass(frozen=True)

@@ -120,6 +120,11 @@ class Task:
         """A path's coordinates of states: the joints θ."""
         return self.system.theta
 
+    def aimed_at(self, attitude: FloatArray) -> Task:
+        """The same task ending at another satellite attitude (state coordinates)."""
+        goal = dataclasses.replace(self.base_goal, attitude=np.asarray(attitude, dtype=float))
+        return dataclasses.replace(self, base_goal=goal)
+
     def point_to_point(self) -> Task:
         """The same task without its capture: to the grasp frame's pose at t_c, ending at rest."""
         return dataclasses.replace(self, capture=None)
