@@ -331,3 +331,13 @@ def test_a_scenario_built_through_the_api_keeps_target_and_capture_time_together
         dataclasses.replace(sc, capture_time_s=None)
     with pytest.raises(ScenarioError, match=r"\[goal\] capture_time: must be ≤ 600"):
         dataclasses.replace(sc, capture_time_s=1e9)
+
+
+def test_a_target_without_a_planner_named_is_planned_by_the_one_that_plans_moving_goals():
+    data = planar()
+    data.get("planner", {}).pop("algorithm", None)
+    assert _parse(data).planner.algorithm == "optimize"
+    # without a target the default stays the paper's planner
+    still = _without_target(planar())
+    still["planner"].pop("algorithm")
+    assert _parse(still).planner.algorithm == "birrt"

@@ -14,6 +14,7 @@ import numpy as np
 
 from ffplan.bases import BASE_KINDS, BaseKind
 from ffplan.errors import OptionError
+from ffplan.planning.registry import names, traits
 from ffplan.robot.bundled import BUNDLED_MODELS
 from ffplan.scenario.fields import (
     BOUNDS,
@@ -78,6 +79,10 @@ def parse_scenario(data: dict[str, Any], path: Path | None = None) -> Scenario:
     obstacles = read_obstacles(r, data.get("obstacles", []), kind, base_dir)
     capture = read_capture(r, kind, obstacles)
     planner = read_planner(r, r.table("planner"))
+    if capture.target is not None and "algorithm" not in r.table("planner"):
+        # a moving target with no planner named: the (first) planner that plans one
+        planner = planner.with_values(algorithm=next(
+            name for name in names() if traits(name).moving_goals))
     _check_point_method(r, planner, obstacles)
     name = data.get("name", path.stem if path else "scenario")
     if not isinstance(name, str):
