@@ -91,6 +91,14 @@ def test_info_on_a_broken_urdf_is_one_line_without_urdfdom_output(
     assert expect in line and str(path) in line and out == ""
 
 
+def test_info_on_a_scenario_file_says_to_use_gap(capfd: pytest.CaptureFixture[str]) -> None:
+    path = Path(__file__).resolve().parents[2] / "models" / "scenarios" / "paper_planar.toml"
+    assert main(["info", str(path)]) == 2
+    out, err = capfd.readouterr()
+    (line,) = err.strip().splitlines()
+    assert "is a scenario file" in line and "--gap" in line and out == ""
+
+
 def test_a_scenario_with_a_byte_order_mark_loads(tmp_path: Path) -> None:
     from ffplan.scenario import load_scenario
 

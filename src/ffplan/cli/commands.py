@@ -151,6 +151,9 @@ def cmd_info(args: argparse.Namespace) -> int:
         return _info_gap(args.gap)
     if args.model is None:
         return fail("info: give a model (bundled name or URDF path) or --gap SCENARIO")
+    if str(args.model).endswith(".toml"):
+        return fail(f"info: {args.model} is a scenario file; give a model (bundled name or "
+                    "URDF path), or --gap SCENARIO for a scenario")
     c = load_chaser(args.model, base=args.base, end_effector=args.end_effector,
                     load_visuals=False)
     th = np.zeros(c.n_joints)
