@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ffplan.optimize.gap import straight_path_report
@@ -23,6 +24,8 @@ from ffplan.scenario.problem import load_problem
 
 CAPTURE = Path(__file__).resolve().parent.parent / "models" / "scenarios" / "capture"
 FILES = sorted(CAPTURE.glob("*.toml"))
+SPEED = re.compile(r"moves at (?P<mm_s>[0-9]+\.[0-9]+) mm/s")
+TURN = re.compile(r"omega turns (?P<deg>[0-9.]+) deg in CS_ine")
 GAP = re.compile(r"the goal attitude is (?P<gap>[0-9]+\.[0-9]+) deg from what the straight"
                  r"\s*(?:#\s*)?joint path leaves")
 
@@ -45,8 +48,23 @@ def test_the_header_states_the_gap(path: Path) -> None:
                     if line.startswith("#"))
     found = GAP.search(text)
     assert found, f"{path.name}: no 'How hard' gap in the header"
-    report = straight_path_report(load_problem(load_scenario(path), n_threads=1))
+    problem = load_problem(load_scenario(path), n_threads=1)
+    report = straight_path_report(problem)
     assert float(found["gap"]) == pytest.approx(report["straight_path_gap_deg"], abs=0.006)
+    # the grasp frame's speed at t_c, and a tumble's turn of ω in CS_ine, as the header says
+    capture = problem.capture
+    assert capture is not None
+    (v,), (w,) = capture.grasp.twist(capture.t_c)
+    speed = SPEED.search(text)
+    assert speed, f"{path.name}: no grasp speed in the header"
+    assert float(speed["mm_s"]) == pytest.approx(1e3 * float(np.linalg.norm(v)), abs=0.006)
+    turn = TURN.search(text)
+    if capture.motion.inertia is not None:
+        assert turn, f"{path.name}: a tumble's header says how far ω turns"
+        (_, w0), (_, w1) = capture.motion.twist(0.0), capture.motion.twist(capture.t_c)
+        angle = np.degrees(np.arccos(np.clip(w0[0] @ w1[0] / np.linalg.norm(w0[0])
+                                             / np.linalg.norm(w1[0]), -1.0, 1.0)))
+        assert float(turn["deg"]) == pytest.approx(angle, abs=0.5)
 
 
 @pytest.mark.slow

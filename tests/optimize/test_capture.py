@@ -201,7 +201,7 @@ def test_the_planned_path_meets_the_capture_rows(planned: PlanOutcome):
     R_goal = p.chaser.kind.matrix(p.chaser.kind.element(p.goal_att))
     rows = CaptureRows(task, kin, path, R_goal)
     twist = np.concatenate(grasp_twist(p.capture))[rows.rows]
-    assert rows.timing == capture_timing(task, kin, R_goal, twist)
+    assert rows.timing == capture_timing(task, kin, R_goal)
     assert rows.timing.sigma == SIGMA and rows.timing.T == p.capture.t_c
     assert np.array_equal(rows.timing.u(planned.trajectory.t[:-1]), steered.u[:-1])
     scale = float(np.linalg.norm(rows.target))  # m per unit u

@@ -127,8 +127,13 @@ def grasp_twist(capture: CaptureGoal) -> tuple[FloatArray, FloatArray]:
     return np.asarray(v[0]), np.asarray(w[0])
 
 
-def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray, twist: FloatArray
-                   ) -> CaptureTiming:
+def matched_twist(task: Task) -> FloatArray:
+    """The grasp frame's twist at t_c, in the rows the capture matches (``rows_of``)."""
+    assert task.capture is not None
+    return np.concatenate(grasp_twist(task.capture))[CaptureRows.rows_of(task)]
+
+
+def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray) -> CaptureTiming:
     """The timing of a capture: its motion lasts σ·L / |θ̇_c|, within [t_c / 4, t_c].
 
     L is the straight joint distance start → goal and θ̇_c the least joint rate that gives the
@@ -145,7 +150,7 @@ def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray, twist: 
         return CaptureTiming(T, capture.motion_start_s)
     rows = CaptureRows.rows_of(task)
     Jstar = end_effector_twist_map(task, kin, task.goal_joints, R_goal)[rows]
-    rate = float(np.linalg.norm(np.linalg.pinv(Jstar) @ twist))
+    rate = float(np.linalg.norm(np.linalg.pinv(Jstar) @ matched_twist(task)))
     length = float(np.linalg.norm(task.goal_joints - task.start_joints))
     span = T if rate <= 0.0 else float(np.clip(SIGMA * length / rate, 0.25 * T, T))
     return CaptureTiming(T, T - span)
@@ -153,13 +158,9 @@ def capture_timing(task: Task, kin: BatchKinematics, R_goal: FloatArray, twist: 
 
 def capture_timing_of(task: Task) -> CaptureTiming:
     """:func:`capture_timing` of a capture task, to its goal joints."""
-    capture = task.capture
-    assert capture is not None
     kind = task.chaser.kind
-    kin = BatchKinematics(task.chaser.model, kind)
-    v, w = grasp_twist(capture)
-    twist = np.concatenate([v, w])[CaptureRows.rows_of(task)]
-    return capture_timing(task, kin, kind.matrix(kind.element(task.goal_att)), twist)
+    return capture_timing(task, BatchKinematics(task.chaser.model, kind),
+                          kind.matrix(kind.element(task.goal_att)))
 
 
 def seed_attitude(task: Task, waypoints: FloatArray) -> FloatArray:
@@ -213,9 +214,8 @@ class CaptureRows:
         assert capture is not None and path.free_end
         self.task, self.kin, self.path, self.R_goal = task, kin, path, R_goal
         self.rows = self.rows_of(task)
-        v, w = grasp_twist(capture)
-        twist = np.concatenate([v, w])[self.rows]
-        self.timing = capture_timing(task, kin, R_goal, twist)
+        twist = matched_twist(task)
+        self.timing = capture_timing(task, kin, R_goal)
         # the twist the end tangent must give: (span / σ)·twist, m and rad per unit of u
         self.target = (self.timing.span / self.timing.sigma) * twist
         self.end = path.sample(np.array([1.0]))

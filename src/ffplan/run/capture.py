@@ -94,7 +94,8 @@ def capture_report(task: Task, traj: TimedTrajectory, replay: ReplayResult) -> C
         end_effector_angular_velocity=_floats(twist[3:]), grasp_position=_floats(p_g[:dim]),
         grasp_velocity=_floats(v_g[:dim]), grasp_angular_velocity=_floats(w_g),
         linear_momentum_kg_m_s=momentum[0], angular_momentum_kg_m2_s=momentum[1],
-        rate_after_grasp_deg_s=momentum[2], motion_start_s=_motion_start(traj))
+        rate_after_grasp_deg_s=momentum[2], motion_start_s=_motion_start(traj),
+        base_attitude_free=task.base_goal.free)
 
 
 def _motion_start(traj: TimedTrajectory) -> float:

@@ -148,8 +148,7 @@ def finish(problem: Problem, solution: Solution, t_total: float) -> PlanOutcome:
     kind = chaser.kind
     replay = replay_joint_path(chaser, traj.theta, kind.element(problem.start_att), problem.r_cm)
     if problem.base_goal.free:  # any attitude would do: the goal is the one the plan reaches
-        problem = replace(problem, base_goal=replace(problem.base_goal,
-                                                     attitude=kind.coords(replay.att[-1])))
+        problem = problem.aimed_at(kind.coords(replay.att[-1]))
     summary = summarize(problem, solution, traj, replay, time.perf_counter() - t_total)
     return PlanOutcome(problem, planned, solution, traj, replay, summary)
 

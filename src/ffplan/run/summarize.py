@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -13,7 +12,6 @@ from ffplan.optimize.steer import SteerResult
 from ffplan.planning import FieldRecord, Solution, TreeRecord
 from ffplan.planning.failures import Failure, reason_text
 from ffplan.run.capture import capture_failures, capture_report
-from ffplan.run.capture_record import CaptureReport
 from ffplan.run.failures import (
     AttitudeOff,
     ClearancesNotKept,
@@ -47,15 +45,6 @@ from ffplan.trajectory import ArrivalNotConverged, ArrivalResult, TimedTrajector
 from ffplan.versions import versions
 
 
-def _capture(problem: Problem, traj: TimedTrajectory, replay: ReplayResult
-             ) -> CaptureReport | None:
-    """A capture task's ``capture`` block (None for a point-to-point task)."""
-    if problem.capture is None:
-        return None
-    return replace(capture_report(problem, traj, replay),
-                   base_attitude_free=problem.scenario.goal_attitude_free)
-
-
 def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
               replay: ReplayResult, total_s: float) -> RunSummary:
     """The summary.json record of a finished plan (docs/run-directory.md)."""
@@ -73,7 +62,7 @@ def summarize(problem: Problem, solution: Solution, traj: TimedTrajectory,
     if not timing.within_timing_limits:
         failures.append(TimingLimitsExceeded(timing.max_torque_ratio,
                                               timing.max_joint_velocity_ratio))
-    capture = _capture(problem, traj, replay)
+    capture = None if problem.capture is None else capture_report(problem, traj, replay)
     if capture is not None:
         failures += capture_failures(problem, capture)
     arrival, steering = solution.record(ArrivalResult), solution.record(SteerResult)

@@ -11,7 +11,7 @@ final errors, joint tracking error, and the drift of momentum and system CoM.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +55,7 @@ def verify_run(outdir: Path, *, forward: bool = True) -> Verification:
     if problem.base_goal.free:  # the attitude the plan says it reached is its goal
         kind = problem.chaser.kind
         att = kind.coords(kind.io.from_interface(np.asarray(summary.goal_base_attitude)))
-        problem = replace(problem, base_goal=replace(problem.base_goal, attitude=att))
+        problem = problem.aimed_at(att)
     n = problem.chaser.n_joints
 
     def cols(name: str) -> np.ndarray:

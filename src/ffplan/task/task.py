@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Self
 
 import numpy as np
 
@@ -120,7 +121,7 @@ class Task:
         """A path's coordinates of states: the joints θ."""
         return self.system.theta
 
-    def aimed_at(self, attitude: FloatArray) -> Task:
+    def aimed_at(self, attitude: FloatArray) -> Self:
         """The same task ending at another satellite attitude (state coordinates)."""
         goal = dataclasses.replace(self.base_goal, attitude=np.asarray(attitude, dtype=float))
         return dataclasses.replace(self, base_goal=goal)
